@@ -1,0 +1,3 @@
+from acrobotctl.cli import main
+
+main()

@@ -1,0 +1,27 @@
+"""The acrobotctl command line: a thin shell over the pipeline (one module per command group)."""
+
+from __future__ import annotations
+
+import typer
+
+from acrobotctl.cli import analysis, control, report, roa
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    help=(
+        "Reproduce and check Murray & Hauser (1991), 'A Case Study in Approximate Linearization: "
+        "The Acrobot Example'. Each stage reads a parameter set, reuses cached upstream artifacts "
+        "from the results directory and writes its own. Data goes to stdout, messages to stderr. "
+        "Exit codes: 0 ok, 1 check failed, 2 usage or parameter error, 3 stage failure, 4 results-store error."
+    ),
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+analysis.register(app)
+control.register(app)
+roa.register(app)
+report.register(app)
+
+
+def main() -> None:
+    app()

@@ -1,0 +1,75 @@
+"""Shared CLI plumbing: common options, error handling, running one stage and printing it.
+
+Imports stay light here (no sympy, no matplotlib): `acrobotctl --help` must be fast.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import sys
+from pathlib import Path
+from typing import Callable, Optional
+
+import typer
+
+from acrobotctl.errors import EXIT_INTERRUPTED, AcrobotctlError
+
+ParamsOpt = typer.Option("balanced", "--params", "-p", help="Parameter set: balanced, ucb, or a path to a YAML file.")
+ResultsOpt = typer.Option(Path("results"), "--results", help="Results directory (artifacts go to RESULTS/<params-name>/).")
+ForceOpt = typer.Option(False, "--force", help="Recompute this stage even if its cached artifact is fresh.")
+JsonOpt = typer.Option(False, "--json", help="Print the artifact as JSON on stdout instead of a summary.")
+QuietOpt = typer.Option(False, "--quiet", "-q", help="No progress or cache messages on stderr.")
+
+
+def err(msg: str) -> None:
+    typer.echo(msg, err=True)
+
+
+def handle_errors(fn: Callable) -> Callable:
+    """Turn AcrobotctlError into 'error: ...' on stderr and its exit code; Ctrl-C into exit 130."""
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except AcrobotctlError as exc:
+            problems = getattr(exc, "problems", None)
+            if problems and len(problems) > 1:
+                for line in problems:
+                    err(f"error: {line}")
+            else:
+                err(f"error: {exc}")
+            raise typer.Exit(exc.exit_code) from None
+        except KeyboardInterrupt:
+            err("interrupted: stopped cleanly; no partial artifact was written")
+            raise typer.Exit(EXIT_INTERRUPTED) from None
+
+    return wrapper
+
+
+def make_runner(params_spec: str, results: Path, force: bool, quiet: bool):
+    from acrobotctl.config import load_params
+    from acrobotctl.pipeline import Runner, Store
+
+    params = load_params(params_spec)
+    log = (lambda m: None) if quiet else err
+    return Runner(params=params, store=Store(Path(results), params.name), force=force, log=log)
+
+
+def print_artifact(artifact: dict, as_json: bool, summarize: Optional[Callable[[dict], str]]) -> None:
+    if as_json or summarize is None:
+        sys.stdout.write(json.dumps(artifact, indent=1, allow_nan=False) + "\n")
+    else:
+        sys.stdout.write(summarize(artifact).rstrip("\n") + "\n")
+
+
+def run_stage_command(stage: str, params_spec: str, results: Path, force: bool, as_json: bool, quiet: bool,
+                      options: dict | None = None) -> dict:
+    from acrobotctl.pipeline import stage_module
+
+    runner = make_runner(params_spec, results, force, quiet)
+    artifact = runner.run(stage, options or {})
+    mod = stage_module(stage)
+    print_artifact(artifact, as_json, getattr(mod, "summarize", None))
+    return artifact

@@ -1,0 +1,9 @@
+"""Stage 'output' (placeholder until issue 2 lands)."""
+
+from acrobotctl.errors import NotImplementedStage
+
+STAGE_VERSION = 0
+
+
+def compute(params, *, options, inputs):
+    raise NotImplementedStage("stage 'output' is not implemented yet (issue 2)")
