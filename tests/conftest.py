@@ -1,0 +1,64 @@
+"""Shared fixtures: parameter sets, a runner on a temporary results directory, and the CLI."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from acrobotctl.config import load_params
+
+DATA = Path(__file__).parent / "data"
+
+
+@pytest.fixture(scope="session")
+def balanced():
+    return load_params("balanced")
+
+
+@pytest.fixture(scope="session")
+def ucb():
+    return load_params("ucb")
+
+
+@pytest.fixture
+def results(tmp_path) -> Path:
+    return tmp_path / "results"
+
+
+@pytest.fixture
+def runner_for(results):
+    """runner_for(params) -> a pipeline Runner writing into a fresh temporary results directory."""
+    from acrobotctl.pipeline import Runner, Store
+
+    def make(params, force=False, log=None):
+        return Runner(params=params, store=Store(results, params.name), force=force, log=log or (lambda m: None))
+
+    return make
+
+
+class Cli:
+    """Run the real CLI in-process: cli("output", "--params", "ucb", "--json")."""
+
+    def __init__(self, results: Path):
+        self.results = results
+
+    def __call__(self, *args: str, results: bool = True):
+        from acrobotctl.cli import app
+
+        argv = list(args)
+        if results and argv and argv[0] not in ("--help", "-h"):
+            argv += ["--results", str(self.results)]
+        return CliRunner().invoke(app, argv, catch_exceptions=False)
+
+    def json(self, *args: str):
+        res = self(*args, "--json")
+        assert res.exit_code == 0, res.stderr if hasattr(res, "stderr") else res.output
+        return json.loads(res.stdout)
+
+
+@pytest.fixture
+def cli(results) -> Cli:
+    return Cli(results)
