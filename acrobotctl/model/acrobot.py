@@ -145,9 +145,10 @@ def beta_closed_form(params: Params, th2=theta2) -> sp.Expr:
 
     beta = atan2(e sin th2, d + e cos th2). This is eq. (20) of the memo,
     beta = asin(m2 l2 sin th2 / sqrt(...)), on the branch where the angle of the
-    triangle in Fig. 14 is acute (d + e cos th2 >= 0); the printed arcsin gives the
-    wrong branch where d + e cos th2 < 0, which happens for the UCB parameters
-    (e > d) when |th2| > acos(-d/e).
+    triangle in Fig. 14 is acute (d + e cos th2 >= 0). That holds for both of the
+    memo's parameter sets (balanced: d = e; UCB: d = 73.5 > e = 58.8), but for a
+    parameter set with e > d the printed arcsin takes the wrong branch where
+    |th2| > acos(-d/e); atan2 is right everywhere.
     """
     co = memo_coefficients(params)
     return sp.atan2(co["e"] * sp.sin(th2), co["d"] + co["e"] * sp.cos(th2))
