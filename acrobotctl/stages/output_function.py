@@ -1,9 +1,195 @@
-"""Stage 'output' (placeholder until issue 2 lands)."""
+r"""Stage ``output``: the artificial output function h of Section 4.3 (output.m).
 
-from acrobotctl.errors import NotImplementedStage
+In balancing coordinates the controllable inverted equilibria are x_e(x1) = (x1, 0, 0, 0).
+Freezing the trim u_e(x1) (the memo's A(x1), not the trim-function-dependent
+A-bar(x1); Lemma 1 shows they span the same subspaces), the linearization along the
+manifold is
 
-STAGE_VERSION = 0
+    A(x1) = d(f + g u)/dx at (x_e(x1), u_e(x1)),    b(x1) = g(x_e(x1)),
+
+and c(x1) is the left null vector of W = [b, A b, ..., A^(n-2) b], eq. (14),
+normalized so that c1 = 1 (Lemma 2). Then h(x) = x1 + c2(x1) x2 + ... + cn(x1) xn.
+
+Two independent routes, compared in the claims:
+
+* symbolic: for n = 4 the left null vector of the 4 x 3 matrix W is given by its
+  signed 3 x 3 minors, c_i = (-1)^i det(W without row i) (a generalized cross
+  product); the ratios c_i / c_1 are cancelled and simplified, keeping beta(x1)
+  abstract (``output_expression``, used by the controllers) and with beta's closed
+  form substituted (the ``h`` string);
+* numeric: the null space of W from an SVD at each sample of x1.
+
+For this mechanical system c3 = c4 = 0 identically (the velocity part of c must be
+orthogonal to both b and A^2 b restricted to the velocities, which span R^2), so
+h = x1 + c2(x1) x2; for the balanced parameters c2 = 6 + 4 cos x1, as the memo prints.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+import sympy as sp
+
+from acrobotctl.artifacts import Claim, StageResult
+from acrobotctl.config import Params
+from acrobotctl.model import acrobot as ac
+from acrobotctl.model.system import controllability_matrix
+
+STAGE_VERSION = 1
+RANK_TOL = 1e-9  # sigma_min / sigma_max below this: W is rank deficient (uncontrollable point)
+AGREE_TOL = 1e-9  # symbolic vs SVD coefficients
 
 
-def compute(params, *, options, inputs):
-    raise NotImplementedStage("stage 'output' is not implemented yet (issue 2)")
+def normalize_options(options: dict) -> dict:
+    samples = int(options.get("samples", 361))
+    return {"samples": samples}
+
+
+def _key(params: Params) -> tuple:
+    return tuple(sorted(params.physical().items()))
+
+
+@lru_cache(maxsize=8)
+def _linearization_along_manifold(key: tuple):
+    params = Params(name="_", **dict(key))
+    system = ac.balancing_system(params)
+    on_manifold = {s: 0 for s in system.states[1:]}
+    x1 = system.states[0]
+    u_e = ac.trim(params, -ac.beta(x1), x1)  # theta1 = x2 - beta(x1) = -beta(x1) on the manifold
+    A = system.rhs().jacobian(system.x).subs(system.u, u_e).subs(on_manifold)
+    b = system.g.subs(on_manifold)
+    return system, A, b
+
+
+@lru_cache(maxsize=8)
+def _coefficients(key: tuple) -> tuple:
+    """(c2/c1, ..., cn/c1) with beta abstract, via the signed minors of W."""
+    system, A, b = _linearization_along_manifold(key)
+    n = system.n
+    W = controllability_matrix(A, b)[:, : n - 1]
+    minors = [(-1) ** i * W.extract([r for r in range(n) if r != i], list(range(n - 1))).det(method="berkowitz")
+              for i in range(n)]
+    return tuple(sp.simplify(sp.cancel(sp.together(m / minors[0]))) for m in minors[1:])
+
+
+def output_expression(params: Params) -> sp.Expr:
+    """h(x) = x1 + c2(x1) x2 + ... in balancing coordinates, beta(x1) kept abstract."""
+    coeffs = _coefficients(_key(params))
+    return ac.x1 + sum(c * xi for c, xi in zip(coeffs, (ac.x2, ac.x3, ac.x4)))
+
+
+def output_closed_form(params: Params) -> sp.Expr:
+    """h with beta's closed form substituted and each coefficient simplified."""
+    coeffs = [sp.simplify(ac.substitute_beta(c, params)) for c in _coefficients(_key(params))]
+    return ac.x1 + sum(c * xi for c, xi in zip(coeffs, (ac.x2, ac.x3, ac.x4)))
+
+
+def _numeric_null_vectors(params: Params, x1_grid: np.ndarray):
+    """c(x1) from an SVD of W at each sample; None where W is rank deficient."""
+    system, A, b = _linearization_along_manifold(_key(params))
+    A_num = sp.lambdify(ac.x1, ac.substitute_beta(A, params), "numpy")
+    b_num = sp.lambdify(ac.x1, ac.substitute_beta(b, params), "numpy")
+    rows, c1_raw, rel_degree_ok = [], [], []
+    for x1 in x1_grid:
+        with np.errstate(all="ignore"):  # beta's closed form is 0/0 at x1 = +-pi when d = e
+            Ak = np.array(A_num(x1), dtype=float)
+            bk = np.array(b_num(x1), dtype=float).reshape(-1)
+        W = controllability_matrix(Ak, bk)
+        finite = bool(np.all(np.isfinite(W)))
+        s = np.linalg.svd(W[:, :-1], compute_uv=False) if finite else None
+        if not finite or s[-1] / s[0] < RANK_TOL or abs(np.linalg.det(W)) < 1e-12 * np.prod(np.linalg.norm(W, axis=0)):
+            rows.append(None)
+            c1_raw.append(None)
+            rel_degree_ok.append(False)
+            continue
+        U, _, _ = np.linalg.svd(W[:, :-1])
+        c = U[:, -1]
+        c1_raw.append(float(c[0]))
+        c = c / c[0]
+        rows.append([float(v) for v in c])
+        markov = [float(c @ np.linalg.matrix_power(Ak, i) @ bk) for i in range(4)]
+        rel_degree_ok.append(max(abs(m) for m in markov[:3]) < 1e-9 * max(1.0, abs(markov[3])) and abs(markov[3]) > 1e-9)
+    return rows, c1_raw, rel_degree_ok
+
+
+def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
+    """The output function h along the inverted equilibrium manifold."""
+    x1_grid = np.linspace(-np.pi, np.pi, options["samples"])
+    h_abstract = output_expression(params)
+    h_closed = output_closed_form(params)
+    coeffs_closed = [sp.simplify(ac.substitute_beta(c, params)) for c in _coefficients(_key(params))]
+    closed_num = sp.lambdify(ac.x1, sp.Matrix([1, *coeffs_closed]), "numpy")
+
+    c_rows, c1_raw, rel_ok = _numeric_null_vectors(params, x1_grid)
+    worst = 0.0
+    for x1, row in zip(x1_grid, c_rows):
+        if row is not None:
+            with np.errstate(all="ignore"):
+                worst = max(worst, float(np.max(np.abs(np.array(closed_num(x1), dtype=float).ravel() - row))))
+    singular = [float(x) for x, r in zip(x1_grid, c_rows) if r is None]
+
+    claims = [
+        Claim(
+            id="output.symbolic_vs_svd",
+            memo="c(x1) solves c [b, A b, A^2 b] = 0 along the manifold, eq. (14)",
+            computed=f"max |c_symbolic - c_svd| = {worst:.3e} over {sum(r is not None for r in c_rows)} samples",
+            agrees=worst < AGREE_TOL, tolerance=AGREE_TOL, where="Section 4.3, eq. (14); output.m",
+            note="Signed-minor (symbolic) and SVD (numeric) null vectors agree." if worst < AGREE_TOL
+            else "The two routes disagree: a bug, not a memo error.",
+        ),
+        Claim(
+            id="output.lemma2_c1_nonzero",
+            memo="Lemma 2: c1(x1) != 0 wherever the linearization is controllable",
+            computed=f"min |c1| of the unit null vector = {min(abs(v) for v in c1_raw if v is not None):.4g}; "
+                     f"W singular at x1 = {', '.join(f'{v:.6g}' for v in singular) or 'none'}",
+            agrees=all(abs(v) > 1e-6 for v in c1_raw if v is not None), where="Section 4.3, Lemma 2",
+        ),
+        Claim(
+            id="output.relative_degree",
+            memo="the linearized system with y = c x has relative degree n = 4 along the manifold",
+            computed=f"c A^i b = 0 (i < 3) and c A^3 b != 0 at {sum(rel_ok)} of {sum(r is not None for r in c_rows)} controllable samples",
+            agrees=sum(rel_ok) == sum(r is not None for r in c_rows), where="Section 4.3 and Section 5",
+        ),
+        Claim(
+            id="output.velocity_coefficients_vanish",
+            memo="(implicit) h depends on the configuration only",
+            computed=f"c3 = {coeffs_closed[1]}, c4 = {coeffs_closed[2]}",
+            agrees=coeffs_closed[1] == 0 and coeffs_closed[2] == 0, where="Section 4.3",
+        ),
+    ]
+    if params.physical() == {"l1": 0.5, "l2": 1.0, "m1": 8.0, "m2": 8.0, "g": 10.0}:
+        memo_h = ac.x1 + (6 + 4 * sp.cos(ac.x1)) * ac.x2
+        same = sp.simplify(h_closed - memo_h) == 0
+        claims.append(Claim(
+            id="output.h_balanced",
+            memo="h(x) = x1 + (6 + 4 cos x1) x2",
+            computed=f"h(x) = {sp.sstr(h_closed)}",
+            agrees=bool(same), where="Section 4.3 (output.m)", tolerance="symbolic: simplify(difference) == 0",
+            affects="all controllers (Section 5)",
+        ))
+    data = {
+        "x1": x1_grid,
+        "c": c_rows,
+        "singular_x1": singular,
+        "h": sp.sstr(h_closed),
+        "h_latex": sp.latex(h_closed),
+        "h_abstract_beta": sp.sstr(h_abstract),
+        "coefficients": {f"c{i + 2}": sp.sstr(c) for i, c in enumerate(coeffs_closed)},
+        "method": "left null vector of W = [b, A b, A^2 b] along (x1, 0, 0, 0) with the trim frozen (A(x1) of "
+                  "Section 4.3): symbolic signed minors, cancelled and simplified; checked against an SVD null space",
+        "coordinates": "balancing: x1 = theta2, x2 = theta1 + beta(theta2), x3 = x1', x4 = x2'",
+    }
+    return StageResult(data=data, claims=claims)
+
+
+def summarize(artifact: dict) -> str:
+    lines = [f"output function ({artifact['meta']['params_name']}), Section 4.3:",
+             f"  h(x) = {artifact['h']}",
+             f"  with beta kept abstract: h(x) = {artifact['h_abstract_beta']}",
+             f"  coordinates: {artifact['coordinates']}"]
+    if artifact["singular_x1"]:
+        lines.append(f"  not defined (uncontrollable) at x1 = {', '.join(f'{v:.6g}' for v in artifact['singular_x1'])}")
+    for c in artifact["claims"]:
+        lines.append(f"  [{'ok' if c['agrees'] else 'DIFFERS'}] {c['id']}: {c['computed']}")
+    return "\n".join(lines)
