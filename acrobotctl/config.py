@@ -87,15 +87,19 @@ def _is_number(value: Any) -> bool:
 
 def shipped_config_dirs() -> list[Path]:
     """Where named parameter sets live: the installed package data, then a checkout's configs/."""
-    dirs = []
-    try:
+    here = Path(__file__).resolve().parent
+    dirs = [here / "configs", here.parent / "configs"]
+    try:  # an editable install maps acrobotctl.configs onto the checkout's configs/
         from importlib.resources import files
 
-        dirs.append(Path(str(files("acrobotctl.configs"))))
-    except (ModuleNotFoundError, TypeError):
+        dirs.insert(0, Path(str(files("acrobotctl.configs"))))
+    except (ModuleNotFoundError, TypeError, ValueError):
         pass
-    dirs.append(Path(__file__).resolve().parent.parent / "configs")
-    return [d for d in dirs if d.is_dir()]
+    unique = []
+    for d in dirs:
+        if d.is_dir() and d not in unique:
+            unique.append(d)
+    return unique
 
 
 def available_params() -> list[str]:
