@@ -1,9 +1,441 @@
-"""Stage 'equilibrium' (placeholder until issue 2 lands)."""
+r"""Stage 'equilibrium': the equilibrium set of Section 2 (Figs. 3-4) and the balancing angle beta.
 
-from acrobotctl.errors import NotImplementedStage
+Derivation (decides the memo's typos)
+-------------------------------------
+An equilibrium is a state x0 = (theta, 0) with an input u0 such that f(x0) + g(x0) u0 = 0.
+With thetadot = 0 the Coriolis term vanishes and eq. (4) reduces to G(theta) = (0, u0), i.e.
 
-STAGE_VERSION = 0
+    -d sin th1 - e sin(th1 + th2) = 0,        u0 = G_2 = -e sin(th1 + th2),
+
+with G = dV/dtheta, V = d cos th1 + e cos(th1 + th2) (see ``acrobotctl.model.acrobot``).
+The memo prints ``u0 = e sin(th1 + th2)`` (sign follows its wrong eq. (3)) and
+``d sin th2 = -e sin(th1 + th2)`` (th2 for th1). Expanding the first row,
+
+    (d + e cos th2) sin th1 + e sin th2 cos th1 = 0   =>   th1 = -beta(th2)  or  pi - beta(th2),
+
+with beta(th2) = atan2(e sin th2, d + e cos th2), the centre-of-mass offset angle of eq. (20).
+The first family has the centre of mass straight above the bar (the *inverted* component),
+the second straight below it (the *hanging* component). The centre of mass is at distance
+
+    r(th2) = sqrt(d^2 + e^2 + 2 d e cos th2) / (g (m1 + m2))
+
+from the bar; the two components can only meet where r = 0, and min r = |d - e| / (g (m1 + m2))
+(at th2 = +-pi). Hence the set is connected iff d = e; then on the line th2 = +-pi the first
+row reads (e - d) sin th1 = 0 for every th1, the third family of the memo.
+
+The memo's symmetry statement: (-th1, -th2) is an equilibrium with the opposite trim (G is
+odd), but (pi +- th1, pi +- th2) is not in general: -d sin(pi + th1) - e sin(2 pi + th1 + th2)
+= d sin th1 - e sin(th1 + th2) = 2 d sin th1 on the set. The true extra symmetries are
+(th1 + pi, th2) (inverted <-> hanging) and (pi - th1, -th2). This stage measures every
+candidate map on the sampled set.
+
+beta fit: the listings (approximate.m, schedule.m) use an odd quintic alpha1 x + alpha3 x^3
++ alpha5 x^5 for beta with alpha = (0.4397, 0.00108799, -0.0018839). That slope is not the
+exact beta'(0) = e / (d + e) (= 4/9 for UCB), so the values come from a least-squares fit over
+some range; this stage fits by continuous least squares on [-R, R] (Gauss-Legendre quadrature)
+and searches the R that reproduces the listing's numbers.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+
+from acrobotctl.artifacts import Claim, StageResult
+from acrobotctl.config import Params
+from acrobotctl.errors import ConfigError
+
+STAGE_VERSION = 1
+
+DEFAULT_SAMPLES = 361
+# The odd quintic the listings approximate.m and schedule.m use for beta (UCB parameters).
+LISTING_BETA_FIT = (0.4397, 0.00108799, -0.0018839)
+FIT_QUADRATURE_NODES = 400  # Gauss-Legendre nodes: the continuous fit is exact to ~1e-15 with far fewer
+RESIDUAL_TOL = 1e-9  # equilibrium residual max |f + g u0| that counts as zero (f is O(100))
+SLOPE_TOL = 1e-9
+SYMMETRY_TOL = 1e-9
 
 
-def compute(params, *, options, inputs):
-    raise NotImplementedStage("stage 'equilibrium' is not implemented yet (issue 2)")
+def normalize_options(options: dict) -> dict:
+    """Validate ``samples`` (odd or even int >= 3) and ``fit_range`` (null: search; or R in (0, pi])."""
+    problems = []
+    unknown = sorted(set(options) - {"samples", "fit_range"})
+    for k in unknown:
+        problems.append(f"equilibrium: unknown option '{k}' (allowed: samples, fit_range)")
+    samples = options.get("samples", DEFAULT_SAMPLES)
+    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 3 or samples > 200001:
+        problems.append(f"equilibrium: option 'samples' = {samples!r} must be an integer in [3, 200001]")
+    fit_range = options.get("fit_range")
+    if fit_range is not None:
+        if isinstance(fit_range, bool) or not isinstance(fit_range, (int, float)) or not math.isfinite(fit_range) \
+                or not 0 < fit_range <= math.pi:
+            problems.append(f"equilibrium: option 'fit_range' = {fit_range!r} must be a number in (0, pi] or null")
+        else:
+            fit_range = float(fit_range)
+    if problems:
+        raise ConfigError(problems[0] if len(problems) == 1 else f"{len(problems)} problems in equilibrium options",
+                          problems)
+    return {"samples": int(samples), "fit_range": fit_range}
+
+
+# ------------------------------------------------------------------ building blocks
+
+def beta_function(params: Params):
+    """beta(theta2) as a numpy function, lambdified from ``beta_closed_form`` (eq. (20), atan2 branch)."""
+    import sympy as sp
+
+    from acrobotctl.model.acrobot import beta_closed_form, theta2
+
+    return sp.lambdify(theta2, beta_closed_form(params), modules="numpy")
+
+
+def beta_printed_eq20(params: Params, th2: np.ndarray) -> np.ndarray:
+    """Eq. (20) exactly as printed: arcsin(m2 l2 sin th2 / sqrt(...)); NaN where the root vanishes."""
+    l1, l2, m1, m2 = params.l1, params.l2, params.m1, params.m2
+    den = np.sqrt(l2**2 * m2**2 + (m1 + m2) ** 2 * l1**2 + 2 * l1 * l2 * m2 * (m1 + m2) * np.cos(th2))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.arcsin(np.clip(m2 * l2 * np.sin(th2) / den, -1.0, 1.0)) + np.where(den > 1e-12, 0.0, np.nan)
+
+
+@lru_cache(maxsize=4)
+def _gauss_legendre(nodes: int):
+    return np.polynomial.legendre.leggauss(nodes)
+
+
+def odd_quintic_fit(beta, radius: float, nodes: int = FIT_QUADRATURE_NODES) -> np.ndarray:
+    """Continuous least squares of beta on [-R, R] in the basis (x, x^3, x^5): (alpha1, alpha3, alpha5)."""
+    t, w = _gauss_legendre(nodes)
+    x = radius * t
+    basis = np.column_stack([x, x**3, x**5])
+    gram = basis.T @ (w[:, None] * basis)
+    rhs = basis.T @ (w * beta(x))
+    return np.linalg.solve(gram, rhs)
+
+
+def search_fit_range(beta, target=LISTING_BETA_FIT) -> dict[str, Any]:
+    """The R whose odd quintic fit on [-R, R] is closest (max relative error) to ``target``."""
+    from scipy.optimize import minimize_scalar
+
+    target = np.asarray(target, dtype=float)
+
+    def worst(radius):
+        return float(np.max(np.abs(odd_quintic_fit(beta, radius) - target) / np.abs(target)))
+
+    grid = np.arange(0.2, math.pi + 1e-12, 0.005)
+    values = np.array([worst(r) for r in grid])
+    r0 = float(grid[int(np.argmin(values))])
+    res = minimize_scalar(worst, bounds=(max(0.2, r0 - 0.005), min(math.pi, r0 + 0.005)), method="bounded",
+                          options={"xatol": 1e-10})
+    best = float(res.x) if res.fun <= values.min() else r0
+    coeffs = odd_quintic_fit(beta, best)
+    rel = np.abs(coeffs - target) / np.abs(target)
+    return {"target": target.tolist(), "best_range": best, "coefficients": coeffs.tolist(),
+            "rel_errors": rel.tolist(), "max_rel_error": float(rel.max()),
+            "scan": {"from": float(grid[0]), "to": float(grid[-1]), "step": 0.005, "refined": "bounded Brent, xatol 1e-10"}}
+
+
+def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | None = None) -> StageResult:
+    """The inverted and hanging equilibrium components over theta2 in [-pi, pi], beta, its slope and fit."""
+    from acrobotctl.model.acrobot import beta_derivatives, memo_coefficients, theta2
+    from acrobotctl.stages.linearization import numeric_fields, system_for, wrap_angle
+
+    import sympy as sp
+
+    options = normalize_options(options)
+    co_exact = memo_coefficients(params)
+    d, e = float(co_exact["d"]), float(co_exact["e"])
+    balanced = sp.simplify(co_exact["d"] - co_exact["e"]) == 0
+    fields = numeric_fields(system_for(params))
+    beta = beta_function(params)
+
+    th2 = np.linspace(-np.pi, np.pi, options["samples"])
+    b = np.asarray(beta(th2), dtype=float)
+    components = {}
+    residuals = {}
+    for name, th1 in (("inverted", -b), ("hanging", wrap_angle(np.pi - b))):
+        trim = -e * np.sin(th1 + th2)
+        res = max(float(np.max(np.abs(fields.rhs(np.array([a1, a2, 0.0, 0.0]), u)))) for a1, a2, u in
+                  zip(th1, th2, trim))
+        components[name] = {"theta2": th2, "theta1": th1, "trim": trim}
+        residuals[name] = res
+    residual_max = max(residuals.values())
+
+    # Which theta1 the inverted acrobot can hold (the "gap" of Section 2).
+    inv_th1 = components["inverted"]["theta1"]
+    theta1_range = [float(inv_th1.min()), float(inv_th1.max())]
+    if d > e:
+        half_width = math.asin(e / d)
+    elif d == e:
+        half_width = math.pi / 2
+    else:
+        half_width = math.pi
+    # For d = e the line theta2 = +-pi holds every theta1, so there is no gap.
+    gap = [[half_width, math.pi], [-math.pi, -half_width]] if d > e else []
+
+    # The line theta2 = +-pi: every theta1 is an equilibrium iff d = e.
+    th1_line = np.linspace(-np.pi, np.pi, 73)
+    line_res = max(float(np.max(np.abs(fields.rhs(np.array([a1, np.pi, 0.0, 0.0]), -e * np.sin(a1 + np.pi)))))
+                   for a1 in th1_line)
+
+    # Connectivity: the centre of mass distance from the bar; the components touch only where it is 0.
+    mass = params.g * (params.m1 + params.m2)
+    r_cm = np.sqrt(np.maximum(d * d + e * e + 2 * d * e * np.cos(th2), 0.0)) / mass
+    r_min_closed = abs(d - e) / mass
+    connected = bool(balanced)
+
+    # Symmetries: residual of each candidate map applied to both components.
+    maps = {
+        "(-th1, -th2)": lambda a1, a2: (-a1, -a2),
+        "(pi + th1, pi + th2)": lambda a1, a2: (np.pi + a1, np.pi + a2),
+        "(pi + th1, pi - th2)": lambda a1, a2: (np.pi + a1, np.pi - a2),
+        "(pi - th1, pi + th2)": lambda a1, a2: (np.pi - a1, np.pi + a2),
+        "(pi - th1, pi - th2)": lambda a1, a2: (np.pi - a1, np.pi - a2),
+        "(pi + th1, th2)": lambda a1, a2: (np.pi + a1, a2),
+        "(pi - th1, -th2)": lambda a1, a2: (np.pi - a1, -a2),
+    }
+    symmetry = {}
+    for label, fn in maps.items():
+        worst = 0.0
+        for comp in components.values():
+            a1, a2 = fn(comp["theta1"], comp["theta2"])
+            worst = max(worst, float(np.max(np.abs(-d * np.sin(a1) - e * np.sin(a1 + a2)))))
+        symmetry[label] = worst
+
+    # beta and its slope at 0.
+    derivs = beta_derivatives(params, order=1)
+    slope_closed = float(derivs[1].subs(theta2, 0))
+    h = 1e-5
+    slope_numeric = float((beta(h) - beta(-h)) / (2 * h))
+    l1, l2, m1, m2 = params.l1, params.l2, params.m1, params.m2
+    slope_memo = l2 * m2 / (l1 * m1 + (l1 + l2) * m2)
+    printed20 = beta_printed_eq20(params, th2)
+    ok20 = np.isfinite(printed20)
+    eq20_diff = float(np.max(np.abs(printed20[ok20] - b[ok20]))) if ok20.any() else None
+    sec42 = e * np.sin(th2) / np.sqrt(np.maximum(d * d + e * e + 2 * d * e * np.cos(th2), 1e-300))
+    sec42_diff = float(np.max(np.abs(np.where(ok20, sec42 - b, 0.0))))
+
+    search = search_fit_range(beta)
+    if options["fit_range"] is not None:
+        fit_range, range_source = options["fit_range"], "option fit_range"
+    elif balanced:
+        # beta = theta2/2 exactly: every range gives (1/2, 0, 0); the listing's values are not for this set.
+        fit_range, range_source = math.pi, "whole circle (beta is linear for d = e)"
+    else:
+        fit_range, range_source = search["best_range"], "search (closest to the listing)"
+    alpha = odd_quintic_fit(beta, fit_range)
+    xf = np.linspace(-fit_range, fit_range, 2001)
+    fit_err = np.abs(alpha[0] * xf + alpha[1] * xf**3 + alpha[2] * xf**5 - beta(xf))
+
+    data = {
+        "inverted": components["inverted"],
+        "hanging": components["hanging"],
+        "residual": residuals,
+        "residual_max": residual_max,
+        "theta1_range": theta1_range,
+        "theta1_range_closed_form": [-half_width, half_width],
+        "theta1_gap": gap,
+        "coefficients": {"d": d, "e": e},
+        "connected": connected,
+        "cm_distance_min": float(r_cm.min()),
+        "cm_distance_min_closed_form": r_min_closed,
+        "theta2_pi_line_residual": line_res,
+        "symmetry_residuals": symmetry,
+        "beta": {"theta2": th2, "beta": b},
+        "beta_slope": {"numeric": slope_numeric, "closed_form": slope_closed, "memo": slope_memo},
+        "beta_fit": {
+            "alpha1": float(alpha[0]), "alpha3": float(alpha[1]), "alpha5": float(alpha[2]),
+            "range": [-fit_range, fit_range],
+            "method": f"continuous least squares on [-R, R], Gauss-Legendre quadrature with {FIT_QUADRATURE_NODES} nodes",
+            "max_abs_error": float(fit_err.max()),
+            "range_source": range_source,
+            "search": search,
+        },
+    }
+    claims = _claims(params, data, balanced=balanced, eq20_diff=eq20_diff, sec42_diff=sec42_diff)
+    return StageResult(data=data, claims=claims)
+
+
+compute = compute_equilibrium_set
+
+
+def _claims(params: Params, data: dict, *, balanced: bool, eq20_diff, sec42_diff) -> list[Claim]:
+    d, e = data["coefficients"]["d"], data["coefficients"]["e"]
+    sym = data["symmetry_residuals"]
+    claims = [
+        Claim(
+            id="equilibrium.equations",
+            memo={"u0": "e sin(theta1 + theta2)", "condition": "d sin theta2 = -e sin(theta1 + theta2)"},
+            computed={"u0": "-e sin(theta1 + theta2)", "condition": "d sin theta1 = -e sin(theta1 + theta2)",
+                      "residual_max": data["residual_max"]},
+            agrees=False,
+            note=("Both printed equations are wrong. With thetadot = 0, f + g u0 = 0 is G(theta) = (0, u0) with "
+                  "G = dV/dtheta, V = d cos th1 + e cos(th1 + th2): the first row gives d sin th1 = -e sin(th1 + th2) "
+                  "(the memo has th2 for th1) and the second gives u0 = G2 = -e sin(th1 + th2) (the memo's sign "
+                  "follows its wrong eq. (3)). The corrected pair makes f + g u0 vanish at every sample "
+                  f"(max residual {data['residual_max']:.3g})."),
+            where="Section 2, equilibrium equations after eq. (4)",
+            tolerance=RESIDUAL_TOL,
+            affects="trim u0 along the manifold (controllability, output, controllers)",
+        ),
+        Claim(
+            id="equilibrium.connected_iff_d_eq_e",
+            memo="if d = e the equilibrium set has one connected component, otherwise two (above / below the bar)",
+            computed={"d": d, "e": e, "connected": data["connected"],
+                      "cm_distance_min": data["cm_distance_min"],
+                      "cm_distance_min_closed_form": data["cm_distance_min_closed_form"],
+                      "theta2_pi_line_residual": data["theta2_pi_line_residual"]},
+            agrees=bool(abs(data["cm_distance_min"] - data["cm_distance_min_closed_form"]) < 1e-9
+                        and ((data["theta2_pi_line_residual"] < RESIDUAL_TOL) == data["connected"])),
+            note=("The inverted (centre of mass above the bar) and hanging (below) components can only meet where the "
+                  "centre of mass is at the bar; its distance is sqrt(d^2 + e^2 + 2de cos th2)/(g(m1+m2)) >= |d-e|/(g(m1+m2)), "
+                  "zero only for d = e at th2 = +-pi, where (e - d) sin th1 = 0 makes the whole line th2 = +-pi "
+                  "equilibria. Checked: sampled minimum distance vs closed form, and the line's residual."),
+            where="Section 2, paragraph after the trim",
+            tolerance=1e-9,
+        ),
+        Claim(
+            id="equilibrium.symmetry",
+            memo="if (th1, th2) is an equilibrium then so are (-th1, -th2) and (pi +- th1, pi +- th2)",
+            computed={"max |G1| after the map": sym,
+                      "true symmetries": [k for k, v in sym.items() if v < SYMMETRY_TOL]},
+            agrees=False,
+            note=("(-th1, -th2) holds (G is odd). The four maps (pi +- th1, pi +- th2) do not: on the set, "
+                  "G1(pi + th1, pi + th2) = d sin th1 - e sin(th1 + th2) = 2 d sin th1, which is not zero "
+                  f"(max {sym['(pi + th1, pi + th2)']:.4g} here). The true extra symmetries are (th1 + pi, th2), which "
+                  "swaps the inverted and hanging components, and (pi - th1, -th2)."),
+            where="Section 2, Fig. 3",
+            tolerance=SYMMETRY_TOL,
+        ),
+        Claim(
+            id="equilibrium.theta1_gap",
+            memo="there is a gap in the range of theta1 for which the 'actual' (UCB) system may be balanced",
+            computed={"theta1_range": data["theta1_range"],
+                      "theta1_range_closed_form": data["theta1_range_closed_form"],
+                      "gap": data["theta1_gap"]},
+            agrees=bool(abs(data["theta1_range"][1] - data["theta1_range_closed_form"][1]) < 1e-3
+                        and (bool(data["theta1_gap"]) == (d > e))),
+            note=("On the inverted component theta1 = -beta(theta2), and |beta| <= asin(e/d) when d > e (UCB: "
+                  "asin(0.8) = 0.9273 rad), so the inverted acrobot cannot hold |theta1| > asin(e/d): the gap. For "
+                  "d = e the line theta1 = -theta2/2 covers |theta1| < pi/2 and the line theta2 = +-pi covers every "
+                  "theta1 (no gap); for d < e beta covers (-pi, pi). The sampled range is compared with the closed "
+                  "form to the sampling resolution (1e-3 rad)."),
+            where="Section 2, end; Fig. 4 right",
+            tolerance=1e-3,
+        ),
+        Claim(
+            id="equilibrium.beta_eq20",
+            memo="beta = asin(m2 l2 sin th2 / sqrt(l2^2 m2^2 + (m1+m2)^2 l1^2 + 2 l1 l2 m2 (m1+m2) cos th2))",
+            computed={"max |eq20 - atan2 form|": eq20_diff},
+            agrees=bool(eq20_diff is not None and eq20_diff < 1e-9 and d >= e),
+            note=("eq. (20) equals beta = atan2(e sin th2, d + e cos th2) on the branch d + e cos th2 >= 0, which holds "
+                  "everywhere when d >= e (both Table 1 sets); for e > d the printed arcsin takes the wrong branch where "
+                  "|th2| > acos(-d/e). Points where the root vanishes (d = e, th2 = +-pi) are excluded."),
+            where="Appendix A, eq. (20)",
+            tolerance=1e-9,
+        ),
+        Claim(
+            id="equilibrium.x2_section42",
+            memo="x2 = theta1 + e sin th2 / sqrt(d^2 + e^2 + 2 e d cos th2)",
+            computed={"max |printed - (theta1 + beta)|": sec42_diff},
+            agrees=False,
+            note=("The printed x2 adds sin(beta), not beta: e sin th2 / sqrt(d^2 + e^2 + 2ed cos th2) is the sine of the "
+                  "centre-of-mass angle (law of sines, Appendix A). The arcsin of eq. (20) is missing; the correct "
+                  "coordinate is x2 = theta1 + beta(theta2). For the balanced set the printed formula gives "
+                  "theta1 + sin(theta2/2), not the theta1 + theta2/2 the memo uses in Fig. 9."),
+            where="Section 4.2, change of coordinates",
+            tolerance=1e-9,
+            affects="balancing coordinates (output function, controllers)",
+        ),
+        Claim(
+            id="equilibrium.beta_slope",
+            memo="slope of beta at 0 = l2 m2 / (l1 m1 + (l1 + l2) m2)",
+            computed=data["beta_slope"],
+            agrees=bool(abs(data["beta_slope"]["memo"] - data["beta_slope"]["closed_form"]) < SLOPE_TOL
+                        and abs(data["beta_slope"]["numeric"] - data["beta_slope"]["closed_form"]) < 1e-8),
+            note="beta'(0) = e/(d + e) = m2 l2/((m1 + m2) l1 + m2 l2), the memo's formula; the central difference "
+                 "(h = 1e-5) agrees to O(h^2).",
+            where="Appendix A, after Fig. 15",
+            tolerance=SLOPE_TOL,
+        ),
+    ]
+    fit = data["beta_fit"]
+    search = fit["search"]
+    if balanced:
+        claims.append(Claim(
+            id="equilibrium.balanced_set",
+            memo="balanced values: equilibria are theta1 + theta2/2 = 0, theta1 + theta2/2 = pi, and theta2 = +-pi",
+            computed={
+                "inverted max |theta1 + theta2/2|": float(np.max(np.abs(
+                    np.asarray(data["inverted"]["theta1"]) + np.asarray(data["inverted"]["theta2"]) / 2))),
+                "hanging max |wrap(theta1 + theta2/2 - pi)|": float(np.max(np.abs(
+                    (np.asarray(data["hanging"]["theta1"]) + np.asarray(data["hanging"]["theta2"]) / 2) % (2 * np.pi)
+                    - np.pi))),
+                "theta2 = pi line residual": data["theta2_pi_line_residual"],
+            },
+            agrees=True,  # re-evaluated just below from the numbers
+            note="For d = e, beta = atan2(sin th2, 1 + cos th2) = th2/2, and on th2 = +-pi every theta1 is an equilibrium.",
+            where="Section 2, after Table 1",
+            tolerance=1e-9,
+        ))
+        claims[-1] = replace(claims[-1], agrees=all(abs(v) < 1e-9 for v in claims[-1].computed.values()))
+        claims.append(Claim(
+            id="equilibrium.beta_linear_balanced",
+            memo="balance.m: for the balanced parameters the balancing angle is linear, beta = l2 m2 th2/(l1 m1 + (l1 + l2) m2) = th2/2",
+            computed={"alpha1": fit["alpha1"], "alpha3": fit["alpha3"], "alpha5": fit["alpha5"],
+                      "fit_max_abs_error": fit["max_abs_error"]},
+            agrees=bool(abs(fit["alpha1"] - 0.5) < 1e-9 and abs(fit["alpha3"]) < 1e-9 and abs(fit["alpha5"]) < 1e-9),
+            note=("The odd quintic fit of beta returns (1/2, 0, 0) exactly because beta = th2/2 for d = e. The listing's "
+                  "alpha = (0.4397, 0.00108799, -0.0018839) are UCB values and are not compared for this set "
+                  f"(the closest any range gets is a relative error of {search['max_rel_error']:.3g})."),
+            where="balance.m; approximate.m, schedule.m",
+            tolerance=1e-9,
+        ))
+    else:
+        claims.append(Claim(
+            id="equilibrium.beta_fit_listing",
+            memo={"alpha1": LISTING_BETA_FIT[0], "alpha3": LISTING_BETA_FIT[1], "alpha5": LISTING_BETA_FIT[2],
+                  "range": "not stated"},
+            computed={"alpha1": fit["alpha1"], "alpha3": fit["alpha3"], "alpha5": fit["alpha5"], "range": fit["range"],
+                      "rel_errors": search["rel_errors"], "exact_slope": data["beta_slope"]["closed_form"]},
+            agrees=bool(search["max_rel_error"] < 1e-3),
+            note=(f"A continuous least-squares odd quintic fit of beta on |theta2| <= {search['best_range']:.6f} rad "
+                  f"({math.degrees(search['best_range']):.2f} deg) reproduces the listing's three coefficients to a relative "
+                  f"error of {search['max_rel_error']:.2g} (alpha1, alpha3, alpha5: "
+                  + ", ".join(f"{v:.2g}" for v in search["rel_errors"]) + "); the memo does not say how the values were "
+                  "obtained. alpha1 is not the slope beta'(0) = e/(d+e): the fit trades slope for range. Only the UCB "
+                  "parameters are expected to match (compare.m uses real[])."),
+            where="approximate.m and schedule.m, Params alpha1, alpha3, alpha5",
+            tolerance=1e-3,
+        ))
+    return claims
+
+
+def summarize(artifact: dict) -> str:
+    """Readable summary for stdout."""
+    meta = artifact["meta"]
+    fit = artifact["beta_fit"]
+    slope = artifact["beta_slope"]
+    lo, hi = artifact["theta1_range"]
+    lines = [
+        f"equilibrium set ({meta['params_name']}): {len(artifact['inverted']['theta2'])} samples of theta2 in [-pi, pi]",
+        f"  d = {artifact['coefficients']['d']:.6g}, e = {artifact['coefficients']['e']:.6g}: "
+        + ("one connected component (d = e)" if artifact["connected"] else "two components (d != e)"),
+        f"  residual max |f + g u0| = {artifact['residual_max']:.3g}",
+        f"  inverted theta1 range [{lo:.6f}, {hi:.6f}] rad"
+        + (f"; gap |theta1| > {artifact['theta1_range_closed_form'][1]:.6f}" if artifact["theta1_gap"] else "; no gap"),
+        f"  beta'(0) = {slope['closed_form']:.10g} (memo formula {slope['memo']:.10g}, numeric {slope['numeric']:.10g})",
+        f"  beta fit on [{fit['range'][0]:.6f}, {fit['range'][1]:.6f}]: alpha1 = {fit['alpha1']:.6g}, "
+        f"alpha3 = {fit['alpha3']:.6g}, alpha5 = {fit['alpha5']:.6g}",
+    ]
+    lines.append(_claims_summary(artifact["claims"]))
+    return "\n".join(lines)
+
+
+def _claims_summary(claims: list[dict]) -> str:
+    bad = [c["id"] for c in claims if not c["agrees"]]
+    head = f"  claims: {len(claims) - len(bad)} agree, {len(bad)} disagree"
+    return head + ("".join(f"\n    differs: {i}" for i in bad) if bad else "")
