@@ -1,16 +1,59 @@
-"""The report command (filled in by the report issue)."""
+"""The report command: run every stage the report needs (cached), write reports/<set>/.
+
+Import-light: matplotlib, jinja2 and WeasyPrint are imported inside the command only.
+
+Exit codes: 0 when the report was written, also when some stages are not implemented
+yet (their sections show "not available" and stderr lists them); 3 when a stage failed
+for a real reason (the report is still written, with the failure in its box); 2 for a
+bad option or parameter file (nothing written).
+"""
 
 from __future__ import annotations
 
+from pathlib import Path
+from typing import Optional
+
 import typer
 
-from acrobotctl.cli.common import err
-from acrobotctl.errors import EXIT_STAGE
+from acrobotctl.cli.common import ForceOpt, ParamsOpt, QuietOpt, ResultsOpt, err, handle_errors
+from acrobotctl.errors import EXIT_OK, EXIT_STAGE
 
 
 def register(app: typer.Typer) -> None:
-    @app.command("report", context_settings={"ignore_unknown_options": True, "allow_extra_args": True})
-    def report():
-        """HTML and PDF report with every figure and table of the memo (not implemented yet)."""
-        err("error: 'report' is not implemented yet (issue 5: the report)")
-        raise typer.Exit(EXIT_STAGE)
+    @app.command("report")
+    @handle_errors
+    def report(params: str = ParamsOpt,
+               out: Optional[Path] = typer.Option(None, "--out", help="Output folder (default reports/<params-name>/)."),
+               formats: str = typer.Option("html,pdf", "--format",
+                                           help="Comma-separated: html, pdf (figures/ and tables/ are always written)."),
+               results: Path = ResultsOpt, force: bool = ForceOpt, quiet: bool = QuietOpt):
+        """HTML and PDF report with every figure and table of the memo, and its errata."""
+        from acrobotctl.config import load_params
+        from acrobotctl.report.build import build_report
+
+        fmt = tuple(f.strip() for f in formats.split(",") if f.strip())
+        p = load_params(params)
+        log = (lambda m: None) if quiet else err
+        log(f"report {p.name}: running stages (results in {results})")
+        result = build_report(p, out=out, results=results, formats=fmt, force=force, log=log)
+        computed = sum(o.state == "computed" for o in result.outcomes)
+        reused = sum(o.state == "reused" for o in result.outcomes)
+        failed = result.failed
+        not_impl = [o for o in result.outcomes if o.state == "not implemented"]
+        unavailable = result.unavailable_items()
+        if not quiet:
+            for item_id, u in unavailable:
+                err(f"  missing: {item_id} ({'FAILED' if u.failed else 'not available'}: {u.what})")
+            wrote = ", ".join(["report.html"] * ("html" in fmt) + ["report.pdf"] * ("pdf" in fmt))
+            err(f"wrote {result.out}/ ({wrote + '; ' if wrote else ''}{len(result.figures)} figures, "
+                f"{len(result.tables)} tables)")
+            err(f"{computed} stages computed, {reused} reused from cache, {len(not_impl)} not implemented, "
+                f"{len(failed)} failed; {len(unavailable)} figures/tables not available")
+        if result.any_failure:
+            for o in failed:
+                err(f"error: {o.params_name}/{o.artifact_name}: {o.reason}")
+            for item_id, u in unavailable:
+                if u.failed and not failed:
+                    err(f"error: {item_id}: {u.reason}")
+            raise typer.Exit(EXIT_STAGE)
+        raise typer.Exit(EXIT_OK)

@@ -1,0 +1,459 @@
+"""Build the report: run the stages (cached), draw the figures, write the tables, render, swap into place.
+
+What the report contains, section by section, is decided here (:func:`plan_sections`);
+what a figure or table looks like is in figures.py / tables.py; how it becomes HTML
+and PDF is in render.py.
+
+Missing stages. Each stage is run on its own; when it raises, every figure and table
+that needs it shows a "not available: <why>" box and the rest of the report is still
+written. The outcome of each stage is one of
+
+* ``computed`` / ``reused``: the artifact is there;
+* ``not implemented``: the stage raised :class:`~acrobotctl.errors.NotImplementedStage`
+  (its issue has not landed). This is not a failure of the report: the command lists
+  the missing sections on stderr and exits 0;
+* ``failed``: any other error (a StageError, a ConfigError in a stage's options, an
+  artifact without a key the report reads, or an unexpected exception in a stage).
+  The report is still written, and the command exits 3 (stage failure) so that CI and
+  scripts notice.
+
+Atomic output: everything is written into a temporary folder beside the target
+(``.<name>.tmp-XXXX``) and swapped in at the end (old folder renamed aside, new one
+renamed into place, old one deleted), so a run that fails half-way never leaves a
+half-written report; the previous report stays.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+from acrobotctl.config import Params, load_params
+from acrobotctl.errors import AcrobotctlError, NotImplementedStage
+from acrobotctl.report import tables as T
+
+MEMO_SETS = ("balanced", "ucb")  # the two columns of Table 1, in the memo's order (left, right)
+FORMATS = ("html", "pdf")
+
+
+@dataclass
+class Outcome:
+    """What happened to one stage run (artifact or the reason there is none)."""
+
+    stage: str
+    artifact_name: str
+    params_name: str
+    state: str  # computed | reused | not implemented | failed
+    artifact: dict | None = None
+    reason: str = ""
+
+    @property
+    def ok(self) -> bool:
+        return self.artifact is not None
+
+
+@dataclass
+class Unavailable:
+    what: str
+    reason: str
+    failed: bool
+
+
+@dataclass
+class FigureItem:
+    id: str
+    number: str  # memo figure number, "" for figures of our own
+    title: str
+    caption: str
+    differs: str
+    file: str = ""  # relative path, set when written
+    unavailable: Unavailable | None = None
+
+
+@dataclass
+class TableItem:
+    table: T.Table | None
+    id: str
+    title: str
+    unavailable: Unavailable | None = None
+
+
+@dataclass
+class Section:
+    id: str
+    title: str
+    memo_ref: str
+    intro: str = ""
+    items: list[Any] = field(default_factory=list)  # FigureItem | TableItem, in display order
+    facts: list[tuple[str, str]] = field(default_factory=list)
+
+
+@dataclass
+class ReportResult:
+    out: Path
+    params: Params
+    outcomes: list[Outcome]
+    sections: list[Section]
+    formats: tuple[str, ...]
+    figures: list[str]
+    tables: list[str]
+
+    @property
+    def failed(self) -> list[Outcome]:
+        return [o for o in self.outcomes if o.state == "failed"]
+
+    @property
+    def missing(self) -> list[Outcome]:
+        return [o for o in self.outcomes if not o.ok]
+
+    def unavailable_items(self) -> list[tuple[str, Unavailable]]:
+        out = []
+        for s in self.sections:
+            for it in s.items:
+                if it.unavailable is not None:
+                    out.append((it.id, it.unavailable))
+        return out
+
+    @property
+    def any_failure(self) -> bool:
+        return bool(self.failed) or any(u.failed for _, u in self.unavailable_items())
+
+
+class Collector:
+    """Runs stages for one parameter set through its own Runner and records each outcome."""
+
+    def __init__(self, params: Params, results: Path, force: bool, log: Callable[[str], None]):
+        from acrobotctl.pipeline import Runner, Store
+
+        self.params = params
+        self.log = log
+        self.runner = Runner(params=params, store=Store(Path(results), params.name), force=force,
+                             log=lambda m: log(f"  {params.name}/{m}"))
+        self.outcomes: dict[tuple[str, str], Outcome] = {}
+
+    def get(self, stage: str, options: dict | None = None) -> Outcome:
+        from acrobotctl.pipeline import artifact_name, normalize_options
+
+        options = options or {}
+        try:
+            art_name = artifact_name(stage, normalize_options(stage, options))
+        except Exception:  # options rejected: reported below by run()
+            art_name = stage
+        key = (stage, art_name)
+        if key in self.outcomes:
+            return self.outcomes[key]
+        n_computed, n_reused = len(self.runner.computed), len(self.runner.reused)
+        try:
+            artifact = self.runner.run(stage, options)
+        except NotImplementedStage as exc:
+            out = Outcome(stage, art_name, self.params.name, "not implemented", reason=str(exc))
+            self.log(f"  {self.params.name}/{art_name}: not available ({exc})")
+        except AcrobotctlError as exc:
+            out = Outcome(stage, art_name, self.params.name, "failed", reason=str(exc))
+            self.log(f"  {self.params.name}/{art_name}: FAILED: {exc}")
+        except Exception as exc:  # a bug in a stage must not take the whole report down
+            out = Outcome(stage, art_name, self.params.name, "failed",
+                          reason=f"internal error in stage {stage}: {type(exc).__name__}: {exc}")
+            self.log(f"  {self.params.name}/{art_name}: FAILED (internal error): {type(exc).__name__}: {exc}")
+        else:
+            state = "computed" if art_name in self.runner.computed[n_computed:] else "reused"
+            if state == "reused" and art_name not in self.runner.reused[n_reused:]:
+                state = "reused"  # served from the runner's in-process memo
+            out = Outcome(stage, art_name, self.params.name, state, artifact=artifact)
+        self.outcomes[key] = out
+        return out
+
+
+def simulate_options(scenario: str) -> dict:
+    return {"scenario": scenario, "controller": "all"}
+
+
+def _why(outcomes: list[Outcome]) -> Unavailable:
+    bad = list({(o.params_name, o.artifact_name): o for o in outcomes if not o.ok}.values())
+    failed = any(o.state == "failed" for o in bad)
+    reason = "; ".join(f"{o.params_name}/{o.artifact_name}: {o.reason}" for o in bad)
+    return Unavailable(", ".join(f"{o.params_name}/{o.artifact_name}" for o in bad), reason, failed)
+
+
+def comparison_sets(params: Params) -> list[Params]:
+    """The sets drawn side by side in Figs. 4 and 6: the memo's two (balanced left, ucb right), and this
+    set first when it is neither."""
+    others = []
+    for name in MEMO_SETS:
+        if name == params.name:
+            others.append(params)
+        else:
+            others.append(load_params(name))
+    if params.name not in MEMO_SETS:
+        others.insert(0, params)
+    return others
+
+
+def figure(item: FigureItem, needs: list[Outcome], draw: Callable[[], Any], out_dir: Path) -> FigureItem:
+    """Draw and save one figure, or record why it is not available."""
+    from acrobotctl.report import figures as F
+
+    if any(not o.ok for o in needs):
+        item.unavailable = _why(needs)
+        return item
+    try:
+        fig = draw()
+    except T.MissingData as exc:
+        item.unavailable = Unavailable(item.id, str(exc), failed=True)
+        return item
+    except Exception as exc:  # an artifact shaped differently than documented: show it, fail the run
+        item.unavailable = Unavailable(item.id, f"cannot draw from the artifact: {type(exc).__name__}: {exc}", True)
+        return item
+    rel = f"figures/{item.id}.svg"
+    F.save_svg(fig, out_dir / rel)
+    item.file = rel
+    return item
+
+
+def table(table_id: str, title: str, needs: list[Outcome], build: Callable[[], T.Table | None]) -> TableItem | None:
+    if any(not o.ok for o in needs):
+        return TableItem(None, table_id, title, _why(needs))
+    try:
+        t = build()
+    except T.MissingData as exc:
+        return TableItem(None, table_id, title, Unavailable(table_id, str(exc), failed=True))
+    except Exception as exc:  # an artifact shaped differently than documented: show it, fail the run
+        return TableItem(None, table_id, title, Unavailable(
+            table_id, f"cannot build the table from the artifact: {type(exc).__name__}: {exc}", True))
+    if t is None:
+        return None
+    return TableItem(t, t.id, t.title)
+
+
+def scenario_figure_id(name: str, figure_no: str) -> str:
+    return f"fig{int(figure_no):02d}_{name}" if figure_no.isdigit() else f"scenario_{name}"
+
+
+def plan_sections(params: Params, get: Callable[..., Outcome], get_other: Callable[[Params, str], Outcome],
+                  out_dir: Path) -> list[Section]:
+    """Run what each section needs and build its figures and tables (in memo order)."""
+    from acrobotctl.report import figures as F
+
+    eq = get("equilibrium")
+    ctrb = get("controllability")
+    exact = get("exact-check")
+    output = get("output")
+    synth = get("synthesize")
+    sims = [(name, sc, get("simulate", simulate_options(name))) for name, sc in params.scenarios.items()]
+    roa = get("roa")
+    sets = comparison_sets(params)
+    eq_sets = [(p, eq if p is params else get_other(p, "equilibrium")) for p in sets]
+    ctrb_sets = [(p, ctrb if p is params else get_other(p, "controllability")) for p in sets]
+    names: list[str] = []
+    if synth.ok:
+        names = T.controller_names(synth.artifact)
+    for _, _, s in sims:
+        if s.ok and isinstance(s.artifact.get("controllers"), dict):
+            names += list(s.artifact["controllers"])
+    names = list(dict.fromkeys(names))
+    set_names = " and ".join(p.name for p in sets)
+
+    sections: list[Section] = []
+
+    s = Section("system", "System description", "Section 2, Table 1, Fig. 1")
+    s.items.append(table("table01_parameters", "Table 1: acrobot parameters", [],
+                         lambda: T.parameters_table([params] + [p for p in sets if p is not params])))
+    s.items.append(figure(FigureItem(
+        "fig01_acrobot", "1", "The acrobot",
+        "Links, joints, point masses and the angle conventions, drawn to scale from the parameters. θ1 is the "
+        "angle of link 1 from the upright vertical, θ2 the angle of link 2 relative to link 1; the hip torque τ "
+        "acts between the links. Positions: p1 = l1 (sin θ1, cos θ1), p2 = p1 + l2 (sin(θ1+θ2), cos(θ1+θ2)).",
+        "The memo's Fig. 1 is a sketch of a gymnast; this is a to-scale drawing of the point-mass model "
+        "(masses drawn with areas proportional to m1, m2)."), [], lambda: F.fig_acrobot(params), out_dir))
+    sections.append(s)
+
+    s = Section("equilibrium", "Equilibrium set", "Section 2, Figs. 2 and 4")
+    if eq.ok:
+        rng = eq.artifact.get("theta1_range")
+        if rng is not None:
+            s.facts.append(("θ1 range over which the inverted acrobot can balance [rad]", T.format_value(rng)))
+        if eq.artifact.get("theta1_gap"):
+            s.facts.append(("θ1 gap (no inverted equilibrium) [rad]", T.format_value(eq.artifact["theta1_gap"])))
+    s.items.append(figure(FigureItem(
+        "fig02_poses", "2", "Motion along the inverted equilibrium manifold",
+        "Equilibrium poses with the centre of mass (+) above the pivot, for evenly spaced θ2 of the inverted "
+        "component of the equilibrium artifact.",
+        "The memo draws a swing-up-like sequence by hand; here the poses are computed equilibria of this set."),
+        [eq], lambda: F.fig_poses(params, eq.artifact), out_dir))
+    s.items.append(figure(FigureItem(
+        "fig04_equilibria", "4", "Equilibrium sets",
+        f"Equilibria (θ1, θ2) with zero velocity for {set_names}: the inverted component (centre of mass above "
+        "the bar) and the hanging one; the shaded band is the θ1 range of the inverted component.",
+        "Same content as the memo (balanced left, ucb right); θ1 is wrapped to [-π, π]."),
+        [o for _, o in eq_sets], lambda: F.fig_equilibria([(p, o.artifact) for p, o in eq_sets]), out_dir))
+    sections.append(s)
+
+    s = Section("linearization", "Linearization about the upright point", "Section 3.1, Fig. 6")
+    s.items.append(table("linearization", "Linearization", [ctrb], lambda: T.linearization_table(ctrb.artifact)))
+    s.items.append(table("transfer_function", "Transfer function", [ctrb],
+                         lambda: T.transfer_function_table(ctrb.artifact)))
+    s.items.append(figure(FigureItem(
+        "fig06_ctrb_det", "6", "Determinant of the controllability matrix versus θ2",
+        f"det [b, Ab, A²b, A³b] of the Jacobian linearization at each point of the inverted equilibrium manifold, "
+        f"{set_names}; dashed red lines: where it vanishes.",
+        "Same content as the memo (balanced left, ucb right)."),
+        [o for _, o in ctrb_sets], lambda: F.fig_ctrb_det([(p, o.artifact) for p, o in ctrb_sets]), out_dir))
+    sections.append(s)
+
+    s = Section("exact", "Feedback linearization: involutivity", "Section 3.2, eq. (8), exact.m")
+    s.items.append(table("involutivity", "Involutivity determinants", [exact],
+                         lambda: T.involutivity_table(exact.artifact)))
+    sections.append(s)
+
+    s = Section("output", "The artificial output function", "Section 4.3, output.m")
+    if output.ok and output.artifact.get("h"):
+        s.facts.append(("h(x)", str(output.artifact["h"])))
+    s.items.append(table("output_function", "Output function", [output],
+                         lambda: T.output_function_table(output.artifact)))
+    sections.append(s)
+
+    s = Section("controllers", "Controllers", "Section 5, linear.m, schedule.m, approximate.m")
+    s.items.append(table("controllers", "Controller gains and closed-loop poles", [synth],
+                         lambda: T.controller_table(synth.artifact)))
+    item = table("controller_approximations", "Approximations", [synth],
+                 lambda: T.controller_terms_table(synth.artifact))
+    if item is not None:
+        s.items.append(item)
+    sections.append(s)
+
+    stab = [(n, sc, o) for n, sc, o in sims if sc.amplitude == 0]
+    track = [(n, sc, o) for n, sc, o in sims if sc.amplitude != 0]
+
+    s = Section("stability", "Stabilization", "Section 5.1, Figs. 9 and 10")
+    for name, sc, o in stab:
+        s.items.append(figure(FigureItem(
+            scenario_figure_id(name, sc.figure), sc.figure, f"Stability comparison ({name})",
+            f"{sc.description or name}: x1 = θ2 (left) and the centre-of-mass angle x2 = θ1 + β(θ2) (right) "
+            f"under each controller; x0 = {T.format_value(list(sc.x0))}.",
+            "x2 uses the exact β(θ2) of eq. (20) (θ2/2 for balanced, as the memo's caption says); a diverged run "
+            "ends with ×."), [o, eq], lambda o=o: F.fig_stability(o.artifact, eq.artifact, names), out_dir))
+    s.items.append(figure(FigureItem(
+        "fig10_roa", "10", "Region of attraction (θ̇ = 0 slice)",
+        "Left: the 16-ray bisection of attraction.m (radius where each ray stops being stable, joined into a "
+        "polygon; area in the legend). Other panels: the dense map per controller (green converged, red "
+        "diverged, yellow undecided) with that controller's polygon (dashed) and the inverted manifold (dotted).",
+        "The memo shows the linear and nonlinear polygons only; the gain-scheduled controller and the dense maps "
+        "are added."), [roa], lambda: F.fig_roa(roa.artifact, eq.artifact if eq.ok else None, names), out_dir))
+    s.items.append(table("roa_rays", "Region of attraction: radius per ray", [roa],
+                         lambda: T.roa_rays_table(roa.artifact)))
+    s.items.append(table("roa_areas", "Region of attraction: areas", [roa], lambda: T.roa_area_table(roa.artifact)))
+    sections.append(s)
+
+    s = Section("tracking", "Tracking", "Sections 5.2-5.3, Figs. 11-13")
+    for name, sc, o in track:
+        s.items.append(figure(FigureItem(
+            scenario_figure_id(name, sc.figure), sc.figure, f"Tracking comparison ({name}, ω = {sc.omega:g} rad/s)",
+            f"{sc.description or name}. Upper: the output ξ1 = h(x) of Section 4.3 and the reference "
+            f"y_d = {sc.amplitude:g} sin({sc.omega:g} t){' + ' + format(sc.offset, 'g') if sc.offset else ''}; "
+            "lower: the error y − y_d.",
+            "Same quantities as the memo; all three controllers are shown (the memo's figure legends are not in "
+            "the OCR text)."), [o], lambda o=o: F.fig_tracking(o.artifact, names), out_dir))
+    s.items.append(table("metrics", "Stability and tracking metrics", [o for _, _, o in sims],
+                         lambda: T.metrics_table([(n, dict(o.artifact, figure=sc.figure)) for n, sc, o in sims])))
+    sections.append(s)
+
+    s = Section("beta", "Balancing coordinates", "Appendix A, eq. (20), Fig. 15")
+    if eq.ok:
+        if eq.artifact.get("beta_slope") is not None:
+            s.facts.append(("β'(0) (memo: l2 m2 / (l1 m1 + (l1 + l2) m2))", T.format_value(eq.artifact["beta_slope"])))
+        fit = eq.artifact.get("beta_fit")
+        if isinstance(fit, dict):
+            s.facts.append(("odd quintic fit α1, α3, α5 (range)", T.format_value(
+                [fit.get("alpha1"), fit.get("alpha3"), fit.get("alpha5")]) + f" ({T.format_value(fit.get('range'))})"))
+    s.items.append(figure(FigureItem(
+        "fig15_beta", "15", f"β versus θ2 ({params.name})",
+        "The centre-of-mass offset β(θ2) of eq. (20) (σ = θ1 + β), its slope at 0, our odd quintic least-squares "
+        "fit" + (" and the polynomial of the listings (0.4397 θ2 + 0.00108799 θ2³ − 0.0018839 θ2⁵)"
+                 if params.name == "ucb" else "") + "; right: polynomial minus β.",
+        "The memo plots β for ucb only; the fit-error panel is added." if params.name == "ucb" else
+        "The memo's Fig. 15 is for ucb; this is the same plot for this parameter set."),
+        [eq], lambda: F.fig_beta(params, eq.artifact), out_dir))
+    sections.append(s)
+
+    own = [eq, ctrb, exact, output, synth] + [o for _, _, o in sims] + [roa]
+    others = [o for _, o in eq_sets + ctrb_sets if o not in own]
+    claim_arts = {f"{o.params_name}/{o.artifact_name}": o.artifact for o in own + others if o.ok}
+    s = Section("errata", "Errata and reproduced results", "all sections")
+    s.intro = ("Every claim recorded by the stages: a result the memo prints beside what we computed. "
+               "Claims of stages that are not available are missing from both tables.")
+    s.items.append(table("errata", "Errata", [], lambda: T.errata_table(claim_arts)))
+    s.items.append(table("reproduced", "Reproduced", [], lambda: T.reproduced_table(claim_arts)))
+    sections.append(s)
+    return sections
+
+
+def _swap_into_place(tmp: Path, out: Path) -> None:
+    old = None
+    if out.exists():
+        old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
+        os.replace(out, old / out.name)
+    os.replace(tmp, out)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def build_report(params: Params | str, *, out: Path | None = None, results: Path = Path("results"),
+                 formats: tuple[str, ...] = FORMATS, force: bool = False,
+                 log: Callable[[str], None] = lambda m: None, template_dir: Path | None = None) -> ReportResult:
+    """Run the stages, write figures/, tables/, report.html and report.pdf into ``out`` atomically."""
+    from acrobotctl.report import render
+
+    if isinstance(params, str):
+        params = load_params(params)
+    out = Path(out) if out is not None else Path("reports") / params.name
+    bad = [f for f in formats if f not in FORMATS]
+    if bad:
+        from acrobotctl.errors import ConfigError
+
+        raise ConfigError(f"--format: unknown format '{bad[0]}' (choose from {', '.join(FORMATS)})")
+    own = Collector(params, results, force, log)
+    others: dict[str, Collector] = {}
+
+    def get_other(p: Params, stage: str) -> Outcome:
+        if p.name not in others:
+            others[p.name] = Collector(p, results, force, log)
+        return others[p.name].get(stage)
+
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it 0700; the report is an ordinary folder
+    try:
+        (tmp / "figures").mkdir()
+        (tmp / "tables").mkdir()
+        sections = plan_sections(params, own.get, get_other, tmp)
+        tables_written = []
+        for s in sections:
+            for it in s.items:
+                if isinstance(it, TableItem) and it.table is not None:
+                    (tmp / "tables" / f"{it.id}.csv").write_text(T.to_csv(it.table), encoding="utf-8", newline="\n")
+                    (tmp / "tables" / f"{it.id}.md").write_text(T.to_markdown(it.table), encoding="utf-8",
+                                                                 newline="\n")
+                    tables_written.append(it.id)
+        outcomes = list(own.outcomes.values()) + [o for c in others.values() for o in c.outcomes.values()]
+        result = ReportResult(out, params, outcomes, sections, tuple(formats),
+                              figures=[it.file for s in sections for it in s.items
+                                       if isinstance(it, FigureItem) and it.file],
+                              tables=tables_written)
+        html = render.render_html(result, template_dir=template_dir)
+        if "html" in formats or "pdf" in formats:
+            (tmp / "report.html").write_text(html, encoding="utf-8", newline="\n")
+        if "pdf" in formats:
+            render.write_pdf(tmp / "report.html", tmp / "report.pdf")
+        if "html" not in formats:
+            (tmp / "report.html").unlink()
+        _swap_into_place(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return result

@@ -1,0 +1,473 @@
+"""Artifact -> matplotlib Figure, for the memo's Figs. 1, 2, 4, 6, 9-13 and 15, and the SVG writer.
+
+Style, fixed here for every figure: the Agg backend; 9 pt text; figures 6.5 in
+wide (the text width of an A4 page with 2 cm margins, so they are shown at
+100 % in the PDF); axis labels with units; one colour and one line style per
+controller throughout (:data:`CONTROLLER_STYLE`; the linear controller is dashed,
+as in attraction.m); parameter sets always in the order balanced, ucb, others.
+
+Byte stability: SVG is written with ``svg.hashsalt`` fixed (clip-path and glyph
+ids), ``svg.fonttype = 'path'`` (text as outlines: no dependence on the viewer's
+fonts) and metadata ``Date = None``; the same data give the same bytes.
+
+Every figure function only reads artifacts (dicts) and Params (for the geometry
+of Fig. 1); it raises :class:`~acrobotctl.report.tables.MissingData` when a key is
+absent.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Iterable
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from acrobotctl.report.tables import MissingData, need, polygon_area  # noqa: E402
+
+WIDTH_IN = 6.5  # text width of A4 with 2 cm margins (170 mm)
+
+RC = {
+    "font.size": 9,
+    "axes.titlesize": 9,
+    "axes.labelsize": 9,
+    "legend.fontsize": 8,
+    "xtick.labelsize": 8,
+    "ytick.labelsize": 8,
+    "lines.linewidth": 1.4,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "svg.hashsalt": "acrobotctl-report",
+    "svg.fonttype": "path",
+    "figure.dpi": 100,
+    "savefig.bbox": "tight",
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+}
+
+# One colour and line style per controller, in every figure (tab10 colours; colour-blind-safe pairs).
+CONTROLLER_STYLE: dict[str, dict[str, Any]] = {
+    "linear": {"color": "#1f77b4", "linestyle": "--", "label": "linear"},
+    "schedule": {"color": "#ff7f0e", "linestyle": "-.", "label": "gain-scheduled"},
+    "nonlinear": {"color": "#2ca02c", "linestyle": "-", "label": "nonlinear"},
+}
+EXTRA_COLOURS = ("#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf")
+REFERENCE_STYLE = {"color": "0.25", "linestyle": ":", "linewidth": 1.2, "label": "reference y_d"}
+SET_COLOURS = {"balanced": "#444444", "ucb": "#7b3294"}
+
+
+def controller_style(name: str, all_names: Iterable[str] = ()) -> dict[str, Any]:
+    """Style of a controller; names beyond the three of the memo get extra colours in sorted-name order."""
+    if name in CONTROLLER_STYLE:
+        return dict(CONTROLLER_STYLE[name])
+    extras = sorted(n for n in set(all_names) | {name} if n not in CONTROLLER_STYLE)
+    i = extras.index(name)
+    return {"color": EXTRA_COLOURS[i % len(EXTRA_COLOURS)], "linestyle": (0, (5, 1, 1, 1, 1, 1)), "label": name}
+
+
+def ordered_controllers(names: Iterable[str]) -> list[str]:
+    known = [n for n in CONTROLLER_STYLE if n in names]
+    return known + sorted(n for n in names if n not in CONTROLLER_STYLE)
+
+
+def new_figure(height_in: float, ncols: int = 1, nrows: int = 1, **kw) -> tuple[Figure, Any]:
+    with plt.rc_context(RC):
+        fig = Figure(figsize=(WIDTH_IN, height_in), layout="constrained")
+        axes = fig.subplots(nrows, ncols, squeeze=False, **kw)
+    return fig, axes
+
+
+def save_svg(fig: Figure, path: Path) -> None:
+    """Write an SVG whose bytes depend only on the figure (fixed hash salt, no date)."""
+    with plt.rc_context(RC):
+        fig.savefig(path, format="svg", metadata={"Date": None, "Creator": "acrobotctl (matplotlib)"})
+
+
+def arr(values: Any) -> np.ndarray:
+    """JSON list (with null for NaN) -> float array."""
+    return np.array([np.nan if v is None else v for v in np.ravel(np.array(values, dtype=object))],
+                    dtype=float).reshape(np.shape(np.array(values, dtype=object)))
+
+
+def wrap(angle: np.ndarray) -> np.ndarray:
+    return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi
+
+
+def break_jumps(x: np.ndarray, y: np.ndarray, limit: float = np.pi) -> tuple[np.ndarray, np.ndarray]:
+    """Insert NaN where a wrapped curve jumps, so lines are not drawn across the plot."""
+    jumps = np.where((np.abs(np.diff(x)) > limit) | (np.abs(np.diff(y)) > limit))[0]
+    return np.insert(x, jumps + 1, np.nan), np.insert(y, jumps + 1, np.nan)
+
+
+def pi_ticks(ax, axis: str = "x", span: float = np.pi) -> None:
+    ticks = np.array([-1, -0.5, 0, 0.5, 1]) * span
+    labels = ["-π", "-π/2", "0", "π/2", "π"] if span == np.pi else [f"{t:g}" for t in ticks]
+    (ax.set_xticks if axis == "x" else ax.set_yticks)(ticks, labels)
+
+
+# --- geometry (Figs. 1, 2) -----------------------------------------------------------------------
+
+def link_points(params, theta1: float, theta2: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pivot, hip and tip positions, y up: p1 = l1 (sin th1, cos th1), p2 = p1 + l2 (sin(th1+th2), cos(th1+th2))
+    (acrobotctl/model/acrobot.py)."""
+    p0 = np.zeros(2)
+    p1 = params.l1 * np.array([math.sin(theta1), math.cos(theta1)])
+    p2 = p1 + params.l2 * np.array([math.sin(theta1 + theta2), math.cos(theta1 + theta2)])
+    return p0, p1, p2
+
+
+def _draw_acrobot(ax, params, th1, th2, *, scale_mass=True, color="k", alpha=1.0, com=True):
+    p0, p1, p2 = link_points(params, th1, th2)
+    mmax = max(params.m1, params.m2)
+    ax.plot([p0[0], p1[0], p2[0]], [p0[1], p1[1], p2[1]], color=color, lw=2.2, alpha=alpha, solid_capstyle="round",
+            zorder=2)
+    for p, m in ((p1, params.m1), (p2, params.m2)):
+        size = 60 + 140 * (m / mmax if scale_mass else 1)
+        ax.scatter([p[0]], [p[1]], s=size, color="white", edgecolor=color, linewidth=1.5, zorder=3, alpha=alpha)
+    ax.scatter([0], [0], s=30, color=color, zorder=4, marker="o")
+    if com:
+        c = (params.m1 * p1 + params.m2 * p2) / (params.m1 + params.m2)
+        ax.scatter([c[0]], [c[1]], s=40, marker="P", color="#d62728", zorder=5, alpha=alpha)
+    return p0, p1, p2
+
+
+def fig_acrobot(params) -> Figure:
+    """Fig. 1: the acrobot drawn to scale from the parameters, with the angle conventions."""
+    fig, axes = new_figure(3.6)
+    ax = axes[0, 0]
+    th1, th2 = 0.35, 0.75
+    p0, p1, p2 = _draw_acrobot(ax, params, th1, th2)
+    reach = params.l1 + params.l2
+    # bar (passive joint) and the upright reference
+    ax.plot([-0.18 * reach, 0.18 * reach], [0, 0], color="0.3", lw=4, zorder=1)
+    ax.plot([0, 0], [0, 1.05 * params.l1], color="0.5", lw=0.8, ls=":")
+    ext = p1 + 0.55 * params.l2 * (p1 - p0) / params.l1
+    ax.plot([p1[0], ext[0]], [p1[1], ext[1]], color="0.5", lw=0.8, ls=":")
+    r1 = 0.45 * params.l1
+    a = np.linspace(0, th1, 30)
+    ax.plot(r1 * np.sin(a), r1 * np.cos(a), color="#1f77b4", lw=1.2)
+    ax.annotate("θ1", (r1 * math.sin(th1 / 2), r1 * math.cos(th1 / 2)), xytext=(6, 2), textcoords="offset points",
+                color="#1f77b4")
+    r2 = 0.35 * params.l2
+    a = np.linspace(th1, th1 + th2, 30)
+    ax.plot(p1[0] + r2 * np.sin(a), p1[1] + r2 * np.cos(a), color="#ff7f0e", lw=1.2)
+    mid = th1 + th2 / 2
+    ax.annotate("θ2", (p1[0] + r2 * math.sin(mid), p1[1] + r2 * math.cos(mid)), xytext=(6, 0),
+                textcoords="offset points", color="#ff7f0e")
+    ax.annotate(f"m1 = {params.m1:g} kg (hip)\ntorque τ acts here", p1, xytext=(-95, 8), textcoords="offset points",
+                ha="right", arrowprops={"arrowstyle": "-", "color": "0.5"})
+    ax.annotate(f"m2 = {params.m2:g} kg (tip)", p2, xytext=(-14, 12), textcoords="offset points", ha="right")
+    ax.annotate(f"l1 = {params.l1:g} m", (p0 + p1) / 2, xytext=(10, -6), textcoords="offset points")
+    ax.annotate(f"l2 = {params.l2:g} m", (p1 + p2) / 2, xytext=(10, -8), textcoords="offset points")
+    ax.annotate("pivot (free joint on the bar)", (0, 0), xytext=(12, -14), textcoords="offset points")
+    ax.scatter([], [], marker="P", color="#d62728", label="centre of mass")
+    ax.legend(loc="lower left", frameon=False)
+    ax.set_aspect("equal")
+    ax.set_xlim(-1.25 * reach, 1.25 * reach)
+    ax.set_ylim(-0.25 * reach, 1.08 * reach)
+    ax.set_xlabel("horizontal position [m]")
+    ax.set_ylabel("height above the bar [m]")
+    ax.set_title(f"'{params.name}' to scale, drawn at θ1 = {th1:g} rad, θ2 = {th2:g} rad")
+    return fig
+
+
+def fig_poses(params, equilibrium: dict, n: int = 7) -> Figure:
+    """Fig. 2: poses along the inverted equilibrium manifold (centre of mass above the pivot)."""
+    inv = need(equilibrium, "inverted")
+    t2 = arr(inv["theta2"])
+    t1 = arr(inv["theta1"])
+    ok = np.isfinite(t1) & np.isfinite(t2)
+    t2, t1 = t2[ok], t1[ok]
+    lo, hi = max(t2.min(), -2.4), min(t2.max(), 2.4)
+    picks = np.linspace(lo, hi, n)
+    fig, axes = new_figure(2.4)
+    ax = axes[0, 0]
+    reach = params.l1 + params.l2
+    spacing = 1.35 * reach
+    for k, th2 in enumerate(picks):
+        th1 = float(np.interp(th2, t2, t1))
+        off = k * spacing
+        p0, p1, p2 = link_points(params, th1, th2)
+        ax.plot([off + p0[0], off + p1[0], off + p2[0]], [p0[1], p1[1], p2[1]], color="k", lw=2)
+        for p, m in ((p1, params.m1), (p2, params.m2)):
+            ax.scatter([off + p[0]], [p[1]], s=25 + 45 * m / max(params.m1, params.m2), color="white",
+                       edgecolor="k", zorder=3)
+        c = (params.m1 * p1 + params.m2 * p2) / (params.m1 + params.m2)
+        ax.scatter([off + c[0]], [c[1]], marker="P", color="#d62728", s=30, zorder=4)
+        ax.plot([off, off], [0, 1.05 * reach], color="0.6", lw=0.7, ls=":")
+        ax.plot([off - 0.2, off + 0.2], [0, 0], color="0.3", lw=3)
+        ax.text(off, -0.28 * reach, f"θ2 = {th2:.2f}\nθ1 = {th1:.2f}", ha="center", va="top", fontsize=7.5)
+    ax.set_aspect("equal")
+    ax.set_xlim(-0.8 * reach, (n - 1) * spacing + 0.8 * reach)
+    ax.set_ylim(-0.75 * reach, 1.1 * reach)
+    ax.set_yticks([0, params.l1, reach])
+    ax.set_xticks([])
+    ax.set_ylabel("height [m]")
+    ax.grid(False)
+    ax.set_title("poses along the inverted manifold (angles in rad; + marks the centre of mass, "
+                 "dotted: the vertical through the pivot)")
+    return fig
+
+
+# --- Figs. 4, 6 (both parameter sets) ------------------------------------------------------------
+
+def fig_equilibria(sets: list[tuple[Any, dict]]) -> Figure:
+    """Fig. 4: equilibrium sets in the (theta1, theta2) plane, one panel per parameter set."""
+    fig, axes = new_figure(3.2, ncols=len(sets), sharey=True)
+    for ax, (params, eq) in zip(axes[0], sets):
+        for comp, colour, label in (("inverted", "#d62728", "inverted (centre of mass above the bar)"),
+                                    ("hanging", "#1f77b4", "hanging (below)")):
+            part = need(eq, comp)
+            t1, t2 = break_jumps(wrap(arr(part["theta1"])), arr(part["theta2"]))
+            ax.plot(t1, t2, color=colour, label=label)
+        d = params.g * (params.m1 + params.m2) * params.l1
+        e = params.g * params.m2 * params.l2
+        if math.isclose(d, e, rel_tol=1e-12):
+            for s in (-1, 1):
+                ax.plot([-np.pi, np.pi], [s * np.pi, s * np.pi], color="#2ca02c", lw=2.2,
+                        label="θ2 = ±π (centre of mass on the pivot: every θ1)" if s == 1 else None)
+        rng = eq.get("theta1_range")
+        if isinstance(rng, (list, tuple)) and len(rng) == 2 and None not in rng:
+            ax.axvspan(rng[0], rng[1], color="#d62728", alpha=0.07, lw=0)
+        ax.set_xlim(-np.pi, np.pi)
+        ax.set_ylim(-np.pi * 1.05, np.pi * 1.05)
+        pi_ticks(ax, "x")
+        pi_ticks(ax, "y")
+        ax.set_xlabel("θ1 [rad]")
+        ax.set_title(f"{params.name} (d = {d:g} N m, e = {e:g} N m)")
+    axes[0, 0].set_ylabel("θ2 [rad]")
+    handles, labels = [], []
+    for ax in axes[0]:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            if lab not in labels:
+                handles.append(h)
+                labels.append(lab)
+    fig.legend(handles, labels, loc="outside lower center", ncols=min(3, len(labels)), frameon=False)
+    return fig
+
+
+def fig_ctrb_det(sets: list[tuple[Any, dict]]) -> Figure:
+    """Fig. 6: determinant of the controllability matrix along the inverted manifold versus theta2."""
+    fig, axes = new_figure(2.9, ncols=len(sets))
+    for ax, (params, ctrb) in zip(axes[0], sets):
+        man = need(ctrb, "manifold")
+        t2, det = arr(man["theta2"]), arr(man["det"])
+        ax.plot(t2, det, color=SET_COLOURS.get(params.name, "k"))
+        for z in ctrb.get("det_zeros_theta2") or []:
+            if z is not None:
+                ax.axvline(z, color="#d62728", lw=0.8, ls="--")
+        ax.axhline(0, color="0.4", lw=0.6)
+        ax.set_xlim(-np.pi, np.pi)
+        pi_ticks(ax, "x")
+        ax.set_xlabel("θ2 [rad]")
+        ax.set_title(params.name)
+    axes[0, 0].set_ylabel("det [b, Ab, A²b, A³b]  [1/(kg⁴ m⁸ s⁶)]")
+    return fig
+
+
+# --- Section 5 -----------------------------------------------------------------------------------
+
+def sim_runs(sim: dict) -> dict[str, dict]:
+    ctrls = need(sim, "controllers")
+    if not isinstance(ctrls, dict) or not ctrls:
+        raise MissingData(f"{sim.get('meta', {}).get('artifact', 'simulate')}.json: 'controllers' is empty")
+    return {n: ctrls[n] for n in ordered_controllers(ctrls)}
+
+
+def balancing_x2(theta1: np.ndarray, theta2: np.ndarray, equilibrium: dict | None) -> np.ndarray:
+    """Centre-of-mass angle x2 = theta1 + beta(theta2), beta interpolated from the equilibrium artifact's table."""
+    beta = need(equilibrium, "beta")
+    bt2, bb = arr(beta["theta2"]), arr(beta["beta"])
+    ok = np.isfinite(bt2) & np.isfinite(bb)
+    return theta1 + np.interp(theta2, bt2[ok], bb[ok])
+
+
+def _diverged_marks(ax, run: dict, t: np.ndarray, yv: np.ndarray, style: dict) -> None:
+    if run.get("status") == "diverged" and len(t):
+        ax.plot([t[-1]], [yv[-1]], marker="x", color=style["color"], ms=7, mew=2)
+
+
+def fig_stability(sim: dict, equilibrium: dict | None, all_names: Iterable[str] = ()) -> Figure:
+    """Fig. 9: x1 = theta2 and the centre-of-mass angle x2 = theta1 + beta(theta2) under each controller."""
+    runs = sim_runs(sim)
+    fig, axes = new_figure(2.9, ncols=2)
+    for name, run in runs.items():
+        st = controller_style(name, all_names)
+        t = arr(need(run, "t"))
+        x = arr(need(run, "x"))
+        ax_style = {"color": st["color"], "linestyle": st["linestyle"], "label": st["label"]}
+        axes[0, 0].plot(t, x[1], **ax_style)
+        x2 = balancing_x2(x[0], x[1], equilibrium)
+        axes[0, 1].plot(t, x2, **ax_style)
+        _diverged_marks(axes[0, 0], run, t, x[1], st)
+        _diverged_marks(axes[0, 1], run, t, x2, st)
+    axes[0, 0].set_ylabel("x1 = θ2 [rad]")
+    axes[0, 1].set_ylabel("x2 = θ1 + β(θ2) [rad]")
+    for ax in axes[0]:
+        ax.set_xlabel("time [s]")
+        ax.axhline(0, color="0.4", lw=0.6)
+    axes[0, 0].legend(frameon=False)
+    return fig
+
+
+def fig_tracking(sim: dict, all_names: Iterable[str] = ()) -> Figure:
+    """Figs. 11-13: output y = h(x) against y_d (upper) and the error y - y_d (lower)."""
+    runs = sim_runs(sim)
+    fig, axes = new_figure(4.2, nrows=2, sharex=True)
+    ref_done = False
+    for name, run in runs.items():
+        st = controller_style(name, all_names)
+        t = arr(need(run, "t"))
+        y = arr(need(run, "y"))
+        yd = arr(need(run, "y_d"))
+        if not ref_done:
+            axes[0, 0].plot(t, yd, **REFERENCE_STYLE)
+            ref_done = True
+        kw = {"color": st["color"], "linestyle": st["linestyle"], "label": st["label"]}
+        if run.get("status") == "diverged":
+            kw["label"] += f" (diverged at t = {run.get('t_end', t[-1] if len(t) else float('nan')):.3g} s)"
+        axes[0, 0].plot(t, y, **kw)
+        axes[1, 0].plot(t, y - yd, **{k: v for k, v in kw.items() if k != "label"})
+        _diverged_marks(axes[0, 0], run, t, y, st)
+    axes[0, 0].set_ylabel("y = h(x) [rad]")
+    axes[1, 0].set_ylabel("error y − y_d [rad]")
+    axes[1, 0].set_xlabel("time [s]")
+    axes[1, 0].axhline(0, color="0.4", lw=0.6)
+    axes[0, 0].legend(frameon=False, ncols=2, loc="upper right")
+    return fig
+
+
+def fig_roa(roa: dict, equilibrium: dict | None, all_names: Iterable[str] = ()) -> Figure:
+    """Fig. 10: the 16-ray polygons (attraction.m) and, when present, the dense maps per controller."""
+    angles = arr(need(roa, "rays", "angles"))
+    radius = need(roa, "rays", "radius")
+    grid = roa.get("grid") or {}
+    status = grid.get("status") or {}
+    names = ordered_controllers(list(radius))
+    ncols = 1 + len([n for n in names if n in status])
+    fig, axes = new_figure(2.9 if ncols <= 3 else 2.4, ncols=min(ncols, 4), nrows=math.ceil(ncols / 4),
+                           sharex=False)
+    flat = axes.ravel()
+    ax0 = flat[0]
+    manifold = None
+    if equilibrium is not None and "inverted" in equilibrium:
+        t1m, t2m = arr(equilibrium["inverted"]["theta1"]), arr(equilibrium["inverted"]["theta2"])
+        manifold = break_jumps(wrap(t1m), t2m)
+    lim = 1.05
+    for name in names:
+        st = controller_style(name, all_names)
+        r = arr(radius[name])
+        px, py = r * np.cos(angles), r * np.sin(angles)
+        ax0.plot(np.append(px, px[0]), np.append(py, py[0]), color=st["color"], linestyle=st["linestyle"],
+                 label=f"{st['label']} ({polygon_area(list(angles), list(r)):.3g} rad²)", marker=".", ms=4)
+    ax0.set_title("16 rays (attraction.m)")
+    ax0.legend(frameon=False, loc="lower left", fontsize=7)
+    ax0.set_xlim(-lim, lim)
+    ax0.set_ylim(-lim, lim)
+    if manifold is not None:
+        ax0.plot(*manifold, color="0.5", lw=0.8, ls=":")
+    panels = [n for n in names if n in status]
+    if panels:
+        th1 = arr(need(roa, "grid", "theta1"))
+        th2 = arr(need(roa, "grid", "theta2"))
+        from matplotlib.colors import ListedColormap
+
+        cmap = ListedColormap(["#f4cccc", "#fff2cc", "#b6d7a8"])  # diverged, undecided, converged
+        for ax, name in zip(flat[1:], panels):
+            code = status_codes(status[name])
+            ax.pcolormesh(th1, th2, code.T, cmap=cmap, vmin=-0.5, vmax=2.5, shading="nearest", rasterized=False)
+            st = controller_style(name, all_names)
+            r = arr(radius[name])
+            ax.plot(np.append(r * np.cos(angles), r[0]), np.append(r * np.sin(angles), 0.0 * r[0]),
+                    color="k", lw=0.8, ls="--")
+            if manifold is not None:
+                ax.plot(*manifold, color="0.3", lw=0.8, ls=":")
+            ax.set_xlim(th1.min(), th1.max())
+            ax.set_ylim(th2.min(), th2.max())
+            ax.set_title(f"{st['label']}: grid {len(th1)}×{len(th2)}")
+            ax.grid(False)
+        from matplotlib.patches import Patch
+
+        flat[-1].legend(handles=[Patch(color="#b6d7a8", label="converged"), Patch(color="#fff2cc", label="undecided"),
+                                 Patch(color="#f4cccc", label="diverged")],
+                        frameon=False, loc="upper right", fontsize=7)
+    for ax in flat:
+        ax.set_xlabel("θ1(0) [rad]")
+    flat[0].set_ylabel("θ2(0) [rad]")
+    for ax in flat[ncols:]:
+        ax.set_visible(False)
+    return fig
+
+
+STATUS_CODE = {"diverged": 0, "undecided": 1, "converged": 2}
+
+
+def status_codes(status: Any) -> np.ndarray:
+    """Grid status (strings or integer codes) -> integer array, 0 diverged, 1 undecided, 2 converged."""
+    a = np.array(status, dtype=object)
+    out = np.empty(a.shape, dtype=float)
+    for idx, v in np.ndenumerate(a):
+        if isinstance(v, str):
+            out[idx] = STATUS_CODE.get(v, 1)
+        elif v is None:
+            out[idx] = 1
+        else:
+            out[idx] = float(v)
+    return out
+
+
+def beta_slope(equilibrium: dict) -> float | None:
+    """beta'(0) from the equilibrium artifact (a number, or {closed_form, numeric, memo})."""
+    s = equilibrium.get("beta_slope")
+    if isinstance(s, dict):
+        s = s.get("closed_form", s.get("numeric"))
+    return s if isinstance(s, (int, float)) else None
+
+
+LISTING_BETA_UCB = (0.4397, 0.00108799, -0.0018839)  # approximate.m: alpha1, alpha3, alpha5 (ucb)
+
+
+def fig_beta(params, equilibrium: dict) -> Figure:
+    """Fig. 15: beta versus theta2, with the slope at 0, our odd quintic fit and (ucb) the listing's polynomial."""
+    beta = need(equilibrium, "beta")
+    t2, b = arr(beta["theta2"]), arr(beta["beta"])
+    fig, axes = new_figure(3.0, ncols=2, gridspec_kw={"width_ratios": [1.4, 1]})
+    ax, axr = axes[0]
+    ax.plot(t2, b, color="k", label="β(θ2), eq. (20)")
+    slope = beta_slope(equilibrium)
+    if slope is not None:
+        ax.plot(t2, slope * t2, color="0.55", lw=0.9, ls="--", label=f"slope at 0: {slope:.5g} θ2")
+    fit = equilibrium.get("beta_fit") or {}
+    polys = []
+    if all(fit.get(k) is not None for k in ("alpha1", "alpha3", "alpha5")):
+        polys.append(("our odd quintic fit", (fit["alpha1"], fit["alpha3"], fit["alpha5"]), "#2ca02c", "-."))
+    if params.name == "ucb":
+        polys.append(("listing (approximate.m)", LISTING_BETA_UCB, "#d62728", ":"))
+    for label, (a1, a3, a5), colour, ls in polys:
+        p = a1 * t2 + a3 * t2 ** 3 + a5 * t2 ** 5
+        ax.plot(t2, p, color=colour, ls=ls, label=label)
+        axr.plot(t2, p - b, color=colour, ls=ls, label=label)
+    rng = fit.get("range")
+    if isinstance(rng, (list, tuple)) and len(rng) == 2:
+        for axx in (ax, axr):
+            axx.axvspan(rng[0], rng[1], color="#2ca02c", alpha=0.06, lw=0)
+    elif isinstance(rng, (int, float)):
+        for axx in (ax, axr):
+            axx.axvspan(-rng, rng, color="#2ca02c", alpha=0.06, lw=0)
+    ax.set_xlim(-np.pi, np.pi)
+    pi_ticks(ax, "x")
+    ax.set_xlabel("θ2 [rad]")
+    ax.set_ylabel("β [rad]")
+    ax.legend(frameon=False, fontsize=7, loc="upper left")
+    axr.set_xlim(-np.pi / 2, np.pi / 2)
+    axr.set_ylim(-0.03, 0.03)
+    axr.set_xlabel("θ2 [rad]")
+    axr.set_ylabel("polynomial − β [rad]")
+    axr.set_title("fit error, |θ2| < π/2")
+    return fig

@@ -1,0 +1,98 @@
+"""The one number formatter for text that gets diffed (report tables, golden CSV).
+
+Rules (documented in docs/report.md; the committed tables under ``reports/`` depend on them):
+
+* Floats are rounded to ``sig`` significant digits (default 6: well above solver
+  and platform noise, see STYLE.md section 9) and printed like C's ``%g``:
+  positional notation when the decimal exponent is in [-4, sig), otherwise
+  exponent notation ``d.ddddde+XX`` (explicit exponent sign, at least two exponent
+  digits). Trailing zeros are dropped (``1.5``, not ``1.50000``), so a number that
+  is an integer prints as one (``150.062`` and ``14`` in the same column).
+  Python formats floats itself (not through the platform's C library), so the same
+  float gives the same text on every machine.
+* ``-0`` and anything that rounds to zero is printed as ``0``. Values whose
+  magnitude is below ``zero_floor`` (default 1e-12) are treated as round-off
+  noise and printed as ``0`` too: a numerically computed entry that is exactly
+  zero in theory (an imaginary part of a real pole, say) comes out as 1e-16 on
+  one machine and -3e-17 on another, and must not make a golden table differ.
+* ``nan``, ``inf`` and ``-inf`` are spelled out. JSON ``null`` (what the
+  artifacts store for NaN and infinities, see acrobotctl/artifacts.py) prints as
+  ``nan``: the artifact does not say which non-finite value it was.
+* Integers print as integers, booleans as ``true``/``false``, strings as they are.
+* Complex numbers (artifacts store them as ``{"re": .., "im": ..}``) print as
+  ``a+bj`` / ``a-bj`` with both parts formatted by the rules above.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+DEFAULT_SIG = 6
+DEFAULT_ZERO_FLOOR = 1e-12
+
+
+def format_float(x: float | None, sig: int = DEFAULT_SIG, zero_floor: float = DEFAULT_ZERO_FLOOR) -> str:
+    """Format one real number for a diffed table (see the module docstring for the rules).
+
+    >>> format_float(-0.0), format_float(2.0), format_float(1/3), format_float(1e-20)
+    ('0', '2', '0.333333', '0')
+    >>> format_float(123456789.0), format_float(float('nan')), format_float(-float('inf'))
+    ('1.23457e+08', 'nan', '-inf')
+    """
+    if x is None:
+        return "nan"
+    x = float(x)
+    if math.isnan(x):
+        return "nan"
+    if math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    if abs(x) < zero_floor:
+        return "0"
+    text = f"{x:.{sig}g}"
+    # '%g' can still give '-0' (e.g. -1e-7 with zero_floor=0 rounds to '-1e-07', fine) but
+    # never for a nonzero value; only x == -0.0 or a value that rounds to 0 lands here.
+    if float(text) == 0.0:
+        return "0"
+    return text
+
+
+def format_complex(re: float | None, im: float | None, sig: int = DEFAULT_SIG,
+                   zero_floor: float = DEFAULT_ZERO_FLOOR) -> str:
+    """``a+bj`` with both parts through :func:`format_float`; a zero imaginary part is omitted."""
+    re_s = format_float(re, sig, zero_floor)
+    im_s = format_float(im, sig, zero_floor)
+    if im_s == "0":
+        return re_s
+    sign = "" if im_s.startswith("-") else "+"
+    return f"{re_s}{sign}{im_s}j"
+
+
+def is_complex_dict(obj: Any) -> bool:
+    return isinstance(obj, dict) and set(obj) == {"re", "im"}
+
+
+def format_value(obj: Any, sig: int = DEFAULT_SIG, zero_floor: float = DEFAULT_ZERO_FLOOR) -> str:
+    """Any JSON value as one table cell: numbers as above, lists as ``[a, b]`` (matrices ``[[..], [..]]``),
+    mappings as ``key: value; ...`` (keys in their stored order), strings unchanged."""
+    if obj is None:
+        return "nan"
+    if isinstance(obj, bool):
+        return "true" if obj else "false"
+    if isinstance(obj, int):
+        return str(obj)
+    if isinstance(obj, float):
+        return format_float(obj, sig, zero_floor)
+    if isinstance(obj, str):
+        return obj
+    if isinstance(obj, complex):
+        return format_complex(obj.real, obj.imag, sig, zero_floor)
+    if is_complex_dict(obj):
+        return format_complex(obj["re"], obj["im"], sig, zero_floor)
+    if isinstance(obj, (list, tuple)):
+        return "[" + ", ".join(format_value(v, sig, zero_floor) for v in obj) + "]"
+    if isinstance(obj, dict):
+        return "; ".join(f"{k}: {format_value(v, sig, zero_floor)}" for k, v in obj.items())
+    if hasattr(obj, "__float__"):
+        return format_float(float(obj), sig, zero_floor)
+    return str(obj)

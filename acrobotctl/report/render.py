@@ -1,0 +1,103 @@
+"""HTML (jinja2, autoescaped, from templates/) and PDF (WeasyPrint, from the same HTML).
+
+The HTML is self-contained apart from the figures, which it references by relative
+path (``figures/*.svg``), so the report folder can be mailed or published as is;
+the stylesheet is inlined. The HTML contains no dates and no timings, so the same
+artifacts give the same bytes.
+
+PDF: WeasyPrint renders the written report.html (figures resolved relative to it).
+For byte stability the document gets fixed metadata (title, no creation or
+modification date: the template carries ``dcterms.created`` / ``dcterms.modified``
+from ``SOURCE_DATE_EPOCH`` only when it is set) and a fixed PDF identifier
+derived from the HTML's content instead of a random one.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+
+def template_dirs() -> list[Path]:
+    """Installed package data (acrobotctl/templates), then a checkout's templates/."""
+    dirs = []
+    try:
+        from importlib.resources import files
+
+        dirs.append(Path(str(files("acrobotctl.templates"))))
+    except (ModuleNotFoundError, TypeError):
+        pass
+    dirs.append(Path(__file__).resolve().parent.parent.parent / "templates")
+    return [d for d in dirs if (d / "report.html.j2").is_file()]
+
+
+def source_date() -> str | None:
+    """SOURCE_DATE_EPOCH as an ISO date (reproducible-builds.org convention), or None when unset."""
+    epoch = os.environ.get("SOURCE_DATE_EPOCH")
+    if not epoch:
+        return None
+    try:
+        return datetime.fromtimestamp(int(epoch), tz=timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    except (ValueError, OverflowError, OSError):
+        return None
+
+
+def environment(template_dir: Path | None = None):
+    import jinja2
+
+    dirs = [template_dir] if template_dir is not None else template_dirs()
+    if not dirs:
+        from acrobotctl.errors import CacheError
+
+        raise CacheError("report templates not found (templates/report.html.j2); reinstall the package")
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader([str(d) for d in dirs]),
+        autoescape=True,  # every string (parameter names, descriptions, claims) is escaped
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+    )
+    return env
+
+
+def context(result) -> dict[str, Any]:
+    from acrobotctl import __version__
+    from acrobotctl.report.build import FigureItem, TableItem
+
+    figures = [it for s in result.sections for it in s.items if isinstance(it, FigureItem)]
+    tables = [it for s in result.sections for it in s.items if isinstance(it, TableItem)]
+    return {
+        "params": result.params,
+        "sections": result.sections,
+        "outcomes": result.outcomes,
+        "figures": figures,
+        "tables": tables,
+        "version": __version__,
+        "source_date": source_date(),
+        "is_figure": lambda it: isinstance(it, FigureItem),
+    }
+
+
+def render_html(result, template_dir: Path | None = None) -> str:
+    env = environment(template_dir)
+    css = env.loader.get_source(env, "report.css")[0]
+    return env.get_template("report.html.j2").render(css=css, **context(result))
+
+
+def write_pdf(html_path: Path, pdf_path: Path) -> None:
+    """Render report.html to PDF with WeasyPrint (needs Pango; see docs/report.md)."""
+    try:
+        import weasyprint
+    except OSError as exc:  # Pango/GObject missing: WeasyPrint fails when it loads the libraries
+        from acrobotctl.errors import StageError
+
+        raise StageError(f"PDF: WeasyPrint cannot load its system libraries ({exc}); install Pango "
+                         "(see docs/report.md) or use --format html") from None
+    html_bytes = Path(html_path).read_bytes()
+    identifier = hashlib.md5(html_bytes).hexdigest().encode()  # stable, content-derived PDF /ID
+    doc = weasyprint.HTML(filename=str(html_path), base_url=str(Path(html_path).parent))
+    doc.write_pdf(str(pdf_path), pdf_identifier=identifier, uncompressed_pdf=False)

@@ -1,0 +1,370 @@
+"""Artifact -> table rows, and the CSV and Markdown writers for the report's tables.
+
+A :class:`Table` holds raw values (floats at full precision, strings); cells are
+turned into text only by :func:`acrobotctl.report.formatting.format_value`, so the
+CSV under ``reports/<set>/tables/`` (diffed by CI), the Markdown beside it and the
+HTML all show the same digits. Writers: a header row with units (``name [unit]``),
+a fixed column order, rows in a fixed order (documented per table), ``\\n`` line
+endings and a final newline. No table contains a timing.
+
+Each ``*_table`` builder takes artifacts (the JSON dicts the pipeline returns) and
+raises :class:`MissingData` when an artifact lacks a key the report needs (the
+stage's interface changed: a real failure, shown in the report and in the exit code).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from dataclasses import dataclass, field
+from typing import Any, Iterable
+
+from acrobotctl.errors import AcrobotctlError
+from acrobotctl.report.formatting import DEFAULT_SIG, DEFAULT_ZERO_FLOOR, format_value
+
+
+class MissingData(AcrobotctlError):
+    """An artifact does not have what a figure or table needs."""
+
+
+@dataclass(frozen=True)
+class Column:
+    title: str
+    unit: str = ""
+    zero_floor: float = DEFAULT_ZERO_FLOOR
+
+    @property
+    def header(self) -> str:
+        return f"{self.title} [{self.unit}]" if self.unit else self.title
+
+
+@dataclass
+class Table:
+    """One table of the report: ``id`` is the file stem under tables/ (``<id>.csv``, ``<id>.md``)."""
+
+    id: str
+    title: str
+    columns: list[Column]
+    rows: list[list[Any]]
+    caption: str = ""
+    sig: int = DEFAULT_SIG
+    notes: list[str] = field(default_factory=list)
+
+    def cells(self) -> list[list[str]]:
+        out = []
+        for row in self.rows:
+            if len(row) != len(self.columns):
+                raise MissingData(f"table {self.id}: a row has {len(row)} cells for {len(self.columns)} columns")
+            out.append([format_value(v, self.sig, c.zero_floor) for v, c in zip(row, self.columns)])
+        return out
+
+    @property
+    def headers(self) -> list[str]:
+        return [c.header for c in self.columns]
+
+
+def to_csv(table: Table) -> str:
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(table.headers)
+    writer.writerows(table.cells())
+    return buf.getvalue()
+
+
+def _md_cell(text: str) -> str:
+    return text.replace("\\", "\\\\").replace("|", "\\|").replace("\n", " ")
+
+
+def to_markdown(table: Table) -> str:
+    lines = [f"## {table.title}", ""]
+    lines.append("| " + " | ".join(_md_cell(h) for h in table.headers) + " |")
+    lines.append("|" + "|".join("---" for _ in table.columns) + "|")
+    for row in table.cells():
+        lines.append("| " + " | ".join(_md_cell(c) for c in row) + " |")
+    if table.caption:
+        lines += ["", table.caption]
+    for note in table.notes:
+        lines += ["", note]
+    return "\n".join(lines) + "\n"
+
+
+def need(artifact: dict, *keys: str) -> Any:
+    """artifact[k1][k2]...; MissingData naming the artifact and the key path when absent."""
+    obj = artifact
+    for i, k in enumerate(keys):
+        if not isinstance(obj, dict) or k not in obj:
+            name = artifact.get("meta", {}).get("artifact", "artifact") if isinstance(artifact, dict) else "artifact"
+            raise MissingData(f"{name}.json has no key '{'.'.join(keys[:i + 1])}'")
+        obj = obj[k]
+    return obj
+
+
+# --- Table 1 -------------------------------------------------------------------------------------
+
+PARAM_ROWS = (("l1", "m", "length of link 1 (pivot to hip)"),
+              ("l2", "m", "length of link 2 (hip to tip)"),
+              ("m1", "kg", "point mass at the hip"),
+              ("m2", "kg", "point mass at the tip"),
+              ("g", "m/s^2", "gravitational acceleration"))
+
+
+def parameters_table(params_list: list) -> Table:
+    """Table 1: one column per parameter set (this set first), plus the memo's derived a..e (Section 2)."""
+    cols = [Column("parameter"), Column("unit")] + [Column(p.name) for p in params_list] + [Column("meaning")]
+    rows = []
+    for key, unit, meaning in PARAM_ROWS:
+        rows.append([key, unit] + [float(getattr(p, key)) for p in params_list] + [meaning])
+    derived = (
+        ("a", "kg m^2", lambda p: (p.m1 + p.m2) * p.l1 ** 2, "(m1 + m2) l1^2"),
+        ("b", "kg m^2", lambda p: p.m2 * p.l2 ** 2, "m2 l2^2"),
+        ("c", "kg m^2", lambda p: p.m2 * p.l1 * p.l2, "m2 l1 l2"),
+        ("d", "N m", lambda p: p.g * (p.m1 + p.m2) * p.l1, "g (m1 + m2) l1"),
+        ("e", "N m", lambda p: p.g * p.m2 * p.l2, "g m2 l2 (d = e: connected equilibrium set)"),
+    )
+    for key, unit, fn, meaning in derived:
+        rows.append([key, unit] + [float(fn(p)) for p in params_list] + [meaning])
+    return Table("table01_parameters", "Table 1: acrobot parameters", cols, rows,
+                 caption="Point masses at the link ends, no link inertia, no friction. a..e are the memo's "
+                         "coefficients of eqs. (1)-(3), computed from the five parameters.")
+
+
+# --- Section 3.1 ---------------------------------------------------------------------------------
+
+STATE_LABELS = ("theta1", "theta2", "theta1dot", "theta2dot")
+
+
+def linearization_table(ctrb: dict) -> Table:
+    """A and b of the Jacobian linearization at the upright point, one row per state (fixed state order)."""
+    A = need(ctrb, "A")
+    b = need(ctrb, "b")
+    b = [v[0] if isinstance(v, list) else v for v in b]
+    cols = [Column("row")] + [Column(f"A[:, {s}]") for s in STATE_LABELS] + [Column("b")]
+    rows = [[f"d {STATE_LABELS[i]}/dt"] + list(A[i]) + [b[i]] for i in range(4)]
+    det = ctrb.get("ctrb_det")
+    notes = [f"det [b, Ab, A^2 b, A^3 b] at the upright point = {format_value(det)}"] if det is not None else []
+    return Table("linearization", "Linearization at the upright point (Section 3.1): A, b", cols, rows,
+                 caption="z' = A z + b v about theta = 0, thetadot = 0, u0 = 0; units SI (1/s^2 and "
+                         "1/(kg m^2) in the acceleration rows).", notes=notes)
+
+
+def _complex_parts(v: Any) -> tuple[float | None, float]:
+    if isinstance(v, dict) and "re" in v:
+        return v["re"], v.get("im", 0.0)
+    if isinstance(v, (list, tuple)) and len(v) == 2:
+        return v[0], v[1]
+    return v, 0.0
+
+
+def _sorted_roots(roots: Iterable[Any]) -> list[tuple[float | None, float]]:
+    parts = [_complex_parts(r) for r in roots]
+    # Fixed order: by real part, then imaginary part (None sorts last).
+    return sorted(parts, key=lambda p: (math.inf if p[0] is None else p[0], p[1] or 0.0))
+
+
+def transfer_function_table(ctrb: dict) -> Table:
+    """theta1/tau: numerator and denominator coefficients (highest power first), zeros, poles, gain."""
+    tf = need(ctrb, "transfer_function")
+    num = need(ctrb, "transfer_function", "num")
+    den = need(ctrb, "transfer_function", "den")
+    cols = [Column("quantity"), Column("index"), Column("real part", zero_floor=1e-9),
+            Column("imaginary part", zero_floor=1e-9)]
+    rows = []
+    for i, c in enumerate(num):
+        rows.append([f"num coefficient of s^{len(num) - 1 - i}", i, c, 0.0])
+    for i, c in enumerate(den):
+        rows.append([f"den coefficient of s^{len(den) - 1 - i}", i, c, 0.0])
+    for i, (re, im) in enumerate(_sorted_roots(need(ctrb, "transfer_function", "zeros"))):
+        rows.append(["zero", i, re, im])
+    for i, (re, im) in enumerate(_sorted_roots(need(ctrb, "transfer_function", "poles"))):
+        rows.append(["pole", i, re, im])
+    gain = tf.get("gain")
+    if gain is None and num:
+        gain = num[0] / den[0] if den and den[0] else None
+    rows.append(["gain (leading num / leading den)", 0, gain, 0.0])
+    return Table("transfer_function", "Transfer function from hip torque tau to theta1 (Section 3.1)", cols, rows,
+                 caption="Coefficients from the highest power of s down; den monic. Zeros and poles sorted by "
+                         "real part, then imaginary part.")
+
+
+def involutivity_table(exact: dict) -> Table:
+    """d1, d2, d3 of eq. (8) at each state of the exact-check stage (stored order)."""
+    points = need(exact, "points")
+    cols = [Column(s, "rad" if i < 2 else "rad/s") for i, s in enumerate(STATE_LABELS)] + [
+        Column("d1 = det[g, ad_f g, ad_f^2 g, [g, ad_f g]]", zero_floor=1e-9),
+        Column("d2 = det[.., [ad_f g, ad_f^2 g]]", zero_floor=1e-9),
+        Column("d3 = det[.., [g, ad_f^2 g]]", zero_floor=1e-9)]
+    rows = []
+    for p in points:
+        x = p["x"]
+        rows.append(list(x) + [p.get("d1"), p.get("d2"), p.get("d3")])
+    lin = exact.get("linearizable")
+    notes = []
+    if lin is not None:
+        notes.append(f"input/state linearizable: {format_value(lin)}")
+    conv = exact.get("bracket_convention")
+    if conv:
+        notes.append(f"bracket convention: {format_value(conv)}")
+    return Table("involutivity", "Involutivity determinants of eq. (8) (Section 3.2, exact.m)", cols, rows,
+                 caption="Determinant of [g, ad_f g, ad_f^2 g, B] for each bracket B of eq. (8), at states "
+                         "x = (theta1, theta2, theta1dot, theta2dot); a nonzero value means the distribution "
+                         "is not involutive there. Round-off below 1e-9 prints as 0.", notes=notes)
+
+
+def output_function_table(output: dict, rows_wanted: int = 13) -> Table:
+    """c = (1, c2, c3, c4) along the manifold, at ``rows_wanted`` evenly spaced samples (including both ends)."""
+    x1 = need(output, "x1")
+    c = need(output, "c")
+    n = len(x1)
+    if n == 0:
+        raise MissingData("output.json: 'x1' is empty")
+    if n <= rows_wanted:
+        idx = list(range(n))
+    else:
+        idx = sorted({round(i * (n - 1) / (rows_wanted - 1)) for i in range(rows_wanted)})
+    cols = [Column("x1 = theta2", "rad"), Column("c1"), Column("c2", zero_floor=1e-9),
+            Column("c3", zero_floor=1e-9), Column("c4", zero_floor=1e-9)]
+    rows = [[x1[i]] + list(c[i]) for i in idx]
+    h = output.get("h", "")
+    return Table("output_function", "Output function (Section 4.3, output.m)", cols, rows,
+                 caption=f"h(x) = {h}. Row vector c, normalized so c1 = 1, with c [b, Ab, A^2 b] = 0 for "
+                         f"the linearization in balancing coordinates at x1 (every {max(1, (n - 1) // (rows_wanted - 1))}"
+                         f"th of {n} stored samples).")
+
+
+# --- Section 5 -----------------------------------------------------------------------------------
+
+def controller_names(synth: dict) -> list[str]:
+    ctrls = synth.get("controllers")
+    if isinstance(ctrls, dict):
+        return list(ctrls)
+    if isinstance(ctrls, list):
+        return [c["name"] if isinstance(c, dict) else str(c) for c in ctrls]
+    return []
+
+
+def controller_table(synth: dict) -> Table:
+    """Gains K1..K4 and the requested closed-loop poles (one row per pole), then one row per controller."""
+    poles = need(synth, "poles")
+    gains = need(synth, "gains")
+    if isinstance(gains, dict):
+        gains = [gains[k] for k in sorted(gains)]
+    cols = [Column("item"), Column("index"), Column("real part", zero_floor=1e-9),
+            Column("imaginary part", zero_floor=1e-9)]
+    rows = []
+    for i, k in enumerate(gains):
+        rows.append([f"K{i + 1}", i + 1, k, 0.0])
+    for i, (re, im) in enumerate(_sorted_roots(poles)):
+        rows.append(["closed-loop pole", i + 1, re, im])
+    names = controller_names(synth)
+    return Table("controllers", "Controller gains and closed-loop poles (Section 5)", cols, rows,
+                 caption="v = y_d'''' - K (z - z_d); all controllers use the same gains, set by the poles of the "
+                         "(approximating) closed loop. Controllers: " + (", ".join(names) or "see synthesize.json") + ".")
+
+
+def controller_terms_table(synth: dict) -> Table | None:
+    """Which terms each controller drops (the synthesize artifact's plain statement)."""
+    ctrls = synth.get("controllers")
+    if not isinstance(ctrls, dict):
+        return None
+    rows = []
+    for name, c in ctrls.items():
+        if not isinstance(c, dict):
+            continue
+        drops = c.get("drops") or c.get("dropped") or c.get("description") or ""
+        rows.append([name, format_value(drops)])
+    if not rows:
+        return None
+    return Table("controller_approximations", "What each controller's approximation drops (Section 5)",
+                 [Column("controller"), Column("approximation")], rows)
+
+
+def metrics_table(sims: list[tuple[str, dict]]) -> Table:
+    """RMS and maximum error of y - y_d per (scenario, controller), scenarios in parameter-file order."""
+    cols = [Column("scenario"), Column("figure"), Column("controller"), Column("status"),
+            Column("t_end", "s"), Column("rms_error", "rad"), Column("max_error", "rad"),
+            Column("window", "s")]
+    rows = []
+    for scen, art in sims:
+        ctrls = need(art, "controllers")
+        for name, run in ctrls.items():
+            m = run.get("metrics") or {}
+            window = m.get("window")
+            rows.append([scen, art.get("figure", ""), name, run.get("status", ""), run.get("t_end"),
+                         m.get("rms_error"), m.get("max_error"),
+                         format_value(window) if window is not None else ""])
+    return Table("metrics", "Stability and tracking metrics per controller and scenario (Section 5)", cols, rows,
+                 caption="Error e = y - y_d of the Section 4.3 output y = h(x) over the stated window; a run that "
+                         "leaves |x1| < 3, |x2| < 3 or whose integrator fails is 'diverged' (its metrics are over "
+                         "the part that was run).")
+
+
+def roa_rays_table(roa: dict) -> Table:
+    angles = need(roa, "rays", "angles")
+    radius = need(roa, "rays", "radius")
+    names = list(radius)
+    cols = [Column("ray"), Column("angle", "rad")] + [Column(f"radius {n}", "rad") for n in names]
+    rows = [[i + 1, angles[i]] + [radius[n][i] for n in names] for i in range(len(angles))]
+    return Table("roa_rays", "Region of attraction: bisection radius per ray (Fig. 10, attraction.m)", cols, rows,
+                 caption="Initial state s (cos phi, sin phi, 0, 0) in (theta1, theta2); the largest s in [0, 1] "
+                         "found stable by bisection to 0.01 (attraction.m); 1 means the whole ray is stable.")
+
+
+def polygon_area(angles: list[float], radii: list[float]) -> float:
+    """Area of the star-shaped polygon through the ray end points (shoelace), rad^2."""
+    pts = [(r * math.cos(a), r * math.sin(a)) for a, r in zip(angles, radii) if r is not None]
+    area = 0.0
+    for (xa, ya), (xb, yb) in zip(pts, pts[1:] + pts[:1]):
+        area += xa * yb - xb * ya
+    return abs(area) / 2
+
+
+def roa_area_table(roa: dict) -> Table:
+    angles = need(roa, "rays", "angles")
+    radius = need(roa, "rays", "radius")
+    grid_area = (roa.get("grid") or {}).get("area") or {}
+    names = list(dict.fromkeys(list(radius) + list(grid_area)))
+    cols = [Column("controller"), Column("16-ray polygon area", "rad^2"), Column("grid area", "rad^2")]
+    rows = []
+    for n in names:
+        poly = polygon_area(angles, radius[n]) if n in radius else None
+        rows.append([n, poly, grid_area.get(n)])
+    return Table("roa_areas", "Region of attraction: areas of the theta-dot = 0 slice (Fig. 10)", cols, rows,
+                 caption="Polygon: through the 16 ray end points (shoelace formula). Grid: converged cells times "
+                         "cell area over the grid window (from roa.json).")
+
+
+# --- Errata --------------------------------------------------------------------------------------
+
+def collect_claims(artifacts: dict[str, dict]) -> list[tuple[str, dict]]:
+    """(artifact name, claim) for every claim of every artifact, in the given artifact order, then by id."""
+    out = []
+    for name, art in artifacts.items():
+        for claim in sorted(art.get("claims") or [], key=lambda c: str(c.get("id", ""))):
+            out.append((name, claim))
+    return out
+
+
+def errata_table(artifacts: dict[str, dict]) -> Table:
+    cols = [Column("claim"), Column("where in the memo"), Column("memo says"), Column("we find"),
+            Column("why (derivation)"), Column("affects")]
+    rows = []
+    for _, c in collect_claims(artifacts):
+        if c.get("agrees") is False:
+            rows.append([c.get("id", ""), c.get("where", ""), format_value(c.get("memo")),
+                         format_value(c.get("computed")), c.get("note", ""), c.get("affects", "")])
+    return Table("errata", "Errata: where the memo and the computation disagree", cols, rows,
+                 caption="Every claim of every stage with agrees = false, by stage, then claim id.")
+
+
+def reproduced_table(artifacts: dict[str, dict]) -> Table:
+    cols = [Column("claim"), Column("where in the memo"), Column("memo says"), Column("we find"),
+            Column("tolerance"), Column("note")]
+    rows = []
+    for _, c in collect_claims(artifacts):
+        if c.get("agrees") is True:
+            rows.append([c.get("id", ""), c.get("where", ""), format_value(c.get("memo")),
+                         format_value(c.get("computed")), format_value(c.get("tolerance")) if c.get("tolerance")
+                         is not None else "", c.get("note", "")])
+    return Table("reproduced", "Reproduced: claims of the memo that the computation confirms", cols, rows,
+                 caption="Every claim of every stage with agrees = true, by stage, then claim id.")
