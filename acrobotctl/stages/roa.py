@@ -1,9 +1,543 @@
-"""Stage 'roa' (placeholder until issue 4 lands)."""
+r"""Stage ``roa``: the region of attraction of the closed loops (Section 5.1, 5.4, Fig. 10; attraction.m).
 
-from acrobotctl.errors import NotImplementedStage
+Two estimates of the slice theta1dot = theta2dot = 0 of the region of attraction of the upright
+equilibrium x = 0 under each controller (reference y_d = 0):
 
-STAGE_VERSION = 0
+* ``rays`` -- attraction.m exactly. Directions phi_i = (i - 1) 2 pi / 16, i = 1..16; initial
+  state s (cos phi, sin phi, 0, 0) in (theta1, theta2); bisection of s on [min, max] = [0, 1]::
+
+      good = min; bad = max
+      for (scale = min; bad - good > eps; scale = good + (bad - good)/2)
+          simulate 10 s from scale * vector;  stable ? good = scale : bad = scale
+      return good                                            (eps = 0.01)
+
+  The first trial is scale = min = 0 (the equilibrium itself); then 0.5, 0.75 or 0.25, ...: 8
+  trials per ray, and the answer is the largest multiple of 1/128 below the boundary (or 1 -
+  1/128 when the whole ray is stable: s = 1 itself is never tried). All 16 rays of a controller
+  advance one bisection level per batch call of the integrator.
+
+  The listing's Mathematica loop stops at 17 directions (i = 1..17, the 17th repeats the first to
+  close the plotted polygon); we compute the 16 distinct ones.
+
+* ``grid`` -- an N x N map over a theta1 x theta2 window, each point classified converged /
+  diverged / undecided, and the area of the converged set.
+
+The criterion (recorded in the artifact)
+----------------------------------------
+A run lasts 10 s (attraction.m's ``{0, 10}``). It is **diverged** when it reaches |theta1| >= 3 or
+|theta2| >= 3 (the simulation's ``if(fabs(x1) > 3 || fabs(x2) > 3) exit(3)``) or the integrator
+fails (non-finite derivative, i.e. a singular control law, or step-size underflow); **converged**
+when it does neither and max_i |x_i(10 s)| < 1e-3; **undecided** otherwise (still inside the guard
+but not yet within 1e-3 of the origin after 10 s: slow, or caught near another equilibrium or
+orbit). A ray trial is stable exactly when it is converged. attraction.m itself counts any run that
+was not stopped by the guard as stable (``SameQ[result, {}]`` only tests whether the run exited);
+the added 1e-3 test (the issue's criterion) keeps runs that wander inside |theta| < 3 for 10 s from
+counting as attracted.
+
+Symmetry
+--------
+With y_d = 0 every closed loop here is odd, f(-x) = -f(x) (the acrobot's M is even and C, G odd in
+the angles; the controllers are odd), so the region is symmetric under x -> -x. The directions of
+rays i and i + 8 are built as exact negatives, and the grid points as exact mirror images for a
+symmetric window, so that the symmetry holds bit for bit in the artifact (tested).
+
+Speed
+-----
+The trajectories are integrated by :mod:`acrobotctl.integrate` (compiled Dormand-Prince 5(4) with
+scipy RK45's error control, all cores). The number of worker threads is not an option of this
+stage: it does not change any result, so it must not change the key.
+"""
+
+from __future__ import annotations
+
+import contextvars
+import math
+from typing import Callable, Sequence
+
+import numpy as np
+
+from acrobotctl.artifacts import Claim, StageResult
+from acrobotctl.config import Params
+from acrobotctl.errors import ConfigError, StageError
+
+STAGE_VERSION = 1
+
+# attraction.m / the issue: fixed by the memo's procedure, not options.
+N_RAYS = 16
+S_MIN = 0.0
+S_MAX = 1.0
+BISECTION_EPS = 0.01
+HORIZON = 10.0  # s
+GUARD = 3.0  # rad, on |theta1| and |theta2|
+CONVERGED_TOL = 1e-3  # max_i |x_i(HORIZON)|
+
+KNOWN_CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
+METHODS = ("rays", "grid", "both")
+DEFAULT_GRID = 101
+MAX_GRID = 1001  # 1e6 runs per controller: minutes; beyond that, use several windows
+# The slice is long and thin along the equilibrium manifold theta1 = -beta(theta2) (for the
+# balanced parameters theta1 = -theta2/2), which runs corner to corner; the guard bounds it by
+# |theta| < 3. This window holds the whole slice for the shipped parameter sets (see the claims).
+DEFAULT_WINDOW = (-3.0, 3.0, -3.0, 3.0)
+DEFAULT_RTOL = 1e-8
+DEFAULT_ATOL = 1e-10
+GRID_CHUNK = 4096  # trajectories per integrator call: progress and Ctrl-C in between
+
+STATUS_CONVERGED = 1
+STATUS_UNDECIDED = 0
+STATUS_DIVERGED = -1
+STATUS_CODES = {"converged": STATUS_CONVERGED, "undecided": STATUS_UNDECIDED, "diverged": STATUS_DIVERGED}
+
+# §5.1 / §5.4 read as numbers (our reading, stated in the claims): "not noticeably different" =
+# every controller's area within 10 % of the linear controller's; "small decrease" = both
+# nonlinear controllers' areas below the linear one's, by less than 20 %.
+NOT_DIFFERENT_REL = 0.10
+SMALL_DECREASE_REL = 0.20
+
+# Progress reporting is a side channel for the CLI (a pure stage cannot print): the CLI sets a
+# callback(fraction_done, label) here around Runner.run. It never affects the result.
+PROGRESS: contextvars.ContextVar[Callable[[float, str], None] | None] = contextvars.ContextVar(
+    "roa_progress", default=None)
 
 
-def compute(params, *, options, inputs):
-    raise NotImplementedStage("stage 'roa' is not implemented yet (issue 4)")
+def _report(done: float, label: str) -> None:
+    cb = PROGRESS.get()
+    if cb is not None:
+        cb(min(max(done, 0.0), 1.0), label)
+
+
+# ------------------------------------------------------------------------------- options
+
+def _as_float(name: str, value, problems: list[str]):
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        problems.append(f"roa option '{name}' = {value!r} must be a number")
+        return None
+    if not math.isfinite(out):
+        problems.append(f"roa option '{name}' = {value!r} must be finite")
+        return None
+    return out
+
+
+def normalize_options(options: dict) -> dict:
+    """Validate and fill in defaults; every problem is reported at once (ConfigError, exit 2)."""
+    allowed = {"controllers", "method", "grid", "window", "rtol", "atol"}
+    problems = [f"unknown roa option '{k}' (allowed: {', '.join(sorted(allowed))})" for k in sorted(set(options) - allowed)]
+    controllers = options.get("controllers", "all")
+    if isinstance(controllers, str):
+        controllers = [c.strip() for c in controllers.split(",") if c.strip()]
+    controllers = list(controllers)
+    if not controllers or controllers == ["all"]:
+        controllers = ["all"]
+    else:
+        for c in controllers:
+            if c not in KNOWN_CONTROLLERS:
+                problems.append(f"--controller: unknown controller '{c}' (known: {', '.join(KNOWN_CONTROLLERS)}, or all)")
+        controllers = [c for c in KNOWN_CONTROLLERS if c in controllers]  # canonical order, no duplicates
+    method = options.get("method", "both")
+    if method not in METHODS:
+        problems.append(f"--method: must be one of {', '.join(METHODS)}; got {method!r}")
+    grid = options.get("grid", DEFAULT_GRID)
+    if isinstance(grid, bool) or not isinstance(grid, (int, np.integer)) and not (isinstance(grid, float) and grid.is_integer()):
+        problems.append(f"--grid: must be an integer in [2, {MAX_GRID}]; got {grid!r}")
+        grid = DEFAULT_GRID
+    grid = int(grid)
+    if not 2 <= grid <= MAX_GRID:
+        problems.append(f"--grid: must be an integer in [2, {MAX_GRID}] (points per axis); got {grid}")
+    window = options.get("window", DEFAULT_WINDOW)
+    if isinstance(window, str):
+        window = [w for w in window.replace(" ", "").split(",") if w != ""]
+    window = list(window) if isinstance(window, (list, tuple)) else [window]
+    if len(window) != 4:
+        problems.append(f"--window: needs 4 numbers theta1min,theta1max,theta2min,theta2max; got {len(window)}")
+        window = list(DEFAULT_WINDOW)
+    else:
+        vals = [_as_float("window", w, problems) for w in window]
+        if all(v is not None for v in vals):
+            t1a, t1b, t2a, t2b = vals
+            for v in vals:
+                if abs(v) > GUARD:
+                    problems.append(f"--window: {v:g} is outside [-{GUARD:g}, {GUARD:g}] rad "
+                                    "(beyond the guard every run is diverged)")
+                    break
+            if not t1a < t1b:
+                problems.append(f"--window: theta1min {t1a:g} must be < theta1max {t1b:g}")
+            if not t2a < t2b:
+                problems.append(f"--window: theta2min {t2a:g} must be < theta2max {t2b:g}")
+            window = vals
+        else:
+            window = list(DEFAULT_WINDOW)
+    tols = {}
+    for name, default in (("rtol", DEFAULT_RTOL), ("atol", DEFAULT_ATOL)):
+        v = _as_float(name, options.get(name, default), problems)
+        if v is not None and not (0 < v < 1e-2):
+            problems.append(f"--{name}: must be in (0, 1e-2); got {v:g}")
+        tols[name] = v if v is not None else default
+    if tols["rtol"] < 1e-13:
+        problems.append(f"--rtol: {tols['rtol']:g} is below what double precision can deliver (>= 1e-13)")
+    if problems:
+        raise ConfigError(problems[0] if len(problems) == 1 else f"{len(problems)} problems in the roa options", problems)
+    out = {"controllers": controllers, "method": method, "rtol": tols["rtol"], "atol": tols["atol"]}
+    if method in ("grid", "both"):  # grid settings enter the key only when a grid is computed
+        out["grid"] = grid
+        out["window"] = [float(v) for v in window]
+    return out
+
+
+def upstream(options: dict) -> dict:
+    return {"synth": ("synthesize", {})}
+
+
+# ------------------------------------------------------------------------------- procedures
+
+def ray_directions(n_rays: int = N_RAYS) -> tuple[np.ndarray, np.ndarray]:
+    """(angles (n,), unit directions (n, 2) in (theta1, theta2)); ray i + n/2 is exactly -ray i."""
+    angles = np.array([(i - 1) * 2.0 * math.pi / n_rays for i in range(1, n_rays + 1)])
+    dirs = np.column_stack([np.cos(angles), np.sin(angles)])
+    if n_rays % 2 == 0:
+        half = n_rays // 2
+        dirs[half:] = -dirs[:half]
+    return angles, dirs
+
+
+def bisect_rays(stable: Callable[[np.ndarray], np.ndarray], n_rays: int, *, s_min: float = S_MIN,
+                s_max: float = S_MAX, eps: float = BISECTION_EPS,
+                progress: Callable[[int, int], None] | None = None) -> tuple[np.ndarray, int]:
+    """attraction.m's VectorCheck for all rays at once.
+
+    ``stable(scales (k,), ray_index (k,)) -> bool (k,)`` runs the trials of one bisection level for
+    the rays still active. Returns (good per ray, number of levels). Floating-point arithmetic is
+    the listing's: scale = good + (bad - good)/2.
+    """
+    good = np.full(n_rays, float(s_min))
+    bad = np.full(n_rays, float(s_max))
+    scale = np.full(n_rays, float(s_min))
+    # bad - good halves at every level whatever the outcome, so the number of levels is known up front
+    total = trials_per_ray(s_min, s_max, eps)
+    levels = 0
+    active = np.nonzero(bad - good > eps)[0]
+    while active.size:
+        ok = np.asarray(stable(scale[active], active), dtype=bool)
+        good[active] = np.where(ok, scale[active], good[active])
+        bad[active] = np.where(ok, bad[active], scale[active])
+        scale = good + (bad - good) / 2
+        levels += 1
+        if progress is not None:
+            progress(levels, total)
+        active = np.nonzero(bad - good > eps)[0]
+    return good, levels
+
+
+def trials_per_ray(s_min: float = S_MIN, s_max: float = S_MAX, eps: float = BISECTION_EPS) -> int:
+    """Trials of one ray when every trial is stable: the first at s_min, then one per halving."""
+    if not s_max - s_min > eps:
+        return 0
+    width, n = s_max - s_min, 1
+    while width > eps:
+        width /= 2
+        n += 1
+    return n
+
+
+def grid_axes(window: Sequence[float], n: int) -> tuple[np.ndarray, np.ndarray]:
+    """theta1 (n,), theta2 (n,): n points each, end points included; point k and n-1-k are exact
+    mirror images when the window is symmetric (lo (n-1-k) + hi k) / (n-1) rounds symmetrically)."""
+    k = np.arange(n, dtype=float)
+
+    def axis(lo, hi):
+        return (lo * (n - 1 - k) + hi * k) / (n - 1)
+
+    return axis(window[0], window[1]), axis(window[2], window[3])
+
+
+def classify(status: np.ndarray, x_final: np.ndarray, *, tol: float = CONVERGED_TOL) -> np.ndarray:
+    """converged (1) / undecided (0) / diverged (-1) from integrator exit codes and final states."""
+    from acrobotctl.integrate import STATUS_FINISHED
+
+    finished = status == STATUS_FINISHED
+    small = np.max(np.abs(x_final), axis=1) < tol
+    return np.where(finished, np.where(small, STATUS_CONVERGED, STATUS_UNDECIDED), STATUS_DIVERGED).astype(np.int64)
+
+
+def polygon_area(radius: Sequence[float], angles: Sequence[float]) -> float:
+    """Area of the star polygon with vertices r_i (cos phi_i, sin phi_i) (the plotted Fig. 10 outline)."""
+    r = np.asarray(radius, dtype=float)
+    a = np.asarray(angles, dtype=float)
+    r2 = np.roll(r, -1)
+    da = np.roll(a, -1) - a
+    da[-1] += 2 * math.pi
+    return float(0.5 * np.sum(r * r2 * np.sin(da)))
+
+
+class ClosedLoopRunner:
+    """Runs batches of 10 s trials for one closed loop and classifies them (the stage's one use of
+    the integrator; tests build one from a toy source)."""
+
+    def __init__(self, source: str, ref: Sequence[float], *, rtol: float, atol: float):
+        from acrobotctl.integrate import batch_integrator
+
+        self.integrator = batch_integrator(source)
+        self.ref = np.asarray(ref, dtype=float)
+        self.rtol = rtol
+        self.atol = atol
+        self.n_trajectories = 0
+        self.exit_counts: dict[str, int] = {}
+
+    def run(self, x0s: np.ndarray):
+        from acrobotctl.integrate import STATUS_NAMES
+
+        res = self.integrator.integrate(x0s, ref=self.ref, t_final=HORIZON, rtol=self.rtol, atol=self.atol,
+                                        guard=GUARD)
+        self.n_trajectories += len(x0s)
+        for code, count in zip(*np.unique(res.status, return_counts=True)):
+            name = STATUS_NAMES[int(code)]
+            self.exit_counts[name] = self.exit_counts.get(name, 0) + int(count)
+        return classify(res.status, res.x_final), res
+
+    def stable(self, x0s: np.ndarray) -> np.ndarray:
+        return self.run(x0s)[0] == STATUS_CONVERGED
+
+
+def ray_radii(runners: dict[str, ClosedLoopRunner], *, n_rays: int = N_RAYS,
+              progress: Callable[[float], None] | None = None) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    """The bisection of every ray for every controller; level by level, one batch per controller
+    per level. Returns (angles, directions, {controller: radius (n_rays,)})."""
+    angles, dirs = ray_directions(n_rays)
+    names = list(runners)
+    m = len(names)
+    # One joint bisection over (controller, ray) pairs: rows c * n_rays + i.
+    all_dirs = np.tile(dirs, (m, 1))
+
+    def stable(scales, rows):
+        out = np.zeros(rows.size, dtype=bool)
+        for ci, name in enumerate(names):
+            sel = (rows // n_rays) == ci
+            if not np.any(sel):
+                continue
+            x0s = np.zeros((int(sel.sum()), 4))
+            x0s[:, :2] = scales[sel, None] * all_dirs[rows[sel]]
+            out[sel] = runners[name].stable(x0s)
+        return out
+
+    good, _ = bisect_rays(stable, m * n_rays,
+                          progress=(lambda lv, tot: progress(lv / tot)) if progress else None)
+    return angles, dirs, {name: good[ci * n_rays:(ci + 1) * n_rays] for ci, name in enumerate(names)}
+
+
+def grid_map(runner: ClosedLoopRunner, theta1: np.ndarray, theta2: np.ndarray, *,
+             progress: Callable[[float], None] | None = None) -> np.ndarray:
+    """status[i, j] for the initial state (theta1[i], theta2[j], 0, 0)."""
+    T1, T2 = np.meshgrid(theta1, theta2, indexing="ij")
+    x0s = np.zeros((T1.size, 4))
+    x0s[:, 0] = T1.ravel()
+    x0s[:, 1] = T2.ravel()
+    status = np.empty(T1.size, dtype=np.int64)
+    for start in range(0, T1.size, GRID_CHUNK):
+        stop = min(start + GRID_CHUNK, T1.size)
+        status[start:stop] = runner.run(x0s[start:stop])[0]
+        if progress is not None:
+            progress(stop / T1.size)
+    return status.reshape(T1.shape)
+
+
+# ------------------------------------------------------------------------------- the stage
+
+def _controller_names(synth: dict) -> list[str]:
+    listed = synth.get("controllers")
+    if isinstance(listed, list) and all(isinstance(c, str) for c in listed):
+        return list(listed)
+    return [c for c in KNOWN_CONTROLLERS if isinstance(synth.get(c), dict)]
+
+
+def _gains(synth: dict, controller: str) -> list[float]:
+    gains = synth.get("gains")
+    if isinstance(gains, dict):
+        gains = gains.get(controller, gains.get("K"))
+    entry = synth.get(controller, {})
+    if gains is None and isinstance(entry, dict):
+        gains = entry.get("gains")
+    if not (isinstance(gains, list) and len(gains) == 4):
+        raise StageError(f"synthesize artifact: no 4 gains K1..K4 for controller '{controller}' (key 'gains')")
+    return [float(g) for g in gains]
+
+
+def regulation_ref(gains: Sequence[float]) -> list[float]:
+    """ref = (amplitude, omega, offset, K1, K2, K3, K4) for regulation to y_d = 0 (Parm[..., amplitude->0])."""
+    return [0.0, 1.0, 0.0, *[float(g) for g in gains]]
+
+
+def estimate_region_of_attraction(sources: dict[str, str], refs: dict[str, Sequence[float]], *, method: str,
+                                  grid: int = DEFAULT_GRID, window: Sequence[float] = DEFAULT_WINDOW,
+                                  rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL) -> dict:
+    """Rays and/or grid for every closed loop in ``sources`` (name -> closed-loop source)."""
+    runners = {name: ClosedLoopRunner(src, refs[name], rtol=rtol, atol=atol) for name, src in sources.items()}
+    do_rays = method in ("rays", "both")
+    do_grid = method in ("grid", "both")
+    # Progress weights: a ray level is 16 runs per controller, the grid N^2.
+    n_ray_runs = trials_per_ray() * N_RAYS * len(runners) if do_rays else 0
+    n_grid_runs = grid * grid * len(runners) if do_grid else 0
+    total = max(1, n_ray_runs + n_grid_runs)
+    names = list(runners)
+    data: dict = {"controllers": names}
+    _report(0.0, "compiling")
+    for name in names:
+        runners[name].integrator.compile()
+    if do_rays:
+        angles, dirs, radii = ray_radii(runners, progress=lambda f: _report(f * n_ray_runs / total, "rays"))
+        data["rays"] = {
+            "angles": angles,
+            "directions": dirs,
+            "radius": {c: radii[c] for c in names},
+            "boundary": {c: radii[c][:, None] * dirs for c in names},
+            "polygon_area": {c: polygon_area(radii[c], angles) for c in names},
+            "s_min": S_MIN, "s_max": S_MAX, "eps": BISECTION_EPS,
+            "trials_per_ray": trials_per_ray(),
+        }
+    if do_grid:
+        theta1, theta2 = grid_axes(window, grid)
+        statuses, areas, counts = {}, {}, {}
+        cell = (window[1] - window[0]) * (window[3] - window[2]) / (grid * grid)
+        done = n_ray_runs
+        for name in names:
+            st = grid_map(runners[name], theta1, theta2,
+                          progress=lambda f, d=done: _report((d + f * grid * grid) / total, f"grid {name}"))
+            done += grid * grid
+            statuses[name] = st
+            n_conv = int(np.sum(st == STATUS_CONVERGED))
+            areas[name] = n_conv * cell
+            counts[name] = {k: int(np.sum(st == v)) for k, v in STATUS_CODES.items()}
+        data["grid"] = {
+            "theta1": theta1, "theta2": theta2, "window": list(window), "n": grid,
+            "status": statuses, "status_codes": dict(STATUS_CODES), "area": areas, "counts": counts,
+            "area_rule": "area = (number of converged points / N^2) x window area",
+            "layout": "status[controller][i][j] is the initial state (theta1[i], theta2[j], 0, 0)",
+            "symmetric": {c: bool(np.array_equal(statuses[c], statuses[c][::-1, ::-1])) for c in names}
+            if np.allclose(window, [-window[1], window[1], -window[3], window[3]]) else None,
+            "touches_window_edge": {c: bool(np.any(statuses[c][[0, -1], :] == STATUS_CONVERGED)
+                                            or np.any(statuses[c][:, [0, -1]] == STATUS_CONVERGED)) for c in names},
+        }
+    data["runs"] = {c: {"trajectories": runners[c].n_trajectories, "exits": dict(sorted(runners[c].exit_counts.items()))}
+                    for c in names}
+    _report(1.0, "done")
+    return data
+
+
+def _claims(data: dict) -> list[Claim]:
+    names = data["controllers"]
+    if "linear" not in names or len(names) < 2:
+        return []
+    measures = {}
+    if "rays" in data:
+        measures["ray polygon area"] = data["rays"]["polygon_area"]
+    if "grid" in data:
+        measures["grid area"] = data["grid"]["area"]
+    if not measures:
+        return []
+    primary_name = "ray polygon area" if "rays" in data else "grid area"
+    rel = {m: {c: (v[c] / v["linear"] - 1.0) if v["linear"] > 0 else None for c in names if c != "linear"}
+           for m, v in measures.items()}
+    primary = rel[primary_name]
+    computed = {m: {"area": {c: measures[m][c] for c in names}, "relative_to_linear": rel[m]} for m in measures}
+    claims = []
+    not_diff = all(r is not None and abs(r) <= NOT_DIFFERENT_REL for r in primary.values())
+    claims.append(Claim(
+        id="roa.not_noticeably_different",
+        memo="The region of attraction is not noticeably different [for the three controllers]",
+        computed=computed,
+        agrees=bool(not_diff),
+        tolerance=f"|area(c)/area(linear) - 1| <= {NOT_DIFFERENT_REL} for every controller c, on the {primary_name}",
+        where="Section 5.1",
+        note=("Read as: every controller's area within 10 % of the linear controller's (the memo gives no number; "
+              "Fig. 10 is the 16-ray outline of attraction.m, so the ray polygon area is the primary measure when "
+              "rays were computed)."),
+        affects="Fig. 10, Section 5.1",
+    ))
+    nonlinear = [c for c in ("schedule", "nonlinear") if c in names]
+    decrease = [primary[c] for c in nonlinear]
+    small = bool(decrease) and all(r is not None and -SMALL_DECREASE_REL < r < 0 for r in decrease)
+    claims.append(Claim(
+        id="roa.small_decrease",
+        memo="the nonlinear controllers constructed here result in a small decrease in the region of attraction",
+        computed=computed,
+        agrees=small,
+        tolerance=f"-{SMALL_DECREASE_REL} < area(c)/area(linear) - 1 < 0 for c in {nonlinear}, on the {primary_name}",
+        where="Section 5.4 (and Fig. 10)",
+        note=("Read as: the gain-scheduled and nonlinear controllers' areas are smaller than the linear one's, by less "
+              "than 20 %. When this disagrees, 'computed' shows by how much and in which direction."),
+        affects="Section 5.4",
+    ))
+    return claims
+
+
+def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
+    """Rays (attraction.m) and/or an N x N grid for the chosen controllers."""
+    from acrobotctl.integrate import KERNEL_VERSION
+    from acrobotctl.stages.controller import closed_loop_source
+
+    synth = inputs["synth"]
+    available = _controller_names(synth)
+    wanted = available if options["controllers"] == ["all"] else options["controllers"]
+    missing = [c for c in wanted if c not in available]
+    if missing:
+        raise ConfigError(f"--controller: '{missing[0]}' is not in the synthesize artifact "
+                          f"(available: {', '.join(available)}, or all)")
+    sources = {c: closed_loop_source(synth, c) for c in wanted}
+    refs = {c: regulation_ref(_gains(synth, c)) for c in wanted}
+    data = estimate_region_of_attraction(sources, refs, method=options["method"],
+                                         grid=options.get("grid", DEFAULT_GRID),
+                                         window=options.get("window", DEFAULT_WINDOW),
+                                         rtol=options["rtol"], atol=options["atol"])
+    data["criterion"] = {
+        "horizon": HORIZON,
+        "guard": GUARD,
+        "guard_states": ["theta1", "theta2"],
+        "converged_tol": CONVERGED_TOL,
+        "converged": "never |theta1| >= 3 or |theta2| >= 3 at an accepted step, the integrator does not fail, "
+                     "and max_i |x_i(10 s)| < 1e-3",
+        "diverged": "reaches |theta1| >= 3 or |theta2| >= 3, or the integrator fails (non-finite derivative: "
+                    "singular control law; step-size underflow)",
+        "undecided": "neither: inside the guard for 10 s but max_i |x_i(10 s)| >= 1e-3",
+        "ray_stable": "converged",
+        "memo": "attraction.m counts a run as stable when the simulation was not stopped by the guard "
+                "(SameQ[result, {}]); the 1e-3 test is added (issue 4)",
+        "initial_velocity": [0.0, 0.0],
+        "reference": "y_d = 0 (amplitude 0, offset 0)",
+    }
+    data["integrator"] = {
+        "method": "Dormand-Prince 5(4), scipy RK45 error control (initial step, RMS error norm, safety 0.9, "
+                  "factor in [0.2, 10]), one step size per trajectory",
+        "implementation": "numba-compiled batch (acrobotctl.integrate)",
+        "kernel_version": KERNEL_VERSION,
+        "rtol": options["rtol"],
+        "atol": options["atol"],
+        "max_step": None,
+    }
+    data["tolerances"] = {"rtol": options["rtol"], "atol": options["atol"], "converged_tol": CONVERGED_TOL,
+                          "bisection_eps": BISECTION_EPS}
+    return StageResult(data=data, claims=_claims(data))
+
+
+def summarize(artifact: dict) -> str:
+    lines = [f"region of attraction ({artifact['meta']['params_name']}), theta-dot = 0 slice, "
+             f"{artifact['criterion']['horizon']:g} s runs, guard |theta| >= {artifact['criterion']['guard']:g}"]
+    names = artifact["controllers"]
+    if "rays" in artifact:
+        rays = artifact["rays"]
+        lines.append("rays (attraction.m, 16 directions, bisection eps 0.01):")
+        lines.append("  phi[deg] " + "".join(f"{c:>19}" for c in names))
+        for i, a in enumerate(rays["angles"]):
+            lines.append(f"  {math.degrees(a):7.1f}  " + "".join(f"{rays['radius'][c][i]:19.4f}" for c in names))
+        lines.append("  polygon  " + "".join(f"{rays['polygon_area'][c]:19.4f}" for c in names))
+    if "grid" in artifact:
+        g = artifact["grid"]
+        w = g["window"]
+        lines.append(f"grid {g['n']} x {g['n']} on theta1 [{w[0]:g}, {w[1]:g}] x theta2 [{w[2]:g}, {w[3]:g}]:")
+        for c in names:
+            k = g["counts"][c]
+            edge = "  (converged points on the window edge: widen --window)" if g["touches_window_edge"][c] else ""
+            lines.append(f"  {c:<18} area {g['area'][c]:.4f} rad^2   converged {k['converged']}, "
+                         f"undecided {k['undecided']}, diverged {k['diverged']}{edge}")
+    for cl in artifact.get("claims", []):
+        lines.append(f"claim {cl['id']}: {'agrees' if cl['agrees'] else 'DISAGREES'} ({cl['where']})")
+    return "\n".join(lines)
