@@ -1,9 +1,698 @@
-"""Stage 'synthesize' (placeholder until issue 3 lands)."""
+r"""Stage ``synthesize``: the tracking controllers of Section 5 (linear.m, schedule.m, approximate.m).
 
-from acrobotctl.errors import NotImplementedStage
+Every controller has the form of the tracking law (17) for n = 4,
 
-STAGE_VERSION = 0
+    u = ( -L_f phi4 + y_d'''' + sum_{i=0}^{3} alpha_i (y_d^(i) - phi_{i+1}) ) / L_g phi4,
+
+with alpha_i the coefficients of the requested closed-loop polynomial (18),
+s^4 + alpha_3 s^3 + ... + alpha_0 = prod (s - p_k). The listings name them
+K1 = alpha_0, ..., K4 = alpha_3 (150.0625, 171.5, 73.5, 14 for four poles at -3.5).
+The controllers differ only in the coordinates phi = (phi1, ..., phi4) and in how
+L_f phi4, L_g phi4 are approximated:
+
+``linear`` (linear.m)
+    Jacobian linearization at the upright point in the ORIGINAL coordinates,
+    A0 = d(f + g u)/dx (0), b0 = g(0), c0 = d h/dx (0) with h composed with the
+    balancing transform; z = (c0 x, c0 A0 x, c0 A0^2 x, c0 A0^3 x),
+    u = (-c0 A0^4 x + v) / (c0 A0^3 b0). No trim: it cannot hold the acrobot at an
+    equilibrium other than the upright one (Section 5.2).
+``schedule`` (schedule.m)
+    phi1 = h, phi_i = L_f phi_(i-1), each truncated to first order in (x2, x3, x4)
+    and exact in x1; the same truncation for L_g phi4 (the listing's ``ay``) and
+    L_f phi4 (``by``).
+``nonlinear`` (Section 5's text for approximate.m)
+    phi_i drop the terms of second and higher order in the velocities (x3, x4);
+    terms such as x3 sin x2 (and x2 x3) are kept; L_f phi4 and L_g phi4 are exact.
+    For this reading the input DOES appear before phi4: L_g phi2 = c2'(x1) x2 g3(x1)
+    is first order in x2, not zero, so the construction of Section 4.4 needs the
+    trimmed drift f_bar = f + g u_e(x1) (u_e(x1) = -e sin(x1 - beta(x1)), the input
+    holding x_e(x1)): phi3 = trunc(L_fbar phi2). With the untrimmed f the term
+    u_e(x1) c2'(x1) g3(x1) x2, which is FIRST order, would be lost and the poles
+    would move away from the requested ones off the upright point (measured in the
+    claims). The law (17) is then applied with u = u_e + v, which is the same as
+    using L_f phi4 and u directly (L_fbar phi4 + L_g phi4 v = L_f phi4 + L_g phi4 u).
+``nonlinear-listing`` (approximate.m as printed, with ``by`` corrected)
+    The listing's ``horule`` kills the monomials y2 y3, y2 y4, y3 y4, y2^2, y3^2,
+    y4^2 after Expand (so every polynomial term of degree >= 2 in (x2, x3, x4);
+    x2 inside sin/cos is not a monomial and survives) in phi2..phi4 AND in ay and
+    by; and it computes ``by = LieD[gy, phi4]``, i.e. L_g phi4 a second time, which
+    cannot be right (then u = v/ay - 1, no drift compensation at all); we use
+    L_f phi4. With horule the input never appears in L_g phi_i, i < 4 (checked),
+    so the untrimmed f is enough, as the end of Section 4.4 says.
+
+Beta: we use the exact centre-of-mass angle beta(x1) = atan2(e sin x1, d + e cos x1)
+and its derivatives, not the listings' quintic fit (alpha1 = 0.4397, alpha3 =
+0.00108799, alpha5 = -0.0018839); the size of the difference is a claim.
+
+The derivation keeps beta abstract (Derivative(beta(x1), x1, k)), truncates at
+every step (first-order Taylor coefficients in eps after x_i -> eps x_i, computed
+as derivatives at 0, never by expanding), and only substitutes beta's closed form
+when generating code. The generated code (``acrobotctl.model.codegen``) defines
+``control(t, x, ref)``, ``output(x)`` and ``rhs(t, x, ref, out)`` in the original
+coordinates with ``ref = (amplitude, omega, offset, K1, K2, K3, K4)``; it is stored
+in the artifact so that ``simulate`` (and the region of attraction) never re-derive.
+"""
+
+from __future__ import annotations
+
+import cmath
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+import sympy as sp
+
+from acrobotctl.artifacts import Claim, StageResult
+from acrobotctl.config import Params
+from acrobotctl.errors import ConfigError, StageError
+from acrobotctl.model import acrobot as ac
+from acrobotctl.model import codegen
+
+STAGE_VERSION = 1
+
+CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
+DEFAULT_POLES = (-3.5, -3.5, -3.5, -3.5)  # Section 5: "We placed all poles ... at -3.5"
+REF_FIELDS = ("amplitude", "omega", "offset", "K1", "K2", "K3", "K4")
+LG_MIN = 1e-9  # |L_g phi4| below this: the law (17) is undefined; rhs returns NaN (diverged)
+CHECK_X1 = (0.0, 0.5, 1.0)  # equilibria x_e(x1) at which the closed-loop poles are measured
+POLE_TOL = 1e-5  # relative error of characteristic-polynomial coefficients (central differences, h = 1e-6)
+ZERO_TOL = 1e-10  # "the input never appears": max |L_g phi_i| over the sample box, i < 4
+
+# The listings' quintic fit of beta (schedule.m / approximate.m, UCB acrobot).
+MEMO_BETA_FIT = {"alpha1": 0.4397, "alpha3": 0.00108799, "alpha5": -0.0018839}
+BETA_FIT_RANGE = (-math.pi / 2, math.pi / 2)  # Fig. 15: "for theta2 < pi/2, b is well approximated ..."
+
+BAL = (ac.x1, ac.x2, ac.x3, ac.x4)
+ORIG = (ac.theta1, ac.theta2, ac.theta1dot, ac.theta2dot)
+BETA_SYMBOLS = tuple(sp.Symbol(f"beta_{k}", real=True) for k in range(6))
 
 
-def compute(params, *, options, inputs):
-    raise NotImplementedStage("stage 'synthesize' is not implemented yet (issue 3)")
+# --------------------------------------------------------------------------- options
+
+def _parse_pole(value) -> complex:
+    if isinstance(value, dict) and set(value) == {"re", "im"}:
+        return complex(float(value["re"]), float(value["im"]))
+    if isinstance(value, (list, tuple)) and len(value) == 2:
+        return complex(float(value[0]), float(value[1]))
+    if isinstance(value, bool):
+        raise ValueError(value)
+    if isinstance(value, (int, float, complex)):
+        return complex(value)
+    if isinstance(value, str):
+        return complex(value.strip().replace(" ", "").replace("i", "j").replace("jj", "j"))
+    raise ValueError(value)
+
+
+def parse_poles(spec) -> list[complex]:
+    """Poles from a comma-separated string ("-2+1j,-2-1j,-3,-4") or a list; raise ConfigError if invalid.
+
+    Exactly four poles (n = 4), all finite with negative real part (Hurwitz), and
+    complex ones in conjugate pairs (the gains must be real).
+    """
+    items = [s for s in spec.split(",")] if isinstance(spec, str) else list(spec)
+    poles = []
+    for item in items:
+        try:
+            p = _parse_pole(item)
+        except (ValueError, TypeError):
+            raise ConfigError(f"--poles: cannot read {item!r} as a number (use e.g. -3.5 or -2+1j)") from None
+        if not (math.isfinite(p.real) and math.isfinite(p.imag)):
+            raise ConfigError(f"--poles: pole {item!r} is not finite")
+        poles.append(p)
+    if len(poles) != 4:
+        raise ConfigError(f"--poles: need exactly 4 poles (the relative degree n = 4); got {len(poles)}")
+    bad = [p for p in poles if not p.real < 0]
+    if bad:
+        raise ConfigError(f"--poles: pole {_fmt_complex(bad[0])} is not in the open left half plane "
+                          "(the closed-loop polynomial (18) must be Hurwitz)")
+    coeffs = np.poly(np.array(poles))
+    if np.max(np.abs(coeffs.imag)) > 1e-9 * max(1.0, float(np.max(np.abs(coeffs.real)))):
+        raise ConfigError("--poles: complex poles must come in conjugate pairs (e.g. -2+1j,-2-1j) so the gains are real")
+    return poles
+
+
+def _fmt_complex(p: complex) -> str:
+    return f"{p.real:g}" if p.imag == 0 else f"{p.real:g}{p.imag:+g}j"
+
+
+def normalize_options(options: dict) -> dict:
+    unknown = set(options) - {"poles"}
+    if unknown:
+        raise ConfigError(f"synthesize: unknown option(s) {', '.join(sorted(unknown))} (allowed: poles)")
+    poles = parse_poles(options.get("poles", list(DEFAULT_POLES)))
+    # Canonical order so the key does not depend on how the list was written.
+    poles = sorted(poles, key=lambda p: (p.real, p.imag))
+    return {"poles": [[p.real + 0.0, p.imag + 0.0] for p in poles]}
+
+
+def upstream(options: dict) -> dict:
+    return {"output": ("output", {})}
+
+
+def characteristic_polynomial(poles: list) -> list[float]:
+    """[1, alpha_3, alpha_2, alpha_1, alpha_0] of prod (s - p)."""
+    ps = np.array([complex(*p) if isinstance(p, (list, tuple)) else complex(p) for p in poles])
+    return [float(c) for c in np.real(np.poly(ps))]
+
+
+def gains_from_poles(poles: list) -> dict[str, float]:
+    """K1 = alpha_0, ..., K4 = alpha_3 (the listings' v = h5 - K . (z - h))."""
+    coeffs = characteristic_polynomial(poles)
+    return {"K1": coeffs[4], "K2": coeffs[3], "K3": coeffs[2], "K4": coeffs[1]}
+
+
+# --------------------------------------------------------------------------- derivation
+
+@dataclass(frozen=True)
+class ControllerDesign:
+    """One controller: coordinates phi1..phi4, L_f phi4, L_g phi4 (sympy), and what it drops.
+
+    coordinates : "balancing" (expressions in x1..x4, beta(x1) abstract) or
+                  "original" (theta1, theta2, theta1dot, theta2dot; the linear controller).
+    """
+
+    name: str
+    coordinates: str
+    phi: tuple
+    Lf_phi4: sp.Expr
+    Lg_phi4: sp.Expr
+    drops: str
+    reading: str
+
+
+def _zero(expr, variables):
+    return expr.xreplace({v: 0 for v in variables})
+
+
+def truncate_first_order(expr, variables):
+    """Zeroth plus first-order Taylor terms of expr in ``variables`` (about 0), exact in the others.
+
+    This is the eps-series of expr(x_i -> eps x_i) to O(eps), computed as values and
+    first derivatives at 0 (no expansion of the trigonometric terms).
+    """
+    at0 = {v: 0 for v in variables}
+    return expr.xreplace(at0) + sum(v * sp.diff(expr, v).xreplace(at0) for v in variables)
+
+
+def _mask_trig_x2(expr, masked):
+    """Replace x2 inside sin/cos arguments by ``masked`` (so only polynomial x2 remains visible)."""
+    return expr.replace(lambda e: isinstance(e, (sp.sin, sp.cos)) and e.has(ac.x2),
+                        lambda e: e.func(e.args[0].xreplace({ac.x2: masked})))
+
+
+def horule(expr):
+    """approximate.m's horule after Expand: drop polynomial monomials of degree >= 2 in (x2, x3, x4).
+
+    The listing's rules y2 y3, y2 y4, y3 y4, y2^2, y3^2, y4^2 -> 0 match monomials
+    (Expand does not touch sin(x2 - beta(x1))), so x2 inside a trigonometric function
+    is kept. For the acrobot the velocities enter at most quadratically and the
+    polynomial x2 of h is linear, so no pure cube y_i^3 (which the literal rules
+    would miss) can occur; dropping every degree >= 2 monomial is then the same.
+    """
+    masked = sp.Dummy("x2_in_trig", real=True)
+    e = _mask_trig_x2(expr, masked)
+    return truncate_first_order(e, (ac.x2, ac.x3, ac.x4)).xreplace({masked: ac.x2})
+
+
+def truncate_velocities(expr):
+    """Drop terms of order >= 2 in the velocities (x3, x4); exact in x1, x2."""
+    return truncate_first_order(expr, (ac.x3, ac.x4))
+
+
+def _lie(expr, field, x=BAL):
+    return sum(sp.diff(expr, xi) * fi for xi, fi in zip(x, field) if fi != 0)
+
+
+def equilibrium_input(params: Params) -> sp.Expr:
+    """u_e(x1) = -e sin(x1 - beta(x1)): the trim at x_e(x1) = (x1, 0, 0, 0) (theta1 = -beta, theta2 = x1)."""
+    return ac.trim(params, -ac.beta(ac.x1), ac.x1)
+
+
+def derive_schedule(f, g, h) -> ControllerDesign:
+    S = (ac.x2, ac.x3, ac.x4)
+    phi = [truncate_first_order(h, S)]
+    for _ in range(3):
+        phi.append(truncate_first_order(_lie(phi[-1], f), S))
+    return ControllerDesign(
+        name="schedule", coordinates="balancing", phi=tuple(phi),
+        Lf_phi4=truncate_first_order(_lie(phi[3], f), S), Lg_phi4=truncate_first_order(_lie(phi[3], g), S),
+        drops="phi1..phi4, L_f phi4 and L_g phi4 are truncated to first order in (x2, x3, x4) "
+              "(Taylor in eps after x_i -> eps x_i, i = 2..4); exact in x1 (schedule.m)",
+        reading="schedule.m: reduce = Series to first order in y2, then horule")
+
+
+def derive_nonlinear(f, g, h, u_e, *, trimmed: bool = True) -> ControllerDesign:
+    drift = f + g * u_e if trimmed else f
+    phi = [h]
+    for _ in range(3):
+        phi.append(truncate_velocities(_lie(phi[-1], drift)))
+    return ControllerDesign(
+        name="nonlinear" if trimmed else "nonlinear-untrimmed", coordinates="balancing", phi=tuple(phi),
+        Lf_phi4=_lie(phi[3], f), Lg_phi4=_lie(phi[3], g),
+        drops="phi2..phi4 drop the terms of order >= 2 in the velocities (x3, x4) (terms such as x3 sin x2 "
+              "and x2 x3 are kept), computed with the trimmed drift f + g u_e(x1) because L_g phi2 = "
+              "c2'(x1) x2 g3(x1) is not zero; L_f phi4 and L_g phi4 exact (nothing dropped)"
+              if trimmed else "as 'nonlinear' but with the untrimmed drift f (diagnostic only)",
+        reading="Section 5's text for approximate.m")
+
+
+def derive_nonlinear_listing(f, g, h) -> ControllerDesign:
+    phi = [h]
+    for _ in range(3):
+        phi.append(horule(_lie(phi[-1], f)))
+    return ControllerDesign(
+        name="nonlinear-listing", coordinates="balancing", phi=tuple(phi),
+        Lf_phi4=horule(_lie(phi[3], f)), Lg_phi4=horule(_lie(phi[3], g)),
+        drops="approximate.m's horule: every polynomial monomial of degree >= 2 in (x2, x3, x4) is dropped "
+              "(x2 inside sin/cos kept) in phi2..phi4, in L_g phi4 (ay) and in L_f phi4 (by); by corrected from "
+              "the listing's LieD[gy, phi4] to L_f phi4",
+        reading="approximate.m as printed (horule), by = L_f phi4")
+
+
+def linearization_at_upright(params: Params, h) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
+    """A0, b0 (original coordinates) and c0 = d(h o balancing)/dx at theta = 0, exact."""
+    sys0 = ac.acrobot_system(params)
+    origin = {s: 0 for s in ORIG}
+    A0 = sys0.f.jacobian(sp.Matrix(ORIG)).xreplace(origin)  # u = 0 at the upright point
+    b0 = sys0.g.xreplace(origin)
+    beta0 = ac.beta_closed_form(params, ac.theta2)
+    to_bal = {ac.x1: ac.theta2, ac.x2: ac.theta1 + beta0, ac.x3: ac.theta2dot,
+              ac.x4: ac.theta1dot + sp.diff(beta0, ac.theta2) * ac.theta2dot}
+    h_orig = ac.substitute_beta(h, params).xreplace(to_bal)
+    c0 = sp.Matrix([[sp.nsimplify(sp.simplify(sp.diff(h_orig, s).subs(origin))) for s in ORIG]])
+    return sp.simplify(A0), sp.simplify(b0), c0
+
+
+def derive_linear(params: Params, h) -> ControllerDesign:
+    A0, b0, c0 = linearization_at_upright(params, h)
+    X = sp.Matrix(ORIG)
+    rows = [c0]
+    for _ in range(4):
+        rows.append(rows[-1] * A0)
+    phi = tuple(sp.expand((r * X)[0, 0]) for r in rows[:4])
+    return ControllerDesign(
+        name="linear", coordinates="original", phi=phi,
+        Lf_phi4=sp.expand((rows[4] * X)[0, 0]), Lg_phi4=sp.nsimplify((rows[3] * b0)[0, 0]),
+        drops="everything but the Jacobian linearization at theta = 0: z = (c0 x, c0 A0 x, c0 A0^2 x, c0 A0^3 x), "
+              "u = (-c0 A0^4 x + v)/(c0 A0^3 b0); no trim (linear.m)",
+        reading="linear.m")
+
+
+@lru_cache(maxsize=8)
+def _designs_cached(key: tuple) -> dict[str, ControllerDesign]:
+    from acrobotctl.stages.output_function import output_expression
+
+    params = Params(name="_", **dict(key))
+    h = output_expression(params)
+    bs = ac.balancing_system(params)
+    u_e = equilibrium_input(params)
+    return {
+        "linear": derive_linear(params, h),
+        "schedule": derive_schedule(bs.f, bs.g, h),
+        "nonlinear": derive_nonlinear(bs.f, bs.g, h, u_e, trimmed=True),
+        "nonlinear-listing": derive_nonlinear_listing(bs.f, bs.g, h),
+        "nonlinear-untrimmed": derive_nonlinear(bs.f, bs.g, h, u_e, trimmed=False),
+    }
+
+
+def derive_controllers(params: Params) -> dict[str, ControllerDesign]:
+    """All designs (plus the diagnostic 'nonlinear-untrimmed'), cached in-process per parameter set."""
+    return _designs_cached(tuple(sorted(params.physical().items())))
+
+
+# --------------------------------------------------------------------------- code generation
+
+def _abstract_to_symbols(expr):
+    """beta(x1) -> beta_0, Derivative(beta(x1), x1, k) -> beta_k."""
+    reps = {sp.Derivative(ac.beta(ac.x1), (ac.x1, k)): BETA_SYMBOLS[k] for k in range(5, 0, -1)}
+    reps[ac.beta(ac.x1)] = BETA_SYMBOLS[0]
+    return expr.xreplace(reps)
+
+
+def _beta_order(exprs) -> int:
+    order = 1  # the balancing transform itself needs beta and beta'
+    for e in exprs:
+        for d in e.atoms(sp.Derivative):
+            order = max(order, sum(c for _, c in d.variable_count))
+    return order
+
+
+def _beta_lines(params: Params, order: int) -> list[str]:
+    derivs = ac.beta_derivatives(params, order=max(order, 1))
+    targets = [("beta_0", derivs[0].xreplace({ac.theta2: ac.x1}))]
+    for k in range(1, order + 1):
+        targets.append((f"beta_{k}", sp.cancel(derivs[k].xreplace({ac.theta2: ac.x1}))))
+    return codegen.assignment_lines(targets, inputs=[ac.x1], prefix="_b")
+
+
+_UNPACK = ["    theta1 = x[0]", "    theta2 = x[1]", "    theta1dot = x[2]", "    theta2dot = x[3]"]
+
+
+def _balancing_prologue(params: Params, order: int) -> list[str]:
+    return (_UNPACK + ["    x1 = theta2"] + _beta_lines(params, order)
+            + ["    x2 = theta1 + beta_0", "    x3 = theta2dot", "    x4 = theta1dot + beta_1*theta2dot"])
+
+
+def closed_loop_module_source(params: Params, design: ControllerDesign, h) -> str:
+    """The generated module text: control(t, x, ref), output(x), rhs(t, x, ref, out)."""
+    h_sym = _abstract_to_symbols(h)
+    exprs = [_abstract_to_symbols(e) for e in (*design.phi, design.Lf_phi4, design.Lg_phi4)]
+    order = _beta_order([h, *design.phi, design.Lf_phi4, design.Lg_phi4])
+    bound = list(ORIG) + list(BAL) + list(BETA_SYMBOLS[: order + 1])
+    names = ["phi1", "phi2", "phi3", "phi4", "Lf_phi4", "Lg_phi4"]
+    sys0 = ac.acrobot_system(params)
+    plant = codegen.assignment_lines(
+        [(f"out[{i}]", sys0.f[i] + sys0.g[i] * ac.tau) for i in range(4)], inputs=list(ORIG) + [ac.tau], prefix="_p")
+    lines = [
+        f'"""Closed loop of the acrobot with the {design.name!r} controller (generated by acrobotctl; do not edit).',
+        "",
+        "x = (theta1, theta2, theta1dot, theta2dot); ref = (amplitude, omega, offset, K1, K2, K3, K4);",
+        "y_d = amplitude sin(omega t) + offset. Only math and float arithmetic: runs as is and under numba.njit.",
+        '"""',
+        "import math",
+        "",
+        f"CONTROLLER = {design.name!r}",
+        f"REF_FIELDS = {REF_FIELDS!r}",
+        f"LG_MIN = {LG_MIN!r}",
+        "",
+        "",
+        "def output(x):",
+        '    """y = h(x), the Section 4.3 output (the same for every controller)."""',
+        *_balancing_prologue(params, _beta_order([h])),
+        *codegen.assignment_lines([("y", h_sym)], inputs=list(BAL) + list(BETA_SYMBOLS[:2]), prefix="_h"),
+        "    return y",
+        "",
+        "",
+        "def control(t, x, ref):",
+        '    """The tracking law (17); NaN where |L_g phi4| < LG_MIN (the law is undefined there)."""',
+        *_balancing_prologue(params, order),
+        *codegen.assignment_lines(list(zip(names, exprs)), inputs=bound, prefix="_c"),
+        "    amplitude = ref[0]",
+        "    omega = ref[1]",
+        "    offset = ref[2]",
+        "    s = math.sin(omega*t)",
+        "    c = math.cos(omega*t)",
+        "    yd0 = amplitude*s + offset",
+        "    yd1 = amplitude*omega*c",
+        "    yd2 = -amplitude*omega*omega*s",
+        "    yd3 = -amplitude*omega*omega*omega*c",
+        "    yd4 = amplitude*omega*omega*omega*omega*s",
+        "    if not abs(Lg_phi4) >= LG_MIN:",
+        "        return math.nan",
+        "    v = yd4 + ref[3]*(yd0 - phi1) + ref[4]*(yd1 - phi2) + ref[5]*(yd2 - phi3) + ref[6]*(yd3 - phi4)",
+        "    return (v - Lf_phi4)/Lg_phi4",
+        "",
+        "",
+        "def rhs(t, x, ref, out):",
+        '    """Closed-loop x\' = f(x) + g(x) u(t, x) (original coordinates) written into out[0..3]."""',
+        "    tau = control(t, x, ref)",
+        *_UNPACK,
+        *plant,
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def closed_loop_source(synth_artifact: dict, controller: str) -> str:
+    """The generated closed-loop module of one controller, from a ``synthesize`` artifact."""
+    ctrls = synth_artifact.get("controllers", {})
+    if controller not in ctrls:
+        raise ConfigError(f"unknown controller '{controller}' (known: {', '.join(ctrls) or 'none'})")
+    return ctrls[controller]["source"]
+
+
+def load_closed_loop(synth_artifact: dict, controller: str, *, jit: bool = False) -> dict:
+    """exec the generated module; a namespace with control, output, rhs (cached by source hash).
+
+    With ``jit=True`` the three functions are numba.njit-compiled (lazily, at first call).
+    """
+    return codegen.exec_source(closed_loop_source(synth_artifact, controller), jit=jit,
+                               functions=("output", "control", "rhs"))
+
+
+# --------------------------------------------------------------------------- numerical checks
+
+def equilibrium_state(params: Params, x1: float) -> list[float]:
+    """x_e(x1) in original coordinates: theta2 = x1, theta1 = -beta(x1), at rest."""
+    co = {k: float(v) for k, v in ac.memo_coefficients(params).items()}
+    return [-math.atan2(co["e"] * math.sin(x1), co["d"] + co["e"] * math.cos(x1)), x1, 0.0, 0.0]
+
+
+def closed_loop_jacobian(namespace: dict, x: list[float], ref: tuple, h: float = 1e-6) -> np.ndarray:
+    """Central-difference Jacobian of rhs at (t = 0, x)."""
+    rhs = namespace["rhs"]
+    J = np.zeros((4, 4))
+    out_p, out_m = [0.0] * 4, [0.0] * 4
+    for j in range(4):
+        xp = list(x)
+        xm = list(x)
+        xp[j] += h
+        xm[j] -= h
+        rhs(0.0, xp, ref, out_p)
+        rhs(0.0, xm, ref, out_m)
+        J[:, j] = [(a - b) / (2 * h) for a, b in zip(out_p, out_m)]
+    return J
+
+
+def pole_check(params: Params, namespace: dict, gains: dict, x1: float) -> dict:
+    """Closed-loop linearization at x_e(x1) with the reference at rest (offset = h(x_e) = x1)."""
+    x_e = equilibrium_state(params, x1)
+    ref = (0.0, 1.0, float(namespace["output"](x_e)), gains["K1"], gains["K2"], gains["K3"], gains["K4"])
+    out = [0.0] * 4
+    namespace["rhs"](0.0, x_e, ref, out)
+    J = closed_loop_jacobian(namespace, x_e, ref)
+    charpoly = np.real(np.poly(J)) if np.all(np.isfinite(J)) else np.full(5, np.nan)
+    eig = np.linalg.eigvals(J) if np.all(np.isfinite(J)) else np.full(4, np.nan)
+    return {"x1": x1, "offset": ref[2], "equilibrium_residual": float(np.max(np.abs(out))),
+            "charpoly": [float(c) for c in charpoly],
+            "eigenvalues": [[float(e.real), float(e.imag)] for e in sorted(eig, key=lambda z: (z.real, z.imag))]}
+
+
+def _charpoly_error(found: list, wanted: list) -> float:
+    return max(abs(a - b) / max(1.0, abs(b)) for a, b in zip(found, wanted))
+
+
+def _numeric(expr, params, variables):
+    """A math-module callable of a balancing-coordinate expression (beta substituted)."""
+    return sp.lambdify(variables, ac.substitute_beta(expr, params), "math")
+
+
+def _sample_box(seed: int = 3, n: int = 64) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return np.column_stack([rng.uniform(-1.0, 1.0, n), rng.uniform(-0.5, 0.5, (n, 3))])
+
+
+def _beta_fit_comparison(params: Params) -> dict:
+    co = {k: float(v) for k, v in ac.memo_coefficients(params).items()}
+    d, e = co["d"], co["e"]
+    grid = np.linspace(*BETA_FIT_RANGE, 2001)
+    exact = np.arctan2(e * np.sin(grid), d + e * np.cos(grid))
+    a1, a3, a5 = MEMO_BETA_FIT["alpha1"], MEMO_BETA_FIT["alpha3"], MEMO_BETA_FIT["alpha5"]
+    fit = a1 * grid + a3 * grid**3 + a5 * grid**5
+    dexact = e * (e + d * np.cos(grid)) / (d * d + e * e + 2 * d * e * np.cos(grid))
+    dfit = a1 + 3 * a3 * grid**2 + 5 * a5 * grid**4
+    return {"range": list(BETA_FIT_RANGE), "max_abs_beta_minus_fit": float(np.max(np.abs(exact - fit))),
+            "max_abs_dbeta_minus_dfit": float(np.max(np.abs(dexact - dfit))),
+            "slope_at_0_exact": e / (d + e), "slope_at_0_fit": a1, "fit": dict(MEMO_BETA_FIT)}
+
+
+# --------------------------------------------------------------------------- the stage
+
+def _sstr(expr) -> str:
+    return sp.sstr(expr)
+
+
+def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
+    """Derive every controller, generate its closed-loop code, and check the closed-loop poles."""
+    from acrobotctl.stages.output_function import output_expression
+
+    poles = options["poles"]
+    charpoly = characteristic_polynomial(poles)
+    gains = gains_from_poles(poles)
+    h = output_expression(params)
+    designs = derive_controllers(params)
+    bs = ac.balancing_system(params)
+
+    controllers, checks, namespaces = {}, {}, {}
+    for name in (*CONTROLLERS, "nonlinear-untrimmed"):
+        design = designs[name]
+        try:
+            source = closed_loop_module_source(params, design, h)
+        except ValueError as exc:
+            raise StageError(f"synthesize: cannot generate code for controller '{name}': {exc}") from None
+        ns = codegen.exec_source(source, functions=("output", "control", "rhs"))
+        namespaces[name] = ns
+        checks[name] = [pole_check(params, ns, gains, x1) for x1 in CHECK_X1]
+        if name in CONTROLLERS:
+            controllers[name] = {
+                "coordinates": design.coordinates,
+                "reading": design.reading,
+                "phi1": _sstr(design.phi[0]), "phi2": _sstr(design.phi[1]),
+                "phi3": _sstr(design.phi[2]), "phi4": _sstr(design.phi[3]),
+                "Lf_phi4": _sstr(design.Lf_phi4), "Lg_phi4": _sstr(design.Lg_phi4),
+                "drops": design.drops,
+                "closed_loop_checks": checks[name],
+                "source": source,
+                "source_sha256": codegen.source_sha256(source),
+            }
+
+    claims = _claims(params, designs, bs, h, checks, charpoly, gains, poles, namespaces)
+    A0, b0, c0 = linearization_at_upright(params, h)
+    data = {
+        "poles": poles,
+        "characteristic_polynomial": charpoly,
+        "gains": gains,
+        "controllers": controllers,
+        "controller_names": list(CONTROLLERS),
+        "output": _sstr(h),
+        "linearization": {"A0": np.array(A0.tolist(), dtype=float), "b0": np.array(b0.tolist(), dtype=float).ravel(),
+                          "c0": np.array(c0.tolist(), dtype=float).ravel()},
+        "beta": {"used": "exact: beta(x1) = atan2(e sin x1, d + e cos x1) and its derivatives (closed forms)",
+                 "memo_fit_comparison": _beta_fit_comparison(params)},
+        "codegen": {"interface": "control(t, x, ref) -> u; output(x) -> y; rhs(t, x, ref, out) -> None",
+                    "ref_fields": list(REF_FIELDS), "lg_min": LG_MIN,
+                    "state": list(ac.STATE_NAMES)},
+        "check_x1": list(CHECK_X1),
+    }
+    return StageResult(data=data, claims=claims)
+
+
+def _claims(params, designs, bs, h, checks, charpoly, gains, poles, namespaces) -> list[Claim]:
+    claims = []
+    default = all(abs(complex(*p) - (-3.5)) == 0 for p in poles)
+    if default:
+        memo_K = {"K1": 150.0625, "K2": 171.5, "K3": 73.5, "K4": 14.0}
+        err = max(abs(gains[k] - memo_K[k]) for k in memo_K)
+        claims.append(Claim(
+            id="synthesize.gains", memo=memo_K, computed=gains, agrees=err < 1e-9, tolerance=1e-9,
+            where="Section 5 and the listings' Params[{K1=150.0625, K2=171.5, K3=73.5, K4=14}]",
+            note="(s + 3.5)^4 = s^4 + 14 s^3 + 73.5 s^2 + 171.5 s + 150.0625; K1 multiplies (y_d - phi1).",
+            affects="all controllers"))
+
+    # Closed-loop poles along the manifold.
+    for name in CONTROLLERS:
+        pts = checks[name] if name != "linear" else checks[name][:1]
+        worst = max(_charpoly_error(c["charpoly"], charpoly) for c in pts)
+        claims.append(Claim(
+            id=f"synthesize.poles.{name}",
+            memo="all poles of the (approximating) closed loop at the requested locations (Section 5)",
+            computed=f"max relative error of the closed-loop characteristic polynomial = {worst:.2e} at "
+                     "x1 = " + ", ".join(f"{c['x1']:g}" for c in pts),
+            agrees=bool(worst < POLE_TOL), tolerance=POLE_TOL, where="Section 5, eq. (17)-(18)",
+            note="numerical Jacobian of the generated rhs at x_e(x1), reference at rest with offset h(x_e)"
+                 + ("; the linear controller only at the upright point, where it was designed" if name == "linear" else "")))
+    lin_off = [c for c in checks["linear"] if c["x1"] != 0]
+    claims.append(Claim(
+        id="synthesize.linear_no_trim",
+        memo="a strictly linear controller cannot calculate the input necessary to hold the nonlinear system at "
+             "more than one operating point; the nonlinear controllers provide the nonlinear trim (Section 5.2)",
+        computed="max |rhs(x_e)| with offset = h(x_e): linear " + ", ".join(
+            f"{c['equilibrium_residual']:.3g} (x1 = {c['x1']:g})" for c in lin_off) + "; nonlinear controllers "
+            + f"{max(c['equilibrium_residual'] for n in CONTROLLERS[1:] for c in checks[n]):.2e}",
+        agrees=bool(min(c["equilibrium_residual"] for c in lin_off) > 1e-3
+                    and max(c["equilibrium_residual"] for n in CONTROLLERS[1:] for c in checks[n]) < 1e-9),
+        where="Section 5.2"))
+
+    # The input never appears in L_g phi_i, i < 4 (end of Section 4.4).
+    pts = _sample_box()
+    rows = []
+    ok_by = {}
+    for name in ("schedule", "nonlinear-listing", "nonlinear"):
+        d = designs[name]
+        worst = 0.0
+        for i in range(3):
+            fn = _numeric(_lie(d.phi[i], bs.g), params, BAL)
+            worst = max(worst, max(abs(float(fn(*p))) for p in pts))
+        ok_by[name] = worst < ZERO_TOL
+        rows.append(f"{name}: max |L_g phi_i| (i < 4) = {worst:.2e}")
+    untr = checks["nonlinear-untrimmed"]
+    untr_err = max(_charpoly_error(c["charpoly"], charpoly) for c in untr)
+    claims.append(Claim(
+        id="synthesize.input_never_appears",
+        memo="for the approximations constructed for the acrobot, the input never appears [in L_g phi_i, i < n], so "
+             "the untrimmed f can be used (end of Section 4.4)",
+        computed="; ".join(rows) + f" (seeded sample of {len(pts)} states, |x1| <= 1, |x2..x4| <= 0.5)",
+        agrees=bool(ok_by["schedule"] and ok_by["nonlinear-listing"] and ok_by["nonlinear"]),
+        tolerance=ZERO_TOL, where="Section 4.4 (last paragraph)",
+        note="True for schedule.m's truncation and for approximate.m's horule (which kills the x2 x3 term of "
+             "L_f h). False for the reading of Section 5's text (drop only velocity terms of order >= 2): there "
+             "L_g phi2 = c2'(x1) x2 g3(x1). Our 'nonlinear' controller therefore uses the trimmed drift f + g u_e(x1) "
+             f"for its phi; with the untrimmed f the closed-loop polynomial would be off by {untr_err:.2e} (relative, "
+             "worst of x1 = " + ", ".join(f"{c['x1']:g}" for c in untr) + ")",
+        affects="nonlinear"))
+
+    # The two readings of approximate.m give different controllers?
+    ns_a, ns_b = namespaces["nonlinear"], namespaces["nonlinear-listing"]
+    ref = (0.0, 1.0, 0.0, gains["K1"], gains["K2"], gains["K3"], gains["K4"])
+    rng = np.random.default_rng(5)
+    diffs, scale = [], []
+    for _ in range(64):
+        x = [float(rng.uniform(-0.3, 0.3)), float(rng.uniform(-0.6, 0.6)), float(rng.uniform(-1, 1)),
+             float(rng.uniform(-1, 1))]
+        ua, ub = ns_a["control"](0.0, x, ref), ns_b["control"](0.0, x, ref)
+        diffs.append(abs(ua - ub))
+        scale.append(abs(ua))
+    # Medians: the text reading's L_g phi4 has zeros off the manifold, so a maximum says little.
+    rel = float(np.median(diffs) / max(float(np.median(scale)), 1e-300))
+    claims.append(Claim(
+        id="synthesize.nonlinear_readings_differ",
+        memo="approximate.m: Section 5's text (drop higher-order velocity terms, keep all nonlinearities in L_f phi4 "
+             "and L_g phi4) vs the listing (horule on phi, ay and by)",
+        computed=f"median |u_text - u_listing| = {float(np.median(diffs)):.4g} N m (median |u_text| = "
+                 f"{float(np.median(scale)):.4g}, ratio {rel:.3g}; max difference {max(diffs):.4g}) over 64 seeded "
+                 "states (|theta1| <= 0.3, |theta2| <= 0.6, |rates| <= 1)",
+        agrees=False, where="Section 5; approximate.m",
+        note="The two readings differ at second order, so both are offered: 'nonlinear' (text) and "
+             "'nonlinear-listing' (horule, with by = L_f phi4)." if rel > 1e-9 else
+             "The two readings coincide numerically.",
+        affects="nonlinear, nonlinear-listing"))
+
+    # by = LieD[gy, phi4] as printed.
+    d = designs["nonlinear-listing"]
+    lg0 = float(_numeric(d.Lg_phi4, params, BAL)(0.0, 0.0, 0.0, 0.0))
+    claims.append(Claim(
+        id="synthesize.listing_by",
+        memo="approximate.m: by = Together[Expand[LieD[gy, phi4, y]] /. horule] (the same formula as ay)",
+        computed="by must be L_f phi4 for the law (17); with the printed by = ay the law is u = v/ay - 1, which at "
+                 f"rest at the upright point gives u = -1 N m instead of 0 (ay(0) = {lg0:.6g})",
+        agrees=False, where="approximate.m", note="Listing error; corrected to by = L_f phi4 (LieD[fy, phi4, y]).",
+        affects="nonlinear-listing"))
+
+    fit = _beta_fit_comparison(params)
+    claims.append(Claim(
+        id="synthesize.beta_exact_vs_fit",
+        memo="schedule.m/approximate.m evaluate beta by a quintic fit, alpha1 = 0.4397, alpha3 = 0.00108799, "
+             "alpha5 = -0.0018839",
+        computed=f"max |beta - fit| = {fit['max_abs_beta_minus_fit']:.3g} rad and max |beta' - fit'| = "
+                 f"{fit['max_abs_dbeta_minus_dfit']:.3g} on |x1| <= pi/2 (exact slope at 0 {fit['slope_at_0_exact']:.6g}"
+                 f" vs fit {fit['slope_at_0_fit']:.6g})",
+        agrees=bool(fit["max_abs_beta_minus_fit"] < 1e-2), tolerance=1e-2, where="schedule.m, approximate.m; eq. (20)",
+        note="Decision: the controllers use the exact beta = atan2(e sin x1, d + e cos x1) (eq. (20) on its valid "
+             "branch) and its exact derivatives; the fit is not needed in generated code and would make the "
+             "controller inconsistent with h. The listings' fit is for the UCB parameters; for the balanced set "
+             "beta = x1/2 exactly.",
+        affects="schedule, nonlinear"))
+
+    A0, b0, c0 = linearization_at_upright(params, h)
+    lg = [float(_numeric(designs[n].Lg_phi4, params, BAL)(0.0, 0.0, 0.0, 0.0)) for n in CONTROLLERS[1:]]
+    ref_lg = float((c0 * A0**3 * b0)[0, 0])
+    claims.append(Claim(
+        id="synthesize.Lg_phi4_upright",
+        memo="L_g phi_n(x0) != 0 on the equilibrium manifold (Section 4.4); at the upright point all controllers "
+             "agree with the linear one",
+        computed=f"c0 A0^3 b0 = {ref_lg:.10g}; L_g phi4(0) = " + ", ".join(f"{v:.10g}" for v in lg),
+        agrees=bool(max(abs(v - ref_lg) for v in lg) < 1e-9 * max(1, abs(ref_lg)) and abs(ref_lg) > 0),
+        tolerance=1e-9, where="Section 4.4"))
+    return claims
+
+
+def summarize(artifact: dict) -> str:
+    lines = [f"synthesize ({artifact['meta']['params_name']}): poles "
+             + ", ".join(_fmt_complex(complex(*p)) for p in artifact["poles"])
+             + "; gains " + ", ".join(f"{k} = {v:.10g}" for k, v in artifact["gains"].items())]
+    for name, c in artifact["controllers"].items():
+        lines.append(f"  {name:<18} ({c['coordinates']} coordinates) drops: {c['drops']}")
+    for c in artifact["claims"]:
+        lines.append(f"  [{'ok' if c['agrees'] else 'DIFFERS'}] {c['id']}: {c['computed']}")
+    return "\n".join(lines)
