@@ -124,6 +124,10 @@ class Store:
             text = json.dumps(data, indent=1, sort_keys=False, allow_nan=False) + "\n"
             fd, tmp = tempfile.mkstemp(prefix=f".{artifact}.", suffix=".tmp", dir=path.parent)
             try:
+                # mkstemp creates the file 0600; artifacts are meant to be shared like any output file.
+                umask = os.umask(0)
+                os.umask(umask)
+                os.chmod(tmp, 0o666 & ~umask)
                 with os.fdopen(fd, "w", encoding="utf-8") as fh:
                     fh.write(text)
                     fh.flush()
