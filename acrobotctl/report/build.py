@@ -168,8 +168,16 @@ class Collector:
         return out
 
 
-def simulate_options(scenario: str) -> dict:
-    return {"scenario": scenario, "controller": "all"}
+def simulate_options(params: Params, scenario: str) -> dict:
+    """The simulate stage's options for a scenario of the parameter file (its ``status_entries``: all
+    controllers, the memo's poles), or just the name while the stage is a placeholder."""
+    from acrobotctl.pipeline import stage_module
+
+    mod = stage_module("simulate")
+    for entry in getattr(mod, "status_entries", lambda p: [])(params):
+        if entry.get("scenario") == scenario:
+            return entry
+    return {"scenario": scenario}
 
 
 def _why(outcomes: list[Outcome]) -> Unavailable:
@@ -243,7 +251,7 @@ def plan_sections(params: Params, get: Callable[..., Outcome], get_other: Callab
     exact = get("exact-check")
     output = get("output")
     synth = get("synthesize")
-    sims = [(name, sc, get("simulate", simulate_options(name))) for name, sc in params.scenarios.items()]
+    sims = [(name, sc, get("simulate", simulate_options(params, name))) for name, sc in params.scenarios.items()]
     roa = get("roa")
     sets = comparison_sets(params)
     eq_sets = [(p, eq if p is params else get_other(p, "equilibrium")) for p in sets]
@@ -319,10 +327,11 @@ def plan_sections(params: Params, get: Callable[..., Outcome], get_other: Callab
     s = Section("controllers", "Controllers", "Section 5, linear.m, schedule.m, approximate.m")
     s.items.append(table("controllers", "Controller gains and closed-loop poles", [synth],
                          lambda: T.controller_table(synth.artifact)))
-    item = table("controller_approximations", "Approximations", [synth],
-                 lambda: T.controller_terms_table(synth.artifact))
-    if item is not None:
-        s.items.append(item)
+    for tid, title, fn in (("closed_loop", "Closed-loop characteristic polynomial", T.closed_loop_table),
+                           ("controller_approximations", "Approximations", T.controller_terms_table)):
+        item = table(tid, title, [synth], lambda fn=fn: fn(synth.artifact))
+        if item is not None:
+            s.items.append(item)
     sections.append(s)
 
     stab = [(n, sc, o) for n, sc, o in sims if sc.amplitude == 0]

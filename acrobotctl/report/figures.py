@@ -186,10 +186,12 @@ def fig_poses(params, equilibrium: dict, n: int = 7) -> Figure:
     t2, t1 = t2[ok], t1[ok]
     lo, hi = max(t2.min(), -2.4), min(t2.max(), 2.4)
     picks = np.linspace(lo, hi, n)
-    fig, axes = new_figure(2.4)
-    ax = axes[0, 0]
     reach = params.l1 + params.l2
     spacing = 1.35 * reach
+    # Height from the data's aspect ratio, so the equal-aspect axes fill the width.
+    xext, yext = (n - 1) * spacing + 1.6 * reach, 1.85 * reach
+    fig, axes = new_figure(WIDTH_IN * yext / xext + 0.45)
+    ax = axes[0, 0]
     for k, th2 in enumerate(picks):
         th1 = float(np.interp(th2, t2, t1))
         off = k * spacing
@@ -210,8 +212,7 @@ def fig_poses(params, equilibrium: dict, n: int = 7) -> Figure:
     ax.set_xticks([])
     ax.set_ylabel("height [m]")
     ax.grid(False)
-    ax.set_title("poses along the inverted manifold (angles in rad; + marks the centre of mass, "
-                 "dotted: the vertical through the pivot)")
+    ax.set_title(f"'{params.name}': equilibrium poses, centre of mass (+) above the pivot; angles in rad")
     return fig
 
 
@@ -345,11 +346,14 @@ def fig_tracking(sim: dict, all_names: Iterable[str] = ()) -> Figure:
 
 def fig_roa(roa: dict, equilibrium: dict | None, all_names: Iterable[str] = ()) -> Figure:
     """Fig. 10: the 16-ray polygons (attraction.m) and, when present, the dense maps per controller."""
+    from acrobotctl.report.tables import roa_controllers
+
     angles = arr(need(roa, "rays", "angles"))
     radius = need(roa, "rays", "radius")
     grid = roa.get("grid") or {}
     status = grid.get("status") or {}
-    names = ordered_controllers(list(radius))
+    codes = grid.get("status_codes") or None
+    names = ordered_controllers(roa_controllers(roa))
     ncols = 1 + len([n for n in names if n in status])
     fig, axes = new_figure(2.9 if ncols <= 3 else 2.4, ncols=min(ncols, 4), nrows=math.ceil(ncols / 4),
                            sharex=False)
@@ -380,8 +384,13 @@ def fig_roa(roa: dict, equilibrium: dict | None, all_names: Iterable[str] = ()) 
 
         cmap = ListedColormap(["#f4cccc", "#fff2cc", "#b6d7a8"])  # diverged, undecided, converged
         for ax, name in zip(flat[1:], panels):
-            code = status_codes(status[name])
-            ax.pcolormesh(th1, th2, code.T, cmap=cmap, vmin=-0.5, vmax=2.5, shading="nearest", rasterized=False)
+            code = status_codes(status[name], codes)
+            # A raster image (embedded PNG), not N^2 vector rectangles: a 101 x 101 map as vectors is 8 MB of
+            # SVG and takes WeasyPrint tens of seconds to lay out.
+            d1 = (th1[-1] - th1[0]) / max(len(th1) - 1, 1) / 2
+            d2 = (th2[-1] - th2[0]) / max(len(th2) - 1, 1) / 2
+            ax.imshow(code.T, origin="lower", cmap=cmap, vmin=-0.5, vmax=2.5, interpolation="nearest",
+                      extent=(th1[0] - d1, th1[-1] + d1, th2[0] - d2, th2[-1] + d2), aspect="auto")
             st = controller_style(name, all_names)
             r = arr(radius[name])
             ax.plot(np.append(r * np.cos(angles), r[0]), np.append(r * np.sin(angles), 0.0 * r[0]),
@@ -408,8 +417,10 @@ def fig_roa(roa: dict, equilibrium: dict | None, all_names: Iterable[str] = ()) 
 STATUS_CODE = {"diverged": 0, "undecided": 1, "converged": 2}
 
 
-def status_codes(status: Any) -> np.ndarray:
-    """Grid status (strings or integer codes) -> integer array, 0 diverged, 1 undecided, 2 converged."""
+def status_codes(status: Any, codes: dict | None = None) -> np.ndarray:
+    """Grid status (strings, or integers with the artifact's ``status_codes`` legend) -> 0 diverged,
+    1 undecided, 2 converged."""
+    by_int = {int(v): STATUS_CODE[k] for k, v in (codes or {}).items() if k in STATUS_CODE}
     a = np.array(status, dtype=object)
     out = np.empty(a.shape, dtype=float)
     for idx, v in np.ndenumerate(a):
@@ -417,6 +428,8 @@ def status_codes(status: Any) -> np.ndarray:
             out[idx] = STATUS_CODE.get(v, 1)
         elif v is None:
             out[idx] = 1
+        elif by_int:
+            out[idx] = by_int.get(int(v), 1)
         else:
             out[idx] = float(v)
     return out

@@ -235,6 +235,10 @@ def output_function_table(output: dict, rows_wanted: int = 13) -> Table:
 # --- Section 5 -----------------------------------------------------------------------------------
 
 def controller_names(synth: dict) -> list[str]:
+    """Controllers in the stage's order (``controller_names``), else the keys of ``controllers``."""
+    names = synth.get("controller_names")
+    if isinstance(names, list) and names:
+        return [str(n) for n in names]
     ctrls = synth.get("controllers")
     if isinstance(ctrls, dict):
         return list(ctrls)
@@ -244,7 +248,7 @@ def controller_names(synth: dict) -> list[str]:
 
 
 def controller_table(synth: dict) -> Table:
-    """Gains K1..K4 and the requested closed-loop poles (one row per pole), then one row per controller."""
+    """Gains K1..K4, then the requested closed-loop poles sorted by real, imaginary part."""
     poles = need(synth, "poles")
     gains = need(synth, "gains")
     if isinstance(gains, dict):
@@ -258,8 +262,40 @@ def controller_table(synth: dict) -> Table:
         rows.append(["closed-loop pole", i + 1, re, im])
     names = controller_names(synth)
     return Table("controllers", "Controller gains and closed-loop poles (Section 5)", cols, rows,
-                 caption="v = y_d'''' - K (z - z_d); all controllers use the same gains, set by the poles of the "
-                         "(approximating) closed loop. Controllers: " + (", ".join(names) or "see synthesize.json") + ".")
+                 caption="v = y_d^(4) - K (z - z_d), K from the requested poles of the (approximating) closed loop; "
+                         "the same gains for every controller: " + (", ".join(names) or "see synthesize.json") + ".")
+
+
+def closed_loop_table(synth: dict) -> Table | None:
+    """Characteristic polynomial of each controller's closed-loop Jacobian at the check points x1 on the manifold.
+
+    The coefficients, not the eigenvalues: a fourfold pole at -3.5 moves by ~eps^(1/4) ~ 1e-4 under round-off,
+    which would make the 6-digit golden table machine dependent; the coefficients are well conditioned.
+    """
+    ctrls = synth.get("controllers")
+    if not isinstance(ctrls, dict):
+        return None
+    cols = [Column("controller"), Column("x1", "rad"), Column("s^4"), Column("s^3"), Column("s^2"),
+            Column("s^1"), Column("s^0")]
+    rows = []
+    checks_x1 = synth.get("check_x1") or []
+    for name in controller_names(synth):
+        checks = (ctrls.get(name) or {}).get("closed_loop_checks") or []
+        for i, chk in enumerate(checks):
+            cp = chk.get("charpoly") if isinstance(chk, dict) else None
+            if not isinstance(cp, list) or len(cp) != 5:
+                continue
+            x1 = chk.get("x1", checks_x1[i] if i < len(checks_x1) else None)
+            rows.append([name, x1] + cp)
+    if not rows:
+        return None
+    want = synth.get("characteristic_polynomial")
+    notes = [f"requested: {format_value(want)}"] if want else []
+    return Table("closed_loop", "Closed-loop characteristic polynomial at equilibria on the manifold (Section 5)",
+                 cols, rows, notes=notes,
+                 caption="det(sI - J) of the closed-loop Jacobian J of the true acrobot with each controller at "
+                         "(x1, 0, 0, 0): equal to the requested polynomial means the poles are where the design "
+                         "put them.")
 
 
 def controller_terms_table(synth: dict) -> Table | None:
@@ -268,15 +304,16 @@ def controller_terms_table(synth: dict) -> Table | None:
     if not isinstance(ctrls, dict):
         return None
     rows = []
-    for name, c in ctrls.items():
+    for name in controller_names(synth):
+        c = ctrls.get(name)
         if not isinstance(c, dict):
             continue
         drops = c.get("drops") or c.get("dropped") or c.get("description") or ""
-        rows.append([name, format_value(drops)])
+        rows.append([name, c.get("reading", ""), format_value(drops)])
     if not rows:
         return None
     return Table("controller_approximations", "What each controller's approximation drops (Section 5)",
-                 [Column("controller"), Column("approximation")], rows)
+                 [Column("controller"), Column("reading"), Column("approximation")], rows)
 
 
 def metrics_table(sims: list[tuple[str, dict]]) -> Table:
@@ -299,10 +336,18 @@ def metrics_table(sims: list[tuple[str, dict]]) -> Table:
                          "the part that was run).")
 
 
+def roa_controllers(roa: dict) -> list[str]:
+    radius = need(roa, "rays", "radius")
+    if not isinstance(radius, dict) or not radius:
+        raise MissingData("roa.json: 'rays.radius' has no controllers")
+    return list(radius)
+
+
 def roa_rays_table(roa: dict) -> Table:
+    """One row per ray (attraction.m's order, angle (i-1) 2 pi/16), one radius column per controller."""
     angles = need(roa, "rays", "angles")
     radius = need(roa, "rays", "radius")
-    names = list(radius)
+    names = roa_controllers(roa)
     cols = [Column("ray"), Column("angle", "rad")] + [Column(f"radius {n}", "rad") for n in names]
     rows = [[i + 1, angles[i]] + [radius[n][i] for n in names] for i in range(len(angles))]
     return Table("roa_rays", "Region of attraction: bisection radius per ray (Fig. 10, attraction.m)", cols, rows,
@@ -320,18 +365,27 @@ def polygon_area(angles: list[float], radii: list[float]) -> float:
 
 
 def roa_area_table(roa: dict) -> Table:
+    """Per controller: the polygon area (recomputed here by the shoelace formula), the grid area and counts."""
     angles = need(roa, "rays", "angles")
     radius = need(roa, "rays", "radius")
-    grid_area = (roa.get("grid") or {}).get("area") or {}
-    names = list(dict.fromkeys(list(radius) + list(grid_area)))
-    cols = [Column("controller"), Column("16-ray polygon area", "rad^2"), Column("grid area", "rad^2")]
+    grid = roa.get("grid") or {}
+    grid_area = grid.get("area") or {}
+    counts = grid.get("counts") or {}
+    names = list(dict.fromkeys(roa_controllers(roa) + list(grid_area)))
+    cols = [Column("controller"), Column("16-ray polygon area", "rad^2"), Column("grid area", "rad^2"),
+            Column("converged points"), Column("undecided points"), Column("diverged points")]
     rows = []
     for n in names:
         poly = polygon_area(angles, radius[n]) if n in radius else None
-        rows.append([n, poly, grid_area.get(n)])
+        c = counts.get(n) or {}
+        rows.append([n, poly, grid_area.get(n), c.get("converged", ""), c.get("undecided", ""),
+                     c.get("diverged", "")])
+    n = grid.get("n")
+    window = grid.get("window")
     return Table("roa_areas", "Region of attraction: areas of the theta-dot = 0 slice (Fig. 10)", cols, rows,
-                 caption="Polygon: through the 16 ray end points (shoelace formula). Grid: converged cells times "
-                         "cell area over the grid window (from roa.json).")
+                 caption="Polygon: through the 16 ray end points (shoelace formula). Grid: converged points / N^2 "
+                         f"times the window area (N = {format_value(n)}, window theta1, theta2 = "
+                         f"{format_value(window)} rad).")
 
 
 # --- Errata --------------------------------------------------------------------------------------
