@@ -1,16 +1,107 @@
-"""The roa command: region of attraction (filled in by the region-of-attraction issue)."""
+"""The roa command: region of attraction by attraction.m's ray bisection and by a dense grid (Fig. 10)."""
 
 from __future__ import annotations
 
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Optional
+
 import typer
 
-from acrobotctl.cli.common import err
-from acrobotctl.errors import EXIT_STAGE
+from acrobotctl.cli.common import ForceOpt, JsonOpt, ParamsOpt, QuietOpt, ResultsOpt, handle_errors
+from acrobotctl.errors import ConfigError
+
+
+class ProgressBar:
+    """A one-line \\r progress bar on stderr, redrawn at most 10 times a second."""
+
+    def __init__(self, stream=None, width: int = 30):
+        self.stream = stream or sys.stderr
+        self.width = width
+        self.last = 0.0
+        self.started = time.perf_counter()
+        self.shown = False
+
+    def __call__(self, fraction: float, label: str) -> None:
+        now = time.perf_counter()
+        if fraction < 1.0 and now - self.last < 0.1:
+            return
+        self.last = now
+        filled = int(round(fraction * self.width))
+        bar = "#" * filled + "-" * (self.width - filled)
+        self.stream.write(f"\rroa [{bar}] {100 * fraction:5.1f}%  {now - self.started:6.1f} s  {label:<20}")
+        self.stream.flush()
+        self.shown = True
+
+    def close(self) -> None:
+        if self.shown:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def _parse_grid(grid: str) -> int:
+    try:
+        return int(grid)
+    except ValueError:
+        raise ConfigError(f"--grid: must be an integer (points per axis); got {grid!r}") from None
+
+
+def _set_workers(workers: Optional[int]) -> None:
+    if workers is None:
+        return
+    if workers < 1:
+        raise ConfigError(f"--workers: must be >= 1; got {workers}")
+    # numba fixes its maximum thread count when it is first imported: raise it first if needed.
+    if "numba" not in sys.modules:
+        current = int(os.environ.get("NUMBA_NUM_THREADS", os.cpu_count() or 1))
+        if workers > current:
+            os.environ["NUMBA_NUM_THREADS"] = str(workers)
+    from acrobotctl.integrate import set_workers
+
+    set_workers(workers)
 
 
 def register(app: typer.Typer) -> None:
-    @app.command("roa", context_settings={"ignore_unknown_options": True, "allow_extra_args": True})
-    def roa():
-        """Region of attraction: the memo's ray bisection (Fig. 10) and dense maps (not implemented yet)."""
-        err("error: 'roa' is not implemented yet (issue 4: region of attraction)")
-        raise typer.Exit(EXIT_STAGE)
+    @app.command("roa")
+    @handle_errors
+    def roa(
+        params: str = ParamsOpt,
+        controller: str = typer.Option("all", "--controller", "-c",
+                                       help="Controller(s): linear, schedule, nonlinear, nonlinear-listing "
+                                            "(comma-separated) or all."),
+        method: str = typer.Option("both", "--method", "-m", help="rays (attraction.m), grid, or both."),
+        grid: str = typer.Option("101", "--grid", "-n", help="Grid points per axis (2 to 1001)."),
+        window: str = typer.Option("-3,3,-3,3", "--window",
+                                   help="Grid window theta1min,theta1max,theta2min,theta2max [rad], within +-3."),
+        rtol: float = typer.Option(1e-8, "--rtol", help="Integrator relative tolerance."),
+        atol: float = typer.Option(1e-10, "--atol", help="Integrator absolute tolerance."),
+        workers: Optional[int] = typer.Option(None, "--workers", "-j",
+                                              help="Threads for the integrator (default: all cores). "
+                                                   "Does not change results or the cache key."),
+        results: Path = ResultsOpt,
+        force: bool = ForceOpt,
+        json_: bool = JsonOpt,
+        quiet: bool = QuietOpt,
+    ):
+        """Region of attraction (theta-dot = 0 slice): attraction.m's 16-ray bisection and an N x N map
+        (Sections 5.1, 5.4; Fig. 10). Ctrl-C stops cleanly without writing a partial artifact."""
+        from acrobotctl.cli.common import make_runner, print_artifact
+        from acrobotctl.pipeline import normalize_options
+        from acrobotctl.stages import roa as stage
+
+        options = {"controllers": controller, "method": method, "grid": _parse_grid(grid), "window": window,
+                   "rtol": rtol, "atol": atol}
+        normalize_options("roa", options)  # bad options fail before anything is computed or compiled
+        _set_workers(workers)
+        runner = make_runner(params, results, force, quiet)
+        bar = ProgressBar() if (not quiet and sys.stderr.isatty()) else None
+        token = stage.PROGRESS.set(bar)
+        try:
+            artifact = runner.run("roa", options)
+        finally:
+            stage.PROGRESS.reset(token)
+            if bar is not None:
+                bar.close()
+        print_artifact(artifact, json_, stage.summarize)

@@ -344,21 +344,24 @@ def grid_map(runner: ClosedLoopRunner, theta1: np.ndarray, theta2: np.ndarray, *
 # ------------------------------------------------------------------------------- the stage
 
 def _controller_names(synth: dict) -> list[str]:
-    listed = synth.get("controllers")
+    """The controllers a synthesize artifact holds (its ``controller_names``, else its ``controllers``)."""
+    listed = synth.get("controller_names")
     if isinstance(listed, list) and all(isinstance(c, str) for c in listed):
         return list(listed)
-    return [c for c in KNOWN_CONTROLLERS if isinstance(synth.get(c), dict)]
+    ctrls = synth.get("controllers")
+    if isinstance(ctrls, dict):
+        return [c for c in KNOWN_CONTROLLERS if c in ctrls] + [c for c in ctrls if c not in KNOWN_CONTROLLERS]
+    return []
 
 
 def _gains(synth: dict, controller: str) -> list[float]:
-    gains = synth.get("gains")
+    """K1..K4 of the tracking law (one set for every controller: all poles at -3.5 in Brunovsky form)."""
+    entry = (synth.get("controllers") or {}).get(controller) or {}
+    gains = entry.get("gains", synth.get("gains")) if isinstance(entry, dict) else synth.get("gains")
     if isinstance(gains, dict):
-        gains = gains.get(controller, gains.get("K"))
-    entry = synth.get(controller, {})
-    if gains is None and isinstance(entry, dict):
-        gains = entry.get("gains")
-    if not (isinstance(gains, list) and len(gains) == 4):
-        raise StageError(f"synthesize artifact: no 4 gains K1..K4 for controller '{controller}' (key 'gains')")
+        gains = [gains.get(k) for k in ("K1", "K2", "K3", "K4")]
+    if not (isinstance(gains, (list, tuple)) and len(gains) == 4 and all(isinstance(g, (int, float)) for g in gains)):
+        raise StageError(f"synthesize artifact: no gains K1..K4 for controller '{controller}' (key 'gains')")
     return [float(g) for g in gains]
 
 

@@ -1,0 +1,238 @@
+"""The compiled Dormand-Prince 5(4) kernel behind :mod:`acrobotctl.integrate` (numba; importing compiles).
+
+One generic kernel for every closed loop: the right-hand side comes in as a first-class function
+(``numba.types.FunctionType`` with the fixed signature ``RHS_SIG``), so this module is compiled
+once per machine and cached on disk (``cache=True``), and each controller only compiles its own
+``rhs``. The explicit signatures make numba compile eagerly at import and, above all, type ``rhs``
+as a function pointer rather than as a specific dispatcher (which would recompile the kernel for
+every controller and defeat the disk cache). The indirect call costs nothing measurable against
+the controller's arithmetic (benchmarks/README.md).
+
+The step logic mirrors scipy's RK45 line by line; see acrobotctl/integrate.py for the contract.
+"""
+
+import math
+
+import numpy as np
+from numba import njit as _njit
+from numba import prange as _prange
+from numba import types as _types
+
+_F8 = _types.float64
+_I8 = _types.int64
+_A1 = _types.Array(_F8, 1, "C")
+_A2 = _types.Array(_F8, 2, "C")
+_A3 = _types.Array(_F8, 3, "C")
+_I1 = _types.Array(_I8, 1, "C")
+
+#: rhs(t, x, ref, out) -> None: the closed loop's x' into out (all arrays C-contiguous float64).
+RHS_SIG = _types.void(_F8, _A1, _A1, _A1)
+_RHS_T = _types.FunctionType(RHS_SIG)
+_TRAJECTORY_SIG = _types.Tuple((_I8, _F8, _I8, _I8))(_RHS_T, _A1, _A1, _F8, _F8, _F8, _F8, _F8, _A1, _I8, _A1, _A2)
+_BATCH_SIG = _types.void(_RHS_T, _A2, _A1, _F8, _F8, _F8, _F8, _F8, _A1, _I8, _I8, _A2, _I1, _A1, _I1, _I1, _A3)
+
+# Dormand-Prince 5(4): the coefficients of scipy's RK45 (scipy/integrate/_ivp/rk.py).
+_C2 = 1.0 / 5.0
+_C3 = 3.0 / 10.0
+_C4 = 4.0 / 5.0
+_C5 = 8.0 / 9.0
+_A21 = 1.0 / 5.0
+_A31 = 3.0 / 40.0
+_A32 = 9.0 / 40.0
+_A41 = 44.0 / 45.0
+_A42 = -56.0 / 15.0
+_A43 = 32.0 / 9.0
+_A51 = 19372.0 / 6561.0
+_A52 = -25360.0 / 2187.0
+_A53 = 64448.0 / 6561.0
+_A54 = -212.0 / 729.0
+_A61 = 9017.0 / 3168.0
+_A62 = -355.0 / 33.0
+_A63 = 46732.0 / 5247.0
+_A64 = 49.0 / 176.0
+_A65 = -5103.0 / 18656.0
+_B1 = 35.0 / 384.0
+_B3 = 500.0 / 1113.0
+_B4 = 125.0 / 192.0
+_B5 = -2187.0 / 6784.0
+_B6 = 11.0 / 84.0
+_E1 = -71.0 / 57600.0
+_E3 = 71.0 / 16695.0
+_E4 = -71.0 / 1920.0
+_E5 = 17253.0 / 339200.0
+_E6 = -22.0 / 525.0
+_E7 = 1.0 / 40.0
+_P = np.array([
+    [1.0, -8048581381.0 / 2820520608.0, 8663915743.0 / 2820520608.0, -12715105075.0 / 11282082432.0],
+    [0.0, 0.0, 0.0, 0.0],
+    [0.0, 131558114200.0 / 32700410799.0, -68118460800.0 / 10900136933.0, 87487479700.0 / 32700410799.0],
+    [0.0, -1754552775.0 / 470086768.0, 14199869525.0 / 1410260304.0, -10690763975.0 / 1880347072.0],
+    [0.0, 127303824393.0 / 49829197408.0, -318862633887.0 / 49829197408.0, 701980252875.0 / 199316789632.0],
+    [0.0, -282668133.0 / 205662961.0, 2019193451.0 / 616988883.0, -1453857185.0 / 822651844.0],
+    [0.0, 40617522.0 / 29380423.0, -110615467.0 / 29380423.0, 69997945.0 / 29380423.0],
+])
+
+
+@_njit(_F8(_A1, _A1), cache=True, nogil=True)
+def _rms_scaled(v, scale):
+    s = 0.0
+    for j in range(4):
+        r = v[j] / scale[j]
+        s += r * r
+    return math.sqrt(s / 4.0)
+
+
+@_njit(_TRAJECTORY_SIG, cache=True, nogil=True)
+def _trajectory(rhs, x0, ref, t0, t_final, rtol, atol, guard, sample_times, max_steps, y, samples_out):
+    """One trajectory; returns (status, t_end, n_accepted, n_rejected); y (4,) ends as the state at
+    t_end, samples_out (n_samples, 4) holds the dense-output samples (NaN after an early exit)."""
+    y_new = np.empty(4)
+    tmp = np.empty(4)
+    scale = np.empty(4)
+    err = np.empty(4)
+    K = np.empty((7, 4))
+    f = np.empty(4)
+    f1 = np.empty(4)
+    for j in range(4):
+        y[j] = x0[j]
+    n_samples = sample_times.shape[0]
+    for s in range(n_samples):
+        for j in range(4):
+            samples_out[s, j] = np.nan
+    k_sample = 0
+    t = t0
+    # Samples at (or before) t0 are the initial state.
+    while k_sample < n_samples and sample_times[k_sample] <= t0:
+        for j in range(4):
+            samples_out[k_sample, j] = y[j]
+        k_sample += 1
+    if abs(y[0]) >= guard or abs(y[1]) >= guard:
+        return 1, t, 0, 0
+    rhs(t, y, ref, f)
+    for j in range(4):
+        if not math.isfinite(f[j]) or not math.isfinite(y[j]):
+            return 2, t, 0, 0
+    # select_initial_step (scipy common.py), error estimator order 4.
+    interval = abs(t_final - t0)
+    if interval == 0.0:
+        return 0, t, 0, 0
+    for j in range(4):
+        scale[j] = atol + abs(y[j]) * rtol
+    d0 = _rms_scaled(y, scale)
+    d1 = _rms_scaled(f, scale)
+    if d0 < 1e-5 or d1 < 1e-5:
+        h0 = 1e-6
+    else:
+        h0 = 0.01 * d0 / d1
+    h0 = min(h0, interval)
+    for j in range(4):
+        tmp[j] = y[j] + h0 * f[j]
+    rhs(t0 + h0, tmp, ref, f1)
+    for j in range(4):
+        err[j] = f1[j] - f[j]
+    d2 = _rms_scaled(err, scale) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 5.0)
+    h_abs = min(100.0 * h0, h1, interval)
+    if not (h_abs == h_abs):
+        return 2, t, 0, 0
+    n_acc = 0
+    n_rej = 0
+    while t < t_final:
+        if n_acc >= max_steps:
+            return 4, t, n_acc, n_rej
+        min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
+        if h_abs < min_step:
+            h_abs = min_step
+        rejected = False
+        while True:
+            if h_abs < min_step:
+                return 3, t, n_acc, n_rej
+            t_new = t + h_abs
+            if t_new - t_final > 0.0:
+                t_new = t_final
+            h = t_new - t
+            h_abs = abs(h)
+            for j in range(4):
+                K[0, j] = f[j]
+                tmp[j] = y[j] + h * (_A21 * K[0, j])
+            rhs(t + _C2 * h, tmp, ref, K[1])
+            for j in range(4):
+                tmp[j] = y[j] + h * (_A31 * K[0, j] + _A32 * K[1, j])
+            rhs(t + _C3 * h, tmp, ref, K[2])
+            for j in range(4):
+                tmp[j] = y[j] + h * (_A41 * K[0, j] + _A42 * K[1, j] + _A43 * K[2, j])
+            rhs(t + _C4 * h, tmp, ref, K[3])
+            for j in range(4):
+                tmp[j] = y[j] + h * (_A51 * K[0, j] + _A52 * K[1, j] + _A53 * K[2, j] + _A54 * K[3, j])
+            rhs(t + _C5 * h, tmp, ref, K[4])
+            for j in range(4):
+                tmp[j] = y[j] + h * (_A61 * K[0, j] + _A62 * K[1, j] + _A63 * K[2, j] + _A64 * K[3, j]
+                                     + _A65 * K[4, j])
+            rhs(t + h, tmp, ref, K[5])
+            for j in range(4):
+                y_new[j] = y[j] + h * (_B1 * K[0, j] + _B3 * K[2, j] + _B4 * K[3, j] + _B5 * K[4, j]
+                                       + _B6 * K[5, j])
+            rhs(t + h, y_new, ref, K[6])
+            for j in range(4):
+                scale[j] = atol + max(abs(y[j]), abs(y_new[j])) * rtol
+                err[j] = h * (_E1 * K[0, j] + _E3 * K[2, j] + _E4 * K[3, j] + _E5 * K[4, j]
+                              + _E6 * K[5, j] + _E7 * K[6, j])
+            error_norm = _rms_scaled(err, scale)
+            if error_norm < 1.0:
+                if error_norm == 0.0:
+                    factor = 10.0
+                else:
+                    factor = min(10.0, 0.9 * error_norm ** (-0.2))
+                if rejected:
+                    factor = min(1.0, factor)
+                h_abs *= factor
+                break
+            # A NaN error norm (a singular control law inside the step) also lands here; Python's
+            # max(0.2, nan) is 0.2, so shrink by 0.2 as scipy does.
+            shrink = 0.9 * error_norm ** (-0.2)
+            if not (shrink > 0.2):
+                shrink = 0.2
+            h_abs *= shrink
+            rejected = True
+            n_rej += 1
+        # Dense output for the sample times in (t, t_new]: y_old + h Q p(x), Q = K^T P.
+        while k_sample < n_samples and sample_times[k_sample] <= t_new:
+            xs = (sample_times[k_sample] - t) / h
+            for j in range(4):
+                acc = 0.0
+                p = 1.0
+                for m in range(4):
+                    p *= xs
+                    q = 0.0
+                    for r in range(7):
+                        q += K[r, j] * _P[r, m]
+                    acc += q * p
+                samples_out[k_sample, j] = y[j] + h * acc
+            k_sample += 1
+        t = t_new
+        for j in range(4):
+            y[j] = y_new[j]
+            f[j] = K[6, j]
+        n_acc += 1
+        if abs(y[0]) >= guard or abs(y[1]) >= guard:
+            return 1, t, n_acc, n_rej
+    return 0, t, n_acc, n_rej
+
+
+@_njit(_BATCH_SIG, cache=True, parallel=True)
+def integrate_batch(rhs, x0s, ref, t0, t_final, rtol, atol, guard, sample_times, max_steps, n_chunks,
+                    x_final, status, t_end, n_accepted, n_rejected, samples):
+    """All trajectories; chunk c takes rows c, c + n_chunks, ... (interleaved, so the early exits
+    of a contiguous block of diverging initial conditions do not all land on one core)."""
+    n = x0s.shape[0]
+    for c in _prange(n_chunks):
+        for i in range(c, n, n_chunks):
+            st, te, na, nr = _trajectory(rhs, x0s[i], ref, t0, t_final, rtol, atol, guard, sample_times,
+                                         max_steps, x_final[i], samples[i])
+            status[i] = st
+            t_end[i] = te
+            n_accepted[i] = na
+            n_rejected[i] = nr
