@@ -45,7 +45,8 @@ def register(app: typer.Typer) -> None:
             for item_id, u in unavailable:
                 err(f"  missing: {item_id} ({'FAILED' if u.failed else 'not available'}: {u.what})")
             wrote = ", ".join(["report.html"] * ("html" in fmt) + ["report.pdf"] * ("pdf" in fmt))
-            err(f"wrote {result.out}/ ({wrote + '; ' if wrote else ''}{len(result.figures)} figures, "
+            verb = "up to date, nothing redrawn:" if result.up_to_date else "wrote"
+            err(f"{verb} {result.out}/ ({wrote + '; ' if wrote else ''}{len(result.figures)} figures, "
                 f"{len(result.tables)} tables)")
             err(f"{computed} stages computed, {reused} reused from cache, {len(not_impl)} not implemented, "
                 f"{len(failed)} failed; {len(unavailable)} figures/tables not available")

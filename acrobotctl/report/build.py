@@ -101,6 +101,8 @@ class ReportResult:
     formats: tuple[str, ...]
     figures: list[str]
     tables: list[str]
+    up_to_date: bool = False
+    saved_unavailable: list[tuple[str, Unavailable]] = field(default_factory=list)
 
     @property
     def failed(self) -> list[Outcome]:
@@ -111,6 +113,8 @@ class ReportResult:
         return [o for o in self.outcomes if not o.ok]
 
     def unavailable_items(self) -> list[tuple[str, Unavailable]]:
+        if self.up_to_date:
+            return list(self.saved_unavailable)
         out = []
         for s in self.sections:
             for it in s.items:
@@ -346,12 +350,19 @@ def plan_sections(params: Params, get: Callable[..., Outcome], get_other: Callab
             "x2 uses the exact β(θ2) of eq. (20) (θ2/2 for balanced, as the memo's caption says); a diverged run "
             "ends with ×."), [o, eq], lambda o=o: F.fig_stability(o.artifact, eq.artifact, names), out_dir))
     s.items.append(figure(FigureItem(
-        "fig10_roa", "10", "Region of attraction (θ̇ = 0 slice)",
-        "Left: the 16-ray bisection of attraction.m (radius where each ray stops being stable, joined into a "
-        "polygon; area in the legend). Other panels: the dense map per controller (green converged, red "
-        "diverged, yellow undecided) with that controller's polygon (dashed) and the inverted manifold (dotted).",
-        "The memo shows the linear and nonlinear polygons only; the gain-scheduled controller and the dense maps "
-        "are added."), [roa], lambda: F.fig_roa(roa.artifact, eq.artifact if eq.ok else None, names), out_dir))
+        "fig10_roa", "10", "Region of attraction (θ̇ = 0 slice): the 16 rays of attraction.m",
+        "For each controller, the radius up to which each of 16 rays of initial states s (cos φ, sin φ, 0, 0) "
+        "is stable (bisection to 0.01), joined into a polygon; the area is in the legend.",
+        "The memo shows the linear and nonlinear polygons only; every controller of the synthesize stage is "
+        "drawn, with the inverted equilibrium manifold for orientation."),
+        [roa], lambda: F.fig_roa_rays(roa.artifact, eq.artifact if eq.ok else None, names), out_dir))
+    s.items.append(figure(FigureItem(
+        "fig10b_roa_grid", "10b", "Region of attraction (θ̇ = 0 slice): dense map",
+        "Each point of an N × N grid of initial states (θ1, θ2, 0, 0) classified as converged, undecided or "
+        "diverged (criterion in roa.json), with the controller's 16-ray polygon and the inverted manifold.",
+        "Not in the memo (an extension asked for in its Section 5.4): it shows the whole slice, long and thin "
+        "along the equilibrium manifold, which 16 rays sample coarsely."),
+        [roa], lambda: F.fig_roa_grid(roa.artifact, eq.artifact if eq.ok else None, names), out_dir))
     s.items.append(table("roa_rays", "Region of attraction: radius per ray", [roa],
                          lambda: T.roa_rays_table(roa.artifact)))
     s.items.append(table("roa_areas", "Region of attraction: areas", [roa], lambda: T.roa_area_table(roa.artifact)))
@@ -410,10 +421,106 @@ def _swap_into_place(tmp: Path, out: Path) -> None:
         shutil.rmtree(old, ignore_errors=True)
 
 
+REPORT_VERSION = 1  # bump when the report's content changes for the same artifacts (beyond code edits)
+STAMP = ".report-stamp.json"
+
+
+def gather(params: Params, get: Callable[..., Outcome], get_other: Callable[[Params, str], Outcome]) -> None:
+    """Run (or reuse) every stage the report reads, in pipeline order; plan_sections then hits the memo."""
+    for stage in ("equilibrium", "controllability", "exact-check", "output", "synthesize"):
+        get(stage)
+    for name in params.scenarios:
+        get("simulate", simulate_options(params, name))
+    get("roa")
+    for p in comparison_sets(params):
+        if p is not params:
+            get_other(p, "equilibrium")
+            get_other(p, "controllability")
+
+
+def _code_digest(template_dir: Path | None) -> str:
+    """Hash of the report's own code and templates: an edit to either rebuilds the report."""
+    import hashlib
+
+    from acrobotctl.report import render
+
+    h = hashlib.sha256()
+    files = sorted(Path(__file__).parent.glob("*.py"))
+    tdirs = [template_dir] if template_dir is not None else render.template_dirs()[:1]
+    for d in tdirs:
+        files += sorted(p for p in Path(d).iterdir() if p.suffix in (".j2", ".css", ".html"))
+    for f in files:
+        h.update(f.name.encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+def report_stamp(params: Params, outcomes: list[Outcome], formats: tuple[str, ...], template_dir: Path | None) -> str:
+    """Everything the report's bytes depend on: artifacts (by key and content hash), parameters (all fields,
+    also name and description), formats, the report code and the versions of the libraries that draw."""
+    from dataclasses import asdict
+    from importlib.metadata import PackageNotFoundError, version
+
+    from acrobotctl import __version__
+    from acrobotctl.artifacts import sha256_of
+
+    libs = {}
+    for lib in ("matplotlib", "jinja2", "weasyprint", "pydyf"):
+        try:
+            libs[lib] = version(lib)
+        except PackageNotFoundError:
+            libs[lib] = None
+    p = asdict(params)
+    p.pop("source", None)
+    return sha256_of({
+        "report_version": REPORT_VERSION,
+        "package_version": __version__,
+        "code": _code_digest(template_dir),
+        "libraries": libs,
+        "params": p,
+        "formats": sorted(formats),
+        "outcomes": [[o.params_name, o.artifact_name, o.ok,
+                      (o.artifact or {}).get("meta", {}).get("key"),
+                      (o.artifact or {}).get("meta", {}).get("content_sha256"),
+                      "" if o.ok else o.state, o.reason] for o in outcomes],
+    })
+
+
+def _file_digests(folder: Path) -> dict[str, str]:
+    import hashlib
+
+    return {str(f.relative_to(folder)): hashlib.sha256(f.read_bytes()).hexdigest()
+            for f in sorted(folder.rglob("*")) if f.is_file() and f.name != STAMP}
+
+
+def _up_to_date(out: Path, stamp: str) -> dict | None:
+    """The stamp file's content when ``out`` was built from exactly these inputs and is unmodified, else None."""
+    import json
+
+    try:
+        saved = json.loads((out / STAMP).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if not isinstance(saved, dict) or saved.get("stamp") != stamp:
+        return None
+    try:
+        if _file_digests(out) != saved.get("files"):
+            return None
+    except OSError:
+        return None
+    return saved
+
+
 def build_report(params: Params | str, *, out: Path | None = None, results: Path = Path("results"),
                  formats: tuple[str, ...] = FORMATS, force: bool = False,
                  log: Callable[[str], None] = lambda m: None, template_dir: Path | None = None) -> ReportResult:
-    """Run the stages, write figures/, tables/, report.html and report.pdf into ``out`` atomically."""
+    """Run the stages, write figures/, tables/, report.html and report.pdf into ``out`` atomically.
+
+    When ``out`` already holds a report built from the same inputs (same artifact keys and contents,
+    parameters, formats, report code and library versions; files unmodified) nothing is redrawn: the
+    result has ``up_to_date = True``. ``force`` recomputes the stages and rebuilds.
+    """
+    import json
+
     from acrobotctl.report import render
 
     if isinstance(params, str):
@@ -424,6 +531,7 @@ def build_report(params: Params | str, *, out: Path | None = None, results: Path
         from acrobotctl.errors import ConfigError
 
         raise ConfigError(f"--format: unknown format '{bad[0]}' (choose from {', '.join(FORMATS)})")
+    formats = tuple(f for f in FORMATS if f in formats)
     own = Collector(params, results, force, log)
     others: dict[str, Collector] = {}
 
@@ -431,6 +539,19 @@ def build_report(params: Params | str, *, out: Path | None = None, results: Path
         if p.name not in others:
             others[p.name] = Collector(p, results, force, log)
         return others[p.name].get(stage)
+
+    def all_outcomes() -> list[Outcome]:
+        return list(own.outcomes.values()) + [o for c in others.values() for o in c.outcomes.values()]
+
+    gather(params, own.get, get_other)
+    stamp = report_stamp(params, all_outcomes(), formats, template_dir)
+    saved = None if force else _up_to_date(out, stamp)
+    if saved is not None:
+        log(f"  report: up to date ({out}), nothing redrawn")
+        result = ReportResult(out, params, all_outcomes(), [], formats, figures=saved.get("figures", []),
+                              tables=saved.get("tables", []), up_to_date=True,
+                              saved_unavailable=[(i, Unavailable(w, r, f)) for i, w, r, f in saved.get("unavailable", [])])
+        return result
 
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
@@ -449,18 +570,22 @@ def build_report(params: Params | str, *, out: Path | None = None, results: Path
                     (tmp / "tables" / f"{it.id}.md").write_text(T.to_markdown(it.table), encoding="utf-8",
                                                                  newline="\n")
                     tables_written.append(it.id)
-        outcomes = list(own.outcomes.values()) + [o for c in others.values() for o in c.outcomes.values()]
-        result = ReportResult(out, params, outcomes, sections, tuple(formats),
+        result = ReportResult(out, params, all_outcomes(), sections, formats,
                               figures=[it.file for s in sections for it in s.items
                                        if isinstance(it, FigureItem) and it.file],
                               tables=tables_written)
         html = render.render_html(result, template_dir=template_dir)
-        if "html" in formats or "pdf" in formats:
+        if formats:
             (tmp / "report.html").write_text(html, encoding="utf-8", newline="\n")
         if "pdf" in formats:
+            log("  report: rendering PDF ...")
             render.write_pdf(tmp / "report.html", tmp / "report.pdf")
-        if "html" not in formats:
+        if "html" not in formats and (tmp / "report.html").exists():
             (tmp / "report.html").unlink()
+        (tmp / STAMP).write_text(json.dumps({
+            "stamp": stamp, "figures": result.figures, "tables": result.tables,
+            "unavailable": [[i, u.what, u.reason, u.failed] for i, u in result.unavailable_items()],
+            "files": _file_digests(tmp)}, indent=1, sort_keys=True) + "\n", encoding="utf-8")
         _swap_into_place(tmp, out)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)

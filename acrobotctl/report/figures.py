@@ -46,7 +46,7 @@ RC = {
     "svg.hashsalt": "acrobotctl-report",
     "svg.fonttype": "path",
     "figure.dpi": 100,
-    "savefig.bbox": "tight",
+    "savefig.bbox": None,  # every figure exactly WIDTH_IN wide: the same scale on the page
     "axes.spines.top": False,
     "axes.spines.right": False,
 }
@@ -103,6 +103,12 @@ def break_jumps(x: np.ndarray, y: np.ndarray, limit: float = np.pi) -> tuple[np.
     """Insert NaN where a wrapped curve jumps, so lines are not drawn across the plot."""
     jumps = np.where((np.abs(np.diff(x)) > limit) | (np.abs(np.diff(y)) > limit))[0]
     return np.insert(x, jumps + 1, np.nan), np.insert(y, jumps + 1, np.nan)
+
+
+def outside_legend(fig: Figure, ax) -> None:
+    """One legend above the panels, in one row where it fits, so it never covers a curve."""
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside upper center", ncols=min(len(labels), 5), frameon=False)
 
 
 def pi_ticks(ax, axis: str = "x", span: float = np.pi) -> None:
@@ -249,7 +255,7 @@ def fig_equilibria(sets: list[tuple[Any, dict]]) -> Figure:
             if lab not in labels:
                 handles.append(h)
                 labels.append(lab)
-    fig.legend(handles, labels, loc="outside lower center", ncols=min(3, len(labels)), frameon=False)
+    fig.legend(handles, labels, loc="outside lower center", ncols=2, frameon=False)
     return fig
 
 
@@ -268,7 +274,7 @@ def fig_ctrb_det(sets: list[tuple[Any, dict]]) -> Figure:
         pi_ticks(ax, "x")
         ax.set_xlabel("θ2 [rad]")
         ax.set_title(params.name)
-    axes[0, 0].set_ylabel("det [b, Ab, A²b, A³b]  [1/(kg⁴ m⁸ s⁶)]")
+    axes[0, 0].set_ylabel("det [b, Ab, A²b, A³b]  [kg⁻⁴ m⁻⁸ s⁻⁴]")
     return fig
 
 
@@ -313,7 +319,7 @@ def fig_stability(sim: dict, equilibrium: dict | None, all_names: Iterable[str] 
     for ax in axes[0]:
         ax.set_xlabel("time [s]")
         ax.axhline(0, color="0.4", lw=0.6)
-    axes[0, 0].legend(frameon=False)
+    outside_legend(fig, axes[0, 0])
     return fig
 
 
@@ -340,77 +346,98 @@ def fig_tracking(sim: dict, all_names: Iterable[str] = ()) -> Figure:
     axes[1, 0].set_ylabel("error y − y_d [rad]")
     axes[1, 0].set_xlabel("time [s]")
     axes[1, 0].axhline(0, color="0.4", lw=0.6)
-    axes[0, 0].legend(frameon=False, ncols=2, loc="upper right")
+    outside_legend(fig, axes[0, 0])
     return fig
 
 
-def fig_roa(roa: dict, equilibrium: dict | None, all_names: Iterable[str] = ()) -> Figure:
-    """Fig. 10: the 16-ray polygons (attraction.m) and, when present, the dense maps per controller."""
+def _manifold_line(equilibrium: dict | None):
+    if equilibrium is None or "inverted" not in equilibrium:
+        return None
+    return break_jumps(wrap(arr(equilibrium["inverted"]["theta1"])), arr(equilibrium["inverted"]["theta2"]))
+
+
+def fig_roa_rays(roa: dict, equilibrium: dict | None, all_names: Iterable[str] = ()) -> Figure:
+    """Fig. 10: the 16-ray polygons of attraction.m, one per controller, with the inverted manifold."""
     from acrobotctl.report.tables import roa_controllers
 
     angles = arr(need(roa, "rays", "angles"))
     radius = need(roa, "rays", "radius")
-    grid = roa.get("grid") or {}
-    status = grid.get("status") or {}
-    codes = grid.get("status_codes") or None
     names = ordered_controllers(roa_controllers(roa))
-    ncols = 1 + len([n for n in names if n in status])
-    fig, axes = new_figure(2.9 if ncols <= 3 else 2.4, ncols=min(ncols, 4), nrows=math.ceil(ncols / 4),
-                           sharex=False)
-    flat = axes.ravel()
-    ax0 = flat[0]
-    manifold = None
-    if equilibrium is not None and "inverted" in equilibrium:
-        t1m, t2m = arr(equilibrium["inverted"]["theta1"]), arr(equilibrium["inverted"]["theta2"])
-        manifold = break_jumps(wrap(t1m), t2m)
-    lim = 1.05
+    fig, axes = new_figure(3.9)
+    ax = axes[0, 0]
+    rmax = 0.0
     for name in names:
         st = controller_style(name, all_names)
         r = arr(radius[name])
+        rmax = max(rmax, float(np.nanmax(r)))
         px, py = r * np.cos(angles), r * np.sin(angles)
-        ax0.plot(np.append(px, px[0]), np.append(py, py[0]), color=st["color"], linestyle=st["linestyle"],
-                 label=f"{st['label']} ({polygon_area(list(angles), list(r)):.3g} rad²)", marker=".", ms=4)
-    ax0.set_title("16 rays (attraction.m)")
-    ax0.legend(frameon=False, loc="lower left", fontsize=7)
-    ax0.set_xlim(-lim, lim)
-    ax0.set_ylim(-lim, lim)
+        ax.plot(np.append(px, px[0]), np.append(py, py[0]), color=st["color"], linestyle=st["linestyle"],
+                label=f"{st['label']} (area {polygon_area(list(angles), list(r)):.3g} rad²)", marker=".", ms=5)
+    manifold = _manifold_line(equilibrium)
     if manifold is not None:
-        ax0.plot(*manifold, color="0.5", lw=0.8, ls=":")
-    panels = [n for n in names if n in status]
-    if panels:
-        th1 = arr(need(roa, "grid", "theta1"))
-        th2 = arr(need(roa, "grid", "theta2"))
-        from matplotlib.colors import ListedColormap
+        ax.plot(*manifold, color="0.5", lw=0.8, ls=":", label="inverted equilibrium manifold")
+    lim = 1.08 * max(rmax, 0.1)
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    ax.set_aspect("equal")
+    ax.set_xlabel("θ1(0) [rad]")
+    ax.set_ylabel("θ2(0) [rad]")
+    ax.legend(frameon=False, loc="center left", bbox_to_anchor=(1.02, 0.5))
+    return fig
 
-        cmap = ListedColormap(["#f4cccc", "#fff2cc", "#b6d7a8"])  # diverged, undecided, converged
-        for ax, name in zip(flat[1:], panels):
-            code = status_codes(status[name], codes)
-            # A raster image (embedded PNG), not N^2 vector rectangles: a 101 x 101 map as vectors is 8 MB of
-            # SVG and takes WeasyPrint tens of seconds to lay out.
-            d1 = (th1[-1] - th1[0]) / max(len(th1) - 1, 1) / 2
-            d2 = (th2[-1] - th2[0]) / max(len(th2) - 1, 1) / 2
-            ax.imshow(code.T, origin="lower", cmap=cmap, vmin=-0.5, vmax=2.5, interpolation="nearest",
-                      extent=(th1[0] - d1, th1[-1] + d1, th2[0] - d2, th2[-1] + d2), aspect="auto")
-            st = controller_style(name, all_names)
+
+def fig_roa_grid(roa: dict, equilibrium: dict | None, all_names: Iterable[str] = ()) -> Figure:
+    """Fig. 10b: the dense map of the theta-dot = 0 slice per controller (converged / undecided / diverged)."""
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    from acrobotctl.report.tables import roa_controllers
+
+    grid = need(roa, "grid")
+    status = need(roa, "grid", "status")
+    codes = grid.get("status_codes") or None
+    names = [n for n in ordered_controllers(roa_controllers(roa)) if n in status]
+    if not names:
+        raise MissingData("roa.json: 'grid.status' has no controllers")
+    th1 = arr(need(roa, "grid", "theta1"))
+    th2 = arr(need(roa, "grid", "theta2"))
+    angles = arr(need(roa, "rays", "angles"))
+    radius = need(roa, "rays", "radius")
+    ncols = min(len(names), 4)
+    nrows = math.ceil(len(names) / ncols)
+    fig, axes = new_figure(2.15 * nrows + 0.5, ncols=ncols, nrows=nrows, sharex=True, sharey=True)
+    cmap = ListedColormap(["#f4cccc", "#fff2cc", "#93c47d"])  # diverged, undecided, converged
+    manifold = _manifold_line(equilibrium)
+    d1 = (th1[-1] - th1[0]) / max(len(th1) - 1, 1) / 2
+    d2 = (th2[-1] - th2[0]) / max(len(th2) - 1, 1) / 2
+    for ax, name in zip(axes.ravel(), names):
+        code = status_codes(status[name], codes)
+        # A raster image (embedded PNG), not N^2 vector rectangles: a 101 x 101 map as vectors is 8 MB of
+        # SVG and takes WeasyPrint tens of seconds to lay out. status[i][j] is (theta1[i], theta2[j]).
+        ax.imshow(code.T, origin="lower", cmap=cmap, vmin=-0.5, vmax=2.5, interpolation="nearest",
+                  extent=(th1[0] - d1, th1[-1] + d1, th2[0] - d2, th2[-1] + d2), aspect="auto")
+        if name in radius:
             r = arr(radius[name])
-            ax.plot(np.append(r * np.cos(angles), r[0]), np.append(r * np.sin(angles), 0.0 * r[0]),
-                    color="k", lw=0.8, ls="--")
-            if manifold is not None:
-                ax.plot(*manifold, color="0.3", lw=0.8, ls=":")
-            ax.set_xlim(th1.min(), th1.max())
-            ax.set_ylim(th2.min(), th2.max())
-            ax.set_title(f"{st['label']}: grid {len(th1)}×{len(th2)}")
-            ax.grid(False)
-        from matplotlib.patches import Patch
-
-        flat[-1].legend(handles=[Patch(color="#b6d7a8", label="converged"), Patch(color="#fff2cc", label="undecided"),
-                                 Patch(color="#f4cccc", label="diverged")],
-                        frameon=False, loc="upper right", fontsize=7)
-    for ax in flat:
+            ax.plot(np.append(r * np.cos(angles), r[0]), np.append(r * np.sin(angles), 0.0),
+                    color="k", lw=0.8)
+        if manifold is not None:
+            ax.plot(*manifold, color="0.3", lw=0.7, ls=":")
+        ax.set_xlim(th1[0] - d1, th1[-1] + d1)
+        ax.set_ylim(th2[0] - d2, th2[-1] + d2)
+        ax.set_title(controller_style(name, all_names)["label"], color=controller_style(name, all_names)["color"])
+        ax.grid(False)
+        ax.set_aspect("equal")
+    for ax in axes[-1]:
         ax.set_xlabel("θ1(0) [rad]")
-    flat[0].set_ylabel("θ2(0) [rad]")
-    for ax in flat[ncols:]:
+    for ax in axes[:, 0]:
+        ax.set_ylabel("θ2(0) [rad]")
+    for ax in axes.ravel()[len(names):]:
         ax.set_visible(False)
+    fig.legend(handles=[Patch(color="#93c47d", label="converged"), Patch(color="#fff2cc", label="undecided"),
+                        Patch(color="#f4cccc", label="diverged"),
+                        matplotlib.lines.Line2D([], [], color="k", lw=0.8, label="16-ray polygon"),
+                        matplotlib.lines.Line2D([], [], color="0.3", lw=0.7, ls=":", label="inverted manifold")],
+               loc="outside lower center", ncols=5, frameon=False)
     return fig
 
 

@@ -324,7 +324,10 @@ def metrics_table(sims: list[tuple[str, dict]]) -> Table:
     rows = []
     for scen, art in sims:
         ctrls = need(art, "controllers")
-        for name, run in ctrls.items():
+        order = [n for n in ("linear", "schedule", "nonlinear") if n in ctrls] + sorted(
+            n for n in ctrls if n not in ("linear", "schedule", "nonlinear"))
+        for name in order:
+            run = ctrls[name]
             m = run.get("metrics") or {}
             window = m.get("window")
             rows.append([scen, art.get("figure", ""), name, run.get("status", ""), run.get("t_end"),
