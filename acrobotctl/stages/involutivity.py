@@ -101,7 +101,10 @@ def _bracket_order(pairs: list[tuple[int, int]]) -> list[tuple[int, int]]:
 
 
 def _expr_record(expr, max_chars: int):
-    text = str(list(expr))
+    import sympy as sp
+
+    # order="none" skips sympy's canonical term ordering, which costs seconds on these sizes.
+    text = sp.sstr(list(expr), order="none")
     if len(text) <= max_chars:
         return text
     return {"omitted": True, "chars": len(text), "reason": f"longer than max_expr_chars = {max_chars}"}
@@ -109,14 +112,30 @@ def _expr_record(expr, max_chars: int):
 
 def check_involutivity(params: Params, *, options: dict, inputs: dict | None = None) -> StageResult:
     """Evaluate d1, d2, d3 (and the rank condition) at the points, in high precision."""
-    import mpmath
-    import sympy as sp
-
     from acrobotctl.stages.linearization import system_for
 
     options = normalize_options(options)
-    system = system_for(params)
+    data = involutivity_of(system_for(params), points=options["points"], dps=options["dps"],
+                           max_expr_chars=options["max_expr_chars"])
+    labels = sorted(data["determinants"])
+    order = [tuple(data["pairs"][lab]) for lab in labels]
+    return StageResult(data=data, claims=_claims(data, labels, order))
+
+
+compute = check_involutivity
+
+
+def involutivity_of(system, *, points, dps: int = DEFAULT_DPS, max_expr_chars: int = MAX_EXPR_CHARS) -> dict:
+    """The exact-check data for any single-input ControlAffineSystem (n >= 3): see the module docstring."""
+    import mpmath
+    import sympy as sp
+
     n = system.n
+    if n < 3:
+        raise StageError(f"exact-check: the involutivity test needs n >= 3 states (got n = {n})")
+    for point in points:
+        if len(point) != n:
+            raise StageError(f"exact-check: point {point!r} has {len(point)} coordinates; the system has n = {n}")
     chain, brackets = bracket_fields(system)
     by_pair = dict(brackets)
     order = _bracket_order(list(by_pair))
@@ -151,11 +170,11 @@ def check_involutivity(params: Params, *, options: dict, inputs: dict | None = N
     points_out = []
     nonzero_any = {lab: False for lab in labels}
     rank_ok_all = True
-    for point in options["points"]:
-        vec, rank_det, rank_rel, dets = evaluate(point, options["dps"])
-        _, _, _, dets_hi = evaluate(point, options["dps"] + EXTRA_DPS)
+    for point in points:
+        vec, rank_det, rank_rel, dets = evaluate(point, dps)
+        _, _, _, dets_hi = evaluate(point, dps + EXTRA_DPS)
         entry = {"x": point}
-        zero_tol = mpmath.mpf(10) ** (-(options["dps"] - 10))
+        zero_tol = mpmath.mpf(10) ** (-(dps - 10))
         verdicts = {}
         for lab, (d, rel, coef, resid), (d_hi, rel_hi, _, _) in zip(labels, dets, dets_hi):
             is_zero = abs(rel) < zero_tol and abs(rel_hi) < zero_tol
@@ -180,11 +199,11 @@ def check_involutivity(params: Params, *, options: dict, inputs: dict | None = N
         raise StageError("exact-check: no points to evaluate")
 
     linearizable = bool(rank_ok_all and not any(nonzero_any.values()))
-    max_chars = options["max_expr_chars"]
+    max_chars = max_expr_chars
     data = {
         "route": (f"unsimplified symbolic brackets (exact rational parameters), lambdified with CSE for mpmath, "
-                  f"evaluated at each point with {options['dps']} and {options['dps'] + EXTRA_DPS} significant digits; "
-                  f"'zero' means |d| / (product of column norms) < 1e-{options['dps'] - 10} at both precisions"),
+                  f"evaluated at each point with {dps} and {dps + EXTRA_DPS} significant digits; "
+                  f"'zero' means |d| / (product of column norms) < 1e-{dps - 10} at both precisions"),
         "bracket_convention": BRACKET_CONVENTION,
         "state_names": list(system.state_names),
         "fields": {_name(k): _expr_record(chain[k], max_chars) for k in range(n - 1)},
@@ -197,12 +216,10 @@ def check_involutivity(params: Params, *, options: dict, inputs: dict | None = N
         "rank_condition_holds": bool(rank_ok_all),
         "linearizable": linearizable,
         "evidence": _evidence(labels, order, nonzero_any, rank_ok_all, points_out),
-        "dps": options["dps"],
+        "dps": dps,
+        "pairs": {lab: list(p) for lab, p in zip(labels, order)},
     }
-    return StageResult(data=data, claims=_claims(data, labels, order))
-
-
-compute = check_involutivity
+    return data
 
 
 def _evidence(labels, order, nonzero_any, rank_ok_all, points) -> str:
