@@ -310,7 +310,7 @@ def plan_sections(params: Params, get: Callable[..., Outcome], get_other: Callab
                          lambda: T.transfer_function_table(ctrb.artifact)))
     s.items.append(figure(FigureItem(
         "fig06_ctrb_det", "6", "Determinant of the controllability matrix versus θ2",
-        f"det [b, Ab, A²b, A³b] of the Jacobian linearization at each point of the inverted equilibrium manifold, "
+        f"det C, C = [b, Ab, A²b, A³b] (eq. (5)), of the Jacobian linearization at each point of the inverted equilibrium manifold, "
         f"{set_names}; dashed red lines: where it vanishes.",
         "Same content as the memo (balanced left, ucb right)."),
         [o for _, o in ctrb_sets], lambda: F.fig_ctrb_det([(p, o.artifact) for p, o in ctrb_sets]), out_dir))
@@ -350,14 +350,14 @@ def plan_sections(params: Params, get: Callable[..., Outcome], get_other: Callab
             "x2 uses the exact β(θ2) of eq. (20) (θ2/2 for balanced, as the memo's caption says); a diverged run "
             "ends with ×."), [o, eq], lambda o=o: F.fig_stability(o.artifact, eq.artifact, names), out_dir))
     s.items.append(figure(FigureItem(
-        "fig10_roa", "10", "Region of attraction (θ̇ = 0 slice): the 16 rays of attraction.m",
+        "fig10_roa", "10", "Region of attraction (dθ/dt = 0 slice): the 16 rays of attraction.m",
         "For each controller, the radius up to which each of 16 rays of initial states s (cos φ, sin φ, 0, 0) "
         "is stable (bisection to 0.01), joined into a polygon; the area is in the legend.",
         "The memo shows the linear and nonlinear polygons only; every controller of the synthesize stage is "
         "drawn, with the inverted equilibrium manifold for orientation."),
         [roa], lambda: F.fig_roa_rays(roa.artifact, eq.artifact if eq.ok else None, names), out_dir))
     s.items.append(figure(FigureItem(
-        "fig10b_roa_grid", "10b", "Region of attraction (θ̇ = 0 slice): dense map",
+        "fig10b_roa_grid", "10b", "Region of attraction (dθ/dt = 0 slice): dense map",
         "Each point of an N × N grid of initial states (θ1, θ2, 0, 0) classified as converged, undecided or "
         "diverged (criterion in roa.json), with the controller's 16-ray polygon and the inverted manifold.",
         "Not in the memo (an extension asked for in its Section 5.4): it shows the whole slice, long and thin "

@@ -218,7 +218,7 @@ def fig_poses(params, equilibrium: dict, n: int = 7) -> Figure:
     ax.set_xticks([])
     ax.set_ylabel("height [m]")
     ax.grid(False)
-    ax.set_title(f"'{params.name}': equilibrium poses, centre of mass (+) above the pivot; angles in rad")
+    ax.set_title(f"'{params.name}': equilibrium poses (angles in rad)")
     return fig
 
 
@@ -229,7 +229,7 @@ def fig_equilibria(sets: list[tuple[Any, dict]]) -> Figure:
     fig, axes = new_figure(3.2, ncols=len(sets), sharey=True)
     for ax, (params, eq) in zip(axes[0], sets):
         for comp, colour, label in (("inverted", "#d62728", "inverted (centre of mass above the bar)"),
-                                    ("hanging", "#1f77b4", "hanging (below)")):
+                                    ("hanging", "#1f77b4", "hanging (centre of mass below the bar)")):
             part = need(eq, comp)
             t1, t2 = break_jumps(wrap(arr(part["theta1"])), arr(part["theta2"]))
             ax.plot(t1, t2, color=colour, label=label)
@@ -238,7 +238,7 @@ def fig_equilibria(sets: list[tuple[Any, dict]]) -> Figure:
         if math.isclose(d, e, rel_tol=1e-12):
             for s in (-1, 1):
                 ax.plot([-np.pi, np.pi], [s * np.pi, s * np.pi], color="#2ca02c", lw=2.2,
-                        label="θ2 = ±π (centre of mass on the pivot: every θ1)" if s == 1 else None)
+                        label="θ2 = ±π, d = e: centre of mass on the pivot, every θ1" if s == 1 else None)
         rng = eq.get("theta1_range")
         if isinstance(rng, (list, tuple)) and len(rng) == 2 and None not in rng:
             ax.axvspan(rng[0], rng[1], color="#d62728", alpha=0.07, lw=0)
@@ -274,7 +274,7 @@ def fig_ctrb_det(sets: list[tuple[Any, dict]]) -> Figure:
         pi_ticks(ax, "x")
         ax.set_xlabel("θ2 [rad]")
         ax.set_title(params.name)
-    axes[0, 0].set_ylabel("det [b, Ab, A²b, A³b]  [kg⁻⁴ m⁻⁸ s⁻⁴]")
+    axes[0, 0].set_ylabel("det C  [kg⁻⁴ m⁻⁸ s⁻⁴]")
     return fig
 
 
@@ -382,7 +382,7 @@ def fig_roa_rays(roa: dict, equilibrium: dict | None, all_names: Iterable[str] =
     ax.set_aspect("equal")
     ax.set_xlabel("θ1(0) [rad]")
     ax.set_ylabel("θ2(0) [rad]")
-    ax.legend(frameon=False, loc="center left", bbox_to_anchor=(1.02, 0.5))
+    fig.legend(*ax.get_legend_handles_labels(), loc="outside right center", frameon=False)
     return fig
 
 
@@ -437,7 +437,7 @@ def fig_roa_grid(roa: dict, equilibrium: dict | None, all_names: Iterable[str] =
                         Patch(color="#f4cccc", label="diverged"),
                         matplotlib.lines.Line2D([], [], color="k", lw=0.8, label="16-ray polygon"),
                         matplotlib.lines.Line2D([], [], color="0.3", lw=0.7, ls=":", label="inverted manifold")],
-               loc="outside lower center", ncols=5, frameon=False)
+               loc="outside lower center", ncols=3, frameon=False)
     return fig
 
 

@@ -10,10 +10,10 @@ Rules (documented in docs/report.md; the committed tables under ``reports/`` dep
   is an integer prints as one (``150.062`` and ``14`` in the same column).
   Python formats floats itself (not through the platform's C library), so the same
   float gives the same text on every machine.
-* Before that, values are rounded to ``sig + 4`` significant digits, so that a value
+* Before that, values are rounded to ``sig + 2`` significant digits, so that a value
   that is a decimal tie in theory (150.0625 to 6 digits) prints the same whether the
-  computation gave 150.06250000090327 or 150.06249999569198 (noise below 5e-11
-  relative is absorbed; ties then round to even, as Python does).
+  computation gave 150.06250000090327 or 150.0624999957 (round-off of finite-difference
+  Jacobians, up to ~5e-9 relative, is absorbed; ties then round to even, as Python does).
 * ``-0`` and anything that rounds to zero is printed as ``0``. Values whose
   magnitude is below ``zero_floor`` (default 1e-12) are treated as round-off
   noise and printed as ``0`` too: a numerically computed entry that is exactly
@@ -53,11 +53,11 @@ def format_float(x: float | None, sig: int = DEFAULT_SIG, zero_floor: float = DE
         return "inf" if x > 0 else "-inf"
     if abs(x) < zero_floor:
         return "0"
-    # Round twice: first to sig + 4 digits, which removes round-off noise far below the printed digits, then to
+    # Round twice: first to sig + 2 digits, which removes round-off noise below the printed digits, then to
     # sig. A value that is in theory a tie (150.0625 to 6 digits) but computed as 150.06250000090327 on one machine
     # and 150.06249999569198 on another would otherwise print as 150.063 / 150.062; both become 150.062 (Python
-    # rounds exact ties to even).
-    x = float(f"{x:.{sig + 4}g}")
+    # rounds exact ties to even). The price: a value within 5e-(sig+2) relative of a tie rounds as the tie.
+    x = float(f"{x:.{sig + 2}g}")
     text = f"{x:.{sig}g}"
     # '%g' can still give '-0' (e.g. -1e-7 with zero_floor=0 rounds to '-1e-07', fine) but
     # never for a nonzero value; only x == -0.0 or a value that rounds to 0 lands here.

@@ -50,6 +50,7 @@ class Table:
     caption: str = ""
     sig: int = DEFAULT_SIG
     notes: list[str] = field(default_factory=list)
+    layout: str = "rows"  # "cards": the HTML shows each row as a block (long text: errata), files stay tabular
 
     def cells(self) -> list[list[str]]:
         out = []
@@ -385,7 +386,7 @@ def roa_area_table(roa: dict) -> Table:
                      c.get("diverged", "")])
     n = grid.get("n")
     window = grid.get("window")
-    return Table("roa_areas", "Region of attraction: areas of the theta-dot = 0 slice (Fig. 10)", cols, rows,
+    return Table("roa_areas", "Region of attraction: areas of the dtheta/dt = 0 slice (Fig. 10)", cols, rows,
                  caption="Polygon: through the 16 ray end points (shoelace formula). Grid: converged points / N^2 "
                          f"times the window area (N = {format_value(n)}, window theta1, theta2 = "
                          f"{format_value(window)} rad).")
@@ -410,7 +411,7 @@ def errata_table(artifacts: dict[str, dict]) -> Table:
         if c.get("agrees") is False:
             rows.append([c.get("id", ""), c.get("where", ""), format_value(c.get("memo")),
                          format_value(c.get("computed")), c.get("note", ""), c.get("affects", "")])
-    return Table("errata", "Errata: where the memo and the computation disagree", cols, rows,
+    return Table("errata", "Errata: where the memo and the computation disagree", cols, rows, layout="cards",
                  caption="Every claim of every stage with agrees = false, by stage, then claim id.")
 
 
@@ -424,4 +425,4 @@ def reproduced_table(artifacts: dict[str, dict]) -> Table:
                          format_value(c.get("computed")), format_value(c.get("tolerance")) if c.get("tolerance")
                          is not None else "", c.get("note", "")])
     return Table("reproduced", "Reproduced: claims of the memo that the computation confirms", cols, rows,
-                 caption="Every claim of every stage with agrees = true, by stage, then claim id.")
+                 layout="cards", caption="Every claim of every stage with agrees = true, by stage, then claim id.")
