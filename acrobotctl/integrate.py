@@ -91,9 +91,9 @@ _FOOTER = '''
 from numba import njit as _njit
 from acrobotctl.integrate_kernel import RHS_SIG as _RHS_SIG
 
-control = _njit(cache=True, nogil=True)(control)
-output = _njit(cache=True, nogil=True)(output)
-rhs = _njit(_RHS_SIG, cache=True, nogil=True)(rhs)
+control = _njit(cache=True, nogil=True, error_model="numpy")(control)
+output = _njit(cache=True, nogil=True, error_model="numpy")(output)
+rhs = _njit(_RHS_SIG, cache=True, nogil=True, error_model="numpy")(rhs)
 '''
 
 
@@ -310,7 +310,11 @@ def solve_ivp_trajectory(rhs: Callable, x0, *, ref, t_final: float, t0: float = 
     out = np.empty(4)
 
     def fun(t, x):
-        rhs(t, x, ref_arr, out)
+        # Python raises where compiled code (error_model="numpy") gives inf/NaN: same semantics.
+        try:
+            rhs(t, x, ref_arr, out)
+        except (ZeroDivisionError, ValueError, OverflowError):
+            return np.full(4, np.nan)
         return out.copy()
 
     x0 = np.asarray(x0, dtype=float)
@@ -327,7 +331,7 @@ def solve_ivp_trajectory(rhs: Callable, x0, *, ref, t_final: float, t0: float = 
         return x0.copy(), STATUS_NONFINITE, t0, samples
     solver = solver_cls(fun, t0, x0, t_final, rtol=rtol, atol=atol)
     while solver.status == "running":
-        message = solver.step()
+        solver.step()
         if solver.status == "failed":
             return solver.y.copy(), STATUS_STEP_UNDERFLOW, solver.t, samples
         if k < st.size and st[k] <= solver.t:
@@ -338,5 +342,4 @@ def solve_ivp_trajectory(rhs: Callable, x0, *, ref, t_final: float, t0: float = 
         y = solver.y
         if abs(y[0]) >= guard or abs(y[1]) >= guard:
             return y.copy(), STATUS_GUARD, solver.t, samples
-        del message
     return solver.y.copy(), STATUS_FINISHED, solver.t, samples

@@ -73,7 +73,7 @@ _P = np.array([
 ])
 
 
-@_njit(_F8(_A1, _A1), cache=True, nogil=True)
+@_njit(_F8(_A1, _A1), cache=True, nogil=True, error_model="numpy")
 def _rms_scaled(v, scale):
     s = 0.0
     for j in range(4):
@@ -82,7 +82,7 @@ def _rms_scaled(v, scale):
     return math.sqrt(s / 4.0)
 
 
-@_njit(_TRAJECTORY_SIG, cache=True, nogil=True)
+@_njit(_TRAJECTORY_SIG, cache=True, nogil=True, error_model="numpy")
 def _trajectory(rhs, x0, ref, t0, t_final, rtol, atol, guard, sample_times, max_steps, y, samples_out):
     """One trajectory; returns (status, t_end, n_accepted, n_rejected); y (4,) ends as the state at
     t_end, samples_out (n_samples, 4) holds the dense-output samples (NaN after an early exit)."""
@@ -222,7 +222,7 @@ def _trajectory(rhs, x0, ref, t0, t_final, rtol, atol, guard, sample_times, max_
     return 0, t, n_acc, n_rej
 
 
-@_njit(_BATCH_SIG, cache=True, parallel=True)
+@_njit(_BATCH_SIG, cache=True, parallel=True, error_model="numpy")
 def integrate_batch(rhs, x0s, ref, t0, t_final, rtol, atol, guard, sample_times, max_steps, n_chunks,
                     x_final, status, t_end, n_accepted, n_rejected, samples):
     """All trajectories; chunk c takes rows c, c + n_chunks, ... (interleaved, so the early exits

@@ -443,20 +443,23 @@ def _claims(data: dict) -> list[Claim]:
     primary = rel[primary_name]
     computed = {m: {"area": {c: measures[m][c] for c in names}, "relative_to_linear": rel[m]} for m in measures}
     claims = []
-    not_diff = all(r is not None and abs(r) <= NOT_DIFFERENT_REL for r in primary.values())
+    # The memo's three controllers decide; other variants (nonlinear-listing) are shown in 'computed'.
+    memo_three = [c for c in ("schedule", "nonlinear") if c in names]
+    not_diff = bool(memo_three) and all(primary[c] is not None and abs(primary[c]) <= NOT_DIFFERENT_REL
+                                        for c in memo_three)
     claims.append(Claim(
         id="roa.not_noticeably_different",
         memo="The region of attraction is not noticeably different [for the three controllers]",
         computed=computed,
         agrees=bool(not_diff),
-        tolerance=f"|area(c)/area(linear) - 1| <= {NOT_DIFFERENT_REL} for every controller c, on the {primary_name}",
+        tolerance=f"|area(c)/area(linear) - 1| <= {NOT_DIFFERENT_REL} for c in {memo_three}, on the {primary_name}",
         where="Section 5.1",
         note=("Read as: every controller's area within 10 % of the linear controller's (the memo gives no number; "
               "Fig. 10 is the 16-ray outline of attraction.m, so the ray polygon area is the primary measure when "
               "rays were computed)."),
         affects="Fig. 10, Section 5.1",
     ))
-    nonlinear = [c for c in ("schedule", "nonlinear") if c in names]
+    nonlinear = memo_three
     decrease = [primary[c] for c in nonlinear]
     small = bool(decrease) and all(r is not None and -SMALL_DECREASE_REL < r < 0 for r in decrease)
     claims.append(Claim(
