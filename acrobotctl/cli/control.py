@@ -1,22 +1,83 @@
-"""Commands for Section 5: synthesize and simulate (filled in by the controllers issue)."""
+"""Commands for Section 5: synthesize (the controllers) and simulate (closed-loop runs)."""
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+from typing import Optional
+
 import typer
 
-from acrobotctl.cli.common import err
-from acrobotctl.errors import EXIT_STAGE
+from acrobotctl.cli.common import (ForceOpt, JsonOpt, ParamsOpt, QuietOpt, ResultsOpt, handle_errors, make_runner,
+                                   print_artifact, run_stage_command)
+from acrobotctl.errors import ConfigError
+
+CSV_COLUMNS = ("t", "theta1", "theta2", "theta1dot", "theta2dot", "x1", "x2", "x3", "x4", "u", "y", "y_d", "error")
+
+PolesOpt = typer.Option(
+    None, "--poles",
+    help="Closed-loop poles, comma-separated, e.g. '-3.5,-3.5,-3.5,-3.5' (default) or '-2+1j,-2-1j,-3,-4'. "
+         "Four poles, all with negative real part, complex ones in conjugate pairs.")
+
+
+def time_series_csv(artifact: dict, controller: str) -> str:
+    """One controller's run as CSV (header row, one row per sample, full precision)."""
+    run = artifact["controllers"][controller]
+    x, xb = run["x"], run["x_balancing"]
+    lines = [",".join(CSV_COLUMNS)]
+    for i, t in enumerate(run["t"]):
+        y, yd = run["y"][i], run["y_d"][i]
+        err = None if y is None or yd is None else y - yd
+        row = [t, *(x[k][i] for k in range(4)), *(xb[k][i] for k in range(4)), run["u"][i], y, yd, err]
+        lines.append(",".join("nan" if v is None else repr(float(v)) for v in row))
+    return "\n".join(lines) + "\n"
 
 
 def register(app: typer.Typer) -> None:
-    @app.command("synthesize", context_settings={"ignore_unknown_options": True, "allow_extra_args": True})
-    def synthesize():
-        """Linear, gain-scheduled and approximate-linearization controllers (Section 5) (not implemented yet)."""
-        err("error: 'synthesize' is not implemented yet (issue 3: controllers and closed-loop simulation)")
-        raise typer.Exit(EXIT_STAGE)
+    @app.command("synthesize")
+    @handle_errors
+    def synthesize(params: str = ParamsOpt, results: Path = ResultsOpt, force: bool = ForceOpt,
+                   json_: bool = JsonOpt, quiet: bool = QuietOpt, poles: Optional[str] = PolesOpt):
+        """Linear, gain-scheduled and approximate-linearization controllers (Section 5; linear.m, schedule.m,
+        approximate.m), with generated closed-loop code and pole checks along the equilibrium manifold."""
+        run_stage_command("synthesize", params, results, force, json_, quiet,
+                          {} if poles is None else {"poles": poles})
 
-    @app.command("simulate", context_settings={"ignore_unknown_options": True, "allow_extra_args": True})
-    def simulate():
-        """Closed-loop stability and tracking simulations (Figs. 9, 11-13) (not implemented yet)."""
-        err("error: 'simulate' is not implemented yet (issue 3: controllers and closed-loop simulation)")
-        raise typer.Exit(EXIT_STAGE)
+    @app.command("simulate")
+    @handle_errors
+    def simulate(
+        params: str = ParamsOpt, results: Path = ResultsOpt, force: bool = ForceOpt, json_: bool = JsonOpt,
+        quiet: bool = QuietOpt,
+        controller: str = typer.Option("all", "--controller", "-c",
+                                       help="linear, schedule, nonlinear, nonlinear-listing, a comma list, or all."),
+        scenario: Optional[str] = typer.Option(None, "--scenario", "-s",
+                                               help="A scenario of the parameter file (balanced: stability, tracking; "
+                                                    "ucb also tracking-fast, tracking-slow)."),
+        x0: Optional[str] = typer.Option(None, "--x0", help="Initial state theta1,theta2,theta1dot,theta2dot [rad, rad/s]."),
+        amplitude: Optional[float] = typer.Option(None, "--amplitude", help="Reference amplitude [rad]."),
+        omega: Optional[float] = typer.Option(None, "--omega", help="Reference frequency [rad/s]."),
+        offset: Optional[float] = typer.Option(None, "--offset", help="Reference offset [rad]."),
+        t_final: Optional[float] = typer.Option(None, "--t-final", help="Length of the run [s]."),
+        dt: Optional[float] = typer.Option(None, "--dt", help="Output sample step [s]."),
+        poles: Optional[str] = PolesOpt,
+        csv: bool = typer.Option(False, "--csv", help="Print one controller's time series as CSV on stdout."),
+    ):
+        """Closed-loop stability and tracking runs (Figs. 9, 11-13; stability.m, tracking.m): status, t_end and
+        the RMS and maximum output error per controller."""
+        from acrobotctl.stages import simulation
+
+        if csv and json_:
+            raise ConfigError("--csv and --json: choose one")
+        runner = make_runner(params, results, force, quiet)
+        x0_list = simulation.parse_x0(x0) if x0 is not None else None
+        opts = simulation.scenario_options(
+            runner.params, scenario, controllers=controller, poles=poles, x0=x0_list, amplitude=amplitude,
+            omega=omega, offset=offset, t_final=t_final, dt=dt)
+        if csv and len(opts["controllers"]) != 1:
+            raise ConfigError("--csv prints one controller's time series: choose one with --controller NAME "
+                              f"(one of {', '.join(simulation.CONTROLLERS)})")
+        artifact = runner.run("simulate", opts)
+        if csv:
+            sys.stdout.write(time_series_csv(artifact, opts["controllers"][0]))
+            return
+        print_artifact(artifact, json_, simulation.summarize)
