@@ -175,6 +175,16 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
     tf_string = (f"({sp.factor(sp.Poly(num_exact, s).as_expr())}) / "
                  f"({sp.Poly(den_exact, s).as_expr()})").replace("**", "^")
 
+    # theta2/tau as well: Section 3.2 says both obvious outputs have unstable zero dynamics.
+    num2_exact, den2_exact = transfer_function(A_exact, b_exact, sp.Matrix([[0, 1, 0, 0]]))
+    num2 = [float(v) for v in num2_exact]
+    tf2 = {"num": num2, "den": [float(v) for v in den2_exact], "zeros": _roots(num2),
+           "poles": _roots([float(v) for v in den2_exact]),
+           "gain": float(np.trim_zeros(np.asarray(num2), "f")[0]),
+           "string": (f"({sp.factor(sp.Poly(num2_exact, s).as_expr())}) / "
+                      f"({sp.Poly(den2_exact, s).as_expr()})").replace("**", "^"),
+           "input": "tau", "output": "theta2"}
+
     # Symbolic A, b, and the printed ones.
     A_sym, b_sym = symbolic_upright_linearization()
     A_memo, b_memo = printed_A_b()
@@ -242,6 +252,7 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
         "transfer_function": {"num": num, "den": den, "zeros": zeros, "poles": poles, "gain": gain,
                               "num_exact": [str(v) for v in num_exact], "den_exact": [str(v) for v in den_exact],
                               "string": tf_string, "input": "tau", "output": "theta1"},
+        "transfer_function_theta2": tf2,
         "open_loop_unstable": any(p["re"] > 1e-9 for p in poles),
         "gravity_free": g0,
         "manifold": {"theta2": th2, "theta1": th1, "det": det_manifold,
@@ -329,6 +340,18 @@ def _claims(params: Params, data: dict, *, sym_A_ok, sym_b_ok, A_memo_num, b_mem
             tolerance=1e-9,
         ),
     ]
+    rhp2 = [z for z in data["transfer_function_theta2"]["zeros"] if z["re"] > 1e-9 and abs(z["im"]) < 1e-9]
+    claims.append(Claim(
+        id="controllability.obvious_outputs_unstable_zero_dynamics",
+        memo="both of the obvious output functions (theta1 and theta2) have unstable zero dynamics",
+        computed={"theta1/tau zeros": tf["zeros"], "theta2/tau zeros": data["transfer_function_theta2"]["zeros"]},
+        agrees=bool(rhp and rhp2),
+        note=("Checked on the linearization at the upright point: the zero dynamics of (A, b, c) have the "
+              "transfer-function zeros as eigenvalues (A, b controllable), and both theta1/tau and theta2/tau have a "
+              "real zero in the right half plane. The nonlinear statement is not tested beyond this."),
+        where="Section 3.2, input/output linearization paragraph",
+        tolerance=1e-9,
+    ))
     if params.physical() == TABLE1_BALANCED:
         s, tf_memo = printed_transfer_function()
         num_m, den_m = sp.fraction(sp.cancel(tf_memo))

@@ -255,8 +255,50 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
             "search": search,
         },
     }
-    claims = _claims(params, data, balanced=balanced, eq20_diff=eq20_diff, sec42_diff=sec42_diff)
+    claims = _model_claims() + _claims(params, data, balanced=balanced, eq20_diff=eq20_diff, sec42_diff=sec42_diff)
     return StageResult(data=data, claims=claims)
+
+
+def _model_claims() -> list[Claim]:
+    """The printed eqs. (1)-(3) against the Lagrangian M, C, G of the model (symbolic in a..e)."""
+    import sympy as sp
+
+    from acrobotctl.model.acrobot import lagrangian_terms, memo_coefficients, theta1, theta1dot, theta2, theta2dot
+
+    co = memo_coefficients()
+    a, b, c, d, e = (co[k] for k in "abcde")
+    s2, c2 = sp.sin(theta2), sp.cos(theta2)
+    printed = {
+        "M": sp.Matrix([[a + b + 2 * c * c2, b + c * c2], [b + c * c2, b]]),
+        "C": sp.Matrix([[-c * s2 * theta2dot, -c * s2 * (theta1dot + theta2dot)], [c * s2 * theta1dot, 0]]),
+        "G": sp.Matrix([-d * sp.sin(theta1) - e * sp.sin(theta1 + theta2), e * sp.sin(theta1 + theta2)]),
+    }
+    derived = dict(zip("MCG", lagrangian_terms()))
+    text = {
+        "M": "[[a + b + 2c cos th2, b + c cos th2], [b + c cos th2, b]]",
+        "C": "[[-c sin th2 th2dot, -c sin th2 (th1dot + th2dot)], [c sin th2 th1dot, 0]]",
+        "G": "[-d sin th1 - e sin(th1 + th2), e sin(th1 + th2)]",
+    }
+    out = []
+    for key, eq in (("M", "1"), ("C", "2"), ("G", "3")):
+        diff = (derived[key] - printed[key]).applyfunc(lambda v: sp.simplify(sp.expand_trig(v)))
+        ok = diff == sp.zeros(*diff.shape)
+        note = ""
+        if not ok:
+            note = ("The second row is wrong in sign: with V = d cos th1 + e cos(th1 + th2) (acrobot.m's v[q], "
+                    "G = Jac[v[q], q]) G2 = dV/dth2 = -e sin(th1 + th2). The derived sign reproduces the printed A "
+                    "of Section 3.1 and the Drake/Gymnasium accelerations (tests/data); the printed one does not.")
+        out.append(Claim(
+            id=f"equilibrium.model_eq{eq}_{key}",
+            memo=text[key],
+            computed={"derived_minus_printed": [[str(v) for v in row] for row in diff.tolist()]},
+            agrees=bool(ok),
+            note=note or "Lagrangian of the point-mass acrobot (Hessian of T, Christoffel symbols, dV/dtheta).",
+            where=f"Section 2, eq. ({eq})",
+            tolerance="symbolic (sympy.simplify of the difference)",
+            affects="" if ok else "trim sign, A matrix, everything downstream",
+        ))
+    return out
 
 
 compute = compute_equilibrium_set

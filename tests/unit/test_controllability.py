@@ -203,3 +203,13 @@ def test_strict_json_and_summary(art, name):
     json.dumps(art[name], allow_nan=False)
     text = controllability.summarize(art[name])
     assert "theta1/tau" in text and "det" in text
+
+
+def test_theta2_output_transfer_function_balanced(art):
+    """By hand from A, b (balanced): (s^2 - 20) X1 + 20 X2 = -3/4 U, 20 X1 + (s^2 - 40) X2 = 5/4 U
+    => X2/U = (5/4 (s^2 - 20) - 20 (-3/4)) / det = (5/4 s^2 - 10) / (s^4 - 60 s^2 + 400): zeros +-2 sqrt(2)."""
+    tf2 = art["balanced"]["transfer_function_theta2"]
+    np.testing.assert_allclose(tf2["num"], [1.25, 0.0, -10.0], atol=1e-12)
+    np.testing.assert_allclose(sorted(z["re"] for z in tf2["zeros"]), [-2 * math.sqrt(2), 2 * math.sqrt(2)], atol=1e-12)
+    for name in ("balanced", "ucb"):
+        assert _claim(art[name], "controllability.obvious_outputs_unstable_zero_dynamics")["agrees"] is True

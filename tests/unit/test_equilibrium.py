@@ -232,3 +232,14 @@ def test_bad_samples_through_cli(cli, results):
     res = cli("equilibrium", "--samples", "2")
     assert res.exit_code == 2 and "samples" in res.stderr and "Traceback" not in res.output
     assert not list(results.rglob("*.json"))
+
+
+def test_model_claims_eq1_to_3(art):
+    """Eqs. (1) and (2) are reproduced; eq. (3)'s second row has the wrong sign (test_model derives it)."""
+    for name in ("balanced", "ucb"):
+        assert _claim(art[name], "equilibrium.model_eq1_M")["agrees"] is True
+        assert _claim(art[name], "equilibrium.model_eq2_C")["agrees"] is True
+        c = _claim(art[name], "equilibrium.model_eq3_G")
+        assert c["agrees"] is False
+        assert c["computed"]["derived_minus_printed"][0] == ["0"]
+        assert "sin(theta1 + theta2)" in c["computed"]["derived_minus_printed"][1][0]
