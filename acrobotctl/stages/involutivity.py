@@ -100,14 +100,14 @@ def _bracket_order(pairs: list[tuple[int, int]]) -> list[tuple[int, int]]:
     return sorted(pairs)
 
 
-def _expr_record(expr, max_chars: int):
+def _expr_record(expr, max_chars: int) -> dict:
+    """{"expr": str or None, "chars": length of the string, "omitted": bool} (unsimplified sympy string)."""
     import sympy as sp
 
     # order="none" skips sympy's canonical term ordering, which costs seconds on these sizes.
     text = sp.sstr(list(expr), order="none")
-    if len(text) <= max_chars:
-        return text
-    return {"omitted": True, "chars": len(text), "reason": f"longer than max_expr_chars = {max_chars}"}
+    omitted = len(text) > max_chars
+    return {"expr": None if omitted else text, "chars": len(text), "omitted": omitted}
 
 
 def check_involutivity(params: Params, *, options: dict, inputs: dict | None = None) -> StageResult:
@@ -207,7 +207,7 @@ def involutivity_of(system, *, points, dps: int = DEFAULT_DPS, max_expr_chars: i
         "bracket_convention": BRACKET_CONVENTION,
         "state_names": list(system.state_names),
         "fields": {_name(k): _expr_record(chain[k], max_chars) for k in range(n - 1)},
-        "brackets": {f"{lab}: [{_name(i)}, {_name(j)}]": _expr_record(by_pair[(i, j)], max_chars)
+        "brackets": {lab: {"bracket": f"[{_name(i)}, {_name(j)}]", **_expr_record(by_pair[(i, j)], max_chars)}
                      for lab, (i, j) in zip(labels, order)},
         "determinants": {lab: f"det [{', '.join(_name(k) for k in range(n - 1))}, [{_name(i)}, {_name(j)}]]"
                          for lab, (i, j) in zip(labels, order)},

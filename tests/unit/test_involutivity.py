@@ -119,7 +119,18 @@ def test_claims(art, name):
 def test_artifact_small_and_strict_json(art, name):
     text = json.dumps(art[name], allow_nan=False)
     assert len(text) < 200_000
-    assert isinstance(art[name]["fields"]["g"], str)
+    assert isinstance(art[name]["fields"]["g"]["expr"], str)
+    assert art[name]["brackets"]["d1"]["bracket"] == "[g, ad_f g]"
+    assert art[name]["brackets"]["d2"]["omitted"] is True and art[name]["brackets"]["d2"]["expr"] is None
+    # the stored strings are the real fields: g parses back and matches the model
+    g = sp.Matrix(sp.sympify(art[name]["fields"]["g"]["expr"]))
+    x = sp.symbols("theta1 theta2 theta1dot theta2dot", real=True)
+    g_model = system_for(load_params(name)).g
+    at = {s: v for s, v in zip(x, (0.3, -0.2, 0.1, 0.5))}
+    at_model = {s: v for s, v in zip(system_for(load_params(name)).states, (0.3, -0.2, 0.1, 0.5))}
+    for i in range(4):
+        assert float(g[i].subs({sp.Symbol(str(k)): v for k, v in at.items()})) == pytest.approx(
+            float(g_model[i].subs(at_model)), rel=1e-12)
     assert "exact-check" in involutivity.summarize(art[name])
 
 
