@@ -279,7 +279,20 @@ def _model_claims() -> list[Claim]:
         "C": "[[-c sin th2 th2dot, -c sin th2 (th1dot + th2dot)], [c sin th2 th1dot, 0]]",
         "G": "[-d sin th1 - e sin(th1 + th2), e sin(th1 + th2)]",
     }
-    out = []
+    # "M is uniformly positive definite": det M = ab - c^2 cos^2 th2 >= ab - c^2 = m1 m2 l1^2 l2^2 > 0, M11 > 0.
+    detM = derived["M"].det()
+    a_, b_, c_ = co["a"], co["b"], co["c"]
+    identity = sp.simplify(sp.expand_trig(detM - (a_ * b_ - c_**2 * sp.cos(theta2) ** 2))) == 0
+    bound = sp.factor(sp.simplify(a_ * b_ - c_**2))
+    out = [Claim(
+        id="equilibrium.model_M_positive_definite",
+        memo="M is the (uniformly positive definite) inertia tensor",
+        computed={"det_M": "a b - c^2 cos^2 theta2" if identity else str(detM), "lower_bound": str(bound),
+                  "M22": str(derived["M"][1, 1])},
+        agrees=bool(identity and bound.is_positive and derived["M"][1, 1].is_positive),
+        note="det M = ab - c^2 cos^2 th2 >= ab - c^2 = m1 m2 l1^2 l2^2 > 0 and M22 = b > 0, uniformly in theta.",
+        where="Section 2, after eq. (1)",
+    )]
     for key, eq in (("M", "1"), ("C", "2"), ("G", "3")):
         diff = (derived[key] - printed[key]).applyfunc(lambda v: sp.simplify(sp.expand_trig(v)))
         ok = diff == sp.zeros(*diff.shape)

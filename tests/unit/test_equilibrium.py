@@ -234,6 +234,12 @@ def test_bad_samples_through_cli(cli, results):
     assert not list(results.rglob("*.json"))
 
 
+def test_M_positive_definite_claim(art):
+    # det M = (a + b + 2c cos)(b) - (b + c cos)^2 = ab - c^2 cos^2 >= ab - c^2 = m1 m2 l1^2 l2^2 (by hand)
+    c = _claim(art["ucb"], "equilibrium.model_M_positive_definite")
+    assert c["agrees"] is True and c["computed"]["lower_bound"] == "l1**2*l2**2*m1*m2"
+
+
 def test_model_claims_eq1_to_3(art):
     """Eqs. (1) and (2) are reproduced; eq. (3)'s second row has the wrong sign (test_model derives it)."""
     for name in ("balanced", "ucb"):
