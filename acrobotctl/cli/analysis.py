@@ -16,9 +16,14 @@ def register(app: typer.Typer) -> None:
     @handle_errors
     def equilibrium(params: str = ParamsOpt, results: Path = ResultsOpt, force: bool = ForceOpt,
                     json_: bool = JsonOpt, quiet: bool = QuietOpt,
-                    samples: int = typer.Option(361, "--samples", help="Number of theta2 samples on [-pi, pi].")):
+                    samples: int = typer.Option(361, "--samples", help="Number of theta2 samples on [-pi, pi]."),
+                    fit_range: float = typer.Option(None, "--fit-range",
+                                                    help="Fit beta on [-R, R] (default: the range closest to the listing's alphas).")):
         """Equilibrium set (Section 2, Figs. 3-4) and balancing coordinates (Section 4.2, Appendix A)."""
-        run_stage_command("equilibrium", params, results, force, json_, quiet, {"samples": samples})
+        options = {"samples": samples}
+        if fit_range is not None:
+            options["fit_range"] = fit_range
+        run_stage_command("equilibrium", params, results, force, json_, quiet, options)
 
     @app.command("controllability")
     @handle_errors

@@ -118,3 +118,10 @@ def test_damaged_artifact_through_cli(cli, results):
     res = cli("equilibrium", "--params", "balanced")
     assert res.exit_code == 0 and "warning:" in res.stderr
     json.loads(path.read_text())
+
+
+def test_fit_range_option(cli, results):
+    art = cli.json("equilibrium", "--params", "ucb", "--samples", "11", "--fit-range", "1.5")
+    assert art["beta_fit"]["range"] == [-1.5, 1.5] and art["meta"]["options"]["fit_range"] == 1.5
+    bad = cli("equilibrium", "--params", "ucb", "--fit-range", "5")
+    assert bad.exit_code == 2 and "fit_range" in bad.stderr and "Traceback" not in bad.output
