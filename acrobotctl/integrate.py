@@ -4,8 +4,8 @@ Why this exists
 ---------------
 The region of attraction takes thousands to millions of 10 s closed-loop runs. A loop over
 ``scipy.integrate.solve_ivp`` spends almost all its time in Python overhead (~100 us per step);
-here the whole step loop, the controller and the acrobot dynamics are one compiled function,
-and a ``prange`` spreads the trajectories over the cores.
+here the whole step loop, the controller and the acrobot dynamics are compiled, and the
+trajectories are spread over the cores (threads running the GIL-free kernel on interleaved sets).
 
 What is the same as scipy's RK45 (scipy/integrate/_ivp/rk.py, common.py)
 -------------------------------------------------------------------------
@@ -151,21 +151,43 @@ def numba_available() -> bool:
     return True
 
 
+def default_workers() -> int:
+    """The cores this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+_WORKERS: list[int] = []  # empty: default_workers()
+
+
 def set_workers(workers: int | None) -> int:
-    """Set numba's thread count (None: all cores numba was started with); returns the count used.
+    """Set the number of integrator threads (None: all cores); returns the count in force.
 
-    numba cannot go above NUMBA_NUM_THREADS, fixed when numba is first imported; the CLI sets
-    that variable before importing numba when ``--workers`` asks for more than the cores.
+    The compiled kernel releases the GIL; this many threads run disjoint, interleaved sets of
+    trajectories. The count never changes a result (each trajectory is computed alone).
     """
-    import numba
-
-    limit = numba.config.NUMBA_NUM_THREADS
-    n = limit if workers is None else int(workers)
-    if n < 1:
+    if workers is not None and int(workers) < 1:
         raise ValueError(f"workers must be >= 1; got {workers}")
-    n = min(n, limit)
-    numba.set_num_threads(n)
-    return n
+    _WORKERS[:] = [] if workers is None else [int(workers)]
+    return get_workers()
+
+
+def get_workers() -> int:
+    return _WORKERS[0] if _WORKERS else default_workers()
+
+
+_POOL: dict = {}
+
+
+def _pool(workers: int):
+    from concurrent.futures import ThreadPoolExecutor
+
+    pool = _POOL.get(workers)
+    if pool is None:
+        pool = _POOL[workers] = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="acrobotctl-dopri")
+    return pool
 
 
 @dataclass(frozen=True)
@@ -235,7 +257,7 @@ class BatchIntegrator:
         return self.compile_seconds
 
     def _run(self, x0s, ref, t0, t_final, rtol, atol, guard, sample_times, max_steps):
-        import numba
+        from acrobotctl.integrate_kernel import integrate_rows
 
         n = x0s.shape[0]
         m = sample_times.shape[0]
@@ -245,13 +267,25 @@ class BatchIntegrator:
         n_acc = np.empty(n, dtype=np.int64)
         n_rej = np.empty(n, dtype=np.int64)
         samples = np.empty((n, m, 4))
-        # A few chunks per thread: interleaved rows balance early exits; more chunks than rows is useless.
-        n_chunks = max(1, min(n, 4 * numba.get_num_threads()))
-        from acrobotctl.integrate_kernel import integrate_batch
-
-        integrate_batch(self.module.rhs, x0s, ref, float(t0), float(t_final), float(rtol), float(atol), float(guard),
-                                    sample_times, int(max_steps), n_chunks,
-                                    x_final, status, t_end, n_acc, n_rej, samples)
+        args = (self.module.rhs, x0s, ref, float(t0), float(t_final), float(rtol), float(atol), float(guard),
+                sample_times, int(max_steps))
+        outs = (x_final, status, t_end, n_acc, n_rej, samples)
+        workers = min(get_workers(), n)
+        if workers <= 1:
+            integrate_rows(*args, np.arange(n, dtype=np.int64), *outs)
+        else:
+            # Interleaved row sets (a contiguous block of early exits does not all land on one
+            # thread), several per thread, handed out as threads free up.
+            n_sets = min(n, 8 * workers)
+            futures = [_pool(workers).submit(integrate_rows, *args, np.arange(c, n, n_sets, dtype=np.int64), *outs)
+                       for c in range(n_sets)]
+            try:
+                for f in futures:
+                    f.result()
+            except BaseException:
+                for f in futures:  # Ctrl-C: drop the sets not started; running ones end within one set
+                    f.cancel()
+                raise
         return x_final, status, t_end, samples, n_acc, n_rej
 
     def integrate(self, x0s, *, ref: Sequence[float], t_final: float, t0: float = 0.0,

@@ -8,6 +8,10 @@ as a function pointer rather than as a specific dispatcher (which would recompil
 every controller and defeat the disk cache). The indirect call costs nothing measurable against
 the controller's arithmetic (benchmarks/README.md).
 
+The kernel is serial and releases the GIL (``nogil=True``); acrobotctl.integrate runs it on several
+threads over interleaved row sets. A ``parallel=True`` / ``prange`` version worked as well and ran
+as fast, but its compilation took 5.4 s against 2.3 s for this one (numba 0.68, this machine).
+
 The step logic mirrors scipy's RK45 line by line; see acrobotctl/integrate.py for the contract.
 """
 
@@ -15,7 +19,6 @@ import math
 
 import numpy as np
 from numba import njit as _njit
-from numba import prange as _prange
 from numba import types as _types
 
 _F8 = _types.float64
@@ -29,7 +32,7 @@ _I1 = _types.Array(_I8, 1, "C")
 RHS_SIG = _types.void(_F8, _A1, _A1, _A1)
 _RHS_T = _types.FunctionType(RHS_SIG)
 _TRAJECTORY_SIG = _types.Tuple((_I8, _F8, _I8, _I8))(_RHS_T, _A1, _A1, _F8, _F8, _F8, _F8, _F8, _A1, _I8, _A1, _A2)
-_BATCH_SIG = _types.void(_RHS_T, _A2, _A1, _F8, _F8, _F8, _F8, _F8, _A1, _I8, _I8, _A2, _I1, _A1, _I1, _I1, _A3)
+_ROWS_SIG = _types.void(_RHS_T, _A2, _A1, _F8, _F8, _F8, _F8, _F8, _A1, _I8, _I1, _A2, _I1, _A1, _I1, _I1, _A3)
 
 # Dormand-Prince 5(4): the coefficients of scipy's RK45 (scipy/integrate/_ivp/rk.py).
 _C2 = 1.0 / 5.0
@@ -222,17 +225,16 @@ def _trajectory(rhs, x0, ref, t0, t_final, rtol, atol, guard, sample_times, max_
     return 0, t, n_acc, n_rej
 
 
-@_njit(_BATCH_SIG, cache=True, parallel=True, error_model="numpy")
-def integrate_batch(rhs, x0s, ref, t0, t_final, rtol, atol, guard, sample_times, max_steps, n_chunks,
-                    x_final, status, t_end, n_accepted, n_rejected, samples):
-    """All trajectories; chunk c takes rows c, c + n_chunks, ... (interleaved, so the early exits
-    of a contiguous block of diverging initial conditions do not all land on one core)."""
-    n = x0s.shape[0]
-    for c in _prange(n_chunks):
-        for i in range(c, n, n_chunks):
-            st, te, na, nr = _trajectory(rhs, x0s[i], ref, t0, t_final, rtol, atol, guard, sample_times,
-                                         max_steps, x_final[i], samples[i])
-            status[i] = st
-            t_end[i] = te
-            n_accepted[i] = na
-            n_rejected[i] = nr
+@_njit(_ROWS_SIG, cache=True, nogil=True, error_model="numpy")
+def integrate_rows(rhs, x0s, ref, t0, t_final, rtol, atol, guard, sample_times, max_steps, rows,
+                   x_final, status, t_end, n_accepted, n_rejected, samples):
+    """The trajectories x0s[rows]; results written in place at the same rows. Releases the GIL, so
+    several threads can run disjoint row sets at once (acrobotctl.integrate does that)."""
+    for k in range(rows.shape[0]):
+        i = rows[k]
+        st, te, na, nr = _trajectory(rhs, x0s[i], ref, t0, t_final, rtol, atol, guard, sample_times,
+                                     max_steps, x_final[i], samples[i])
+        status[i] = st
+        t_end[i] = te
+        n_accepted[i] = na
+        n_rejected[i] = nr

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import sys
 import time
 from pathlib import Path
@@ -53,11 +52,6 @@ def _set_workers(workers: Optional[int]) -> None:
         return
     if workers < 1:
         raise ConfigError(f"--workers: must be >= 1; got {workers}")
-    # numba fixes its maximum thread count when it is first imported: raise it first if needed.
-    if "numba" not in sys.modules:
-        current = int(os.environ.get("NUMBA_NUM_THREADS", os.cpu_count() or 1))
-        if workers > current:
-            os.environ["NUMBA_NUM_THREADS"] = str(workers)
     from acrobotctl.integrate import set_workers
 
     set_workers(workers)

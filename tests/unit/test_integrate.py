@@ -137,18 +137,15 @@ def rhs(t, x, ref, out):
 
 
 def test_workers_do_not_change_results(osc):
-    import numba
-
     rng = np.random.default_rng(3)
     x0 = rng.uniform(-1, 1, size=(64, 4))
-    before = numba.get_num_threads()
     try:
-        I.set_workers(1)
+        assert I.set_workers(1) == 1
         one = osc.integrate(x0, ref=sup.OSC_REF, t_final=3.0, sample_times=[1.0])
-        I.set_workers(None)
+        assert I.set_workers(3) == 3  # more threads than cores is allowed (and pointless)
         many = osc.integrate(x0, ref=sup.OSC_REF, t_final=3.0, sample_times=[1.0])
     finally:
-        numba.set_num_threads(before)
+        I.set_workers(None)
     assert np.array_equal(one.x_final, many.x_final) and np.array_equal(one.samples, many.samples)
     assert np.array_equal(one.n_accepted, many.n_accepted)
 
