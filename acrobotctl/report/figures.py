@@ -255,7 +255,7 @@ def fig_equilibria(sets: list[tuple[Any, dict]]) -> Figure:
             if lab not in labels:
                 handles.append(h)
                 labels.append(lab)
-    fig.legend(handles, labels, loc="outside lower center", ncols=2, frameon=False)
+    fig.legend(handles, labels, loc="outside lower center", ncols=1, frameon=False)
     return fig
 
 

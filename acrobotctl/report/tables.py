@@ -225,7 +225,7 @@ def output_function_table(output: dict, rows_wanted: int = 13) -> Table:
         idx = sorted({round(i * (n - 1) / (rows_wanted - 1)) for i in range(rows_wanted)})
     cols = [Column("x1 = theta2", "rad"), Column("c1"), Column("c2", zero_floor=1e-9),
             Column("c3", zero_floor=1e-9), Column("c4", zero_floor=1e-9)]
-    rows = [[x1[i]] + list(c[i]) for i in idx]
+    rows = [[x1[i]] + (list(c[i]) if c[i] is not None else [None] * 4) for i in idx]
     h = output.get("h", "")
     return Table("output_function", "Output function (Section 4.3, output.m)", cols, rows,
                  caption=f"h(x) = {h}. Row vector c, normalized so c1 = 1, with c [b, Ab, A^2 b] = 0 for "

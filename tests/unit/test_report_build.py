@@ -1,0 +1,181 @@
+"""The built report: HTML parses and links only existing files, every figure and table is there, the
+PDF carries the table titles as text, tables are byte-identical across runs, SVG is byte-stable,
+hostile strings are escaped, missing/failed stages render as boxes, and output is swapped in atomically."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from report_support import UCB_FIGURES, UCB_TABLES, parse_html, shared_results, ucb_report
+
+
+@pytest.fixture(scope="module")
+def built(pytestconfig, tmp_path_factory):
+    return ucb_report(pytestconfig, tmp_path_factory)
+
+
+def test_all_stages_available_and_nothing_missing(built):
+    result, _ = built
+    assert not result.failed, [o.reason for o in result.failed]
+    assert not result.unavailable_items(), result.unavailable_items()
+
+
+def test_html_parses_and_references_only_existing_relative_files(built):
+    _, out = built
+    html = (out / "report.html").read_text(encoding="utf-8")
+    p = parse_html(html)
+    assert not p.errors, p.errors[:5]
+    assert p.open_tags == [], p.open_tags
+    files = [link for link in p.links if not link.startswith("#")]
+    assert files, "no figure or table links"
+    for link in files:
+        assert "://" not in link and not link.startswith("/"), f"non-relative link {link}"
+        assert (out / link).is_file(), f"{link} referenced but missing"
+    for link in (x for x in p.links if x.startswith("#")):
+        assert link[1:] in p.ids, f"dangling anchor {link}"
+
+
+def test_every_figure_and_table_listed_is_present(built):
+    result, out = built
+    p = parse_html((out / "report.html").read_text(encoding="utf-8"))
+    for fig in UCB_FIGURES:
+        assert (out / "figures" / f"{fig}.svg").is_file(), fig
+        assert f"figures/{fig}.svg" in p.links, fig
+        assert fig in p.ids
+    for tab in UCB_TABLES:
+        assert (out / "tables" / f"{tab}.csv").is_file(), tab
+        assert (out / "tables" / f"{tab}.md").is_file(), tab
+        assert tab in p.ids
+    assert sorted(result.tables) == sorted(UCB_TABLES)
+
+
+def test_figures_appear_in_memo_order(built):
+    _, out = built
+    html = (out / "report.html").read_text(encoding="utf-8")
+    positions = [html.index(f'id="{fig}"') for fig in UCB_FIGURES]
+    assert positions == sorted(positions)
+
+
+def test_pdf_has_text_with_every_table_title(built):
+    from pypdf import PdfReader
+
+    result, out = built
+    reader = PdfReader(str(out / "report.pdf"))
+    text = " ".join(page.extract_text() for page in reader.pages)
+    text = " ".join(text.split())  # line breaks inside titles
+    assert len(reader.pages) > 5
+    titles = [it.table.title for s in result.sections for it in s.items
+              if getattr(it, "table", None) is not None]
+    assert len(titles) == len(UCB_TABLES)
+    for title in titles:
+        assert " ".join(title.split()) in text, f"table title not in the PDF text: {title!r}"
+
+
+def test_csv_files_are_well_formed(built):
+    _, out = built
+    for f in (out / "tables").glob("*.csv"):
+        data = f.read_bytes()
+        assert data.endswith(b"\n") and b"\r" not in data, f.name
+        assert b"seconds" not in data and b"timing" not in data, f"{f.name} must not contain timings"
+
+
+def test_two_consecutive_runs_give_identical_tables_and_figures(built, pytestconfig, tmp_path):
+    from acrobotctl.report.build import build_report
+
+    _, out = built
+    second = tmp_path / "again"
+    build_report("ucb", out=second, results=shared_results(pytestconfig), formats=("html",))
+    for sub in ("tables", "figures"):
+        names = sorted(p.name for p in (out / sub).iterdir())
+        assert names == sorted(p.name for p in (second / sub).iterdir())
+        for name in names:
+            assert (out / sub / name).read_bytes() == (second / sub / name).read_bytes(), f"{sub}/{name} differs"
+    # The HTML is byte-stable too (no dates, no timings in it).
+    assert (out / "report.html").read_bytes() == (second / "report.html").read_bytes()
+
+
+def test_svg_has_no_date_and_a_fixed_salt(built):
+    _, out = built
+    svg = (out / "figures" / "fig01_acrobot.svg").read_text(encoding="utf-8")
+    assert "<dc:date>" not in svg
+    assert "acrobotctl" in svg  # creator metadata we set
+
+
+def test_hostile_name_and_description_are_escaped(pytestconfig, tmp_path, built):
+    """A parameter file named like an HTML tag, with a script in its description, renders as text."""
+    from acrobotctl.config import load_params
+    from acrobotctl.report.build import build_report
+
+    hostile = "<img src=x onerror=alert(1)>"
+    src = Path(load_params("ucb").source).read_text(encoding="utf-8")
+    src = src.replace('description: "UC Berkeley acrobot (Table 1, actual values)"',
+                      "description: \"<script>alert(1)</script> & 'quotes'\"")
+    assert "<script>" in src
+    path = tmp_path / f"{hostile}.yaml"
+    path.write_text(src, encoding="utf-8")
+    # Same physical parameters as ucb, so the cached ucb artifacts are valid for it (keys hash the
+    # physics, not the name): copy them under the new name instead of recomputing.
+    results = tmp_path / "results"
+    shutil.copytree(shared_results(pytestconfig) / "ucb", results / hostile)
+    for name in ("ucb", "balanced"):
+        shutil.copytree(shared_results(pytestconfig) / name, results / name)
+    out = tmp_path / "out"
+    build_report(load_params(str(path)), out=out, results=results, formats=("html",))
+    html = (out / "report.html").read_text(encoding="utf-8")
+    assert "<script>alert(1)</script>" not in html
+    assert "&lt;script&gt;alert(1)&lt;/script&gt;" in html
+    assert "<img src=x" not in html and "&lt;img src=x onerror=alert(1)&gt;" in html
+    p = parse_html(html)
+    assert p.scripts == 0 and p.handlers == []
+
+
+def test_missing_and_failed_stages_render_as_boxes(monkeypatch, pytestconfig, tmp_path, built):
+    from acrobotctl.errors import NotImplementedStage, StageError
+    from acrobotctl.pipeline import Runner
+    from acrobotctl.report.build import build_report
+
+    real_run = Runner.run
+
+    def run(self, name, options=None, **kw):
+        if name == "roa":
+            raise NotImplementedStage("stage 'roa' is not implemented yet (test)")
+        if name == "exact-check":
+            raise StageError("exact-check: determinant is NaN at x = (0.1, 0.2, 0.3, 0.4) (test)")
+        return real_run(self, name, options, **kw)
+
+    monkeypatch.setattr(Runner, "run", run)
+    out = tmp_path / "out"
+    result = build_report("ucb", out=out, results=shared_results(pytestconfig), formats=("html",))
+    html = (out / "report.html").read_text(encoding="utf-8")
+    missing = dict(result.unavailable_items())
+    assert set(missing) == {"fig10_roa", "fig10b_roa_grid", "roa_rays", "roa_areas", "involutivity"}
+    assert not missing["fig10_roa"].failed and missing["involutivity"].failed
+    assert result.any_failure  # exact-check failed for a real reason
+    assert "Figure 10 not available" in html and "not implemented yet (test)" in html
+    assert "determinant is NaN" in html
+    assert not (out / "tables" / "roa_rays.csv").exists()
+    assert (out / "tables" / "metrics.csv").exists()  # the rest still renders
+
+
+def test_failed_render_leaves_previous_report_untouched(monkeypatch, pytestconfig, tmp_path, built):
+    from acrobotctl.report import render
+    from acrobotctl.report.build import build_report
+
+    _, good = built
+    out = tmp_path / "ucb"
+    shutil.copytree(good, out)
+    before = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+
+    def boom(*a, **k):
+        raise RuntimeError("disk full (test)")
+
+    monkeypatch.setattr(render, "write_pdf", boom)
+    with pytest.raises(RuntimeError, match="disk full"):
+        # Only the PDF (a different stamp from the copied report), so the build really runs and fails.
+        build_report("ucb", out=out, results=shared_results(pytestconfig), formats=("pdf",))
+    after = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    assert after == before
+    assert [p.name for p in tmp_path.iterdir()] == ["ucb"], "temporary folder left behind"

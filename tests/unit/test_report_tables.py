@@ -1,0 +1,101 @@
+"""Table builders and writers on small hand-written artifacts (expected values derived in the test)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from acrobotctl.report import tables as T
+
+
+def test_csv_header_units_fixed_order_newlines():
+    t = T.Table("x", "X", [T.Column("theta", "rad"), T.Column("name"), T.Column("value")],
+                [[-0.0, "a,b", 1 / 3], [math.pi, 'say "hi"', None]])
+    text = T.to_csv(t)
+    assert text == 'theta [rad],name,value\n0,"a,b",0.333333\n3.14159,"say ""hi""",nan\n'
+    assert "\r" not in text and text.endswith("\n")
+
+
+def test_markdown_escapes_pipes_and_ends_with_newline():
+    t = T.Table("x", "Title", [T.Column("a", "m"), T.Column("b")], [["x|y", 2.0]], caption="cap")
+    md = T.to_markdown(t)
+    assert md == "## Title\n\n| a [m] | b |\n|---|---|\n| x\\|y | 2 |\n\ncap\n"
+
+
+def test_row_width_mismatch_is_an_error():
+    t = T.Table("x", "X", [T.Column("a")], [[1, 2]])
+    with pytest.raises(T.MissingData, match="2 cells for 1 columns"):
+        T.to_csv(t)
+
+
+def test_missing_key_names_artifact_and_path():
+    with pytest.raises(T.MissingData, match=r"controllability.json has no key 'transfer_function'"):
+        T.transfer_function_table({"meta": {"artifact": "controllability"}, "A": [], "b": []})
+
+
+def test_transfer_function_rows_sorted_and_gain():
+    # theta1/tau for balanced as the foundation derived it: -3(s^2 - 20/3) / (4 (s^4 - 60 s^2 + 400)).
+    # Zeros +-sqrt(20/3) = +-2.58199; poles: s^2 = 30 +- sqrt(500) (quadratic formula in s^2).
+    z = math.sqrt(20 / 3)
+    p2 = [30 - math.sqrt(500), 30 + math.sqrt(500)]
+    poles = [math.sqrt(p2[1]), -math.sqrt(p2[0]), math.sqrt(p2[0]), -math.sqrt(p2[1])]
+    art = {"transfer_function": {"num": [-0.75, 0.0, 5.0], "den": [1.0, 0.0, -60.0, 0.0, 400.0],
+                                 "zeros": [z, -z], "poles": poles}}
+    t = T.transfer_function_table(art)
+    cells = t.cells()
+    zeros = [r for r in cells if r[0] == "zero"]
+    assert [r[2] for r in zeros] == ["-2.58199", "2.58199"]
+    pole_vals = [float(r[2]) for r in cells if r[0] == "pole"]
+    assert pole_vals == sorted(pole_vals) and len(pole_vals) == 4
+    assert cells[-1][0].startswith("gain") and cells[-1][2] == "-0.75"
+
+
+def test_polygon_area_of_a_square_diamond():
+    # Four rays of radius 1 at 0, pi/2, pi, 3pi/2: the diamond |x| + |y| <= 1 has area 2.
+    assert T.polygon_area([0, math.pi / 2, math.pi, 3 * math.pi / 2], [1, 1, 1, 1]) == pytest.approx(2.0)
+    # 16 rays of radius r: a regular 16-gon, area (16/2) r^2 sin(2 pi/16).
+    angles = [i * 2 * math.pi / 16 for i in range(16)]
+    assert T.polygon_area(angles, [0.5] * 16) == pytest.approx(8 * 0.25 * math.sin(math.pi / 8))
+
+
+def _claims_artifacts():
+    return {
+        "ucb/equilibrium": {"claims": [
+            {"id": "b.second", "memo": "x", "computed": "y", "agrees": True, "note": "", "where": "S2",
+             "tolerance": 1e-9, "affects": ""},
+            {"id": "a.first", "memo": {"u0": "e sin"}, "computed": {"u0": "-e sin"}, "agrees": False,
+             "note": "sign of G2", "where": "S2", "tolerance": None, "affects": "Fig. 4"},
+        ]},
+        "ucb/roa": {"claims": [
+            {"id": "roa.area", "memo": "small decrease", "computed": [0.3, 0.15], "agrees": False,
+             "note": "larger decrease", "where": "S5.4", "affects": "Fig. 10"},
+        ]},
+    }
+
+
+def test_errata_has_exactly_the_disagreeing_claims_in_stage_then_id_order():
+    t = T.errata_table(_claims_artifacts())
+    cells = t.cells()
+    assert [r[0] for r in cells] == ["a.first", "roa.area"]
+    assert cells[0] == ["a.first", "S2", "u0: e sin", "u0: -e sin", "sign of G2", "Fig. 4"]
+    assert cells[1][3] == "[0.3, 0.15]"
+    assert t.headers == ["claim", "where in the memo", "memo says", "we find", "why (derivation)", "affects"]
+
+
+def test_reproduced_has_exactly_the_agreeing_claims():
+    cells = T.reproduced_table(_claims_artifacts()).cells()
+    assert [r[0] for r in cells] == ["b.second"]
+    assert cells[0][4] == "1e-09"
+
+
+def test_output_function_table_samples_include_both_ends_and_null_rows():
+    x1 = [-math.pi + i * 2 * math.pi / 360 for i in range(361)]
+    c = [[1.0, 6 + 4 * math.cos(v), 0.0, 0.0] for v in x1]
+    c[0] = None  # the artifact stores null where the linearization is uncontrollable
+    t = T.output_function_table({"x1": x1, "c": c, "h": "x1 + (6 + 4 cos x1) x2"})
+    cells = t.cells()
+    assert len(cells) == 13
+    assert cells[0] == ["-3.14159", "nan", "nan", "nan", "nan"]
+    assert cells[6][0] == "0" and cells[6][2] == "10"        # 6 + 4 cos 0
+    assert cells[-1][0] == "3.14159" and cells[-1][2] == "2"  # 6 + 4 cos pi
