@@ -108,7 +108,8 @@ def break_jumps(x: np.ndarray, y: np.ndarray, limit: float = np.pi) -> tuple[np.
 def outside_legend(fig: Figure, ax) -> None:
     """One legend above the panels, in one row where it fits, so it never covers a curve."""
     handles, labels = ax.get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside upper center", ncols=min(len(labels), 5), frameon=False)
+    fig.legend(handles, labels, loc="outside upper center", ncols=len(labels) if len(labels) <= 4 else 3,
+               frameon=False)
 
 
 def pi_ticks(ax, axis: str = "x", span: float = np.pi) -> None:
