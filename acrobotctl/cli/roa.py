@@ -47,9 +47,20 @@ def _parse_grid(grid: str) -> int:
         raise ConfigError(f"--grid: must be an integer (points per axis); got {grid!r}") from None
 
 
-def _set_workers(workers: Optional[int]) -> None:
-    if workers is None:
+def _parse_float(name: str, value: str) -> float:
+    try:
+        return float(value)
+    except ValueError:
+        raise ConfigError(f"{name}: must be a number; got {value!r}") from None
+
+
+def _set_workers(workers_text: Optional[str]) -> None:
+    if workers_text is None:
         return
+    try:
+        workers = int(workers_text)
+    except ValueError:
+        raise ConfigError(f"--workers: must be an integer >= 1; got {workers_text!r}") from None
     if workers < 1:
         raise ConfigError(f"--workers: must be >= 1; got {workers}")
     from acrobotctl.integrate import set_workers
@@ -68,10 +79,10 @@ def register(app: typer.Typer) -> None:
         method: str = typer.Option("both", "--method", "-m", help="rays (attraction.m), grid, or both."),
         grid: str = typer.Option("101", "--grid", "-n", help="Grid points per axis (2 to 1001)."),
         window: str = typer.Option("-3,3,-3,3", "--window",
-                                   help="Grid window theta1min,theta1max,theta2min,theta2max [rad], within +-3."),
-        rtol: float = typer.Option(1e-8, "--rtol", help="Integrator relative tolerance."),
-        atol: float = typer.Option(1e-10, "--atol", help="Integrator absolute tolerance."),
-        workers: Optional[int] = typer.Option(None, "--workers", "-j",
+                                   help="Grid window theta1min,theta1max,theta2min,theta2max (rad), within +-3."),
+        rtol: str = typer.Option("1e-8", "--rtol", help="Integrator relative tolerance."),
+        atol: str = typer.Option("1e-10", "--atol", help="Integrator absolute tolerance."),
+        workers: Optional[str] = typer.Option(None, "--workers", "-j",
                                               help="Threads for the integrator (default: all cores). "
                                                    "Does not change results or the cache key."),
         results: Path = ResultsOpt,
@@ -86,7 +97,7 @@ def register(app: typer.Typer) -> None:
         from acrobotctl.stages import roa as stage
 
         options = {"controllers": controller, "method": method, "grid": _parse_grid(grid), "window": window,
-                   "rtol": rtol, "atol": atol}
+                   "rtol": _parse_float("--rtol", rtol), "atol": _parse_float("--atol", atol)}
         normalize_options("roa", options)  # bad options fail before anything is computed or compiled
         _set_workers(workers)
         runner = make_runner(params, results, force, quiet)

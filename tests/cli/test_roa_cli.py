@@ -28,6 +28,9 @@ import roa_support as sup  # noqa: E402
     (["--controller", "pid"], "unknown controller 'pid'"),
     (["--method", "spiral"], "--method"),
     (["--workers", "0"], "--workers"),
+    (["--workers", "two"], "--workers"),
+    (["--rtol", "tight"], "--rtol"),
+    (["--rtol", "1"], "--rtol"),
     (["--params", "nosuchset"], "unknown parameter set"),
 ])
 def test_bad_inputs_exit_2_with_one_line(cli, results, args, message):
