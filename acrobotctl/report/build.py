@@ -50,6 +50,7 @@ class Outcome:
     state: str  # computed | reused | not implemented | failed
     artifact: dict | None = None
     reason: str = ""
+    options: dict | None = None  # normalized stage options (None when the options were rejected)
 
     @property
     def ok(self) -> bool:
@@ -143,8 +144,10 @@ class Collector:
         from acrobotctl.pipeline import artifact_name, normalize_options
 
         options = options or {}
+        normalized = None
         try:
-            art_name = artifact_name(stage, normalize_options(stage, options))
+            normalized = normalize_options(stage, options)
+            art_name = artifact_name(stage, normalized)
         except Exception:  # options rejected: reported below by run()
             art_name = stage
         key = (stage, art_name)
@@ -167,7 +170,7 @@ class Collector:
             state = "computed" if art_name in self.runner.computed[n_computed:] else "reused"
             if state == "reused" and art_name not in self.runner.reused[n_reused:]:
                 state = "reused"  # served from the runner's in-process memo
-            out = Outcome(stage, art_name, self.params.name, state, artifact=artifact)
+            out = Outcome(stage, art_name, self.params.name, state, artifact=artifact, options=normalized)
         self.outcomes[key] = out
         return out
 
@@ -510,6 +513,74 @@ def _up_to_date(out: Path, stamp: str) -> dict | None:
     return saved
 
 
+def _input_records(outcomes: list[Outcome], results: Path) -> list[dict] | None:
+    """What the quick up-to-date check compares: each artifact's key, and its file's path, size and mtime.
+    None (no quick check) when a stage was not available: it may have landed since."""
+    from acrobotctl.pipeline import Store
+
+    records = []
+    for o in outcomes:
+        if not o.ok or o.options is None:
+            return None
+        path = Store(Path(results), o.params_name).path(o.artifact_name)
+        try:
+            st = os.stat(path)
+        except OSError:
+            return None
+        meta = o.artifact.get("meta", {})
+        records.append({"params": o.params_name, "stage": o.stage, "options": o.options, "artifact": o.artifact_name,
+                        "key": meta.get("key"), "content": meta.get("content_sha256"),
+                        "path": str(path.resolve()), "size": st.st_size, "mtime_ns": st.st_mtime_ns})
+    return records
+
+
+def _quick_up_to_date(params: Params, out: Path, results: Path, formats: tuple[str, ...],
+                      template_dir: Path | None, log: Callable[[str], None]):
+    """(saved stamp, outcomes) when the report in ``out`` is current, decided without reading the artifacts.
+
+    Every artifact's expected key is recomputed from the parameters and options (stage_key), and its file
+    must have the size and modification time it had when the report was built (a stat cache, as make and
+    git use: the pipeline verified the content then, and a file that was not touched since is the same).
+    Anything else (a key changed, a file touched, a stage that was missing) falls back to the full path,
+    which reads and verifies every artifact through the Runner.
+    """
+    import json
+
+    from acrobotctl.pipeline import Store, stage_key
+
+    try:
+        saved = json.loads((out / STAMP).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    records = saved.get("inputs") if isinstance(saved, dict) else None
+    if not records:
+        return None
+    sets = {p.name: p for p in comparison_sets(params)}
+    sets[params.name] = params
+    outcomes = []
+    for rec in records:
+        p = sets.get(rec.get("params"))
+        if p is None:
+            return None
+        try:
+            key = stage_key(rec["stage"], p, rec["options"])
+            path = Store(Path(results), p.name).path(rec["artifact"])
+            st = os.stat(path)
+        except Exception:
+            return None
+        if (key != rec["key"] or str(path.resolve()) != rec["path"] or st.st_size != rec["size"]
+                or st.st_mtime_ns != rec["mtime_ns"]):
+            return None
+        outcomes.append(Outcome(rec["stage"], rec["artifact"], p.name, "reused", options=rec["options"],
+                                artifact={"meta": {"key": key, "content_sha256": rec["content"]}}))
+    stamp = report_stamp(params, outcomes, formats, template_dir)
+    if _up_to_date(out, stamp) is None:
+        return None
+    for o in outcomes:
+        log(f"  {o.params_name}/{o.artifact_name}: reused (unchanged since the report was built)")
+    return saved, outcomes
+
+
 def build_report(params: Params | str, *, out: Path | None = None, results: Path = Path("results"),
                  formats: tuple[str, ...] = FORMATS, force: bool = False,
                  log: Callable[[str], None] = lambda m: None, template_dir: Path | None = None) -> ReportResult:
@@ -543,6 +614,13 @@ def build_report(params: Params | str, *, out: Path | None = None, results: Path
     def all_outcomes() -> list[Outcome]:
         return list(own.outcomes.values()) + [o for c in others.values() for o in c.outcomes.values()]
 
+    quick = None if force else _quick_up_to_date(params, out, results, formats, template_dir, log)
+    if quick is not None:
+        saved, outcomes = quick
+        log(f"  report: up to date ({out}), nothing redrawn")
+        return ReportResult(out, params, outcomes, [], formats, figures=saved.get("figures", []),
+                            tables=saved.get("tables", []), up_to_date=True,
+                            saved_unavailable=[(i, Unavailable(w, r, f)) for i, w, r, f in saved.get("unavailable", [])])
     gather(params, own.get, get_other)
     stamp = report_stamp(params, all_outcomes(), formats, template_dir)
     saved = None if force else _up_to_date(out, stamp)
@@ -585,6 +663,7 @@ def build_report(params: Params | str, *, out: Path | None = None, results: Path
         (tmp / STAMP).write_text(json.dumps({
             "stamp": stamp, "figures": result.figures, "tables": result.tables,
             "unavailable": [[i, u.what, u.reason, u.failed] for i, u in result.unavailable_items()],
+            "inputs": _input_records(result.outcomes, results),
             "files": _file_digests(tmp)}, indent=1, sort_keys=True) + "\n", encoding="utf-8")
         _swap_into_place(tmp, out)
     except BaseException:

@@ -3,6 +3,7 @@ bad options (exit 2, one line, nothing written), and the exit code when a stage 
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -42,9 +43,19 @@ def test_report_progress_tally_and_up_to_date(pytestconfig, tmp_path):
     assert "up to date, nothing redrawn" in again.stderr
     assert "12 reused from cache" in again.stderr
     assert (out / "figures" / "fig01_acrobot.svg").stat().st_mtime_ns == stamp
+    assert "ucb/roa: reused (unchanged since the report was built)" in again.stderr  # the quick stat check
+    # Touch an artifact: the quick check no longer vouches for it, the Runner reads and verifies it again,
+    # finds the same content, and the report is still up to date.
+    roa = results / "ucb" / "roa.json"
+    os.utime(roa, ns=(roa.stat().st_atime_ns, roa.stat().st_mtime_ns + 1_000_000))
+    touched = invoke("report", "--params", "ucb", "--results", str(results), "--out", str(out), "--format", "html")
+    assert touched.exit_code == 0
+    assert "unchanged since the report was built" not in touched.stderr
+    assert f"ucb/roa: reused ({roa})" in touched.stderr
+    assert "up to date, nothing redrawn" in touched.stderr
     quiet = invoke("report", "--params", "ucb", "--results", str(results), "--out", str(out), "--format", "html",
                    "--quiet")
-    assert quiet.exit_code == 0 and quiet.stderr == ""
+    assert quiet.exit_code == 0 and quiet.stderr == ""  # --quiet: nothing on stderr
 
 
 @pytest.mark.parametrize("args, message", [
