@@ -261,6 +261,13 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
         "manifold_listing": {"theta2": th2, "det": det_list, "det_zeros_theta2": zeros_list,
                              "method": "linearize.m: theta1 -> -theta2/2 (balanced manifold) for every set, Jac[f] without u0 dg/dx"},
     }
+    # What the printed eq. (3) (G2 = +e sin(th1 + th2)) would give for the lower block of A at the upright point.
+    co = {k: float(v) for k, v in memo_coefficients(params).items()}
+    M0 = np.array([[co["a"] + co["b"] + 2 * co["c"], co["b"] + co["c"]], [co["b"] + co["c"], co["b"]]])
+    dG_printed = np.array([[-co["d"] - co["e"], -co["e"]], [co["e"], co["e"]]])
+    A_printed_eq3 = np.array(A_num)
+    A_printed_eq3[2:, :2] = -np.linalg.solve(M0, dG_printed)
+    data["A_with_printed_eq3"] = A_printed_eq3
     claims = _claims(params, data, sym_A_ok=sym_A_ok, sym_b_ok=sym_b_ok, A_memo_num=A_memo_num, b_memo_num=b_memo_num)
     return StageResult(data=data, claims=claims)
 
@@ -284,11 +291,14 @@ def _claims(params: Params, data: dict, *, sym_A_ok, sym_b_ok, A_memo_num, b_mem
             id="controllability.A_upright",
             memo=[["0", "0", "1", "0"], ["0", "0", "0", "1"], ["g/l1", "-g m2/(l1 m1)", "0", "0"],
                   ["-g/l1", "g (l1 m1 + l1 m2 + l2 m2)/(l1 l2 m1)", "0", "0"]],
-            computed={"symbolic": data["A_symbolic"], "numeric": data["A"], "max_abs_diff_numeric": errA},
+            computed={"symbolic": data["A_symbolic"], "numeric": data["A"], "max_abs_diff_numeric": errA,
+                      "A_with_printed_eq3": data["A_with_printed_eq3"]},
             agrees=bool(sym_A_ok and errA < 1e-12),
             note=("Reproduced exactly, symbolically in l1, l2, m1, m2, g and numerically for this set, with G derived "
-                  "from V = d cos th1 + e cos(th1 + th2) (G2 = -e sin(th1 + th2)); the printed eq. (3) (G2 = +e sin) "
-                  "would flip the signs of the third row's second entry and of the fourth row."),
+                  "from V = d cos th1 + e cos(th1 + th2) (G2 = -e sin(th1 + th2)). The printed eq. (3) (G2 = +e sin) "
+                  "would give a different lower block, -M(0)^{-1} dG/dtheta = "
+                  + str(np.round(data["A_with_printed_eq3"][2:, :2], 6).tolist())
+                  + ", which the printed A contradicts: eq. (3) is the typo, A is right."),
             where="Section 3.1, A at theta = 0",
             tolerance={"symbolic": SYMBOLIC_NOTE, "numeric": 1e-12},
         ),

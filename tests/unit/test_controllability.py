@@ -213,3 +213,12 @@ def test_theta2_output_transfer_function_balanced(art):
     np.testing.assert_allclose(sorted(z["re"] for z in tf2["zeros"]), [-2 * math.sqrt(2), 2 * math.sqrt(2)], atol=1e-12)
     for name in ("balanced", "ucb"):
         assert _claim(art[name], "controllability.obvious_outputs_unstable_zero_dynamics")["agrees"] is True
+
+
+def test_printed_eq3_would_contradict_printed_A(art):
+    """With the printed G2 = +e sin(th1 + th2), -M(0)^{-1} dG/dtheta (by hand for balanced: M(0) = [[20, 12],
+    [12, 8]], dG = [[-160, -80], [80, 80]]) is [[140, 100], [-220, -160]], not the printed [[20, -20], [-20, 40]]."""
+    got = np.asarray(art["balanced"]["A_with_printed_eq3"])[2:, :2]
+    M0 = np.array([[20.0, 12.0], [12.0, 8.0]])
+    np.testing.assert_allclose(got, -np.linalg.solve(M0, np.array([[-160.0, -80.0], [80.0, 80.0]])), atol=1e-9)
+    np.testing.assert_allclose(got, [[140, 100], [-220, -160]], atol=1e-9)
