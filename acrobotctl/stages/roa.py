@@ -442,6 +442,11 @@ def _claims(data: dict) -> list[Claim]:
            for m, v in measures.items()}
     primary = rel[primary_name]
     computed = {m: {"area": {c: measures[m][c] for c in names}, "relative_to_linear": rel[m]} for m in measures}
+    def pct(v):
+        return "n/a" if v is None else f"{100 * v:+.1f} %"
+
+    measured = "; ".join(f"{c}: " + ", ".join(f"{pct(rel[m][c])} ({m})" for m in rel) for c in names if c != "linear")
+    measured = f"Measured relative to linear: {measured}."
     claims = []
     # The memo's three controllers decide; other variants (nonlinear-listing) are shown in 'computed'.
     memo_three = [c for c in ("schedule", "nonlinear") if c in names]
@@ -456,7 +461,7 @@ def _claims(data: dict) -> list[Claim]:
         where="Section 5.1",
         note=("Read as: every controller's area within 10 % of the linear controller's (the memo gives no number; "
               "Fig. 10 is the 16-ray outline of attraction.m, so the ray polygon area is the primary measure when "
-              "rays were computed)."),
+              "rays were computed). " + measured),
         affects="Fig. 10, Section 5.1",
     ))
     nonlinear = memo_three
@@ -470,7 +475,7 @@ def _claims(data: dict) -> list[Claim]:
         tolerance=f"-{SMALL_DECREASE_REL} < area(c)/area(linear) - 1 < 0 for c in {nonlinear}, on the {primary_name}",
         where="Section 5.4 (and Fig. 10)",
         note=("Read as: the gain-scheduled and nonlinear controllers' areas are smaller than the linear one's, by less "
-              "than 20 %. When this disagrees, 'computed' shows by how much and in which direction."),
+              "than 20 %. " + measured),
         affects="Section 5.4",
     ))
     return claims
