@@ -388,6 +388,25 @@ def _claims(params: Params, data: dict, *, sym_A_ok, sym_b_ok, A_memo_num, b_mem
             tolerance=1e-12,
             affects="sign of the theta1 response; report's transfer-function table",
         ))
+    own = np.asarray(data["manifold"]["det"], dtype=float)
+    lst = np.asarray(data["manifold_listing"]["det"], dtype=float)
+    rel_diff = float(np.max(np.abs(lst - own)) / max(float(np.max(np.abs(own))), 1e-300))
+    claims.append(Claim(
+        id="controllability.fig6_method",
+        memo="linearize.m: det of the controllability matrix of Jac[f[x], x] and g[x] at x1 -> -x2/2, x3 = x4 = 0, for both sets",
+        computed={"max |det_listing - det| / max |det|": rel_diff,
+                  "det_at_theta2_pi_over_2": {"listing": float(np.interp(math.pi / 2, data["manifold"]["theta2"], lst)),
+                                              "this stage": float(np.interp(math.pi / 2, data["manifold"]["theta2"], own))}},
+        agrees=bool(rel_diff < 1e-9),
+        note=("Section 3.1 defines A = d(f + g u)/dx at (x0, u0), which includes u0 dg/dx; linearize.m drops that term "
+              "(Jac[f[x], x] only), and it substitutes the balanced manifold theta1 = -theta2/2 for both parameter "
+              "sets, which for d != e are not equilibria. Fig. 6 therefore shows a different curve from the "
+              "determinant along each set's own equilibrium manifold; manifold_listing reproduces the listing, "
+              "manifold is the defined quantity. The curves agree at theta2 = 0 (u0 = 0 there)."),
+        where="Fig. 6; linearize.m",
+        tolerance=1e-9,
+        affects="Fig. 6",
+    ))
     claims.append(Claim(
         id="controllability.det_zeros_theta2",
         memo="the system is controllable except at points where theta2 = +-pi (Fig. 6, both parameter sets)",

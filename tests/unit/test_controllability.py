@@ -222,3 +222,19 @@ def test_printed_eq3_would_contradict_printed_A(art):
     M0 = np.array([[20.0, 12.0], [12.0, 8.0]])
     np.testing.assert_allclose(got, -np.linalg.solve(M0, np.array([[-160.0, -80.0], [80.0, 80.0]])), atol=1e-9)
     np.testing.assert_allclose(got, [[140, 100], [-220, -160]], atol=1e-9)
+
+
+def test_fig6_listing_method_differs(art):
+    """linearize.m drops u0 dg/dx: at theta2 = pi/2 (balanced, theta1 = -pi/4) the two determinants differ."""
+    p = load_params("balanced")
+    e = ref.coefficients(p)["e"]
+    x = [-math.pi / 4, math.pi / 2, 0, 0]
+    with_trim = ref.ctrb_det(*ref.jacobian(p, x, -e * math.sin(math.pi / 4)))
+    # Jac[f] alone equals the Jacobian of f + g u at u = 0 (g's Jacobian is multiplied by u)
+    without = ref.ctrb_det(*ref.jacobian(p, x, 0.0))
+    c = _claim(art["balanced"], "controllability.fig6_method")
+    got = c["computed"]["det_at_theta2_pi_over_2"]
+    assert got["this stage"] == pytest.approx(with_trim, rel=1e-5)
+    assert got["listing"] == pytest.approx(without, rel=1e-5)
+    assert abs(with_trim - without) > 0.1
+    assert c["agrees"] is False
