@@ -425,7 +425,16 @@ def _swap_into_place(tmp: Path, out: Path) -> None:
 
 
 REPORT_VERSION = 1  # bump when the report's content changes for the same artifacts (beyond code edits)
-STAMP = ".report-stamp.json"
+
+
+def stamp_path(results: Path, params_name: str, out: Path) -> Path:
+    """Where the up-to-date stamp of the report in ``out`` lives: in the results directory, beside the artifacts
+    it was built from (not in the report folder, which holds only output and is committed for the golden sets;
+    the stamp has machine-specific paths and file times)."""
+    import hashlib
+
+    tag = hashlib.sha256(str(Path(out).resolve()).encode()).hexdigest()[:16]
+    return Path(results) / params_name / f".report-stamp-{tag}.json"
 
 
 def gather(params: Params, get: Callable[..., Outcome], get_other: Callable[[Params, str], Outcome]) -> None:
@@ -492,15 +501,15 @@ def _file_digests(folder: Path) -> dict[str, str]:
     import hashlib
 
     return {str(f.relative_to(folder)): hashlib.sha256(f.read_bytes()).hexdigest()
-            for f in sorted(folder.rglob("*")) if f.is_file() and f.name != STAMP}
+            for f in sorted(folder.rglob("*")) if f.is_file()}
 
 
-def _up_to_date(out: Path, stamp: str) -> dict | None:
+def _up_to_date(out: Path, stamp: str, stamp_file: Path) -> dict | None:
     """The stamp file's content when ``out`` was built from exactly these inputs and is unmodified, else None."""
     import json
 
     try:
-        saved = json.loads((out / STAMP).read_text(encoding="utf-8"))
+        saved = json.loads(stamp_file.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
     if not isinstance(saved, dict) or saved.get("stamp") != stamp:
@@ -511,6 +520,18 @@ def _up_to_date(out: Path, stamp: str) -> dict | None:
     except OSError:
         return None
     return saved
+
+
+def _write_stamp(path: Path, text: str) -> None:
+    """Atomic (temporary file + rename); a stamp that cannot be written only costs a rebuild next time."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=".report-stamp.", suffix=".tmp", dir=path.parent)
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except OSError:
+        pass
 
 
 def _input_records(outcomes: list[Outcome], results: Path) -> list[dict] | None:
@@ -548,8 +569,9 @@ def _quick_up_to_date(params: Params, out: Path, results: Path, formats: tuple[s
 
     from acrobotctl.pipeline import Store, stage_key
 
+    stamp_file = stamp_path(results, params.name, out)
     try:
-        saved = json.loads((out / STAMP).read_text(encoding="utf-8"))
+        saved = json.loads(stamp_file.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
     records = saved.get("inputs") if isinstance(saved, dict) else None
@@ -574,7 +596,7 @@ def _quick_up_to_date(params: Params, out: Path, results: Path, formats: tuple[s
         outcomes.append(Outcome(rec["stage"], rec["artifact"], p.name, "reused", options=rec["options"],
                                 artifact={"meta": {"key": key, "content_sha256": rec["content"]}}))
     stamp = report_stamp(params, outcomes, formats, template_dir)
-    if _up_to_date(out, stamp) is None:
+    if _up_to_date(out, stamp, stamp_file) is None:
         return None
     for o in outcomes:
         log(f"  {o.params_name}/{o.artifact_name}: reused (unchanged since the report was built)")
@@ -623,7 +645,8 @@ def build_report(params: Params | str, *, out: Path | None = None, results: Path
                             saved_unavailable=[(i, Unavailable(w, r, f)) for i, w, r, f in saved.get("unavailable", [])])
     gather(params, own.get, get_other)
     stamp = report_stamp(params, all_outcomes(), formats, template_dir)
-    saved = None if force else _up_to_date(out, stamp)
+    stamp_file = stamp_path(results, params.name, out)
+    saved = None if force else _up_to_date(out, stamp, stamp_file)
     if saved is not None:
         log(f"  report: up to date ({out}), nothing redrawn")
         result = ReportResult(out, params, all_outcomes(), [], formats, figures=saved.get("figures", []),
@@ -660,12 +683,13 @@ def build_report(params: Params | str, *, out: Path | None = None, results: Path
             render.write_pdf(tmp / "report.html", tmp / "report.pdf")
         if "html" not in formats and (tmp / "report.html").exists():
             (tmp / "report.html").unlink()
-        (tmp / STAMP).write_text(json.dumps({
-            "stamp": stamp, "figures": result.figures, "tables": result.tables,
+        stamp_text = json.dumps({
+            "stamp": stamp, "out": str(out.resolve()), "figures": result.figures, "tables": result.tables,
             "unavailable": [[i, u.what, u.reason, u.failed] for i, u in result.unavailable_items()],
             "inputs": _input_records(result.outcomes, results),
-            "files": _file_digests(tmp)}, indent=1, sort_keys=True) + "\n", encoding="utf-8")
+            "files": _file_digests(tmp)}, indent=1, sort_keys=True) + "\n"
         _swap_into_place(tmp, out)
+        _write_stamp(stamp_file, stamp_text)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
