@@ -17,6 +17,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+import re
 from dataclasses import dataclass, field
 from typing import Any, Iterable
 
@@ -394,6 +395,29 @@ def roa_area_table(roa: dict) -> Table:
 
 # --- Errata --------------------------------------------------------------------------------------
 
+TINY = 1e-9  # claim values below this (residuals, round-off) print as "<1e-9": their digits are machine noise
+_SCI = re.compile(r"(?<![\w.])[-+]?\d+(?:\.\d+)?[eE]-0*(\d+)(?![\w.])")
+
+
+def _untiny(obj: Any) -> Any:
+    if isinstance(obj, float) and obj != 0.0 and math.isfinite(obj) and abs(obj) < TINY:
+        return "<1e-9"
+    if isinstance(obj, list):
+        return [_untiny(v) for v in obj]
+    if isinstance(obj, dict):
+        return {k: _untiny(v) for k, v in obj.items()}
+    if isinstance(obj, str):
+        return _SCI.sub(lambda m: "<1e-9" if int(m.group(1)) >= 10 else m.group(0), obj)
+    return obj
+
+
+def claim_cell(obj: Any) -> str:
+    """A claim's memo/computed value as text, with residual-sized numbers (|x| < 1e-9, also inside the
+    stage's sentences, e.g. '2.487e-14') written as '<1e-9': they are round-off whose digits differ
+    between machines, and the committed errata/reproduced tables must not."""
+    return format_value(_untiny(obj))
+
+
 def collect_claims(artifacts: dict[str, dict]) -> list[tuple[str, dict]]:
     """(artifact name, claim) for every claim of every artifact, in the given artifact order, then by id."""
     out = []
@@ -404,25 +428,28 @@ def collect_claims(artifacts: dict[str, dict]) -> list[tuple[str, dict]]:
 
 
 def errata_table(artifacts: dict[str, dict]) -> Table:
-    cols = [Column("claim"), Column("where in the memo"), Column("memo says"), Column("we find"),
+    """Claims with agrees = false. ``artifacts`` maps '<set>/<artifact>' to the artifact, in report order."""
+    cols = [Column("claim"), Column("set"), Column("where in the memo"), Column("memo says"), Column("we find"),
             Column("why (derivation)"), Column("affects")]
     rows = []
-    for _, c in collect_claims(artifacts):
+    for name, c in collect_claims(artifacts):
         if c.get("agrees") is False:
-            rows.append([c.get("id", ""), c.get("where", ""), format_value(c.get("memo")),
-                         format_value(c.get("computed")), c.get("note", ""), c.get("affects", "")])
+            rows.append([c.get("id", ""), name.split("/")[0], c.get("where", ""), claim_cell(c.get("memo")),
+                         claim_cell(c.get("computed")), c.get("note", ""), c.get("affects", "")])
     return Table("errata", "Errata: where the memo and the computation disagree", cols, rows, layout="cards",
-                 caption="Every claim of every stage with agrees = false, by stage, then claim id.")
+                 caption="Every claim of every stage with agrees = false, for this set's stages and the other "
+                         "set's equilibrium and controllability (Figs. 4 and 6), by stage, then claim id.")
 
 
 def reproduced_table(artifacts: dict[str, dict]) -> Table:
-    cols = [Column("claim"), Column("where in the memo"), Column("memo says"), Column("we find"),
+    """Claims with agrees = true, same order as the errata."""
+    cols = [Column("claim"), Column("set"), Column("where in the memo"), Column("memo says"), Column("we find"),
             Column("tolerance"), Column("note")]
     rows = []
-    for _, c in collect_claims(artifacts):
+    for name, c in collect_claims(artifacts):
         if c.get("agrees") is True:
-            rows.append([c.get("id", ""), c.get("where", ""), format_value(c.get("memo")),
-                         format_value(c.get("computed")), format_value(c.get("tolerance")) if c.get("tolerance")
+            rows.append([c.get("id", ""), name.split("/")[0], c.get("where", ""), claim_cell(c.get("memo")),
+                         claim_cell(c.get("computed")), format_value(c.get("tolerance")) if c.get("tolerance")
                          is not None else "", c.get("note", "")])
     return Table("reproduced", "Reproduced: claims of the memo that the computation confirms", cols, rows,
                  layout="cards", caption="Every claim of every stage with agrees = true, by stage, then claim id.")

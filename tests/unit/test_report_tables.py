@@ -78,15 +78,15 @@ def test_errata_has_exactly_the_disagreeing_claims_in_stage_then_id_order():
     t = T.errata_table(_claims_artifacts())
     cells = t.cells()
     assert [r[0] for r in cells] == ["a.first", "roa.area"]
-    assert cells[0] == ["a.first", "S2", "u0: e sin", "u0: -e sin", "sign of G2", "Fig. 4"]
-    assert cells[1][3] == "[0.3, 0.15]"
-    assert t.headers == ["claim", "where in the memo", "memo says", "we find", "why (derivation)", "affects"]
+    assert cells[0] == ["a.first", "ucb", "S2", "u0: e sin", "u0: -e sin", "sign of G2", "Fig. 4"]
+    assert cells[1][4] == "[0.3, 0.15]"
+    assert t.headers == ["claim", "set", "where in the memo", "memo says", "we find", "why (derivation)", "affects"]
 
 
 def test_reproduced_has_exactly_the_agreeing_claims():
     cells = T.reproduced_table(_claims_artifacts()).cells()
     assert [r[0] for r in cells] == ["b.second"]
-    assert cells[0][4] == "1e-09"
+    assert cells[0][1] == "ucb" and cells[0][5] == "1e-09"
 
 
 def test_output_function_table_samples_include_both_ends_and_null_rows():
@@ -99,3 +99,10 @@ def test_output_function_table_samples_include_both_ends_and_null_rows():
     assert cells[0] == ["-3.14159", "nan", "nan", "nan", "nan"]
     assert cells[6][0] == "0" and cells[6][2] == "10"        # 6 + 4 cos 0
     assert cells[-1][0] == "3.14159" and cells[-1][2] == "2"  # 6 + 4 cos pi
+
+
+def test_claim_values_hide_round_off_digits_but_keep_real_numbers():
+    # Residuals are machine noise: their digits must not reach the committed tables.
+    assert T.claim_cell({"residual": 8.7e-14, "max": 117.6, "zero": 0.0}) == "residual: <1e-9; max: 117.6; zero: 0"
+    assert T.claim_cell("max |a - b| = 2.487e-14 over 361 samples") == "max |a - b| = <1e-9 over 361 samples"
+    assert T.claim_cell("error 3.5e-07, slope 0.444") == "error 3.5e-07, slope 0.444"
