@@ -244,6 +244,23 @@ def table(table_id: str, title: str, needs: list[Outcome], build: Callable[[], T
     return TableItem(t, t.id, t.title)
 
 
+EXTRA_CONTROLLERS = ("Every controller of the synthesize stage is drawn: the memo's linear, gain-scheduled and "
+                     "nonlinear, and any further reading (nonlinear-listing: approximate.m as printed; see the "
+                     "controllers' approximation table).")
+
+
+def _diverged_note(o: Outcome) -> str:
+    """' Diverged: nonlinear at t = 0.412 s.' from a simulate artifact, or ''."""
+    if not o.ok or not isinstance(o.artifact.get("controllers"), dict):
+        return ""
+    bad = [(n, r.get("t_end")) for n, r in o.artifact["controllers"].items()
+           if isinstance(r, dict) and r.get("status") == "diverged"]
+    if not bad:
+        return ""
+    return " Diverged (left |x1|, |x2| < 3, or the integrator failed): " + ", ".join(
+        f"{n} at t = {T.format_value(t)} s" for n, t in bad) + "."
+
+
 def scenario_figure_id(name: str, figure_no: str) -> str:
     return f"fig{int(figure_no):02d}_{name}" if figure_no.isdigit() else f"scenario_{name}"
 
@@ -351,7 +368,8 @@ def plan_sections(params: Params, get: Callable[..., Outcome], get_other: Callab
             f"{sc.description or name}: x1 = θ2 (left) and the centre-of-mass angle x2 = θ1 + β(θ2) (right) "
             f"under each controller; x0 = {T.format_value(list(sc.x0))}.",
             "x2 uses the exact β(θ2) of eq. (20) (θ2/2 for balanced, as the memo's caption says); a diverged run "
-            "ends with ×."), [o, eq], lambda o=o: F.fig_stability(o.artifact, eq.artifact, names), out_dir))
+            "ends with ×. " + EXTRA_CONTROLLERS + _diverged_note(o)),
+            [o, eq], lambda o=o: F.fig_stability(o.artifact, eq.artifact, names), out_dir))
     s.items.append(figure(FigureItem(
         "fig10_roa", "10", "Region of attraction (dθ/dt = 0 slice): the 16 rays of attraction.m",
         "For each controller, the radius up to which each of 16 rays of initial states s (cos φ, sin φ, 0, 0) "
@@ -378,8 +396,8 @@ def plan_sections(params: Params, get: Callable[..., Outcome], get_other: Callab
             f"{sc.description or name}. Upper: the output ξ1 = h(x) of Section 4.3 and the reference "
             f"y_d = {sc.amplitude:g} sin({sc.omega:g} t){' + ' + format(sc.offset, 'g') if sc.offset else ''}; "
             "lower: the error y − y_d.",
-            "Same quantities as the memo; all three controllers are shown (the memo's figure legends are not in "
-            "the OCR text)."), [o], lambda o=o: F.fig_tracking(o.artifact, names), out_dir))
+            "Same quantities as the memo. " + EXTRA_CONTROLLERS + _diverged_note(o)),
+            [o], lambda o=o: F.fig_tracking(o.artifact, names), out_dir))
     s.items.append(table("metrics", "Stability and tracking metrics", [o for _, _, o in sims],
                          lambda: T.metrics_table([(n, dict(o.artifact, figure=sc.figure)) for n, sc, o in sims])))
     sections.append(s)
