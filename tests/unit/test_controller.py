@@ -1,0 +1,323 @@
+"""The synthesize stage: gains, closed-loop poles along the manifold, the linear controller against an
+independent derivation, the readings of approximate.m, and the generated code (plain Python and numba)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from acrobotctl.errors import ConfigError
+from acrobotctl.model import acrobot as ac
+from acrobotctl.model import codegen
+from acrobotctl.stages import controller as C
+
+# Memo, Section 5 and the listings: Params[{K1=150.0625, K2=171.5, K3=73.5, K4=14}] for poles at -3.5.
+MEMO_GAINS = {"K1": 150.0625, "K2": 171.5, "K3": 73.5, "K4": 14.0}
+# (s + 3.5)^4 expanded by hand: s^4 + 14 s^3 + 73.5 s^2 + 171.5 s + 150.0625.
+WANTED = np.array([1.0, 14.0, 73.5, 171.5, 150.0625])
+FD_STEP = 1e-6
+CHARPOLY_RTOL = 1e-5  # central differences (h = 1e-6) on O(10-100) Jacobian entries; coefficients up to 150
+U_RTOL = 1e-9  # two evaluations of the same algebra in double precision
+
+
+class _LazySynth(dict):
+    """synthesize artifacts (default poles) per parameter set, computed through the pipeline on first use."""
+
+    def __init__(self, root):
+        super().__init__()
+        self.root = root
+
+    def __missing__(self, name):
+        from acrobotctl.config import load_params
+        from acrobotctl.pipeline import Runner, Store
+
+        p = load_params(name)
+        self[name] = (p, Runner(params=p, store=Store(self.root, p.name)).run("synthesize", {}))
+        return self[name]
+
+
+@pytest.fixture(scope="module")
+def synth(tmp_path_factory):
+    return _LazySynth(tmp_path_factory.mktemp("synth"))
+
+
+# The UCB set doubles the symbolic work; its checks run with -m slow (the balanced ones always run).
+BOTH = ["balanced", pytest.param("ucb", marks=pytest.mark.slow)]
+
+
+def _jacobian(rhs, x, ref):
+    J = np.zeros((4, 4))
+    for j in range(4):
+        xp, xm = list(x), list(x)
+        xp[j] += FD_STEP
+        xm[j] -= FD_STEP
+        op, om = [0.0] * 4, [0.0] * 4
+        rhs(0.0, xp, ref, op)
+        rhs(0.0, xm, ref, om)
+        J[:, j] = (np.array(op) - np.array(om)) / (2 * FD_STEP)
+    return J
+
+
+def _equilibrium(params, x1):
+    """x_e(x1): theta2 = x1, theta1 = -beta(x1) with beta the centre-of-mass angle from the mass positions."""
+    m1, m2, l1, l2 = params.m1, params.m2, params.l1, params.l2
+    beta = math.atan2(m2 * l2 * math.sin(x1), (m1 + m2) * l1 + m2 * l2 * math.cos(x1))
+    return [-beta, x1, 0.0, 0.0]
+
+
+def test_default_gains_are_the_memos(synth):
+    for _, art in [synth["balanced"]]:
+        for k, v in MEMO_GAINS.items():
+            assert art["gains"][k] == pytest.approx(v, rel=1e-14), k
+
+
+def test_complex_poles_give_real_gains():
+    # ((s + 2)^2 + 1)(s + 3)(s + 4) = (s^2 + 4 s + 5)(s^2 + 7 s + 12)
+    #   = s^4 + 11 s^3 + 45 s^2 + 83 s + 60, expanded by hand.
+    opts = C.normalize_options({"poles": "-2+1j,-2-1j,-3,-4"})
+    g = C.gains_from_poles(opts["poles"])
+    np.testing.assert_allclose([g["K1"], g["K2"], g["K3"], g["K4"]], [60, 83, 45, 11], rtol=1e-12)
+
+
+def test_poles_order_does_not_change_the_options():
+    assert C.normalize_options({"poles": "-3,-4,-2-1j,-2+1j"}) == C.normalize_options({"poles": "-2+1j,-2-1j,-3,-4"})
+    again = C.normalize_options(C.normalize_options({"poles": "-2+1j,-2-1j,-3,-4"}))
+    assert again == C.normalize_options({"poles": "-2+1j,-2-1j,-3,-4"})
+
+
+@pytest.mark.parametrize("spec, words", [
+    ("-1,-2,-3", "exactly 4"),
+    ("-1,-2,-3,0.5", "left half plane"),
+    ("-1,-2,-3,0", "left half plane"),
+    ("-1+1j,-2,-3,-4", "conjugate"),
+    ("-1,-2,-3,abc", "cannot read"),
+    ("-1,-2,-3,nan", "not finite"),
+])
+def test_bad_poles_are_config_errors(spec, words):
+    with pytest.raises(ConfigError, match=words):
+        C.normalize_options({"poles": spec})
+
+
+@pytest.mark.parametrize("params_name", BOTH)
+@pytest.mark.parametrize("controller", ["schedule", "nonlinear", "nonlinear-listing"])
+@pytest.mark.parametrize("x1", [0.0, 0.5, 1.0])
+def test_closed_loop_poles_along_the_manifold(synth, params_name, controller, x1):
+    """Section 5: all poles of the approximating closed loop at -3.5, at every equilibrium of the manifold."""
+    params, art = synth[params_name]
+    ns = C.load_closed_loop(art, controller)
+    x_e = _equilibrium(params, x1)
+    ref = (0.0, 1.0, x1, *MEMO_GAINS.values())  # reference at rest at y = h(x_e) = x1 (x2 = 0 on the manifold)
+    assert ns["output"](x_e) == pytest.approx(x1, abs=1e-12)
+    out = [0.0] * 4
+    ns["rhs"](0.0, x_e, ref, out)
+    np.testing.assert_allclose(out, 0.0, atol=1e-9, err_msg="x_e must be a closed-loop equilibrium (nonlinear trim)")
+    charpoly = np.real(np.poly(_jacobian(ns["rhs"], x_e, ref)))
+    np.testing.assert_allclose(charpoly, WANTED, rtol=CHARPOLY_RTOL, err_msg=f"{controller} at x1 = {x1}")
+
+
+@pytest.mark.parametrize("params_name", BOTH)
+def test_linear_controller_poles_at_the_upright_point_only(synth, params_name):
+    """linear.m places the poles at theta = 0; elsewhere it has no trim, so x_e(x1) is not even an
+    equilibrium of its closed loop (Section 5.2: a linear controller cannot hold more than one point)."""
+    params, art = synth[params_name]
+    ns = C.load_closed_loop(art, "linear")
+    ref0 = (0.0, 1.0, 0.0, *MEMO_GAINS.values())
+    np.testing.assert_allclose(np.real(np.poly(_jacobian(ns["rhs"], [0.0] * 4, ref0))), WANTED, rtol=CHARPOLY_RTOL)
+    for x1 in (0.5, 1.0):
+        out = [0.0] * 4
+        ns["rhs"](0.0, _equilibrium(params, x1), (0.0, 1.0, x1, *MEMO_GAINS.values()), out)
+        assert max(abs(v) for v in out) > 0.1, x1
+
+
+def _independent_linear_law(params):
+    """linear.m derived here from the memo's equations (1)-(3) (with G2 = -e sin(th1 + th2)) by finite
+    differences, and c0 from h = x1 + c2(x1) x2 with c2 = -g3/g4 on the manifold (Section 4.3)."""
+    m1, m2, l1, l2, g = params.m1, params.m2, params.l1, params.l2, params.g
+    a, b, c = (m1 + m2) * l1**2, m2 * l2**2, m2 * l1 * l2
+    d, e = g * (m1 + m2) * l1, g * m2 * l2
+
+    def M(th2):
+        return np.array([[a + b + 2 * c * math.cos(th2), b + c * math.cos(th2)], [b + c * math.cos(th2), b]])
+
+    def field(x, u):
+        th1, th2, w1, w2 = x
+        Cm = np.array([[-c * math.sin(th2) * w2, -c * math.sin(th2) * (w1 + w2)], [c * math.sin(th2) * w1, 0.0]])
+        G = np.array([-d * math.sin(th1) - e * math.sin(th1 + th2), -e * math.sin(th1 + th2)])
+        acc = np.linalg.solve(M(th2), -Cm @ np.array([w1, w2]) - G + np.array([0.0, u]))
+        return np.array([w1, w2, acc[0], acc[1]])
+
+    eps = 1e-6
+    A0 = np.column_stack([(field(np.eye(4)[j] * eps, 0) - field(-np.eye(4)[j] * eps, 0)) / (2 * eps) for j in range(4)])
+    b0 = field(np.zeros(4), 1.0) - field(np.zeros(4), 0.0)
+
+    def beta(th2):
+        return math.atan2(e * math.sin(th2), d + e * math.cos(th2))
+
+    def h(x):
+        th1, th2 = x[0], x[1]
+        dbeta = (beta(th2 + 1e-6) - beta(th2 - 1e-6)) / 2e-6
+        q = np.linalg.solve(M(th2), [0.0, 1.0])
+        c2 = -q[1] / (q[0] + dbeta * q[1])
+        return th2 + c2 * (th1 + beta(th2))
+
+    c0 = np.array([(h(np.eye(4)[j] * 1e-5) - h(-np.eye(4)[j] * 1e-5)) / 2e-5 for j in range(4)])
+    rows = [c0 @ np.linalg.matrix_power(A0, i) for i in range(5)]
+
+    def u(t, x, amplitude, omega, offset, K):
+        yd = [amplitude * omega**k * math.sin(omega * t + k * math.pi / 2) for k in range(5)]
+        yd[0] += offset
+        z = [r @ np.asarray(x) for r in rows[:4]]
+        v = yd[4] + sum(K[i] * (yd[i] - z[i]) for i in range(4))
+        return (-rows[4] @ np.asarray(x) + v) / (rows[3] @ b0)
+
+    return u, field
+
+
+@pytest.mark.parametrize("params_name", BOTH)
+def test_linear_controller_matches_an_independent_derivation(synth, params_name):
+    params, art = synth[params_name]
+    ns = C.load_closed_loop(art, "linear")
+    u_ref, _ = _independent_linear_law(params)
+    rng = np.random.default_rng(11)
+    K = list(MEMO_GAINS.values())
+    for _ in range(10):
+        x = list(rng.uniform(-0.3, 0.3, 4))
+        t = float(rng.uniform(0, 10))
+        mine = ns["control"](t, x, (0.7, 1.3, 0.1, *K))
+        theirs = u_ref(t, x, 0.7, 1.3, 0.1, K)
+        assert mine == pytest.approx(theirs, rel=1e-5, abs=1e-6)  # finite-difference A0, c0 in the reference
+
+
+def test_balanced_c0_and_Lg_at_upright(synth):
+    # Balanced: h = x1 + (6 + 4 cos x1) x2 with x2 = theta1 + theta2/2 (beta = theta2/2), so at theta = 0
+    # c0 = dh/dtheta = (10, 1 + 5, 0, 0) = (10, 6, 0, 0) (Section 4.3).
+    _, art = synth["balanced"]
+    np.testing.assert_allclose(art["linearization"]["c0"], [10.0, 6.0, 0.0, 0.0], atol=1e-12)
+
+
+def test_text_reading_matches_an_independent_series_truncation(balanced):
+    """'nonlinear' (Section 5's text) against the eps-series after x3, x4 -> eps x3, eps x4, with the
+    balanced beta = x1/2 substituted from the start and the trim u_e = -e sin(x1 - beta) in the drift."""
+    d = C.derive_controllers(balanced)["nonlinear"]
+    s0 = ac.acrobot_system(balanced)
+    x1, x2, x3, x4 = ac.x1, ac.x2, ac.x3, ac.x4
+    B = x1 / 2
+    sub = {ac.theta1: x2 - B, ac.theta2: x1, ac.theta1dot: x4 - x3 / 2, ac.theta2dot: x3}
+    a1, a2 = s0.f[2].xreplace(sub), s0.f[3].xreplace(sub)
+    q1, q2 = s0.g[2].xreplace(sub), s0.g[3].xreplace(sub)
+    F = [x3, x4, a2, a1 + a2 / 2]
+    G = [0, 0, q2, q1 + q2 / 2]
+    ue = -80 * sp.sin(x1 - B)  # e = g m2 l2 = 80
+    Fbar = [F[i] + G[i] * ue for i in range(4)]
+    X = [x1, x2, x3, x4]
+    eps = sp.Symbol("eps")
+
+    def lie(expr, V):
+        return sum(sp.diff(expr, X[i]) * V[i] for i in range(4))
+
+    def trunc(expr):
+        # The eps-series to O(eps^2): value and first eps-derivative at eps = 0 (sympy.series is far slower).
+        scaled = expr.xreplace({x3: eps * x3, x4: eps * x4})
+        return scaled.xreplace({eps: 0}) + sp.diff(scaled, eps).xreplace({eps: 0})
+
+    phi = [x1 + (6 + 4 * sp.cos(x1)) * x2]
+    for _ in range(3):
+        phi.append(trunc(lie(phi[-1], Fbar)))
+    ref = [*phi, lie(phi[3], F), lie(phi[3], G)]
+    mine = [ac.substitute_beta(e, balanced) for e in (*d.phi, d.Lf_phi4, d.Lg_phi4)]
+    f_mine = sp.lambdify(X, mine, "math")
+    f_ref = sp.lambdify(X, ref, "math")
+    rng = np.random.default_rng(2)
+    for _ in range(5):
+        pt = [rng.uniform(-1, 1), rng.uniform(-0.5, 0.5), rng.uniform(-1, 1), rng.uniform(-1, 1)]
+        np.testing.assert_allclose(f_mine(*pt), f_ref(*pt), rtol=1e-10, atol=1e-10)
+
+
+def test_horule_keeps_trig_of_x2_and_drops_monomials():
+    x1, x2, x3, x4 = ac.x1, ac.x2, ac.x3, ac.x4
+    expr = 3 + x2 + x3 * sp.sin(x2) + x2 * x3 + x3**2 * sp.cos(x1) + x4 * x2**2 + sp.sin(x2 - x1) * x4 * x3
+    assert sp.simplify(C.horule(expr) - (3 + x2 + x3 * sp.sin(x2))) == 0
+    # The schedule truncation is the first-order Taylor polynomial (sin x2 -> x2).
+    assert sp.simplify(C.truncate_first_order(expr, (x2, x3, x4)) - (3 + x2)) == 0
+    assert sp.simplify(C.truncate_velocities(expr) - (3 + x2 + x3 * sp.sin(x2) + x2 * x3 + x4 * x2**2)) == 0
+
+
+def test_input_never_appears_claim(synth):
+    """End of Section 4.4: true for schedule.m and approximate.m's horule, not for the text's reading."""
+    for _, art in [synth["balanced"]]:
+        claim = next(c for c in art["claims"] if c["id"] == "synthesize.input_never_appears")
+        assert "schedule: max |L_g phi_i| (i < 4) = " in claim["computed"]
+        values = dict(part.split(": max |L_g phi_i| (i < 4) = ") for part in claim["computed"].split(" (seeded")[0].split("; "))
+        assert float(values["schedule"]) < 1e-10 and float(values["nonlinear-listing"]) < 1e-10
+        assert float(values["nonlinear"]) > 0.1
+
+
+def test_untrimmed_text_reading_misses_the_requested_poles(synth):
+    """Why 'nonlinear' uses the trimmed drift: with the untrimmed f its poles move off -3.5 away from theta = 0."""
+    params, art = synth["balanced"]
+    d = C.derive_controllers(params)["nonlinear-untrimmed"]
+    from acrobotctl.stages.output_function import output_expression
+
+    ns = codegen.exec_source(C.closed_loop_module_source(params, d, output_expression(params)))
+    x_e = _equilibrium(params, 1.0)
+    charpoly = np.real(np.poly(_jacobian(ns["rhs"], x_e, (0.0, 1.0, 1.0, *MEMO_GAINS.values()))))
+    assert np.max(np.abs(charpoly - WANTED) / WANTED) > 0.05
+
+
+def test_nonlinear_readings_differ(synth):
+    _, art = synth["balanced"]
+    a, b = C.load_closed_loop(art, "nonlinear"), C.load_closed_loop(art, "nonlinear-listing")
+    x, ref = [0.05, 0.3, 0.4, -0.2], (0.0, 1.0, 0.0, *MEMO_GAINS.values())
+    ua, ub = a["control"](0.0, x, ref), b["control"](0.0, x, ref)
+    assert abs(ua - ub) > 1e-3 * abs(ua)
+
+
+def test_lg_zero_gives_nan_not_an_exception(balanced, synth):
+    """The text reading's L_g phi4 changes sign off the manifold; at its zero rhs must give NaN."""
+    from scipy.optimize import brentq
+
+    params, art = synth["balanced"]
+    d = C.derive_controllers(params)["nonlinear"]
+    lg = sp.lambdify((ac.x1, ac.x2), ac.substitute_beta(d.Lg_phi4, params).subs({ac.x3: 0, ac.x4: 0}), "math")
+    grid = np.linspace(-0.6, 0.6, 241)
+    vals = [lg(-0.14, v) for v in grid]
+    i = next(k for k in range(len(grid) - 1) if vals[k] * vals[k + 1] < 0)
+    x2 = brentq(lambda v: lg(-0.14, v), grid[i], grid[i + 1], xtol=1e-16)
+    x = [x2 - (-0.14) / 2, -0.14, 0.0, 0.0]  # theta1 = x2 - beta(x1), beta = x1/2 (balanced)
+    ns = C.load_closed_loop(art, "nonlinear")
+    out = [0.0] * 4
+    ns["rhs"](0.0, x, (0.0, 1.0, 0.0, *MEMO_GAINS.values()), out)
+    assert all(math.isnan(v) for v in out[2:])
+
+
+def test_generated_code_is_math_only_and_runs_under_numba(synth):
+    _, art = synth["balanced"]
+    for name in C.CONTROLLERS:
+        src = C.closed_loop_source(art, name)
+        assert "sympy" not in src and "numpy" not in src and "Derivative" not in src and "beta(" not in src
+    numba = pytest.importorskip("numba")  # noqa: F841
+    ns_py = C.load_closed_loop(art, "nonlinear-listing")
+    ns_jit = C.load_closed_loop(art, "nonlinear-listing", jit=True)
+    x, ref = np.array([0.1, 0.2, 0.3, -0.1]), (1.0, 1.0, 0.0, *MEMO_GAINS.values())
+    out_py, out_jit = [0.0] * 4, np.zeros(4)
+    ns_py["rhs"](0.3, list(x), ref, out_py)
+    ns_jit["rhs"](0.3, x, ref, out_jit)
+    np.testing.assert_allclose(out_jit, out_py, rtol=U_RTOL)
+
+
+def test_unknown_controller_is_a_config_error(synth):
+    _, art = synth["balanced"]
+    with pytest.raises(ConfigError, match="unknown controller"):
+        C.closed_loop_source(art, "pid")
+
+
+@pytest.mark.slow
+def test_beta_fit_claim_for_ucb(synth):
+    # The listings' fit is for the UCB acrobot; max |beta - fit| is a few milliradians on |x1| <= pi/2.
+    _, art = synth["ucb"]
+    cmp = art["beta"]["memo_fit_comparison"]
+    assert 1e-4 < cmp["max_abs_beta_minus_fit"] < 1e-2
+    assert cmp["slope_at_0_exact"] == pytest.approx(58.8 / (73.5 + 58.8), rel=1e-12)  # e / (d + e)
