@@ -91,6 +91,7 @@ class Section:
     intro: str = ""
     items: list[Any] = field(default_factory=list)  # FigureItem | TableItem, in display order
     facts: list[tuple[str, str]] = field(default_factory=list)
+    claims: list[tuple[str, bool, str]] = field(default_factory=list)  # (label, agrees, anchor of its card)
 
 
 @dataclass
@@ -429,6 +430,26 @@ def plan_sections(params: Params, get: Callable[..., Outcome], get_other: Callab
     s.items.append(table("errata", "Errata", [], lambda: T.errata_table(claim_arts)))
     s.items.append(table("reproduced", "Reproduced", [], lambda: T.reproduced_table(claim_arts)))
     sections.append(s)
+
+    # Each section lists the claims of its stages, linked to their cards (same order as the two tables).
+    home = {"equilibrium": "equilibrium", "controllability": "linearization", "exact-check": "exact",
+            "output": "output", "synthesize": "controllers", "roa": "stability"}
+    for n, sc, o in sims:
+        home[o.artifact_name] = "stability" if sc.amplitude == 0 else "tracking"
+    by_id = {sec.id: sec for sec in sections}
+    counters = {True: 0, False: 0}
+    for art_key, c in T.collect_claims(claim_arts):
+        agrees = c.get("agrees")
+        if agrees not in (True, False):
+            continue
+        counters[agrees] += 1
+        set_name, art_name = art_key.split("/", 1)
+        sec = by_id.get(home.get(art_name, ""))
+        if sec is None:
+            continue
+        anchor = f"{'reproduced' if agrees else 'errata'}-{counters[agrees]}"
+        label = c.get("id", "") if set_name == params.name else f"{c.get('id', '')} ({set_name})"
+        sec.claims.append((label, agrees, anchor))
     return sections
 
 
