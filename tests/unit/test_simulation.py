@@ -1,0 +1,148 @@
+"""The simulate stage: trajectories against an independent integration, the Section 5 claims with margins,
+diverged runs, metrics and their stability under tighter tolerances, options and artifact names."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from acrobotctl.errors import ConfigError
+from acrobotctl.stages import simulation as S
+
+X_ATOL = 1e-6  # two adaptive integrations (rtol 1e-10 vs 1e-11) over 5 s; finite-difference A0 in the reference
+METRIC_RTOL = 5e-5  # the summary prints 4 significant digits
+
+
+@pytest.fixture(scope="module")
+def sims(tmp_path_factory):
+    from acrobotctl.config import load_params
+    from acrobotctl.pipeline import Runner, Store
+
+    p = load_params("balanced")
+    runner = Runner(params=p, store=Store(tmp_path_factory.mktemp("sim"), p.name))
+    return p, runner, {s: runner.run("simulate", S.scenario_options(p, s)) for s in ("stability", "tracking")}
+
+
+def test_stability_linear_trajectory_matches_an_independent_integration(sims):
+    from scipy.integrate import solve_ivp
+    from test_controller import _independent_linear_law  # the memo's equations and linear.m, written in the tests
+
+    params, _, arts = sims
+    run = arts["stability"]["controllers"]["linear"]
+    assert run["status"] == "ok"
+    u, field = _independent_linear_law(params)
+    K = [150.0625, 171.5, 73.5, 14.0]
+    sol = solve_ivp(lambda t, x: field(x, u(t, x, 0.0, 1.0, 0.0, K)), (0, 5), [0.0, 0.2, 0.0, 0.0],
+                    method="RK45", rtol=1e-11, atol=1e-13, t_eval=run["t"])
+    np.testing.assert_allclose(np.array(run["x"]), sol.y, atol=X_ATOL)
+
+
+def test_output_is_the_memos_h(sims):
+    # Balanced: y = x1 + (6 + 4 cos x1) x2 with x1 = theta2, x2 = theta1 + theta2 / 2 (Section 4.3).
+    _, _, arts = sims
+    for run in arts["tracking"]["controllers"].values():
+        th1, th2 = np.array(run["x"][0]), np.array(run["x"][1])
+        np.testing.assert_allclose(run["y"], th2 + (6 + 4 * np.cos(th2)) * (th1 + th2 / 2), atol=1e-12)
+        np.testing.assert_allclose(run["y_d"], np.sin(np.array(run["t"])), atol=1e-15)
+
+
+def test_tracking_nonlinear_controllers_track_better(sims):
+    """Section 5.2: 'significantly better'. Measured ratios are 7-16; require 3 for a margin."""
+    _, _, arts = sims
+    runs = arts["tracking"]["controllers"]
+    lin = runs["linear"]["metrics"]["rms_error"]
+    for name in ("schedule", "nonlinear", "nonlinear-listing"):
+        assert runs[name]["status"] == "ok"
+        assert lin / runs[name]["metrics"]["rms_error"] > 3.0, name
+    claim = next(c for c in arts["tracking"]["claims"] if c["id"] == "simulate.tracking.nonlinear_better")
+    assert claim["agrees"] is True
+
+
+def test_stability_linear_converges_more_slowly(sims):
+    """Section 5.1 / Fig. 9: linear is slower. Measured 2 % settling of x1: linear 3.7 s, schedule 2.6 s,
+    listing 2.8 s; require 0.3 s of margin."""
+    _, _, arts = sims
+    runs = arts["stability"]["controllers"]
+    for name in ("schedule", "nonlinear-listing"):
+        for coord in ("x1", "x2"):
+            assert runs["linear"]["settling_time"][coord] > runs[name]["settling_time"][coord] + 0.3, (name, coord)
+
+
+def test_a_diverged_run_is_recorded_not_raised(sims):
+    """The text reading ('nonlinear') leaves the region where L_g phi4 != 0 in the stability run (balanced)."""
+    _, _, arts = sims
+    run = arts["stability"]["controllers"]["nonlinear"]
+    assert run["status"] == "diverged"
+    assert 0 < run["t_end"] < 5 and len(run["x_end"]) == 4 and run["reason"]
+    assert run["metrics"]["rms_error"] is None and run["metrics"]["max_error"] is None
+    assert len(run["t"]) == len(run["x"][0]) == len(run["u"]) and run["t"][-1] <= run["t_end"] + 1e-12
+    json.dumps(arts["stability"], allow_nan=False)
+
+
+def test_the_guard_stops_a_run_at_three_radians(sims):
+    from acrobotctl.stages.controller import load_closed_loop
+
+    _, runner, _ = sims
+    synth = runner.run("synthesize", {})
+    g = synth["gains"]
+    run = S.simulate_closed_loop(load_closed_loop(synth, "linear"), x0=[0.0, 0.8, 0.0, 0.0],
+                                 ref=(0.0, 1.0, 0.0, g["K1"], g["K2"], g["K3"], g["K4"]), t_final=5.0, dt=0.02)
+    assert run["status"] == "diverged" and "guard" in run["reason"]
+    assert max(abs(run["x_end"][0]), abs(run["x_end"][1])) == pytest.approx(3.0, abs=1e-8)
+    assert np.max(np.abs(run["x"][:2])) < 3.0
+
+
+def test_nan_derivative_is_diverged():
+    def rhs(t, x, ref, out):
+        for i in range(4):
+            out[i] = math.nan if t > 0.5 else -x[i]
+
+    run = S.simulate_closed_loop({"rhs": rhs}, x0=[0.1, 0.1, 0, 0], ref=(), t_final=2.0, dt=0.1)
+    assert run["status"] == "diverged" and "non-finite" in run["reason"] and run["t_end"] <= 0.5
+
+
+def test_metrics_are_the_window_rms_and_max(sims):
+    _, _, arts = sims
+    run = arts["tracking"]["controllers"]["schedule"]
+    t, e = np.array(run["t"]), np.array(run["y"]) - np.array(run["y_d"])
+    sel = t >= 10.0 - 1e-12
+    assert run["metrics"]["window"] == [10.0, 20.0]
+    assert run["metrics"]["rms_error"] == pytest.approx(float(np.sqrt(np.mean(e[sel] ** 2))), rel=1e-12)
+    assert run["metrics"]["max_error"] == pytest.approx(float(np.max(np.abs(e[sel]))), rel=1e-12)
+
+
+def test_printed_metric_digits_are_stable_under_tighter_tolerances(sims):
+    params, runner, arts = sims
+    tight = runner.run("simulate", {**S.scenario_options(params, "tracking"), "rtol": 1e-12, "atol": 1e-14,
+                                    "modified": True})
+    for name, run in arts["tracking"]["controllers"].items():
+        for key in ("rms_error", "max_error"):
+            assert run["metrics"][key] == pytest.approx(tight["controllers"][name]["metrics"][key],
+                                                        rel=METRIC_RTOL), (name, key)
+
+
+def test_scenario_options_and_names(balanced):
+    opts = S.scenario_options(balanced, "tracking")
+    assert opts["x0"] == [0.0, 0.0, 0.0, 0.0] and opts["amplitude"] == 1.0 and opts["t_final"] == 20.0
+    assert S.artifact_name(opts) == "simulate-tracking" and opts["window"] == [10.0, 20.0]
+    changed = S.scenario_options(balanced, "tracking", t_final=4.0)
+    assert S.artifact_name(changed).startswith("simulate-tracking-") and changed["modified"]
+    one = S.scenario_options(balanced, "tracking", controllers="linear")
+    assert S.artifact_name(one) == "simulate-tracking-linear"
+    custom = S.scenario_options(balanced, None, x0=[0, 0.1, 0, 0], amplitude=0, omega=1, offset=0, t_final=1, dt=0.1)
+    assert S.artifact_name(custom).startswith("simulate-custom-")
+    with pytest.raises(ConfigError, match="unknown scenario 'nope'"):
+        S.scenario_options(balanced, "nope")
+    with pytest.raises(ConfigError, match="missing"):
+        S.scenario_options(balanced, None, x0=[0, 0, 0, 0])
+    with pytest.raises(ConfigError, match="unknown controller"):
+        S.scenario_options(balanced, "tracking", controllers="pid")
+    with pytest.raises(ConfigError, match="positive"):
+        S.scenario_options(balanced, "tracking", dt=0.0)
+    with pytest.raises(ConfigError, match="finite"):
+        S.scenario_options(balanced, "tracking", omega=float("nan"))
+    with pytest.raises(ConfigError, match="4 comma-separated"):
+        S.parse_x0("1,2")
