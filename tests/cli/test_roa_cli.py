@@ -45,7 +45,7 @@ def test_bad_inputs_exit_2_with_one_line(cli, results, args, message):
 @pytest.fixture
 def seeded_results(request, results):
     """A results folder that already holds a fresh synthesize artifact (so the test does not redo it)."""
-    sup.balanced_synth(request.config.cache.mkdir("acrobotctl-roa-results"))
+    sup.balanced_synth(sup.results_dir_for(request))
     (results / "balanced").mkdir(parents=True)
     shutil.copy(sup.synth_results_folder() / "balanced" / "synthesize.json", results / "balanced" / "synthesize.json")
     return results

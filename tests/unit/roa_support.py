@@ -104,3 +104,9 @@ def balanced_synth(results_dir=None) -> dict:
 def synth_results_folder() -> "Path":
     """Where balanced_synth() stored its artifacts (results/<params> layout)."""
     return _SYNTH["folder"]
+
+
+def results_dir_for(request):
+    """pytest's cache folder for the shared synthesize artifact (None without the cache plugin)."""
+    cache = getattr(request.config, "cache", None)
+    return cache.mkdir("acrobotctl-roa-results") if cache is not None else None

@@ -28,7 +28,7 @@ ATOL_AGREE = 1e-6
 
 @pytest.fixture(scope="module")
 def synth(request):
-    return sup.balanced_synth(request.config.cache.mkdir("acrobotctl-roa-results"))
+    return sup.balanced_synth(sup.results_dir_for(request))
 
 
 @pytest.fixture(scope="module")

@@ -161,7 +161,7 @@ def roa_artifact(request, tmp_path_factory):
     from acrobotctl.config import load_params
     from acrobotctl.pipeline import Runner, Store
 
-    sup.balanced_synth(request.config.cache.mkdir("acrobotctl-roa-results"))
+    sup.balanced_synth(sup.results_dir_for(request))
     runner = Runner(params=load_params("balanced"), store=Store(sup.synth_results_folder(), "balanced"))
     return runner.run("roa", {"method": "both", "grid": 21, "controllers": "linear,schedule,nonlinear"}, force=True)
 
