@@ -44,6 +44,7 @@ class LinkParser(HTMLParser):
         super().__init__()
         self.links: list[str] = []
         self.ids: set[str] = set()
+        self.duplicate_ids: list[str] = []
         self.scripts = 0
         self.handlers: list[str] = []
         self.open_tags: list[str] = []
@@ -58,6 +59,8 @@ class LinkParser(HTMLParser):
             if k in ("src", "href") and v:
                 self.links.append(v)
             if k == "id" and v:
+                if v in self.ids:
+                    self.duplicate_ids.append(v)
                 self.ids.add(v)
             if k.startswith("on"):
                 self.handlers.append(k)

@@ -29,6 +29,7 @@ def test_html_parses_and_references_only_existing_relative_files(built):
     p = parse_html(html)
     assert not p.errors, p.errors[:5]
     assert p.open_tags == [], p.open_tags
+    assert p.duplicate_ids == [], p.duplicate_ids
     files = [link for link in p.links if not link.startswith("#")]
     assert files, "no figure or table links"
     for link in files:
