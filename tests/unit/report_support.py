@@ -23,7 +23,15 @@ UCB_TABLES = ["table01_parameters", "linearization", "transfer_function", "invol
 
 
 def shared_results(config) -> Path:
-    return Path(config.cache.mkdir("acrobotctl-report-results"))
+    """pytest's cache folder for the artifacts; a per-process temporary folder without the cache plugin."""
+    cache = getattr(config, "cache", None)
+    if cache is not None:
+        return Path(cache.mkdir("acrobotctl-report-results"))
+    if "results" not in _BUILT:
+        import tempfile
+
+        _BUILT["results"] = Path(tempfile.mkdtemp(prefix="acrobotctl-report-results-"))
+    return _BUILT["results"]
 
 
 def ucb_report(config, tmp_path_factory):
