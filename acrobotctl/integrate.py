@@ -219,9 +219,17 @@ class BatchIntegrator:
     ``integrate(x0s, ref=..., t_final=...)`` runs all rows of ``x0s`` (n, 4). Compilation happens on
     the first call (or ``compile()``), from numba's disk cache when the same source was compiled
     before; ``compile_seconds`` says how long it took.
+
+    ``backend="scipy"`` (the default when numba cannot be imported) runs the same contract as a
+    Python loop over scipy's RK45 (same steps, same exit codes; ~100-300x slower).
     """
 
-    def __init__(self, closed_loop_source: str):
+    def __init__(self, closed_loop_source: str, backend: str | None = None):
+        if backend is None:
+            backend = "numba" if numba_available() else "scipy"
+        if backend not in ("numba", "scipy"):
+            raise ValueError(f"backend must be 'numba' or 'scipy'; got {backend!r}")
+        self.backend = backend
         self.source = closed_loop_source
         self.text = _kernel_text(closed_loop_source)
         self.path: Path | None = None
@@ -230,9 +238,9 @@ class BatchIntegrator:
 
     @property
     def rhs(self) -> Callable:
-        """The compiled rhs(t, x, ref, out) (callable from Python)."""
+        """The compiled rhs(t, x, ref, out) (callable from Python; plain Python for the scipy backend)."""
         self.compile()
-        return self.module.rhs
+        return self.module.rhs if self.backend == "numba" else self.module["rhs"]
 
     def _load(self) -> None:
         # Importing the generated module compiles rhs (eager signature) or loads it from the cache.
@@ -248,6 +256,10 @@ class BatchIntegrator:
         """Compile (or load from the disk cache) the kernel and this rhs; returns the seconds it took."""
         if self.compile_seconds is None:
             started = time.perf_counter()
+            if self.backend == "scipy":
+                self.module = python_closed_loop(self.source)
+                self.compile_seconds = time.perf_counter() - started
+                return self.compile_seconds
             import acrobotctl.integrate_kernel  # noqa: F401  (compiled once per machine, then cached)
 
             self._load()
@@ -257,6 +269,8 @@ class BatchIntegrator:
         return self.compile_seconds
 
     def _run(self, x0s, ref, t0, t_final, rtol, atol, guard, sample_times, max_steps):
+        if self.backend == "scipy":
+            return self._run_scipy(x0s, ref, t0, t_final, rtol, atol, guard, sample_times, max_steps)
         from acrobotctl.integrate_kernel import integrate_rows
 
         n = x0s.shape[0]
@@ -288,6 +302,17 @@ class BatchIntegrator:
                 raise
         return x_final, status, t_end, samples, n_acc, n_rej
 
+    def _run_scipy(self, x0s, ref, t0, t_final, rtol, atol, guard, sample_times, max_steps):
+        n, m = x0s.shape[0], sample_times.shape[0]
+        x_final, samples = np.empty((n, 4)), np.empty((n, m, 4))
+        status, n_acc, n_rej = (np.empty(n, dtype=np.int64) for _ in range(3))
+        t_end = np.empty(n)
+        for i in range(n):
+            x_final[i], status[i], t_end[i], samples[i], n_acc[i], n_rej[i] = _scipy_trajectory(
+                self.module["rhs"], x0s[i], ref=ref, t_final=t_final, t0=t0, rtol=rtol, atol=atol, guard=guard,
+                method="RK45", sample_times=sample_times, max_steps=max_steps)
+        return x_final, status, t_end, samples, n_acc, n_rej
+
     def integrate(self, x0s, *, ref: Sequence[float], t_final: float, t0: float = 0.0,
                   rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL, guard: float = DEFAULT_GUARD,
                   sample_times: Sequence[float] = (), max_steps: int = DEFAULT_MAX_STEPS) -> BatchResult:
@@ -309,14 +334,14 @@ class BatchIntegrator:
                            n_accepted=n_acc, n_rejected=n_rej, seconds=time.perf_counter() - started)
 
 
-_INTEGRATORS: dict[str, BatchIntegrator] = {}
+_INTEGRATORS: dict[tuple, BatchIntegrator] = {}
 
 
-def batch_integrator(closed_loop_source: str) -> BatchIntegrator:
+def batch_integrator(closed_loop_source: str, backend: str | None = None) -> BatchIntegrator:
     """The (process-wide memoised) compiled integrator for a closed-loop source."""
-    key = hashlib.sha256(closed_loop_source.encode()).hexdigest()
+    key = (hashlib.sha256(closed_loop_source.encode()).hexdigest(), backend)
     if key not in _INTEGRATORS:
-        _INTEGRATORS[key] = BatchIntegrator(closed_loop_source)
+        _INTEGRATORS[key] = BatchIntegrator(closed_loop_source, backend)
     return _INTEGRATORS[key]
 
 
@@ -332,11 +357,18 @@ def python_closed_loop(closed_loop_source: str) -> dict[str, Callable]:
 def solve_ivp_trajectory(rhs: Callable, x0, *, ref, t_final: float, t0: float = 0.0, rtol: float = DEFAULT_RTOL,
                          atol: float = DEFAULT_ATOL, guard: float = DEFAULT_GUARD, method: str = "RK45",
                          sample_times: Sequence[float] = ()):
-    """One trajectory with scipy's solve_ivp and the same exit criterion as the batch integrator.
+    """One trajectory with scipy's solver and the same exit criterion as the batch integrator.
 
     Returns (x_final, status, t_end, samples (m, 4)). The guard is checked at accepted steps (as the
     batch integrator does) by stepping the solver object; samples come from its dense output.
     """
+    return _scipy_trajectory(rhs, x0, ref=ref, t_final=t_final, t0=t0, rtol=rtol, atol=atol, guard=guard,
+                             method=method, sample_times=sample_times)[:4]
+
+
+def _scipy_trajectory(rhs, x0, *, ref, t_final, t0, rtol, atol, guard, method, sample_times,
+                      max_steps: int = DEFAULT_MAX_STEPS):
+    """(x_final, status, t_end, samples, n_accepted, n_rejected) of one run with scipy's RK45/DOP853."""
     from scipy.integrate import DOP853, RK45
 
     solver_cls = {"RK45": RK45, "DOP853": DOP853}[method]
@@ -359,15 +391,24 @@ def solve_ivp_trajectory(rhs: Callable, x0, *, ref, t_final: float, t0: float = 
         samples[k] = x0
         k += 1
     if abs(x0[0]) >= guard or abs(x0[1]) >= guard:
-        return x0.copy(), STATUS_GUARD, t0, samples
+        return x0.copy(), STATUS_GUARD, t0, samples, 0, 0
     f0 = fun(t0, x0)
     if not np.all(np.isfinite(f0)):
-        return x0.copy(), STATUS_NONFINITE, t0, samples
+        return x0.copy(), STATUS_NONFINITE, t0, samples, 0, 0
     solver = solver_cls(fun, t0, x0, t_final, rtol=rtol, atol=atol)
+    stages = 6 if method == "RK45" else 12
+    n_acc = 0
+
+    def rejected():  # nfev = 2 (f0, initial step) + stages per attempt (RK45, DOP853)
+        return max(0, (solver.nfev - 2) // stages - n_acc)
+
     while solver.status == "running":
+        if n_acc >= max_steps:
+            return solver.y.copy(), STATUS_MAX_STEPS, solver.t, samples, n_acc, rejected()
         solver.step()
         if solver.status == "failed":
-            return solver.y.copy(), STATUS_STEP_UNDERFLOW, solver.t, samples
+            return solver.y.copy(), STATUS_STEP_UNDERFLOW, solver.t, samples, n_acc, rejected()
+        n_acc += 1
         if k < st.size and st[k] <= solver.t:
             dense = solver.dense_output()
             while k < st.size and st[k] <= solver.t:
@@ -375,5 +416,5 @@ def solve_ivp_trajectory(rhs: Callable, x0, *, ref, t_final: float, t0: float = 
                 k += 1
         y = solver.y
         if abs(y[0]) >= guard or abs(y[1]) >= guard:
-            return y.copy(), STATUS_GUARD, solver.t, samples
-    return solver.y.copy(), STATUS_FINISHED, solver.t, samples
+            return y.copy(), STATUS_GUARD, solver.t, samples, n_acc, rejected()
+    return solver.y.copy(), STATUS_FINISHED, solver.t, samples, n_acc, rejected()

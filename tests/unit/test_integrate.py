@@ -261,3 +261,31 @@ def test_compiled_rhs_matches_python(synth, controller):
         bi.rhs(0.3, x, ref, a)
         ns["rhs"](0.3, x, ref, b)
         np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12)
+
+
+def test_scipy_backend_is_the_same_contract(synth):
+    """The fallback (a Python loop over scipy's RK45) gives the same exit codes, steps and states."""
+    from acrobotctl.stages import roa
+    from acrobotctl.stages.controller import closed_loop_source
+
+    src = closed_loop_source(synth, "nonlinear")
+    ref = roa.regulation_ref(roa._gains(synth, "nonlinear"))
+    x0 = _sample_initial_conditions(40, seed=4)
+    a = I.BatchIntegrator(src, backend="numba").integrate(x0, ref=ref, t_final=3.0, sample_times=[0.5, 1.0])
+    b = I.BatchIntegrator(src, backend="scipy").integrate(x0, ref=ref, t_final=3.0, sample_times=[0.5, 1.0])
+    assert len(set(a.status.tolist())) >= 2
+    assert np.array_equal(a.status, b.status)
+    # Runs into the law's singularity (step underflow, velocities ~1e7) may differ by an accept/reject
+    # decision made on rounding noise; all others take exactly the same steps.
+    sane = (a.status == I.STATUS_FINISHED) | (a.status == I.STATUS_GUARD)
+    assert sane.sum() >= 10
+    assert np.array_equal(a.n_accepted[sane], b.n_accepted[sane])
+    assert np.array_equal(a.n_rejected[sane], b.n_rejected[sane])
+    # Runs that meet the guard within ~0.3 s amplify rounding in the error estimate: t_end to 1e-6.
+    np.testing.assert_allclose(a.t_end, b.t_end, rtol=1e-6)
+    done = a.status == I.STATUS_FINISHED
+    assert done.sum() >= 3
+    np.testing.assert_allclose(a.x_final[done], b.x_final[done], rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(a.samples[done], b.samples[done], rtol=1e-9, atol=1e-9)
+    with pytest.raises(ValueError, match="backend"):
+        I.BatchIntegrator(src, backend="fortran")
