@@ -422,6 +422,7 @@ def estimate_region_of_attraction(sources: dict[str, str], refs: dict[str, Seque
         }
     data["runs"] = {c: {"trajectories": runners[c].n_trajectories, "exits": dict(sorted(runners[c].exit_counts.items()))}
                     for c in names}
+    data["backend"] = sorted({runners[c].integrator.backend for c in names})
     _report(1.0, "done")
     return data
 
@@ -518,7 +519,8 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
     data["integrator"] = {
         "method": "Dormand-Prince 5(4), scipy RK45 error control (initial step, RMS error norm, safety 0.9, "
                   "factor in [0.2, 10]), one step size per trajectory",
-        "implementation": "numba-compiled batch (acrobotctl.integrate)",
+        "implementation": ("numba-compiled batch (acrobotctl.integrate)" if data.pop("backend") == ["numba"]
+                           else "Python loop over scipy RK45 (acrobotctl.integrate fallback: numba not importable)"),
         "kernel_version": KERNEL_VERSION,
         "rtol": options["rtol"],
         "atol": options["atol"],
