@@ -69,7 +69,7 @@ from acrobotctl.errors import ConfigError, StageError
 from acrobotctl.model import acrobot as ac
 from acrobotctl.model import codegen
 
-STAGE_VERSION = 1
+STAGE_VERSION = 2
 
 CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 DEFAULT_POLES = (-3.5, -3.5, -3.5, -3.5)  # Section 5: "We placed all poles ... at -3.5"
@@ -528,6 +528,30 @@ def _sample_box(seed: int = 3, n: int = 64) -> np.ndarray:
     return np.column_stack([rng.uniform(-1.0, 1.0, n), rng.uniform(-0.5, 0.5, (n, 3))])
 
 
+def lg_phi4_nearest_zero(params: Params, design: ControllerDesign) -> dict:
+    """How close to the manifold the law (17) becomes singular: the smallest |x2| with L_g phi4 = 0.
+
+    For the balancing-coordinate controllers phi4 is linear in the velocities, so L_g phi4
+    depends on (x1, x2) only (evaluated at x3 = x4 = 0). Scanned on |x1| <= 1 (41 points) and
+    |x2| <= 1 (401 points each side of 0); ``min_abs_x2`` is null when no sign change is found.
+    """
+    if design.coordinates != "balancing":
+        return {"min_abs_x2": None, "at_x1": None, "scan": "L_g phi4 = c0 A0^3 b0 is a constant"}
+    fn = _numeric(design.Lg_phi4.xreplace({ac.x3: 0, ac.x4: 0}), params, (ac.x1, ac.x2))
+    best, at = math.inf, None
+    side = np.linspace(0.0, 1.0, 401)
+    for x1 in np.linspace(-1.0, 1.0, 41):
+        for sign in (1.0, -1.0):
+            vals = [float(fn(float(x1), float(sign * v))) for v in side]
+            for k in range(len(side) - 1):
+                if vals[k] == 0 or vals[k] * vals[k + 1] < 0:
+                    if side[k] < best:
+                        best, at = float(side[k + 1]), float(x1)
+                    break
+    return {"min_abs_x2": best if math.isfinite(best) else None, "at_x1": at,
+            "scan": "|x1| <= 1 (41 points), |x2| <= 1 (step 0.0025), x3 = x4 = 0"}
+
+
 def _beta_fit_comparison(params: Params) -> dict:
     co = {k: float(v) for k, v in ac.memo_coefficients(params).items()}
     d, e = co["d"], co["e"]
@@ -578,6 +602,7 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
                 "Lf_phi4": _sstr(design.Lf_phi4), "Lg_phi4": _sstr(design.Lg_phi4),
                 "drops": design.drops,
                 "closed_loop_checks": checks[name],
+                "lg_phi4_nearest_zero": lg_phi4_nearest_zero(params, design),
                 "source": source,
                 "source_sha256": codegen.source_sha256(source),
             }
@@ -718,6 +743,20 @@ def _claims(params, designs, bs, h, checks, charpoly, gains, poles, namespaces) 
              "controller inconsistent with h. The listings' fit is for the UCB parameters; for the balanced set "
              "beta = x1/2 exactly.",
         affects="schedule, nonlinear"))
+
+    zeros = {n: lg_phi4_nearest_zero(params, designs[n]) for n in CONTROLLERS[1:]}
+    claims.append(Claim(
+        id="synthesize.lg_phi4_singular_set",
+        memo="L_g phi_n(x0) != 0 for x0 on the equilibrium manifold, so the law (17) is defined near it (Section 4.4, "
+             "Theorem 3)",
+        computed="; ".join(
+            f"{n}: L_g phi4 = 0 at |x2| = {z['min_abs_x2']:.4g} (x1 = {z['at_x1']:.3g})" if z["min_abs_x2"] is not None
+            else f"{n}: no zero of L_g phi4 for |x1| <= 1, |x2| <= 1" for n, z in zeros.items()),
+        agrees=True, where="Section 4.4",
+        note="True on the manifold for every controller, but keeping all nonlinearities in L_g phi4 (Section 5's "
+             "text) puts a singular surface of (17) close to it; a trajectory that reaches it diverges (see "
+             "simulate-stability.json).",
+        affects="nonlinear, nonlinear-listing"))
 
     A0, b0, c0 = linearization_at_upright(params, h)
     lg = [float(_numeric(designs[n].Lg_phi4, params, BAL)(0.0, 0.0, 0.0, 0.0)) for n in CONTROLLERS[1:]]

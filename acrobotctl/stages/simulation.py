@@ -444,7 +444,14 @@ def _claims(params: Params, options: dict, runs: dict) -> list[Claim]:
                 computed=desc, agrees=bool(math.isfinite(ratio) and ratio < TRACKING_RATIO_MIN),
                 tolerance=f"linear RMS / best nonlinear RMS < {TRACKING_RATIO_MIN} (no clear improvement)",
                 where="Section 5.3, Fig. 12",
-                note="compare simulate-tracking-slow.json: the memo says the improvement is clearer at omega = 0.25"))
+                note="compare simulate-tracking-slow.json (omega = 0.25) and simulate-tracking.json (omega = 1). The "
+                     "linear controller's error is dominated by the missing nonlinear trim (it cannot hold y != 0 "
+                     "without a steady error), which does not shrink as the reference slows; the nonlinear "
+                     "controllers' errors do shrink (Theorem 3 asks for slowly varying references), so the ratio "
+                     "grows as omega decreases - the memo's direction - but it is already large at omega = 0.5 if "
+                     "this claim disagrees. The closed-loop poles of every controller are checked in "
+                     "synthesize.json; we have no explanation for Fig. 12 other than a different setup in the "
+                     "memo (e.g. the listings' quintic beta fit or lsoda settings)."))
         elif scen == "tracking-slow":
             claims.append(Claim(
                 id="simulate.tracking_slow.improvement_clear",
