@@ -72,8 +72,9 @@ def controller_style(name: str, all_names: Iterable[str] = ()) -> dict[str, Any]
 
 
 def ordered_controllers(names: Iterable[str]) -> list[str]:
-    known = [n for n in CONTROLLER_STYLE if n in names]
-    return known + sorted(n for n in names if n not in CONTROLLER_STYLE)
+    from acrobotctl.report.tables import controller_order
+
+    return controller_order(names)
 
 
 def new_figure(height_in: float, ncols: int = 1, nrows: int = 1, **kw) -> tuple[Figure, Any]:

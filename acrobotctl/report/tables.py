@@ -102,6 +102,15 @@ def need(artifact: dict, *keys: str) -> Any:
     return obj
 
 
+MEMO_CONTROLLERS = ("linear", "schedule", "nonlinear")  # the memo's order; others follow, sorted by name
+
+
+def controller_order(names) -> list[str]:
+    """The memo's controllers in its order (linear, gain-scheduled, nonlinear), then any others by name."""
+    names = list(names)
+    return [n for n in MEMO_CONTROLLERS if n in names] + sorted(n for n in names if n not in MEMO_CONTROLLERS)
+
+
 # --- Table 1 -------------------------------------------------------------------------------------
 
 PARAM_ROWS = (("l1", "m", "length of link 1 (pivot to hip)"),
@@ -326,9 +335,7 @@ def metrics_table(sims: list[tuple[str, dict]]) -> Table:
     rows = []
     for scen, art in sims:
         ctrls = need(art, "controllers")
-        order = [n for n in ("linear", "schedule", "nonlinear") if n in ctrls] + sorted(
-            n for n in ctrls if n not in ("linear", "schedule", "nonlinear"))
-        for name in order:
+        for name in controller_order(ctrls):
             run = ctrls[name]
             m = run.get("metrics") or {}
             window = m.get("window")
@@ -345,7 +352,7 @@ def roa_controllers(roa: dict) -> list[str]:
     radius = need(roa, "rays", "radius")
     if not isinstance(radius, dict) or not radius:
         raise MissingData("roa.json: 'rays.radius' has no controllers")
-    return list(radius)
+    return controller_order(radius)
 
 
 def roa_rays_table(roa: dict) -> Table:
@@ -376,7 +383,7 @@ def roa_area_table(roa: dict) -> Table:
     grid = roa.get("grid") or {}
     grid_area = grid.get("area") or {}
     counts = grid.get("counts") or {}
-    names = list(dict.fromkeys(roa_controllers(roa) + list(grid_area)))
+    names = controller_order(dict.fromkeys(roa_controllers(roa) + list(grid_area)))
     cols = [Column("controller"), Column("16-ray polygon area", "rad^2"), Column("grid area", "rad^2"),
             Column("converged points"), Column("undecided points"), Column("diverged points")]
     rows = []

@@ -106,3 +106,10 @@ def test_claim_values_hide_round_off_digits_but_keep_real_numbers():
     assert T.claim_cell({"residual": 8.7e-14, "max": 117.6, "zero": 0.0}) == "residual: <1e-9; max: 117.6; zero: 0"
     assert T.claim_cell("max |a - b| = 2.487e-14 over 361 samples") == "max |a - b| = <1e-9 over 361 samples"
     assert T.claim_cell("error 3.5e-07, slope 0.444") == "error 3.5e-07, slope 0.444"
+
+
+def test_controllers_in_the_memo_order_then_by_name():
+    assert T.controller_order(["nonlinear-listing", "nonlinear", "schedule", "linear", "aa"]) == [
+        "linear", "schedule", "nonlinear", "aa", "nonlinear-listing"]
+    roa = {"rays": {"angles": [0.0, 3.14159], "radius": {"nonlinear": [0.1, 0.2], "linear": [0.3, 0.4]}}}
+    assert T.roa_rays_table(roa).headers == ["ray", "angle [rad]", "radius linear [rad]", "radius nonlinear [rad]"]
