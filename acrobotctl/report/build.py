@@ -250,6 +250,18 @@ EXTRA_CONTROLLERS = ("Every controller of the synthesize stage is drawn: the mem
                      "controllers' approximation table).")
 
 
+# The parameter set each of the memo's Section 5 figures uses ("except as noted, ... the special set of
+# parameters": balanced; Figs. 12-13 and 15 are for the UC Berkeley acrobot).
+MEMO_FIGURE_SET = {"9": "balanced", "10": "balanced", "11": "balanced", "12": "ucb", "13": "ucb", "15": "ucb"}
+
+
+def other_set_note(number: str, params: Params) -> str:
+    memo_set = MEMO_FIGURE_SET.get(number)
+    if memo_set is None or memo_set == params.name:
+        return ""
+    return f" The memo's Fig. {number} is for the {memo_set} set; this is the same computation for {params.name}."
+
+
 def _diverged_note(o: Outcome) -> str:
     """' Diverged: nonlinear at t = 0.412 s.' from a simulate artifact, or ''."""
     if not o.ok or not isinstance(o.artifact.get("controllers"), dict):
@@ -371,14 +383,14 @@ def plan_sections(params: Params, get: Callable[..., Outcome], get_other: Callab
             f"{sc.description or name}: x1 = θ2 (left) and the centre-of-mass angle x2 = θ1 + β(θ2) (right) "
             f"under each controller; x0 = {T.format_value(list(sc.x0))}.",
             "x2 uses the exact β(θ2) of eq. (20) (θ2/2 for balanced, as the memo's caption says); a diverged run "
-            "ends with ×. " + EXTRA_CONTROLLERS + _diverged_note(o)),
+            "ends with ×. " + EXTRA_CONTROLLERS + other_set_note(sc.figure, params) + _diverged_note(o)),
             [o, eq], lambda o=o: F.fig_stability(o.artifact, eq.artifact, names), out_dir))
     s.items.append(figure(FigureItem(
         "fig10_roa", "10", "Region of attraction (dθ/dt = 0 slice): the 16 rays of attraction.m",
         "For each controller, the radius up to which each of 16 rays of initial states s (cos φ, sin φ, 0, 0) "
         "is stable (bisection to 0.01), joined into a polygon; the area is in the legend.",
         "The memo shows the linear and nonlinear polygons only; every controller of the synthesize stage is "
-        "drawn, with the inverted equilibrium manifold for orientation."),
+        "drawn, with the inverted equilibrium manifold for orientation." + other_set_note("10", params)),
         [roa], lambda: F.fig_roa_rays(roa.artifact, eq.artifact if eq.ok else None, names), out_dir))
     s.items.append(figure(FigureItem(
         "fig10b_roa_grid", "10b", "Region of attraction (dθ/dt = 0 slice): dense map",
@@ -399,7 +411,8 @@ def plan_sections(params: Params, get: Callable[..., Outcome], get_other: Callab
             f"{sc.description or name}. Upper: the output ξ1 = h(x) of Section 4.3 and the reference "
             f"y_d = {sc.amplitude:g} sin({sc.omega:g} t){' + ' + format(sc.offset, 'g') if sc.offset else ''}; "
             "lower: the error y − y_d.",
-            "Same quantities as the memo. " + EXTRA_CONTROLLERS + _diverged_note(o)),
+            "Same quantities as the memo. " + EXTRA_CONTROLLERS + other_set_note(sc.figure, params)
+            + _diverged_note(o)),
             [o], lambda o=o: F.fig_tracking(o.artifact, names), out_dir))
     s.items.append(table("metrics", "Stability and tracking metrics", [o for _, _, o in sims],
                          lambda: T.metrics_table([(n, dict(o.artifact, figure=sc.figure)) for n, sc, o in sims])))
