@@ -537,19 +537,51 @@ def lg_phi4_nearest_zero(params: Params, design: ControllerDesign) -> dict:
     """
     if design.coordinates != "balancing":
         return {"min_abs_x2": None, "at_x1": None, "scan": "L_g phi4 = c0 A0^3 b0 is a constant"}
-    fn = _numeric(design.Lg_phi4.xreplace({ac.x3: 0, ac.x4: 0}), params, (ac.x1, ac.x2))
+    fn = sp.lambdify((ac.x1, ac.x2), ac.substitute_beta(design.Lg_phi4.xreplace({ac.x3: 0, ac.x4: 0}), params),
+                     "numpy")
     best, at = math.inf, None
     side = np.linspace(0.0, 1.0, 401)
-    for x1 in np.linspace(-1.0, 1.0, 41):
-        for sign in (1.0, -1.0):
-            vals = [float(fn(float(x1), float(sign * v))) for v in side]
-            for k in range(len(side) - 1):
-                if vals[k] == 0 or vals[k] * vals[k + 1] < 0:
-                    if side[k] < best:
-                        best, at = float(side[k + 1]), float(x1)
-                    break
+    x1s = np.linspace(-1.0, 1.0, 41)
+    for sign in (1.0, -1.0):
+        X1, X2 = np.meshgrid(x1s, sign * side, indexing="ij")
+        with np.errstate(all="ignore"):
+            vals = np.broadcast_to(np.asarray(fn(X1, X2), dtype=float), X1.shape)
+        for i, x1 in enumerate(x1s):
+            change = np.nonzero((vals[i, :-1] == 0) | (vals[i, :-1] * vals[i, 1:] < 0))[0]
+            if change.size and side[change[0] + 1] < best:
+                best, at = float(side[change[0] + 1]), float(x1)
     return {"min_abs_x2": best if math.isfinite(best) else None, "at_x1": at,
             "scan": "|x1| <= 1 (41 points), |x2| <= 1 (step 0.0025), x3 = x4 = 0"}
+
+
+@lru_cache(maxsize=32)
+def _lg_zero_cached(key: tuple, name: str) -> dict:
+    params = Params(name="_", **dict(key))
+    return lg_phi4_nearest_zero(params, derive_controllers(params)[name])
+
+
+@lru_cache(maxsize=8)
+def _lg_phi_i_cached(key: tuple) -> dict:
+    """max |L_g phi_i| (i < 4) over the seeded sample box, per balancing controller."""
+    params = Params(name="_", **dict(key))
+    designs = derive_controllers(params)
+    bs = _balancing_system_cached(key)
+    pts = _sample_box()
+    out = {}
+    for name in ("schedule", "nonlinear-listing", "nonlinear"):
+        worst = 0.0
+        for i in range(3):
+            fn = _numeric(_lie(designs[name].phi[i], bs.g), params, BAL)
+            worst = max(worst, max(abs(float(fn(*p))) for p in pts))
+        out[name] = worst
+    return out
+
+
+@lru_cache(maxsize=8)
+def _lg_upright_cached(key: tuple) -> dict:
+    params = Params(name="_", **dict(key))
+    designs = derive_controllers(params)
+    return {n: float(_numeric(designs[n].Lg_phi4, params, BAL)(0.0, 0.0, 0.0, 0.0)) for n in CONTROLLERS[1:]}
 
 
 def _beta_fit_comparison(params: Params) -> dict:
@@ -602,7 +634,7 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
                 "Lf_phi4": _sstr(design.Lf_phi4), "Lg_phi4": _sstr(design.Lg_phi4),
                 "drops": design.drops,
                 "closed_loop_checks": checks[name],
-                "lg_phi4_nearest_zero": lg_phi4_nearest_zero(params, design),
+                "lg_phi4_nearest_zero": _lg_zero_cached(_pkey(params), name),
                 "source": source,
                 "source_sha256": codegen.source_sha256(source),
             }
@@ -668,12 +700,7 @@ def _claims(params, designs, bs, h, checks, charpoly, gains, poles, namespaces) 
     pts = _sample_box()
     rows = []
     ok_by = {}
-    for name in ("schedule", "nonlinear-listing", "nonlinear"):
-        d = designs[name]
-        worst = 0.0
-        for i in range(3):
-            fn = _numeric(_lie(d.phi[i], bs.g), params, BAL)
-            worst = max(worst, max(abs(float(fn(*p))) for p in pts))
+    for name, worst in _lg_phi_i_cached(_pkey(params)).items():
         ok_by[name] = worst < ZERO_TOL
         rows.append(f"{name}: max |L_g phi_i| (i < 4) = {worst:.2e}")
     untr = checks["nonlinear-untrimmed"]
@@ -719,8 +746,7 @@ def _claims(params, designs, bs, h, checks, charpoly, gains, poles, namespaces) 
         affects="nonlinear, nonlinear-listing"))
 
     # by = LieD[gy, phi4] as printed.
-    d = designs["nonlinear-listing"]
-    lg0 = float(_numeric(d.Lg_phi4, params, BAL)(0.0, 0.0, 0.0, 0.0))
+    lg0 = _lg_upright_cached(_pkey(params))["nonlinear-listing"]
     claims.append(Claim(
         id="synthesize.listing_by",
         memo="approximate.m: by = Together[Expand[LieD[gy, phi4, y]] /. horule] (the same formula as ay)",
@@ -744,7 +770,7 @@ def _claims(params, designs, bs, h, checks, charpoly, gains, poles, namespaces) 
              "beta = x1/2 exactly.",
         affects="schedule, nonlinear"))
 
-    zeros = {n: lg_phi4_nearest_zero(params, designs[n]) for n in CONTROLLERS[1:]}
+    zeros = {n: _lg_zero_cached(_pkey(params), n) for n in CONTROLLERS[1:]}
     claims.append(Claim(
         id="synthesize.lg_phi4_singular_set",
         memo="L_g phi_n(x0) != 0 for x0 on the equilibrium manifold, so the law (17) is defined near it (Section 4.4, "
@@ -759,7 +785,7 @@ def _claims(params, designs, bs, h, checks, charpoly, gains, poles, namespaces) 
         affects="nonlinear, nonlinear-listing"))
 
     A0, b0, c0 = linearization_at_upright(params, h)
-    lg = [float(_numeric(designs[n].Lg_phi4, params, BAL)(0.0, 0.0, 0.0, 0.0)) for n in CONTROLLERS[1:]]
+    lg = list(_lg_upright_cached(_pkey(params)).values())
     ref_lg = float((c0 * A0**3 * b0)[0, 0])
     claims.append(Claim(
         id="synthesize.Lg_phi4_upright",
