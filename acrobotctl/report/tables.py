@@ -402,25 +402,28 @@ def roa_area_table(roa: dict) -> Table:
 
 # --- Errata --------------------------------------------------------------------------------------
 
-TINY = 1e-9  # claim values below this (residuals, round-off) print as "<1e-9": their digits are machine noise
+# Claim values below TINY (residuals, round-off, finite-difference noise) print as "<1e-7": their digits differ
+# between machines (a relative error of a numerical Jacobian, 1.30e-08 here, 2e-08 there).
+TINY = 1e-7
 _SCI = re.compile(r"(?<![\w.])[-+]?\d+(?:\.\d+)?[eE]-0*(\d+)(?![\w.])")
 
 
 def _untiny(obj: Any) -> Any:
     if isinstance(obj, float) and obj != 0.0 and math.isfinite(obj) and abs(obj) < TINY:
-        return "<1e-9"
+        return "<1e-7"
     if isinstance(obj, list):
         return [_untiny(v) for v in obj]
     if isinstance(obj, dict):
         return {k: _untiny(v) for k, v in obj.items()}
     if isinstance(obj, str):
-        return _SCI.sub(lambda m: "<1e-9" if int(m.group(1)) >= 10 else m.group(0), obj)
+        # d.dd e-N < 1e-7 exactly when N >= 8
+        return _SCI.sub(lambda m: "<1e-7" if int(m.group(1)) >= 8 else m.group(0), obj)
     return obj
 
 
 def claim_cell(obj: Any) -> str:
-    """A claim's memo/computed value as text, with residual-sized numbers (|x| < 1e-9, also inside the
-    stage's sentences, e.g. '2.487e-14') written as '<1e-9': they are round-off whose digits differ
+    """A claim's memo/computed value as text, with residual-sized numbers (|x| < 1e-7, also inside the
+    stage's sentences, e.g. '2.487e-14') written as '<1e-7': they are round-off whose digits differ
     between machines, and the committed errata/reproduced tables must not."""
     return format_value(_untiny(obj))
 

@@ -103,9 +103,11 @@ def test_output_function_table_samples_include_both_ends_and_null_rows():
 
 def test_claim_values_hide_round_off_digits_but_keep_real_numbers():
     # Residuals are machine noise: their digits must not reach the committed tables.
-    assert T.claim_cell({"residual": 8.7e-14, "max": 117.6, "zero": 0.0}) == "residual: <1e-9; max: 117.6; zero: 0"
-    assert T.claim_cell("max |a - b| = 2.487e-14 over 361 samples") == "max |a - b| = <1e-9 over 361 samples"
-    assert T.claim_cell("error 3.5e-07, slope 0.444") == "error 3.5e-07, slope 0.444"
+    assert T.claim_cell({"residual": 8.7e-14, "max": 117.6, "zero": 0.0}) == "residual: <1e-7; max: 117.6; zero: 0"
+    assert T.claim_cell("max |a - b| = 2.487e-14 over 361 samples") == "max |a - b| = <1e-7 over 361 samples"
+    assert T.claim_cell("rel. error 1.30e-08 at x1 = 0") == "rel. error <1e-7 at x1 = 0"
+    assert T.claim_cell("error 3.5e-07, slope 0.444, fit 2.01e-05") == "error 3.5e-07, slope 0.444, fit 2.01e-05"
+    assert T.claim_cell([9.9e-8, 1.0e-7]) == "[<1e-7, 1e-07]"
 
 
 def test_controllers_in_the_memo_order_then_by_name():
