@@ -55,7 +55,7 @@ in the artifact so that ``simulate`` (and the region of attraction) never re-der
 
 from __future__ import annotations
 
-import cmath
+import dataclasses
 import math
 from dataclasses import dataclass
 from functools import lru_cache
@@ -69,7 +69,7 @@ from acrobotctl.errors import ConfigError, StageError
 from acrobotctl.model import acrobot as ac
 from acrobotctl.model import codegen
 
-STAGE_VERSION = 2
+STAGE_VERSION = 3
 
 CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 DEFAULT_POLES = (-3.5, -3.5, -3.5, -3.5)  # Section 5: "We placed all poles ... at -3.5"
@@ -327,13 +327,19 @@ def _designs_cached(key: tuple) -> dict[str, ControllerDesign]:
     h = output_expression(params)
     bs = _balancing_system_cached(key)
     u_e = equilibrium_input(params)
-    return {
+    designs = {
         "linear": derive_linear(params, h),
         "schedule": derive_schedule(bs.f, bs.g, h),
         "nonlinear": derive_nonlinear(bs.f, bs.g, h, u_e, trimmed=True),
         "nonlinear-listing": derive_nonlinear_listing(bs.f, bs.g, h),
         "nonlinear-untrimmed": derive_nonlinear(bs.f, bs.g, h, u_e, trimmed=False),
     }
+    # approximate.m exactly as printed: by = LieD[gy, phi4] (= ay) in place of L_f phi4 (diagnostic only).
+    listing = designs["nonlinear-listing"]
+    designs["nonlinear-listing-printed"] = dataclasses.replace(
+        listing, name="nonlinear-listing-printed", Lf_phi4=listing.Lg_phi4,
+        drops=listing.drops + "; by = L_g phi4 as printed (diagnostic only)")
+    return designs
 
 
 def derive_controllers(params: Params) -> dict[str, ControllerDesign]:
@@ -616,7 +622,7 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
     bs = _balancing_system_cached(_pkey(params))
 
     controllers, checks, namespaces = {}, {}, {}
-    for name in (*CONTROLLERS, "nonlinear-untrimmed"):
+    for name in (*CONTROLLERS, "nonlinear-untrimmed", "nonlinear-listing-printed"):
         design = designs[name]
         try:
             source = _source_cached(_pkey(params), name)
@@ -747,11 +753,14 @@ def _claims(params, designs, bs, h, checks, charpoly, gains, poles, namespaces) 
 
     # by = LieD[gy, phi4] as printed.
     lg0 = _lg_upright_cached(_pkey(params))["nonlinear-listing"]
+    printed = checks["nonlinear-listing-printed"][0]
+    eig = ", ".join(_fmt_complex(complex(round(a, 4), round(b, 4))) for a, b in printed["eigenvalues"])
     claims.append(Claim(
         id="synthesize.listing_by",
         memo="approximate.m: by = Together[Expand[LieD[gy, phi4, y]] /. horule] (the same formula as ay)",
         computed="by must be L_f phi4 for the law (17); with the printed by = ay the law is u = v/ay - 1, which at "
-                 f"rest at the upright point gives u = -1 N m instead of 0 (ay(0) = {lg0:.6g})",
+                 f"rest at the upright point gives u = -1 N m instead of 0 (ay(0) = {lg0:.6g}); its closed loop at "
+                 f"the upright point (reference 0) has eigenvalues {eig} instead of -3.5 x 4",
         agrees=False, where="approximate.m", note="Listing error; corrected to by = L_f phi4 (LieD[fy, phi4, y]).",
         affects="nonlinear-listing"))
 

@@ -321,3 +321,16 @@ def test_beta_fit_claim_for_ucb(synth):
     cmp = art["beta"]["memo_fit_comparison"]
     assert 1e-4 < cmp["max_abs_beta_minus_fit"] < 1e-2
     assert cmp["slope_at_0_exact"] == pytest.approx(58.8 / (73.5 + 58.8), rel=1e-12)  # e / (d + e)
+
+
+def test_the_printed_listing_by_does_not_stabilize(balanced, synth):
+    """approximate.m prints by = LieD[gy, phi4] (= ay): u = v/ay - 1 holds no equilibrium at the upright
+    point (u = -1 N m at rest) and its linearization there is unstable; the corrected by = L_f phi4 is not."""
+    from acrobotctl.stages.output_function import output_expression
+
+    params, _ = synth["balanced"]
+    d = C.derive_controllers(params)["nonlinear-listing-printed"]
+    ns = codegen.exec_source(C.closed_loop_module_source(params, d, output_expression(params)))
+    ref = (0.0, 1.0, 0.0, *MEMO_GAINS.values())
+    assert ns["control"](0.0, [0.0] * 4, ref) == pytest.approx(-1.0, abs=1e-12)
+    assert np.max(np.linalg.eigvals(_jacobian(ns["rhs"], [0.0] * 4, ref)).real) > 0
