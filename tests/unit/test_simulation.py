@@ -146,3 +146,27 @@ def test_scenario_options_and_names(balanced):
         S.scenario_options(balanced, "tracking", omega=float("nan"))
     with pytest.raises(ConfigError, match="4 comma-separated"):
         S.parse_x0("1,2")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scenario", ["stability", "tracking", "tracking-fast", "tracking-slow"])
+def test_ucb_scenarios_claims_and_digit_stability(tmp_path, ucb, scenario):
+    """Every ucb scenario: the claims are present with numbers, and the metrics keep their printed digits
+    under tolerances 100 times tighter."""
+    from acrobotctl.pipeline import Runner, Store
+
+    runner = Runner(params=ucb, store=Store(tmp_path, ucb.name))
+    art = runner.run("simulate", S.scenario_options(ucb, scenario))
+    tight = runner.run("simulate", {**S.scenario_options(ucb, scenario), "rtol": 1e-12, "atol": 1e-14,
+                                    "modified": True})
+    assert art["claims"] and all(c["computed"] for c in art["claims"])
+    for name, run in art["controllers"].items():
+        assert run["status"] == tight["controllers"][name]["status"], name
+        if run["status"] != "ok":
+            continue
+        for key in ("rms_error", "max_error"):
+            assert run["metrics"][key] == pytest.approx(tight["controllers"][name]["metrics"][key],
+                                                        rel=METRIC_RTOL), (name, key)
+    if scenario.startswith("tracking"):
+        lin = art["controllers"]["linear"]["metrics"]["rms_error"]
+        assert all(lin > art["controllers"][n]["metrics"]["rms_error"] for n in ("schedule", "nonlinear"))
