@@ -41,7 +41,7 @@ from acrobotctl.artifacts import Claim, StageResult, sha256_of
 from acrobotctl.config import Params
 from acrobotctl.errors import ConfigError, StageError
 
-STAGE_VERSION = 1
+STAGE_VERSION = 2
 
 CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 NONLINEAR = ("schedule", "nonlinear", "nonlinear-listing")
@@ -234,8 +234,12 @@ def simulate_closed_loop(namespace: dict, *, x0, ref, t_final: float, dt: float,
 
     def fun(t, y):
         buf = [0.0, 0.0, 0.0, 0.0]
-        rhs(float(t), y.tolist(), ref, buf)
         counter[0] += 1
+        try:
+            rhs(float(t), y.tolist(), ref, buf)
+        except (ZeroDivisionError, OverflowError, ValueError):
+            # math.sin(inf), 1/0 in a trial stage far outside the guard: the run has blown up.
+            raise _NonFinite() from None
         if not (math.isfinite(buf[0]) and math.isfinite(buf[1]) and math.isfinite(buf[2]) and math.isfinite(buf[3])):
             raise _NonFinite()
         return np.array(buf)
@@ -261,7 +265,8 @@ def simulate_closed_loop(namespace: dict, *, x0, ref, t_final: float, dt: float,
         try:
             message = solver.step()
         except _NonFinite:
-            status, reason = "diverged", "non-finite closed-loop derivative (|L_g phi4| < 1e-9 or overflow)"
+            status, reason = "diverged", ("non-finite closed-loop derivative (|L_g phi4| < 1e-9, overflow or a "
+                                          "math domain error)")
             t_end, x_end = float(solver.t), solver.y.tolist()
             break
         steps += 1

@@ -170,3 +170,14 @@ def test_ucb_scenarios_claims_and_digit_stability(tmp_path, ucb, scenario):
     if scenario.startswith("tracking"):
         lin = art["controllers"]["linear"]["metrics"]["rms_error"]
         assert all(lin > art["controllers"][n]["metrics"]["rms_error"] for n in ("schedule", "nonlinear"))
+
+
+def test_a_math_error_in_rhs_is_diverged():
+    def rhs(t, x, ref, out):
+        if t > 0.3:
+            math.sin(math.inf)  # ValueError: math domain error, as for a state that blew up in a trial stage
+        for i in range(4):
+            out[i] = -x[i]
+
+    run = S.simulate_closed_loop({"rhs": rhs}, x0=[0.1, 0.1, 0, 0], ref=(), t_final=2.0, dt=0.1)
+    assert run["status"] == "diverged" and "non-finite" in run["reason"] and run["t_end"] <= 0.3
