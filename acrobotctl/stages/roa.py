@@ -448,6 +448,9 @@ def _claims(data: dict) -> list[Claim]:
 
     measured = "; ".join(f"{c}: " + ", ".join(f"{pct(rel[m][c])} ({m})" for m in rel) for c in names if c != "linear")
     measured = f"Measured relative to linear: {measured}."
+    if "nonlinear-listing" in names:
+        measured += (" attraction.m simulated approximate.m's controller as printed, which is 'nonlinear-listing' here; "
+                     "'nonlinear' is Section 5's text reading (all nonlinearities kept in L_f phi4, L_g phi4).")
     claims = []
     # The memo's three controllers decide; other variants (nonlinear-listing) are shown in 'computed'.
     memo_three = [c for c in ("schedule", "nonlinear") if c in names]
