@@ -60,7 +60,7 @@ from acrobotctl.artifacts import Claim, StageResult
 from acrobotctl.config import Params
 from acrobotctl.errors import ConfigError, StageError
 
-STAGE_VERSION = 1
+STAGE_VERSION = 2
 
 # attraction.m / the issue: fixed by the memo's procedure, not options.
 N_RAYS = 16
