@@ -520,8 +520,18 @@ def pole_check(params: Params, namespace: dict, gains: dict, x1: float) -> dict:
             "eigenvalues": [[float(e.real), float(e.imag)] for e in sorted(eig, key=lambda z: (z.real, z.imag))]}
 
 
+def _safe_pole_check(params: Params, namespace: dict, gains: dict, x1: float) -> dict:
+    """pole_check, with NaN results where the generated code hits a math error (a singular point)."""
+    try:
+        return pole_check(params, namespace, gains, x1)
+    except (ZeroDivisionError, OverflowError, ValueError):
+        return {"x1": x1, "offset": math.nan, "equilibrium_residual": math.nan, "charpoly": [math.nan] * 5,
+                "eigenvalues": [[math.nan, math.nan]] * 4}
+
+
 def _charpoly_error(found: list, wanted: list) -> float:
-    return max(abs(a - b) / max(1.0, abs(b)) for a, b in zip(found, wanted))
+    errs = [abs(a - b) / max(1.0, abs(b)) for a, b in zip(found, wanted)]
+    return math.inf if any(not math.isfinite(e) for e in errs) else max(errs)
 
 
 def _numeric(expr, params, variables):
@@ -630,7 +640,7 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
             raise StageError(f"synthesize: cannot generate code for controller '{name}': {exc}") from None
         ns = codegen.exec_source(source, functions=("output", "control", "rhs"))
         namespaces[name] = ns
-        checks[name] = [pole_check(params, ns, gains, x1) for x1 in CHECK_X1]
+        checks[name] = [_safe_pole_check(params, ns, gains, x1) for x1 in CHECK_X1]
         if name in CONTROLLERS:
             controllers[name] = {
                 "coordinates": design.coordinates,
