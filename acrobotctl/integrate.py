@@ -127,7 +127,12 @@ def jit_cache_dir() -> Path:
 def _write_module(text: str) -> Path:
     """The content-addressed module file for this text; written once (atomically), never rewritten,
     because numba's on-disk cache is keyed on the file's timestamp."""
-    digest = hashlib.sha256(text.encode()).hexdigest()[:24]
+    import numba
+
+    # The numba and Python versions are part of the name: two environments sharing the cache folder
+    # (a CI virtualenv beside a developer's) would otherwise overwrite each other's cache index.
+    tag = f"numba {numba.__version__} python {sys.version_info[:3]}\n"
+    digest = hashlib.sha256((tag + text).encode()).hexdigest()[:24]
     folder = jit_cache_dir()
     path = folder / f"acl_{digest}.py"
     if path.exists():
