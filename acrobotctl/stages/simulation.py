@@ -41,7 +41,7 @@ from acrobotctl.artifacts import Claim, StageResult, sha256_of
 from acrobotctl.config import Params
 from acrobotctl.errors import ConfigError, StageError
 
-STAGE_VERSION = 2
+STAGE_VERSION = 3
 
 CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 NONLINEAR = ("schedule", "nonlinear", "nonlinear-listing")
@@ -49,7 +49,7 @@ METHOD = "DOP853"
 RTOL = 1e-10
 ATOL = 1e-12
 GUARD = 3.0  # |theta1| or |theta2| at or beyond this: diverged (the listings' exit(3))
-MAX_STEPS = 200_000  # an adaptive step collapsing near a singular L_g phi4 counts as divergence
+MAX_STEPS = 50_000  # 25x the ~2000 steps of the longest memo run (80 s); beyond: the step size collapsed
 SETTLE_FRACTION = 0.02  # settling time: last time |x_i| exceeds 2 % of its largest excursion
 TRACKING_RATIO_MIN = 1.5  # "significantly better": linear RMS error at least 1.5 x the best nonlinear one
 FIELDS = ("x0", "amplitude", "omega", "offset", "t_final", "dt")
