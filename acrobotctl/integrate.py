@@ -276,36 +276,28 @@ class BatchIntegrator:
     def _run(self, x0s, ref, t0, t_final, rtol, atol, guard, sample_times, max_steps):
         if self.backend == "scipy":
             return self._run_scipy(x0s, ref, t0, t_final, rtol, atol, guard, sample_times, max_steps)
+        outs, tasks = self._tasks(x0s, ref, t0, t_final, rtol, atol, guard, sample_times, max_steps)
+        _execute(tasks)
+        x_final, status, t_end, n_acc, n_rej, samples = outs
+        return x_final, status, t_end, samples, n_acc, n_rej
+
+    def _tasks(self, x0s, ref, t0, t_final, rtol, atol, guard, sample_times, max_steps, n_sets=None):
+        """Output arrays and the kernel calls (one per interleaved row set) that fill them."""
         from acrobotctl.integrate_kernel import integrate_rows
 
         n = x0s.shape[0]
         m = sample_times.shape[0]
-        x_final = np.empty((n, 4))
-        status = np.empty(n, dtype=np.int64)
-        t_end = np.empty(n)
-        n_acc = np.empty(n, dtype=np.int64)
-        n_rej = np.empty(n, dtype=np.int64)
-        samples = np.empty((n, m, 4))
+        outs = (np.empty((n, 4)), np.empty(n, dtype=np.int64), np.empty(n), np.empty(n, dtype=np.int64),
+                np.empty(n, dtype=np.int64), np.empty((n, m, 4)))
         args = (self.module.rhs, x0s, ref, float(t0), float(t_final), float(rtol), float(atol), float(guard),
                 sample_times, int(max_steps))
-        outs = (x_final, status, t_end, n_acc, n_rej, samples)
-        workers = min(get_workers(), n)
-        if workers <= 1:
-            integrate_rows(*args, np.arange(n, dtype=np.int64), *outs)
-        else:
-            # Interleaved row sets (a contiguous block of early exits does not all land on one
-            # thread), several per thread, handed out as threads free up.
-            n_sets = min(n, 8 * workers)
-            futures = [_pool(workers).submit(integrate_rows, *args, np.arange(c, n, n_sets, dtype=np.int64), *outs)
-                       for c in range(n_sets)]
-            try:
-                for f in futures:
-                    f.result()
-            except BaseException:
-                for f in futures:  # Ctrl-C: drop the sets not started; running ones end within one set
-                    f.cancel()
-                raise
-        return x_final, status, t_end, samples, n_acc, n_rej
+        # Interleaved row sets (a contiguous block of early exits does not all land on one thread),
+        # several per thread, handed out as threads free up.
+        if n_sets is None:
+            n_sets = 8 * get_workers()
+        n_sets = max(1, min(n, n_sets))
+        tasks = [(integrate_rows, (*args, np.arange(c, n, n_sets, dtype=np.int64), *outs)) for c in range(n_sets)]
+        return outs, tasks
 
     def _run_scipy(self, x0s, ref, t0, t_final, rtol, atol, guard, sample_times, max_steps):
         n, m = x0s.shape[0], sample_times.shape[0]
@@ -318,10 +310,9 @@ class BatchIntegrator:
                 method="RK45", sample_times=sample_times, max_steps=max_steps)
         return x_final, status, t_end, samples, n_acc, n_rej
 
-    def integrate(self, x0s, *, ref: Sequence[float], t_final: float, t0: float = 0.0,
+    def _validate(self, x0s, *, ref: Sequence[float], t_final: float, t0: float = 0.0,
                   rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL, guard: float = DEFAULT_GUARD,
-                  sample_times: Sequence[float] = (), max_steps: int = DEFAULT_MAX_STEPS) -> BatchResult:
-        """Integrate every row of ``x0s`` (n, 4) from t0 to t_final with reference ``ref`` (7,)."""
+                  sample_times: Sequence[float] = (), max_steps: int = DEFAULT_MAX_STEPS):
         x0s = np.ascontiguousarray(np.atleast_2d(np.asarray(x0s, dtype=float)))
         if x0s.ndim != 2 or x0s.shape[1] != 4:
             raise ValueError(f"x0s must have shape (n, 4); got {x0s.shape}")
@@ -331,12 +322,69 @@ class BatchIntegrator:
             raise ValueError(f"t_final must be > t0; got t0={t0}, t_final={t_final}")
         if not (rtol > 0 and atol > 0):
             raise ValueError(f"rtol and atol must be positive; got rtol={rtol}, atol={atol}")
+        return x0s, ref, st, {"t0": t0, "t_final": t_final, "rtol": rtol, "atol": atol, "guard": guard,
+                              "max_steps": max_steps}
+
+    def integrate(self, x0s, *, ref: Sequence[float], t_final: float, t0: float = 0.0,
+                  rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL, guard: float = DEFAULT_GUARD,
+                  sample_times: Sequence[float] = (), max_steps: int = DEFAULT_MAX_STEPS) -> BatchResult:
+        """Integrate every row of ``x0s`` (n, 4) from t0 to t_final with reference ``ref`` (7,)."""
+        x0s, ref, st, o = self._validate(x0s, ref=ref, t_final=t_final, t0=t0, rtol=rtol, atol=atol, guard=guard,
+                                         sample_times=sample_times, max_steps=max_steps)
         self.compile()
         started = time.perf_counter()
-        x_final, status, t_end, samples, n_acc, n_rej = self._run(x0s, ref, t0, t_final, rtol, atol, guard, st,
-                                                                  max_steps)
+        x_final, status, t_end, samples, n_acc, n_rej = self._run(x0s, ref, o["t0"], o["t_final"], o["rtol"],
+                                                                  o["atol"], o["guard"], st, o["max_steps"])
         return BatchResult(x_final=x_final, status=status, t_end=t_end, samples=samples, sample_times=st,
                            n_accepted=n_acc, n_rejected=n_rej, seconds=time.perf_counter() - started)
+
+
+def _execute(tasks) -> None:
+    """Run kernel calls on the thread pool (inline when one thread or one task)."""
+    workers = min(get_workers(), len(tasks))
+    if workers <= 1:
+        for fn, args in tasks:
+            fn(*args)
+        return
+    futures = [_pool(get_workers()).submit(fn, *args) for fn, args in tasks]
+    try:
+        for f in futures:
+            f.result()
+    except BaseException:
+        for f in futures:  # Ctrl-C: drop the sets not started; running ones end within one set
+            f.cancel()
+        raise
+
+
+def integrate_many(jobs: Sequence[tuple["BatchIntegrator", object, dict]]) -> list[BatchResult]:
+    """Several closed loops' batches in one call: ``jobs`` = [(integrator, x0s, integrate kwargs), ...].
+
+    All their row sets share the thread pool at once (so 16 rays x 4 controllers keep both cores busy
+    with one wait); results are exactly those of separate ``integrate`` calls.
+    """
+    prepared, tasks = [], []
+    for integ, x0s, kwargs in jobs:
+        if integ.backend != "numba":
+            prepared.append(("done", integ.integrate(x0s, **kwargs)))
+            continue
+        x0s, ref, st, opts = integ._validate(x0s, **kwargs)
+        integ.compile()
+        outs, t = integ._tasks(x0s, ref, opts["t0"], opts["t_final"], opts["rtol"], opts["atol"], opts["guard"], st,
+                               opts["max_steps"], n_sets=max(1, 8 * get_workers() // max(1, len(jobs))))
+        prepared.append(("run", (outs, st)))
+        tasks.extend(t)
+    started = time.perf_counter()
+    _execute(tasks)
+    seconds = time.perf_counter() - started
+    results = []
+    for kind, item in prepared:
+        if kind == "done":
+            results.append(item)
+            continue
+        (x_final, status, t_end, n_acc, n_rej, samples), st = item
+        results.append(BatchResult(x_final=x_final, status=status, t_end=t_end, samples=samples, sample_times=st,
+                                   n_accepted=n_acc, n_rejected=n_rej, seconds=seconds))
+    return results
 
 
 _INTEGRATORS: dict[tuple, BatchIntegrator] = {}

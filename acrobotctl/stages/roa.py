@@ -284,19 +284,31 @@ class ClosedLoopRunner:
         self.n_trajectories = 0
         self.exit_counts: dict[str, int] = {}
 
-    def run(self, x0s: np.ndarray):
+    def _kwargs(self) -> dict:
+        return {"ref": self.ref, "t_final": HORIZON, "rtol": self.rtol, "atol": self.atol, "guard": GUARD}
+
+    def _account(self, res):
         from acrobotctl.integrate import STATUS_NAMES
 
-        res = self.integrator.integrate(x0s, ref=self.ref, t_final=HORIZON, rtol=self.rtol, atol=self.atol,
-                                        guard=GUARD)
-        self.n_trajectories += len(x0s)
+        self.n_trajectories += len(res.status)
         for code, count in zip(*np.unique(res.status, return_counts=True)):
             name = STATUS_NAMES[int(code)]
             self.exit_counts[name] = self.exit_counts.get(name, 0) + int(count)
         return classify(res.status, res.x_final), res
 
+    def run(self, x0s: np.ndarray):
+        return self._account(self.integrator.integrate(x0s, **self._kwargs()))
+
     def stable(self, x0s: np.ndarray) -> np.ndarray:
         return self.run(x0s)[0] == STATUS_CONVERGED
+
+
+def run_many(batches: Sequence[tuple[ClosedLoopRunner, np.ndarray]]) -> list[np.ndarray]:
+    """Classes of several closed loops' batches, integrated in one call (they share the threads)."""
+    from acrobotctl.integrate import integrate_many
+
+    results = integrate_many([(r.integrator, x0s, r._kwargs()) for r, x0s in batches])
+    return [r._account(res)[0] for (r, _), res in zip(batches, results)]
 
 
 def ray_radii(runners: dict[str, ClosedLoopRunner], *, n_rays: int = N_RAYS,
@@ -310,14 +322,19 @@ def ray_radii(runners: dict[str, ClosedLoopRunner], *, n_rays: int = N_RAYS,
     all_dirs = np.tile(dirs, (m, 1))
 
     def stable(scales, rows):
+        # One batch call per bisection level: every active ray of every controller.
         out = np.zeros(rows.size, dtype=bool)
+        batches, selections = [], []
         for ci, name in enumerate(names):
             sel = (rows // n_rays) == ci
             if not np.any(sel):
                 continue
             x0s = np.zeros((int(sel.sum()), 4))
             x0s[:, :2] = scales[sel, None] * all_dirs[rows[sel]]
-            out[sel] = runners[name].stable(x0s)
+            batches.append((runners[name], x0s))
+            selections.append(sel)
+        for sel, classes in zip(selections, run_many(batches)):
+            out[sel] = classes == STATUS_CONVERGED
         return out
 
     good, _ = bisect_rays(stable, m * n_rays,

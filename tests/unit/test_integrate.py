@@ -289,3 +289,18 @@ def test_scipy_backend_is_the_same_contract(synth):
     np.testing.assert_allclose(a.samples[done], b.samples[done], rtol=1e-9, atol=1e-9)
     with pytest.raises(ValueError, match="backend"):
         I.BatchIntegrator(src, backend="fortran")
+
+
+def test_integrate_many_equals_separate_calls(osc):
+    toy = I.batch_integrator(sup.TOY_SOURCE)
+    rng = np.random.default_rng(8)
+    xa, xb = rng.uniform(-0.8, 0.8, (10, 4)), rng.uniform(-0.8, 0.8, (7, 4))
+    ka = {"ref": sup.OSC_REF, "t_final": 5.0, "sample_times": [1.0]}
+    kb = {"ref": np.zeros(7), "t_final": 5.0, "sample_times": [1.0]}
+    many = I.integrate_many([(osc, xa, ka), (toy, xb, kb)])
+    for res, (integ, x0, kw) in zip(many, [(osc, xa, ka), (toy, xb, kb)]):
+        alone = integ.integrate(x0, **kw)
+        assert np.array_equal(res.status, alone.status) and np.array_equal(res.x_final, alone.x_final)
+        assert np.array_equal(res.samples, alone.samples, equal_nan=True)
+        assert np.array_equal(res.n_accepted, alone.n_accepted)
+    assert set(many[1].status.tolist()) == {I.STATUS_FINISHED, I.STATUS_GUARD}  # toy: both outcomes
