@@ -13,8 +13,8 @@ equilibrium x = 0 under each controller (reference y_d = 0):
 
   The first trial is scale = min = 0 (the equilibrium itself); then 0.5, 0.75 or 0.25, ...: 8
   trials per ray, and the answer is the largest multiple of 1/128 below the boundary (or 1 -
-  1/128 when the whole ray is stable: s = 1 itself is never tried). All 16 rays of a controller
-  advance one bisection level per batch call of the integrator.
+  1/128 when the whole ray is stable: s = 1 itself is never tried). All 16 rays of all the
+  controllers advance one bisection level per batch call of the integrator.
 
   The listing's Mathematica loop stops at 17 directions (i = 1..17, the 17th repeats the first to
   close the plotted polygon); we compute the 16 distinct ones.
@@ -313,8 +313,8 @@ def run_many(batches: Sequence[tuple[ClosedLoopRunner, np.ndarray]]) -> list[np.
 
 def ray_radii(runners: dict[str, ClosedLoopRunner], *, n_rays: int = N_RAYS,
               progress: Callable[[float], None] | None = None) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-    """The bisection of every ray for every controller; level by level, one batch per controller
-    per level. Returns (angles, directions, {controller: radius (n_rays,)})."""
+    """The bisection of every ray for every controller, level by level: one batch call (all
+    controllers' active rays) per level. Returns (angles, directions, {controller: radius (n_rays,)})."""
     angles, dirs = ray_directions(n_rays)
     names = list(runners)
     m = len(names)
