@@ -334,3 +334,30 @@ def test_the_printed_listing_by_does_not_stabilize(balanced, synth):
     ref = (0.0, 1.0, 0.0, *MEMO_GAINS.values())
     assert ns["control"](0.0, [0.0] * 4, ref) == pytest.approx(-1.0, abs=1e-12)
     assert np.max(np.linalg.eigvals(_jacobian(ns["rhs"], [0.0] * 4, ref)).real) > 0
+
+
+def test_any_hurwitz_poles_are_placed(synth):
+    """Property: the gains enter only through ref, so for random Hurwitz pole sets (real and conjugate pairs)
+    the closed-loop polynomial at x_e(0.5) is prod (s - p) for every balancing-coordinate controller."""
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    params, art = synth["balanced"]
+    namespaces = {n: C.load_closed_loop(art, n) for n in ("schedule", "nonlinear", "nonlinear-listing")}
+    x_e = _equilibrium(params, 0.5)
+    re = st.floats(min_value=-6.0, max_value=-0.5)
+
+    @settings(max_examples=15, deadline=None, derandomize=True)
+    @given(re, re, re, st.floats(min_value=0.0, max_value=3.0), st.booleans())
+    def check(a, b, c, imag, pair):
+        poles = [complex(a, imag), complex(a, -imag), complex(b), complex(c)] if pair else \
+            [complex(a), complex(b), complex(c), complex((a + b) / 2)]
+        opts = C.normalize_options({"poles": [[p.real, p.imag] for p in poles]})
+        g = C.gains_from_poles(opts["poles"])
+        wanted = np.real(np.poly(np.array(poles, dtype=complex)))
+        ref = (0.0, 1.0, 0.5, g["K1"], g["K2"], g["K3"], g["K4"])
+        for name, ns in namespaces.items():
+            found = np.real(np.poly(_jacobian(ns["rhs"], x_e, ref)))
+            np.testing.assert_allclose(found, wanted, rtol=CHARPOLY_RTOL, atol=1e-6, err_msg=name)
+
+    check()
