@@ -69,7 +69,7 @@ from acrobotctl.errors import ConfigError, StageError
 from acrobotctl.model import acrobot as ac
 from acrobotctl.model import codegen
 
-STAGE_VERSION = 3
+STAGE_VERSION = 4
 
 CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 DEFAULT_POLES = (-3.5, -3.5, -3.5, -3.5)  # Section 5: "We placed all poles ... at -3.5"
@@ -609,9 +609,17 @@ def _beta_fit_comparison(params: Params) -> dict:
     fit = a1 * grid + a3 * grid**3 + a5 * grid**5
     dexact = e * (e + d * np.cos(grid)) / (d * d + e * e + 2 * d * e * np.cos(grid))
     dfit = a1 + 3 * a3 * grid**2 + 5 * a5 * grid**4
+    # Sensitivity of the output function to beta': c2 = (a + b + 2c cos x1) / ((b + c cos x1) - beta' (a + b +
+    # 2c cos x1)) has a denominator that is a small difference, so a small slope error moves c2 a lot.
+    a, b, c = co["a"], co["b"], co["c"]
+
+    def c2(slope):
+        return (a + b + 2 * c) / ((b + c) - slope * (a + b + 2 * c))
+
     return {"range": list(BETA_FIT_RANGE), "max_abs_beta_minus_fit": float(np.max(np.abs(exact - fit))),
             "max_abs_dbeta_minus_dfit": float(np.max(np.abs(dexact - dfit))),
-            "slope_at_0_exact": e / (d + e), "slope_at_0_fit": a1, "fit": dict(MEMO_BETA_FIT)}
+            "slope_at_0_exact": e / (d + e), "slope_at_0_fit": a1, "fit": dict(MEMO_BETA_FIT),
+            "c2_at_0_exact": c2(e / (d + e)), "c2_at_0_fit": c2(a1)}
 
 
 # --------------------------------------------------------------------------- the stage
@@ -781,12 +789,13 @@ def _claims(params, designs, bs, h, checks, charpoly, gains, poles, namespaces) 
              "alpha5 = -0.0018839",
         computed=f"max |beta - fit| = {fit['max_abs_beta_minus_fit']:.3g} rad and max |beta' - fit'| = "
                  f"{fit['max_abs_dbeta_minus_dfit']:.3g} on |x1| <= pi/2 (exact slope at 0 {fit['slope_at_0_exact']:.6g}"
-                 f" vs fit {fit['slope_at_0_fit']:.6g})",
+                 f" vs fit {fit['slope_at_0_fit']:.6g}); the output coefficient c2(0) is {fit['c2_at_0_exact']:.6g} "
+                 f"with the exact beta' and {fit['c2_at_0_fit']:.6g} with the fit's",
         agrees=bool(fit["max_abs_beta_minus_fit"] < 1e-2), tolerance=1e-2, where="schedule.m, approximate.m; eq. (20)",
         note="Decision: the controllers use the exact beta = atan2(e sin x1, d + e cos x1) (eq. (20) on its valid "
              "branch) and its exact derivatives; the fit is not needed in generated code and would make the "
-             "controller inconsistent with h. The listings' fit is for the UCB parameters; for the balanced set "
-             "beta = x1/2 exactly.",
+             "controller inconsistent with h (c2 depends on beta' through a small difference). The listings' fit "
+             "is for the UCB parameters; for the balanced set beta = x1/2 exactly.",
         affects="schedule, nonlinear"))
 
     zeros = {n: _lg_zero_cached(_pkey(params), n) for n in CONTROLLERS[1:]}
