@@ -44,6 +44,17 @@ loop itself lives in :mod:`acrobotctl.integrate_kernel`, compiled once per machi
 specialised alternative (the whole integrator generated and compiled per closed loop, rhs
 inlined) ran the 101 x 101 grid no faster (0.39 vs 0.26 s linear, 3.29 vs 3.32 s nonlinear,
 same load) but cost ~4 s of compilation per controller instead of ~0.3-0.9 s.
+
+The compiled code uses numba's ``error_model="numpy"``: a division by zero or a math domain error
+in a control law gives inf/NaN (then the error control rejects the step) instead of raising; the
+scipy reference maps Python's ZeroDivisionError/ValueError/OverflowError to NaN the same way.
+
+Threads and batches
+-------------------
+:func:`set_workers` sets the thread count (default: the cores this process may use); it never
+changes a result. :func:`integrate_many` runs several closed loops' batches in one call.
+``BatchIntegrator(src, backend="scipy")`` is the same contract as a Python loop over scipy's RK45,
+used automatically when numba cannot be imported.
 """
 
 from __future__ import annotations
