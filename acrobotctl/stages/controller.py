@@ -69,7 +69,7 @@ from acrobotctl.errors import ConfigError, StageError
 from acrobotctl.model import acrobot as ac
 from acrobotctl.model import codegen
 
-STAGE_VERSION = 4
+STAGE_VERSION = 5
 
 CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 DEFAULT_POLES = (-3.5, -3.5, -3.5, -3.5)  # Section 5: "We placed all poles ... at -3.5"
@@ -408,7 +408,7 @@ def _source_cached(key: tuple, name: str) -> str:
 
 
 def closed_loop_module_source(params: Params, design: ControllerDesign, h) -> str:
-    """The generated module text: control(t, x, ref), output(x), rhs(t, x, ref, out)."""
+    """The generated module text: control(t, x, ref), output(x), rhs(t, x, ref, out), coordinates(x)."""
     h_sym = _abstract_to_symbols(h)
     exprs = [_abstract_to_symbols(e) for e in (*design.phi, design.Lf_phi4, design.Lg_phi4)]
     order = _beta_order([h, *design.phi, design.Lf_phi4, design.Lg_phi4])
@@ -455,6 +455,13 @@ def closed_loop_module_source(params: Params, design: ControllerDesign, h) -> st
         "    return (v - Lf_phi4)/Lg_phi4",
         "",
         "",
+        "def coordinates(x):",
+        '    """(phi1, phi2, phi3, phi4, L_f phi4, L_g phi4) at x: the xi of this controller and the terms of (17)."""',
+        *_balancing_prologue(params, order),
+        *codegen.assignment_lines(list(zip(names, exprs)), inputs=bound, prefix="_c"),
+        "    return phi1, phi2, phi3, phi4, Lf_phi4, Lg_phi4",
+        "",
+        "",
         "def rhs(t, x, ref, out):",
         '    """Closed-loop x\' = f(x) + g(x) u(t, x) (original coordinates) written into out[0..3]."""',
         "    tau = control(t, x, ref)",
@@ -479,7 +486,7 @@ def load_closed_loop(synth_artifact: dict, controller: str, *, jit: bool = False
     With ``jit=True`` the three functions are numba.njit-compiled (lazily, at first call).
     """
     return codegen.exec_source(closed_loop_source(synth_artifact, controller), jit=jit,
-                               functions=("output", "control", "rhs"))
+                               functions=("output", "control", "rhs", "coordinates"))
 
 
 # --------------------------------------------------------------------------- numerical checks

@@ -41,7 +41,7 @@ from acrobotctl.artifacts import Claim, StageResult, sha256_of
 from acrobotctl.config import Params
 from acrobotctl.errors import ConfigError, StageError
 
-STAGE_VERSION = 3
+STAGE_VERSION = 5
 
 CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 NONLINEAR = ("schedule", "nonlinear", "nonlinear-listing")
@@ -327,6 +327,13 @@ def settling_time(t, z, fraction: float = SETTLE_FRACTION) -> float:
     return float(t[min(i + 1, len(t) - 1)])
 
 
+def _lg_at(ns: dict, x) -> float:
+    try:
+        return float(ns["coordinates"](list(x))[5])
+    except (KeyError, ZeroDivisionError, OverflowError, ValueError, TypeError):
+        return math.nan
+
+
 def run_controller(params: Params, synth: dict, controller: str, options: dict) -> dict:
     """One controller's closed-loop run with its time series and metrics."""
     from acrobotctl.model.acrobot import to_balancing_numeric
@@ -343,6 +350,7 @@ def run_controller(params: Params, synth: dict, controller: str, options: dict) 
     y = np.array([ns["output"](c) for c in cols])
     y_d = reference(t, options["amplitude"], options["omega"], options["offset"])
     xb = to_balancing_numeric(params)(x)
+    lg = np.array([ns["coordinates"](c)[5] for c in cols]) if "coordinates" in ns else np.full(len(cols), np.nan)
     e = y - y_d
     return {
         "status": run["status"], "t_end": run["t_end"], "x_end": run["x_end"], "reason": run["reason"],
@@ -352,6 +360,8 @@ def run_controller(params: Params, synth: dict, controller: str, options: dict) 
                           "x2": settling_time(t, xb[1]) if run["status"] == "ok" else math.nan},
         "integral_square_state": float(np.trapezoid(xb[0] ** 2 + xb[1] ** 2, t)) if run["status"] == "ok" else math.nan,
         "max_abs_u": float(np.max(np.abs(u))) if u.size else math.nan,
+        "min_abs_Lg_phi4": float(np.min(np.abs(lg))) if lg.size else math.nan,
+        "Lg_phi4_end": _lg_at(ns, run["x_end"]),
         "n_steps": run["n_steps"], "n_rhs": run["n_rhs"],
     }
 
@@ -421,8 +431,9 @@ def _claims(params: Params, options: dict, runs: dict) -> list[Claim]:
             tolerance="linear's 2 % settling times of x1 and x2 both longer than those of every nonlinear "
                       "controller that converged",
             note="settling time = last time |x_i| exceeds 2 % of its largest excursion (balancing coordinates)"
-                 + (f". Diverged (contradicting 'similar for all three'): {', '.join(diverged)}; see their 'reason'."
-                    if diverged else "")))
+                 + (". Diverged (contradicting 'similar for all three'): " + ", ".join(
+                     f"{n} at t = {runs[n]['t_end']:.3g} s ({runs[n]['reason']}; L_g phi4 there = "
+                     f"{_fmt(runs[n]['Lg_phi4_end'])})" for n in diverged) if diverged else "")))
     if scen.startswith("tracking") and have_lin and nl:
         lin = runs["linear"]["metrics"]["rms_error"]
         rms = {n: runs[n]["metrics"]["rms_error"] for n in nl}

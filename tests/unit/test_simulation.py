@@ -78,6 +78,8 @@ def test_a_diverged_run_is_recorded_not_raised(sims):
     assert run["status"] == "diverged"
     assert 0 < run["t_end"] < 5 and len(run["x_end"]) == 4 and run["reason"]
     assert run["metrics"]["rms_error"] is None and run["metrics"]["max_error"] is None
+    # It ran into the singular surface of the law (17): L_g phi4 has fallen from -10 to ~0.
+    assert abs(run["Lg_phi4_end"]) < 1e-3 and run["min_abs_Lg_phi4"] < 2.0
     assert len(run["t"]) == len(run["x"][0]) == len(run["u"]) and run["t"][-1] <= run["t_end"] + 1e-12
     json.dumps(arts["stability"], allow_nan=False)
 
