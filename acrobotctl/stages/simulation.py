@@ -41,7 +41,7 @@ from acrobotctl.artifacts import Claim, StageResult, sha256_of
 from acrobotctl.config import Params
 from acrobotctl.errors import ConfigError, StageError
 
-STAGE_VERSION = 5
+STAGE_VERSION = 6
 
 CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 NONLINEAR = ("schedule", "nonlinear", "nonlinear-listing")
@@ -427,7 +427,7 @@ def _claims(params: Params, options: dict, runs: dict) -> list[Claim]:
             id="simulate.stability.linear_slower",
             memo="regulation from theta1 = 0, theta2 = 0.2: performance similar for all three controllers, the "
                  "linear system converges somewhat more slowly (Fig. 9)",
-            computed=desc, agrees=bool(slower), where="Section 5.1, Fig. 9 (stability.m)",
+            computed=desc, agrees=bool(slower), where="Section 5.1, Fig. 9 (stability.m; the memo shows the balanced parameters)",
             tolerance="linear's 2 % settling times of x1 and x2 both longer than those of every nonlinear "
                       "controller that converged",
             note="settling time = last time |x_i| exceeds 2 % of its largest excursion (balancing coordinates)"
@@ -451,7 +451,7 @@ def _claims(params: Params, options: dict, runs: dict) -> list[Claim]:
                 memo="the nonlinear controllers had significantly better output tracking capability (Fig. 11)",
                 computed=desc, agrees=bool(math.isfinite(ratio) and ratio >= TRACKING_RATIO_MIN),
                 tolerance=f"linear RMS / best nonlinear RMS >= {TRACKING_RATIO_MIN}",
-                where="Section 5.2, Fig. 11 (tracking.m)"))
+                where="Section 5.2, Fig. 11 (tracking.m; the memo shows the balanced parameters)"))
         elif scen == "tracking-fast":
             claims.append(Claim(
                 id="simulate.tracking_fast.improvement_unclear",
