@@ -116,11 +116,12 @@ def scenario_options(params: Params, scenario: str | None = None, *, controllers
         base = params.scenarios[scenario].canonical()
         fields = {k: base[k] for k in FIELDS}
     else:
-        missing = [k for k in FIELDS if k not in overrides]
-        if missing:
-            raise ConfigError("simulate: give --scenario NAME or all of --x0, --amplitude, --omega, --offset, "
-                              f"--t-final, --dt (missing: {', '.join('--' + m.replace('_', '-') for m in missing)})")
-        fields = {}
+        if "x0" not in overrides:
+            raise ConfigError("simulate: give --scenario NAME, or at least --x0 theta1,theta2,theta1dot,theta2dot "
+                              "(--amplitude, --omega, --offset, --t-final, --dt default to 0, 1, 0, 10, 0.02)")
+        from acrobotctl.config import SCENARIO_DEFAULTS
+
+        fields = {k: SCENARIO_DEFAULTS[k] for k in FIELDS}
     opts = {**fields, **overrides, "controllers": controllers}
     if poles is not None:
         opts["poles"] = poles

@@ -70,7 +70,7 @@ def test_simulate_explicit_run_and_diverged_status(cli):
     (["--scenario", "tracking", "--dt", "-0.1"], "--dt: must be positive"),
     (["--scenario", "tracking", "--omega", "nan"], "finite"),
     (["--scenario", "tracking", "--csv"], "--csv prints one controller"),
-    (["--x0", "0,0.2,0,0"], "missing"),
+    (["--amplitude", "1"], "at least --x0"),
     (["--scenario", "tracking", "--poles", "-1,-2,3,-4"], "left half plane"),
 ])
 def test_simulate_bad_input_is_one_line_exit_2(cli, args, words):

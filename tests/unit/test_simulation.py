@@ -138,8 +138,12 @@ def test_scenario_options_and_names(balanced):
     assert S.artifact_name(custom).startswith("simulate-custom-")
     with pytest.raises(ConfigError, match="unknown scenario 'nope'"):
         S.scenario_options(balanced, "nope")
-    with pytest.raises(ConfigError, match="missing"):
-        S.scenario_options(balanced, None, x0=[0, 0, 0, 0])
+    with pytest.raises(ConfigError, match="at least --x0"):
+        S.scenario_options(balanced, None)
+    # Without a scenario, everything but x0 takes the documented defaults (config.SCENARIO_DEFAULTS).
+    defaulted = S.scenario_options(balanced, None, x0=[0, 0, 0, 0])
+    assert (defaulted["amplitude"], defaulted["omega"], defaulted["offset"], defaulted["t_final"], defaulted["dt"]) \
+        == (0.0, 1.0, 0.0, 10.0, 0.02)
     with pytest.raises(ConfigError, match="unknown controller"):
         S.scenario_options(balanced, "tracking", controllers="pid")
     with pytest.raises(ConfigError, match="positive"):
