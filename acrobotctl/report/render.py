@@ -23,14 +23,17 @@ from typing import Any
 
 def template_dirs() -> list[Path]:
     """Installed package data (acrobotctl/templates), then a checkout's templates/."""
-    dirs = []
+    package = Path(__file__).resolve().parent.parent
+    # A regular install puts the templates in acrobotctl/templates (a namespace package, whose
+    # importlib.resources path is not a plain folder); an editable one maps that name to the checkout.
+    dirs = [package / "templates"]
     try:
         from importlib.resources import files
 
         dirs.append(Path(str(files("acrobotctl.templates"))))
-    except (ModuleNotFoundError, TypeError):
+    except (ModuleNotFoundError, TypeError, ValueError):
         pass
-    dirs.append(Path(__file__).resolve().parent.parent.parent / "templates")
+    dirs.append(package.parent / "templates")
     return [d for d in dirs if (d / "report.html.j2").is_file()]
 
 
