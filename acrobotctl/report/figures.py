@@ -106,6 +106,11 @@ def break_jumps(x: np.ndarray, y: np.ndarray, limit: float = np.pi) -> tuple[np.
     return np.insert(x, jumps + 1, np.nan), np.insert(y, jumps + 1, np.nan)
 
 
+def plain(text: str) -> str:
+    """A user string (a parameter file's name) as literal matplotlib text: '$' would start mathtext."""
+    return str(text).replace("$", r"\$")
+
+
 def outside_legend(fig: Figure, ax) -> None:
     """One legend above the panels, in one row where it fits, so it never covers a curve."""
     handles, labels = ax.get_legend_handles_labels()
@@ -181,7 +186,7 @@ def fig_acrobot(params) -> Figure:
     ax.set_ylim(-0.25 * reach, 1.08 * reach)
     ax.set_xlabel("horizontal position [m]")
     ax.set_ylabel("height above the bar [m]")
-    ax.set_title(f"'{params.name}' to scale, drawn at θ1 = {th1:g} rad, θ2 = {th2:g} rad")
+    ax.set_title(f"'{plain(params.name)}' to scale, drawn at θ1 = {th1:g} rad, θ2 = {th2:g} rad")
     return fig
 
 
@@ -220,7 +225,7 @@ def fig_poses(params, equilibrium: dict, n: int = 7) -> Figure:
     ax.set_xticks([])
     ax.set_ylabel("height [m]")
     ax.grid(False)
-    ax.set_title(f"'{params.name}': equilibrium poses (angles in rad)")
+    ax.set_title(f"'{plain(params.name)}': equilibrium poses (angles in rad)")
     return fig
 
 
@@ -249,7 +254,7 @@ def fig_equilibria(sets: list[tuple[Any, dict]]) -> Figure:
         pi_ticks(ax, "x")
         pi_ticks(ax, "y")
         ax.set_xlabel("θ1 [rad]")
-        ax.set_title(f"{params.name} (d = {d:g} N m, e = {e:g} N m)")
+        ax.set_title(f"{plain(params.name)} (d = {d:g} N m, e = {e:g} N m)")
     axes[0, 0].set_ylabel("θ2 [rad]")
     handles, labels = [], []
     for ax in axes[0]:
@@ -275,7 +280,7 @@ def fig_ctrb_det(sets: list[tuple[Any, dict]]) -> Figure:
         ax.set_xlim(-np.pi, np.pi)
         pi_ticks(ax, "x")
         ax.set_xlabel("θ2 [rad]")
-        ax.set_title(params.name)
+        ax.set_title(plain(params.name))
     axes[0, 0].set_ylabel("det C  [kg⁻⁴ m⁻⁸ s⁻⁴]")
     return fig
 

@@ -94,3 +94,11 @@ def test_svg_bytes_are_stable(tmp_path, balanced):
     assert a.read_bytes() == b.read_bytes()
     text = a.read_text(encoding="utf-8")
     assert "<dc:date>" not in text and 'width="468pt"' in text  # 6.5 in: every figure the same width
+
+
+def test_a_dollar_in_a_parameter_set_name_is_literal_text(tmp_path, balanced):
+    import dataclasses
+
+    odd = dataclasses.replace(balanced, name="cost $5 ^_^ {x}")
+    F.save_svg(F.fig_acrobot(odd), tmp_path / "odd.svg")  # mathtext would raise on an unbalanced '$'
+    assert F.plain("a$b") == "a\\$b"
