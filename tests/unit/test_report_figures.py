@@ -99,6 +99,6 @@ def test_svg_bytes_are_stable(tmp_path, balanced):
 def test_a_dollar_in_a_parameter_set_name_is_literal_text(tmp_path, balanced):
     import dataclasses
 
-    odd = dataclasses.replace(balanced, name="cost $5 ^_^ {x}")
+    odd = dataclasses.replace(balanced, name="x$^$y")  # as mathtext: a parse error (superscript of nothing)
     F.save_svg(F.fig_acrobot(odd), tmp_path / "odd.svg")  # mathtext would raise on an unbalanced '$'
     assert F.plain("a$b") == "a\\$b"
