@@ -75,6 +75,21 @@ def test_pdf_has_text_with_every_table_title(built):
         assert " ".join(title.split()) in text, f"table title not in the PDF text: {title!r}"
 
 
+def test_pdf_links_are_internal_only(built):
+    """No link annotation points into the (temporary, then deleted) build folder: the PDF's bytes must not
+    depend on where it was built."""
+    from pypdf import PdfReader
+
+    _, out = built
+    uris = []
+    for page in PdfReader(str(out / "report.pdf")).pages:
+        for annot in page.get("/Annots") or []:
+            action = annot.get_object().get("/A")
+            if action is not None and "/URI" in action:
+                uris.append(str(action["/URI"]))
+    assert uris == []
+
+
 def test_csv_files_are_well_formed(built):
     _, out = built
     for f in (out / "tables").glob("*.csv"):
