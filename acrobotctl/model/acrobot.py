@@ -6,14 +6,17 @@ Conventions (fixed here, used everywhere)
 
              o  tip, point mass m2
             /
-       l2  /   theta2: angle of link 2 relative to link 1 (counter-clockwise +)
+       l2  /   theta2: angle of link 2 relative to link 1 (+ toward +x)
           /
          o  hip, point mass m1, actuated: torque tau acts between the links
          |
-     l1  |    theta1: angle of link 1 from the UPRIGHT vertical (counter-clockwise +)
+     l1  |    theta1: angle of link 1 from the UPRIGHT vertical (+ toward +x)
          |
     =====o=====  bar (passive joint)
 
+* Positive angles turn from the vertical toward +x (p1 = l1 (sin th1, cos th1)):
+  clockwise in a drawing with x to the right and y up. The dynamics do not depend
+  on the sense chosen, only on its being the same for both joints.
 * State ``x = (theta1, theta2, theta1dot, theta2dot)`` [rad, rad, rad/s, rad/s];
   input ``u = tau`` [N m]; SI units throughout. theta1 = theta2 = 0 is straight up.
 * Point masses at the link ends, no link inertia, no friction (the memo's

@@ -314,8 +314,7 @@ def plan_sections(params: Params, get: Callable[..., Outcome], get_other: Callab
         "acts between the links. Positions: p1 = l1 (sin θ1, cos θ1), p2 = p1 + l2 (sin(θ1+θ2), cos(θ1+θ2)).",
         "The memo's Fig. 1 is a sketch of a gymnast; this is a to-scale drawing of the point-mass model "
         "(masses drawn with areas proportional to m1, m2). With x to the right, as drawn, positive angles turn "
-        "clockwise (acrobotctl/model/acrobot.py calls them counter-clockwise, i.e. seen from behind; the "
-        "dynamics are the same either way)."), [], lambda: F.fig_acrobot(params), out_dir))
+        "clockwise (the convention fixed in acrobotctl/model/acrobot.py; the dynamics are the same either way)."), [], lambda: F.fig_acrobot(params), out_dir))
     sections.append(s)
 
     s = Section("equilibrium", "Equilibrium set", "Section 2, Figs. 2 and 4")
