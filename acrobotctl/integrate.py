@@ -418,6 +418,25 @@ def python_closed_loop(closed_loop_source: str) -> dict[str, Callable]:
     return {k: namespace[k] for k in ("control", "output", "rhs")}
 
 
+def scipy_fun(rhs: Callable, ref) -> Callable:
+    """fun(t, x) -> x' for scipy from a generated rhs(t, x, ref, out).
+
+    Python raises where compiled code (error_model="numpy") gives inf/NaN; returning NaN keeps the
+    same semantics (the run is classified diverged, not a crash).
+    """
+    ref_arr = np.asarray(ref, dtype=float)
+    out = np.empty(4)
+
+    def fun(t, x):
+        try:
+            rhs(t, x, ref_arr, out)
+        except (ZeroDivisionError, ValueError, OverflowError):
+            return np.full(4, np.nan)
+        return out.copy()
+
+    return fun
+
+
 def solve_ivp_trajectory(rhs: Callable, x0, *, ref, t_final: float, t0: float = 0.0, rtol: float = DEFAULT_RTOL,
                          atol: float = DEFAULT_ATOL, guard: float = DEFAULT_GUARD, method: str = "RK45",
                          sample_times: Sequence[float] = ()):
@@ -436,16 +455,7 @@ def _scipy_trajectory(rhs, x0, *, ref, t_final, t0, rtol, atol, guard, method, s
     from scipy.integrate import DOP853, RK45
 
     solver_cls = {"RK45": RK45, "DOP853": DOP853}[method]
-    ref_arr = np.asarray(ref, dtype=float)
-    out = np.empty(4)
-
-    def fun(t, x):
-        # Python raises where compiled code (error_model="numpy") gives inf/NaN: same semantics.
-        try:
-            rhs(t, x, ref_arr, out)
-        except (ZeroDivisionError, ValueError, OverflowError):
-            return np.full(4, np.nan)
-        return out.copy()
+    fun = scipy_fun(rhs, ref)
 
     x0 = np.asarray(x0, dtype=float)
     st = np.sort(np.asarray(sample_times, dtype=float).ravel())

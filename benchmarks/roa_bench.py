@@ -59,15 +59,9 @@ def solve_ivp_loop(rhs, x0s: np.ndarray, ref, rtol: float, atol: float):
     """The loop a user would write: solve_ivp per initial condition, terminal events at the guard."""
     from scipy.integrate import solve_ivp
 
-    ref = np.asarray(ref, dtype=float)
-    out = np.empty(4)
+    from acrobotctl.integrate import scipy_fun
 
-    def fun(t, x):
-        try:
-            rhs(t, x, ref, out)
-        except (ZeroDivisionError, ValueError, OverflowError):
-            return np.full(4, np.nan)
-        return out.copy()
+    fun = scipy_fun(rhs, ref)
 
     def hit1(t, x):
         return roa.GUARD - abs(x[0])
