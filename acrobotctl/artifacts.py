@@ -6,7 +6,8 @@ An artifact is a JSON object with three parts:
   and ``content_sha256`` (the hash of everything but ``meta``, so a file edited or
   damaged after it was written is detected);
 * ``claims``: a list of :class:`Claim`, each comparing a result the memo prints with
-  what the stage computed;
+  what the stage computed (``kind = "memo"``), or recording an internal consistency or
+  design check (``kind = "check"``);
 * the stage's own keys (documented in docs/ARTIFACTS.md; they are interface).
 
 Encoding rules (also used for hashing): numpy arrays become nested lists of
@@ -22,15 +23,27 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 
+CLAIM_KINDS = ("memo", "check")
+
+
 @dataclass(frozen=True)
 class Claim:
-    """One printed result of the memo beside what we computed.
+    """One printed result of the memo beside what we computed, or one internal check.
 
     id : str          stable identifier, e.g. ``"controllability.A_upright"``
-    memo : Any        what the memo prints (value or statement), with its place (``where``)
+    memo : Any        what the memo prints (value or statement), with its place (``where``);
+                      for a check, what is expected
     computed : Any    what this stage found
     agrees : bool     within ``tolerance`` (or, for statements, by the stated test)
     note : str        when they disagree: which is right and why (the derivation)
+    kind : str        ``"memo"``: a result the memo prints or states, judged against our
+                      computation (only these count as reproduced or errata);
+                      ``"check"``: an internal consistency or design check
+    basis : tuple     paths into the artifact's data (``"a.b.0.c"``, list indices as
+                      integers) of the numbers the verdict is judged from. Each stage's
+                      ``judge(params, options, data)`` re-derives every verdict from the
+                      data alone; the claims registry test perturbs the values at these
+                      paths and requires the verdict of every memo claim to flip.
     """
 
     id: str
@@ -41,6 +54,17 @@ class Claim:
     where: str = ""
     tolerance: Any = None
     affects: str = ""
+    kind: str = "memo"
+    basis: tuple = ()
+
+    def __post_init__(self):
+        object.__setattr__(self, "basis", tuple(self.basis))
+        if self.kind not in CLAIM_KINDS:
+            raise ValueError(f"claim {self.id}: kind must be one of {CLAIM_KINDS}, not {self.kind!r}")
+        if type(self.agrees).__name__ == "bool_":  # numpy's bool
+            object.__setattr__(self, "agrees", bool(self.agrees))
+        if not isinstance(self.agrees, bool):
+            raise TypeError(f"claim {self.id}: agrees must be a bool (got {type(self.agrees).__name__})")
 
     def to_dict(self) -> dict:
         return to_jsonable(asdict(self))
@@ -93,3 +117,22 @@ def sha256_of(obj: Any) -> str:
 def content_hash(artifact: dict) -> str:
     """Hash of an artifact without its meta block."""
     return sha256_of({k: v for k, v in artifact.items() if k != "meta"})
+
+
+def _path_parts(path: str) -> list:
+    return [int(p) if p.lstrip("-").isdigit() else p for p in path.split(".")] if path else []
+
+
+def get_path(data: Any, path: str) -> Any:
+    """The value at a dotted path (``"controllers.linear.metrics.rms_error"``; list indices as integers)."""
+    for part in _path_parts(path):
+        data = data[part]
+    return data
+
+
+def set_path(data: Any, path: str, value: Any) -> None:
+    """Set the value at a dotted path in place (the parent must exist)."""
+    parts = _path_parts(path)
+    for part in parts[:-1]:
+        data = data[part]
+    data[parts[-1]] = value
