@@ -20,25 +20,32 @@ L_f phi4, L_g phi4 are approximated:
     phi1 = h, phi_i = L_f phi_(i-1), each truncated to first order in (x2, x3, x4)
     and exact in x1; the same truncation for L_g phi4 (the listing's ``ay``) and
     L_f phi4 (``by``).
-``nonlinear`` (Section 5's text for approximate.m)
-    phi_i drop the terms of second and higher order in the velocities (x3, x4);
-    terms such as x3 sin x2 (and x2 x3) are kept; L_f phi4 and L_g phi4 are exact.
-    For this reading the input DOES appear before phi4: L_g phi2 = c2'(x1) x2 g3(x1)
-    is first order in x2, not zero, so the construction of Section 4.4 needs the
-    trimmed drift f_bar = f + g u_e(x1) (u_e(x1) = -e sin(x1 - beta(x1)), the input
-    holding x_e(x1)): phi3 = trunc(L_fbar phi2). With the untrimmed f the term
-    u_e(x1) c2'(x1) g3(x1) x2, which is FIRST order, would be lost and the poles
-    would move away from the requested ones off the upright point (measured in the
-    claims). The law (17) is then applied with u = u_e + v, which is the same as
-    using L_f phi4 and u directly (L_fbar phi4 + L_g phi4 v = L_f phi4 + L_g phi4 u).
+``nonlinear`` (approximate.m, read together with Section 5's text)
+    phi1 = h, phi_i = horule(L_f phi_(i-1)), i = 2..4 (approximate.m's
+    ``horule = {y2 y3 -> 0, y2 y4 -> 0, y3 y4 -> 0, y2^2 -> 0, y3^2 -> 0, y4^2 -> 0}``
+    after ``Expand``: it kills the bare polynomial monomials of degree >= 2 in
+    (x2, x3, x4), including x2 x3; ``sin x2`` is not the symbol x2, so a term such as
+    x3 sin x2 survives -- exactly the text's example, "terms of the form x3 sin x2 are
+    not thrown away"); L_f phi4 and L_g phi4 EXACT, as the text says ("*all*
+    nonlinearities are kept in the calculations of L_f phi_n and L_g phi_n").
+    The listing applies horule to ``ay`` and ``by`` as well; that is the only point
+    where text and listing disagree, and the reading that agrees with both is this one.
+    The untrimmed drift f is used, as the listing does: with horule the input never
+    appears before phi4 (L_g phi2 = g3(x1) + c2(x1) g4(x1) = 0 exactly, because g in
+    balancing coordinates depends on x1 only and c solves (14)), which is the special
+    case at the end of Section 4.4.
 ``nonlinear-listing`` (approximate.m as printed, with ``by`` corrected)
-    The listing's ``horule`` kills the monomials y2 y3, y2 y4, y3 y4, y2^2, y3^2,
-    y4^2 after Expand (so every polynomial term of degree >= 2 in (x2, x3, x4);
-    x2 inside sin/cos is not a monomial and survives) in phi2..phi4 AND in ay and
-    by; and it computes ``by = LieD[gy, phi4]``, i.e. L_g phi4 a second time, which
-    cannot be right (then u = v/ay - 1, no drift compensation at all); we use
-    L_f phi4. With horule the input never appears in L_g phi_i, i < 4 (checked),
-    so the untrimmed f is enough, as the end of Section 4.4 says.
+    The same phi1..phi4; horule applied to ``ay`` = L_g phi4 and ``by`` = L_f phi4 too.
+    The listing computes ``by = LieD[gy, phi4]``, i.e. L_g phi4 a second time, which
+    cannot be right (then u = v/ay - 1, no drift compensation at all); we use L_f phi4.
+
+A reading rejected: dropping only the terms of order >= 2 in the velocities (x3, x4)
+and keeping x2 x3 (a literal reading of "throws away higher order terms in the system
+velocities"). It contradicts the listing's horule (which kills y2 y3) and makes the
+input appear in phi3 (L_g phi2 = c2'(x1) x2 g3(x1) != 0), so the untrimmed drift of the
+listing would lose a first-order term; it also puts a zero of L_g phi4 within
+|x2| ~ 0.1 of the manifold, where the law (17) is singular, and Fig. 9's run from
+theta2 = 0.2 diverges at t ~ 0.45 s under it, while the memo shows it converging.
 
 Beta: we use the exact centre-of-mass angle beta(x1) = atan2(e sin x1, d + e cos x1)
 and its derivatives, not the listings' quintic fit (alpha1 = 0.4397, alpha3 =
@@ -63,13 +70,13 @@ from functools import lru_cache
 import numpy as np
 import sympy as sp
 
-from acrobotctl.artifacts import Claim, StageResult
+from acrobotctl.artifacts import Claim, StageResult, to_jsonable
 from acrobotctl.config import Params
 from acrobotctl.errors import ConfigError, StageError
 from acrobotctl.model import acrobot as ac
 from acrobotctl.model import codegen
 
-STAGE_VERSION = 5
+STAGE_VERSION = 6
 
 CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 DEFAULT_POLES = (-3.5, -3.5, -3.5, -3.5)  # Section 5: "We placed all poles ... at -3.5"
@@ -78,6 +85,7 @@ LG_MIN = 1e-9  # |L_g phi4| below this: the law (17) is undefined; rhs returns N
 CHECK_X1 = (0.0, 0.5, 1.0)  # equilibria x_e(x1) at which the closed-loop poles are measured
 POLE_TOL = 1e-5  # relative error of characteristic-polynomial coefficients (central differences, h = 1e-6)
 ZERO_TOL = 1e-10  # "the input never appears": max |L_g phi_i| over the sample box, i < 4
+MANIFOLD_X1 = (-3.0, 3.0, 601)  # x1 samples of E for L_g phi4 != 0 (controllability is lost at x1 = +-pi)
 
 # The listings' quintic fit of beta (schedule.m / approximate.m, UCB acrobot).
 MEMO_BETA_FIT = {"alpha1": 0.4397, "alpha3": 0.00108799, "alpha5": -0.0018839}
@@ -215,18 +223,8 @@ def horule(expr):
     return truncate_first_order(e, (ac.x2, ac.x3, ac.x4)).xreplace({masked: ac.x2})
 
 
-def truncate_velocities(expr):
-    """Drop terms of order >= 2 in the velocities (x3, x4); exact in x1, x2."""
-    return truncate_first_order(expr, (ac.x3, ac.x4))
-
-
 def _lie(expr, field, x=BAL):
     return sum(sp.diff(expr, xi) * fi for xi, fi in zip(x, field) if fi != 0)
-
-
-def equilibrium_input(params: Params) -> sp.Expr:
-    """u_e(x1) = -e sin(x1 - beta(x1)): the trim at x_e(x1) = (x1, 0, 0, 0) (theta1 = -beta, theta2 = x1)."""
-    return ac.trim(params, -ac.beta(ac.x1), ac.x1)
 
 
 def derive_schedule(f, g, h) -> ControllerDesign:
@@ -242,27 +240,29 @@ def derive_schedule(f, g, h) -> ControllerDesign:
         reading="schedule.m: reduce = Series to first order in y2, then horule")
 
 
-def derive_nonlinear(f, g, h, u_e, *, trimmed: bool = True) -> ControllerDesign:
-    drift = f + g * u_e if trimmed else f
-    phi = [h]
-    for _ in range(3):
-        phi.append(truncate_velocities(_lie(phi[-1], drift)))
-    return ControllerDesign(
-        name="nonlinear" if trimmed else "nonlinear-untrimmed", coordinates="balancing", phi=tuple(phi),
-        Lf_phi4=_lie(phi[3], f), Lg_phi4=_lie(phi[3], g),
-        drops="phi2..phi4 drop the terms of order >= 2 in the velocities (x3, x4) (terms such as x3 sin x2 "
-              "and x2 x3 are kept), computed with the trimmed drift f + g u_e(x1) because L_g phi2 = "
-              "c2'(x1) x2 g3(x1) is not zero; L_f phi4 and L_g phi4 exact (nothing dropped)"
-              if trimmed else "as 'nonlinear' but with the untrimmed drift f (diagnostic only)",
-        reading="Section 5's text for approximate.m")
-
-
-def derive_nonlinear_listing(f, g, h) -> ControllerDesign:
+def horule_coordinates(f, h) -> tuple:
+    """approximate.m's phi1 = h, phi_i = horule(L_f phi_(i-1)) (shared by both readings of approximate.m)."""
     phi = [h]
     for _ in range(3):
         phi.append(horule(_lie(phi[-1], f)))
+    return tuple(phi)
+
+
+def derive_nonlinear(f, g, h, phi=None) -> ControllerDesign:
+    phi = horule_coordinates(f, h) if phi is None else phi
     return ControllerDesign(
-        name="nonlinear-listing", coordinates="balancing", phi=tuple(phi),
+        name="nonlinear", coordinates="balancing", phi=phi,
+        Lf_phi4=_lie(phi[3], f), Lg_phi4=_lie(phi[3], g),
+        drops="approximate.m's horule in phi2..phi4: every polynomial monomial of degree >= 2 in (x2, x3, x4) is "
+              "dropped (x2 x3 included; x2 inside sin/cos kept, so x3 sin x2 survives); L_f phi4 and L_g phi4 exact "
+              "(Section 5: all nonlinearities kept)",
+        reading="approximate.m's phi (horule) with Section 5's exact L_f phi4, L_g phi4")
+
+
+def derive_nonlinear_listing(f, g, h, phi=None) -> ControllerDesign:
+    phi = horule_coordinates(f, h) if phi is None else phi
+    return ControllerDesign(
+        name="nonlinear-listing", coordinates="balancing", phi=phi,
         Lf_phi4=horule(_lie(phi[3], f)), Lg_phi4=horule(_lie(phi[3], g)),
         drops="approximate.m's horule: every polynomial monomial of degree >= 2 in (x2, x3, x4) is dropped "
               "(x2 inside sin/cos kept) in phi2..phi4, in L_g phi4 (ay) and in L_f phi4 (by); by corrected from "
@@ -326,13 +326,12 @@ def _designs_cached(key: tuple) -> dict[str, ControllerDesign]:
     params = Params(name="_", **dict(key))
     h = output_expression(params)
     bs = _balancing_system_cached(key)
-    u_e = equilibrium_input(params)
+    phi = horule_coordinates(bs.f, h)
     designs = {
         "linear": derive_linear(params, h),
         "schedule": derive_schedule(bs.f, bs.g, h),
-        "nonlinear": derive_nonlinear(bs.f, bs.g, h, u_e, trimmed=True),
-        "nonlinear-listing": derive_nonlinear_listing(bs.f, bs.g, h),
-        "nonlinear-untrimmed": derive_nonlinear(bs.f, bs.g, h, u_e, trimmed=False),
+        "nonlinear": derive_nonlinear(bs.f, bs.g, h, phi),
+        "nonlinear-listing": derive_nonlinear_listing(bs.f, bs.g, h, phi),
     }
     # approximate.m exactly as printed: by = LieD[gy, phi4] (= ay) in place of L_f phi4 (diagnostic only).
     listing = designs["nonlinear-listing"]
@@ -343,7 +342,7 @@ def _designs_cached(key: tuple) -> dict[str, ControllerDesign]:
 
 
 def derive_controllers(params: Params) -> dict[str, ControllerDesign]:
-    """All designs (plus the diagnostic 'nonlinear-untrimmed'), cached in-process per parameter set."""
+    """All designs (plus the diagnostic 'nonlinear-listing-printed'), cached in-process per parameter set."""
     return _designs_cached(_pkey(params))
 
 
@@ -635,122 +634,8 @@ def _sstr(expr) -> str:
     return sp.sstr(expr)
 
 
-def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
-    """Derive every controller, generate its closed-loop code, and check the closed-loop poles."""
-    from acrobotctl.stages.output_function import output_expression
-
-    poles = options["poles"]
-    charpoly = characteristic_polynomial(poles)
-    gains = gains_from_poles(poles)
-    h = output_expression(params)
-    designs = derive_controllers(params)
-    bs = _balancing_system_cached(_pkey(params))
-
-    controllers, checks, namespaces = {}, {}, {}
-    for name in (*CONTROLLERS, "nonlinear-untrimmed", "nonlinear-listing-printed"):
-        design = designs[name]
-        try:
-            source = _source_cached(_pkey(params), name)
-        except ValueError as exc:
-            raise StageError(f"synthesize: cannot generate code for controller '{name}': {exc}") from None
-        ns = codegen.exec_source(source, functions=("output", "control", "rhs"))
-        namespaces[name] = ns
-        checks[name] = [_safe_pole_check(params, ns, gains, x1) for x1 in CHECK_X1]
-        if name in CONTROLLERS:
-            controllers[name] = {
-                "coordinates": design.coordinates,
-                "reading": design.reading,
-                "phi1": _sstr(design.phi[0]), "phi2": _sstr(design.phi[1]),
-                "phi3": _sstr(design.phi[2]), "phi4": _sstr(design.phi[3]),
-                "Lf_phi4": _sstr(design.Lf_phi4), "Lg_phi4": _sstr(design.Lg_phi4),
-                "drops": design.drops,
-                "closed_loop_checks": checks[name],
-                "lg_phi4_nearest_zero": _lg_zero_cached(_pkey(params), name),
-                "source": source,
-                "source_sha256": codegen.source_sha256(source),
-            }
-
-    claims = _claims(params, designs, bs, h, checks, charpoly, gains, poles, namespaces)
-    A0, b0, c0 = linearization_at_upright(params, h)
-    data = {
-        "poles": poles,
-        "characteristic_polynomial": charpoly,
-        "gains": gains,
-        "controllers": controllers,
-        "controller_names": list(CONTROLLERS),
-        "output": _sstr(h),
-        "linearization": {"A0": np.array(A0.tolist(), dtype=float), "b0": np.array(b0.tolist(), dtype=float).ravel(),
-                          "c0": np.array(c0.tolist(), dtype=float).ravel()},
-        "beta": {"used": "exact: beta(x1) = atan2(e sin x1, d + e cos x1) and its derivatives (closed forms)",
-                 "memo_fit_comparison": _beta_fit_comparison(params)},
-        "codegen": {"interface": "control(t, x, ref) -> u; output(x) -> y; rhs(t, x, ref, out) -> None",
-                    "ref_fields": list(REF_FIELDS), "lg_min": LG_MIN,
-                    "state": list(ac.STATE_NAMES)},
-        "check_x1": list(CHECK_X1),
-    }
-    return StageResult(data=data, claims=claims)
-
-
-def _claims(params, designs, bs, h, checks, charpoly, gains, poles, namespaces) -> list[Claim]:
-    claims = []
-    default = all(abs(complex(*p) - (-3.5)) == 0 for p in poles)
-    if default:
-        memo_K = {"K1": 150.0625, "K2": 171.5, "K3": 73.5, "K4": 14.0}
-        err = max(abs(gains[k] - memo_K[k]) for k in memo_K)
-        claims.append(Claim(
-            id="synthesize.gains", memo=memo_K, computed=gains, agrees=err < 1e-9, tolerance=1e-9,
-            where="Section 5 and the listings' Params[{K1=150.0625, K2=171.5, K3=73.5, K4=14}]",
-            note="(s + 3.5)^4 = s^4 + 14 s^3 + 73.5 s^2 + 171.5 s + 150.0625; K1 multiplies (y_d - phi1).",
-            affects="all controllers"))
-
-    # Closed-loop poles along the manifold.
-    for name in CONTROLLERS:
-        pts = checks[name] if name != "linear" else checks[name][:1]
-        worst = max(_charpoly_error(c["charpoly"], charpoly) for c in pts)
-        claims.append(Claim(
-            id=f"synthesize.poles.{name}",
-            memo="all poles of the (approximating) closed loop at the requested locations (Section 5)",
-            computed=f"max relative error of the closed-loop characteristic polynomial = {worst:.2e} at "
-                     "x1 = " + ", ".join(f"{c['x1']:g}" for c in pts),
-            agrees=bool(worst < POLE_TOL), tolerance=POLE_TOL, where="Section 5, eq. (17)-(18)",
-            note="numerical Jacobian of the generated rhs at x_e(x1), reference at rest with offset h(x_e)"
-                 + ("; the linear controller only at the upright point, where it was designed" if name == "linear" else "")))
-    lin_off = [c for c in checks["linear"] if c["x1"] != 0]
-    claims.append(Claim(
-        id="synthesize.linear_no_trim",
-        memo="a strictly linear controller cannot calculate the input necessary to hold the nonlinear system at "
-             "more than one operating point; the nonlinear controllers provide the nonlinear trim (Section 5.2)",
-        computed="max |rhs(x_e)| with offset = h(x_e): linear " + ", ".join(
-            f"{c['equilibrium_residual']:.3g} (x1 = {c['x1']:g})" for c in lin_off) + "; nonlinear controllers "
-            + f"{max(c['equilibrium_residual'] for n in CONTROLLERS[1:] for c in checks[n]):.2e}",
-        agrees=bool(min(c["equilibrium_residual"] for c in lin_off) > 1e-3
-                    and max(c["equilibrium_residual"] for n in CONTROLLERS[1:] for c in checks[n]) < 1e-9),
-        where="Section 5.2"))
-
-    # The input never appears in L_g phi_i, i < 4 (end of Section 4.4).
-    pts = _sample_box()
-    rows = []
-    ok_by = {}
-    for name, worst in _lg_phi_i_cached(_pkey(params)).items():
-        ok_by[name] = worst < ZERO_TOL
-        rows.append(f"{name}: max |L_g phi_i| (i < 4) = {worst:.2e}")
-    untr = checks["nonlinear-untrimmed"]
-    untr_err = max(_charpoly_error(c["charpoly"], charpoly) for c in untr)
-    claims.append(Claim(
-        id="synthesize.input_never_appears",
-        memo="for the approximations constructed for the acrobot, the input never appears [in L_g phi_i, i < n], so "
-             "the untrimmed f can be used (end of Section 4.4)",
-        computed="; ".join(rows) + f" (seeded sample of {len(pts)} states, |x1| <= 1, |x2..x4| <= 0.5)",
-        agrees=bool(ok_by["schedule"] and ok_by["nonlinear-listing"] and ok_by["nonlinear"]),
-        tolerance=ZERO_TOL, where="Section 4.4 (last paragraph)",
-        note="True for schedule.m's truncation and for approximate.m's horule (which kills the x2 x3 term of "
-             "L_f h). False for the reading of Section 5's text (drop only velocity terms of order >= 2): there "
-             "L_g phi2 = c2'(x1) x2 g3(x1). Our 'nonlinear' controller therefore uses the trimmed drift f + g u_e(x1) "
-             f"for its phi; with the untrimmed f the closed-loop polynomial would be off by {untr_err:.2e} (relative, "
-             "worst of x1 = " + ", ".join(f"{c['x1']:g}" for c in untr) + ")",
-        affects="nonlinear"))
-
-    # The two readings of approximate.m give different controllers?
+def _readings_difference(namespaces: dict, gains: dict) -> dict:
+    """|u_nonlinear - u_listing| on 64 seeded states: do the text's and the listing's approximate.m differ?"""
     ns_a, ns_b = namespaces["nonlinear"], namespaces["nonlinear-listing"]
     ref = (0.0, 1.0, 0.0, gains["K1"], gains["K2"], gains["K3"], gains["K4"])
     rng = np.random.default_rng(5)
@@ -761,35 +646,214 @@ def _claims(params, designs, bs, h, checks, charpoly, gains, poles, namespaces) 
         ua, ub = ns_a["control"](0.0, x, ref), ns_b["control"](0.0, x, ref)
         diffs.append(abs(ua - ub))
         scale.append(abs(ua))
-    # Medians: the text reading's L_g phi4 has zeros off the manifold, so a maximum says little.
-    rel = float(np.median(diffs) / max(float(np.median(scale)), 1e-300))
-    claims.append(Claim(
-        id="synthesize.nonlinear_readings_differ",
-        memo="approximate.m: Section 5's text (drop higher-order velocity terms, keep all nonlinearities in L_f phi4 "
-             "and L_g phi4) vs the listing (horule on phi, ay and by)",
-        computed=f"median |u_text - u_listing| = {float(np.median(diffs)):.4g} N m (median |u_text| = "
-                 f"{float(np.median(scale)):.4g}, ratio {rel:.3g}; max difference {max(diffs):.4g}) over 64 seeded "
-                 "states (|theta1| <= 0.3, |theta2| <= 0.6, |rates| <= 1)",
-        agrees=False, where="Section 5; approximate.m",
-        note="The two readings differ at second order, so both are offered: 'nonlinear' (text) and "
-             "'nonlinear-listing' (horule, with by = L_f phi4)." if rel > 1e-9 else
-             "The two readings coincide numerically.",
-        affects="nonlinear, nonlinear-listing"))
+    med, med_u = float(np.median(diffs)), float(np.median(scale))
+    return {"median_abs_difference": med, "median_abs_u": med_u, "max_abs_difference": float(max(diffs)),
+            "relative": med / max(med_u, 1e-300),
+            "states": "64 seeded states (|theta1| <= 0.3, |theta2| <= 0.6, |rates| <= 1), reference at rest"}
 
-    # by = LieD[gy, phi4] as printed.
-    lg0 = _lg_upright_cached(_pkey(params))["nonlinear-listing"]
+
+def lg_phi4_along_manifold(params: Params, design: ControllerDesign) -> dict:
+    """L_g phi4 at x_e(x1) = (x1, 0, 0, 0) for x1 on MANIFOLD_X1: its smallest |value| and sign changes."""
+    x1s = np.linspace(*MANIFOLD_X1)
+    if design.coordinates == "balancing":
+        fn = sp.lambdify(ac.x1, ac.substitute_beta(design.Lg_phi4.xreplace({ac.x2: 0, ac.x3: 0, ac.x4: 0}), params),
+                         "numpy")
+        vals = np.broadcast_to(np.asarray(fn(x1s), dtype=float), x1s.shape)
+    else:  # the linear controller's L_g phi4 is the constant c0 A0^3 b0 it was designed with
+        vals = np.full(x1s.shape, float(design.Lg_phi4))
+    return {"x1_range": [float(x1s[0]), float(x1s[-1])], "points": int(x1s.size),
+            "min_abs": float(np.min(np.abs(vals))),
+            "sign_changes": int(np.sum(np.sign(vals[:-1]) != np.sign(vals[1:]))),
+            "at_upright": float(vals[x1s.size // 2])}
+
+
+def linear_effective_gain(params: Params, h, checks: list[dict]) -> dict:
+    """What the linear controller's input gain is at x_e(x1), relative to the c0 A0^3 b0 it was designed with.
+
+    Its fourth output derivative is d/dt (c0 A0^3 x) = c0 A0^3 (f(x) + g(x) u), so near x_e(x1)
+    the input enters with c0 A0^3 g(x_e(x1)), while the law divides by c0 A0^3 b0 = c0 A0^3 g(0):
+    the ratio is the gain the controller actually has there (Section 5.1's "reduced effective gain").
+    """
+    A0, b0, c0 = linearization_at_upright(params, h)
+    row = c0 * A0**3
+    designed = float((row * b0)[0, 0])
+    g_num = sp.lambdify(ORIG, list(acrobot_system(params).g), "math")
+    ratios = []
+    for c in checks:
+        g_e = np.array(g_num(*equilibrium_state(params, c["x1"])), dtype=float).ravel()
+        ratios.append(float(np.dot(np.array(row.tolist(), dtype=float).ravel(), g_e)) / designed)
+    return {"x1": [c["x1"] for c in checks], "gain_ratio": ratios,
+            "slowest_pole": [max(e[0] for e in c["eigenvalues"]) for c in checks],
+            "definition": "c0 A0^3 g(x_e(x1)) / (c0 A0^3 b0); slowest pole = largest real part of the closed loop "
+                          "linearized at x_e(x1)"}
+
+
+def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
+    """Derive every controller, generate its closed-loop code, and check the closed-loop poles."""
+    from acrobotctl.stages.output_function import output_expression
+
+    poles = options["poles"]
+    charpoly = characteristic_polynomial(poles)
+    gains = gains_from_poles(poles)
+    h = output_expression(params)
+    designs = derive_controllers(params)
+
+    controllers, checks, namespaces = {}, {}, {}
+    for name in (*CONTROLLERS, "nonlinear-listing-printed"):
+        design = designs[name]
+        try:
+            source = _source_cached(_pkey(params), name)
+        except ValueError as exc:
+            raise StageError(f"synthesize: cannot generate code for controller '{name}': {exc}") from None
+        ns = codegen.exec_source(source, functions=("output", "control", "rhs"))
+        namespaces[name] = ns
+        checks[name] = [_safe_pole_check(params, ns, gains, x1) for x1 in CHECK_X1]
+        if name in CONTROLLERS:
+            pts = checks[name] if name != "linear" else checks[name][:1]
+            controllers[name] = {
+                "coordinates": design.coordinates,
+                "reading": design.reading,
+                "phi1": _sstr(design.phi[0]), "phi2": _sstr(design.phi[1]),
+                "phi3": _sstr(design.phi[2]), "phi4": _sstr(design.phi[3]),
+                "Lf_phi4": _sstr(design.Lf_phi4), "Lg_phi4": _sstr(design.Lg_phi4),
+                "drops": design.drops,
+                "closed_loop_checks": checks[name],
+                "charpoly_error": max(_charpoly_error(c["charpoly"], charpoly) for c in pts),
+                "lg_phi4_nearest_zero": _lg_zero_cached(_pkey(params), name),
+                "lg_phi4_on_manifold": lg_phi4_along_manifold(params, design),
+                "source": source,
+                "source_sha256": codegen.source_sha256(source),
+            }
+
+    A0, b0, c0 = linearization_at_upright(params, h)
     printed = checks["nonlinear-listing-printed"][0]
-    eig = ", ".join(_fmt_complex(complex(round(a, 4), round(b, 4))) for a, b in printed["eigenvalues"])
+    data = {
+        "poles": poles,
+        "characteristic_polynomial": charpoly,
+        "gains": gains,
+        "controllers": controllers,
+        "controller_names": list(CONTROLLERS),
+        "output": _sstr(h),
+        "linearization": {"A0": np.array(A0.tolist(), dtype=float), "b0": np.array(b0.tolist(), dtype=float).ravel(),
+                          "c0": np.array(c0.tolist(), dtype=float).ravel(),
+                          "c0_A0_3_b0": float((c0 * A0**3 * b0)[0, 0])},
+        "beta": {"used": "exact: beta(x1) = atan2(e sin x1, d + e cos x1) and its derivatives (closed forms)",
+                 "memo_fit_comparison": _beta_fit_comparison(params)},
+        "codegen": {"interface": "control(t, x, ref) -> u; output(x) -> y; rhs(t, x, ref, out) -> None",
+                    "ref_fields": list(REF_FIELDS), "lg_min": LG_MIN,
+                    "state": list(ac.STATE_NAMES)},
+        "check_x1": list(CHECK_X1),
+        "input_appears": {**_lg_phi_i_cached(_pkey(params)),
+                          "sample": f"max |L_g phi_i|, i = 1..3, over {len(_sample_box())} seeded states, "
+                                    "|x1| <= 1, |x2..x4| <= 0.5"},
+        "readings_difference": _readings_difference(namespaces, gains),
+        "listing_printed": {"charpoly_error": _charpoly_error(printed["charpoly"], charpoly),
+                            "eigenvalues": printed["eigenvalues"],
+                            "ay_upright": _lg_upright_cached(_pkey(params))["nonlinear-listing"]},
+        "Lg_phi4_upright": _lg_upright_cached(_pkey(params)),
+        "linear_effective_gain": linear_effective_gain(params, h, checks["linear"]),
+    }
+    return StageResult(data=data, claims=judge(params, options, to_jsonable(data)))
+
+
+def _fmt_eigs(eigs) -> str:
+    return ", ".join(_fmt_complex(complex(round(a, 4), round(b, 4))) for a, b in eigs)
+
+
+def judge(params: Params, options: dict, data: dict) -> list[Claim]:
+    """The stage's claims, judged from its artifact data alone."""
+    gains, ctrls = data["gains"], data["controllers"]
+    claims = []
+    if all(abs(complex(*p) - (-3.5)) == 0 for p in data["poles"]):
+        memo_K = {"K1": 150.0625, "K2": 171.5, "K3": 73.5, "K4": 14.0}
+        err = max(abs(gains[k] - memo_K[k]) for k in memo_K)
+        claims.append(Claim(
+            id="synthesize.gains", memo=memo_K, computed=gains, agrees=err < 1e-9, tolerance=1e-9,
+            where="Section 5 and the listings' Params[{K1=150.0625, K2=171.5, K3=73.5, K4=14}]",
+            note="(s + 3.5)^4 = s^4 + 14 s^3 + 73.5 s^2 + 171.5 s + 150.0625; K1 multiplies (y_d - phi1).",
+            affects="all controllers", basis=tuple(f"gains.{k}" for k in memo_K)))
+
+    # Closed-loop poles along the manifold: a design check (the gains were chosen to place them).
+    for name in CONTROLLERS:
+        pts = ctrls[name]["closed_loop_checks"] if name != "linear" else ctrls[name]["closed_loop_checks"][:1]
+        worst = _finite_or_inf(ctrls[name]["charpoly_error"])
+        claims.append(Claim(
+            id=f"synthesize.poles.{name}", kind="check",
+            memo="all poles of the (approximating) closed loop at the requested locations (Section 5)",
+            computed=f"max relative error of the closed-loop characteristic polynomial = {worst:.2e} at "
+                     "x1 = " + ", ".join(f"{c['x1']:g}" for c in pts),
+            agrees=bool(worst < POLE_TOL), tolerance=POLE_TOL, where="Section 5, eq. (17)-(18)",
+            note="numerical Jacobian of the generated rhs at x_e(x1), reference at rest with offset h(x_e)"
+                 + ("; the linear controller only at the upright point, where it was designed" if name == "linear" else ""),
+            basis=(f"controllers.{name}.charpoly_error",)))
+
+    lin = ctrls["linear"]["closed_loop_checks"]
+    lin_off = [i for i, c in enumerate(lin) if c["x1"] != 0]
+    others = [(n, i) for n in CONTROLLERS[1:] for i in range(len(ctrls[n]["closed_loop_checks"]))]
+
+    def residual(n, i):
+        return _finite_or_inf(ctrls[n]["closed_loop_checks"][i]["equilibrium_residual"])
+
+    claims.append(Claim(
+        id="synthesize.linear_no_trim",
+        memo="a strictly linear controller cannot calculate the input necessary to hold the nonlinear system at "
+             "more than one operating point; the nonlinear controllers provide the nonlinear trim (Section 5.2)",
+        computed="max |rhs(x_e)| with offset = h(x_e): linear " + ", ".join(
+            f"{residual('linear', i):.3g} (x1 = {lin[i]['x1']:g})" for i in lin_off) + "; nonlinear controllers "
+            + f"{max(residual(n, i) for n, i in others):.2e}",
+        agrees=bool(min(residual("linear", i) for i in lin_off) > 1e-3
+                    and max(residual(n, i) for n, i in others) < 1e-9),
+        tolerance="linear > 1e-3 off the upright point; every other controller < 1e-9", where="Section 5.2",
+        basis=tuple(f"controllers.linear.closed_loop_checks.{i}.equilibrium_residual" for i in lin_off)
+        + tuple(f"controllers.{n}.closed_loop_checks.{i}.equilibrium_residual" for n, i in others)))
+
+    appear = data["input_appears"]
+    claims.append(Claim(
+        id="synthesize.input_never_appears",
+        memo="for the approximations constructed for the acrobot, the input never appears [in L_g phi_i, i < n], so "
+             "the untrimmed f can be used (end of Section 4.4)",
+        computed="; ".join(f"{n}: max |L_g phi_i| (i < 4) = {appear[n]:.2e}" for n in ("schedule", "nonlinear"))
+                 + f" ({appear['sample']})",
+        agrees=bool(all(appear[n] < ZERO_TOL for n in ("schedule", "nonlinear"))),
+        tolerance=ZERO_TOL, where="Section 4.4 (last paragraph); schedule.m, approximate.m",
+        note="Derivation: h = x1 + c2(x1) x2 depends on the positions only and g = (0, 0, g3(x1), g4(x1)) in "
+             "balancing coordinates (M depends on theta2 = x1 only), so L_g phi1 = 0; horule (and schedule.m's first-"
+             "order truncation) make phi2 = x3 + c2(x1) x4, whose L_g phi2 = g3 + c2 g4 vanishes identically because "
+             "c solves (14) (c . A b = g3 + c2 g4 = 0 at every x1); phi3 then depends on the positions and x3, x4 "
+             "only through terms that horule keeps linear, and the same argument repeats. It would be false for a "
+             "truncation that kept x2 x3 in phi2 (then L_g phi2 = c2'(x1) x2 g3(x1)).",
+        affects="nonlinear, schedule", basis=("input_appears.schedule", "input_appears.nonlinear")))
+
+    rd = data["readings_difference"]
+    claims.append(Claim(
+        id="synthesize.nonlinear_text_vs_listing",
+        memo="Section 5: \"*all* nonlinearities are kept in the calculations of L_f phi_n and L_g phi_n\"; "
+             "approximate.m applies horule to ay = L_g phi4 and by as well",
+        computed=f"median |u_nonlinear - u_nonlinear-listing| = {rd['median_abs_difference']:.4g} N m (median "
+                 f"|u_nonlinear| = {rd['median_abs_u']:.4g}, ratio {rd['relative']:.3g}; max difference "
+                 f"{rd['max_abs_difference']:.4g}) over {rd['states']}",
+        agrees=bool(rd["relative"] < 1e-9), tolerance="median relative difference < 1e-9 (the same control law)",
+        where="Section 5; approximate.m",
+        note="The text and the listing agree on phi1..phi4 (horule) and disagree on L_f phi4, L_g phi4 only. "
+             "Decision: 'nonlinear' follows the text there (exact L_f phi4, L_g phi4), which is the one reading that "
+             "agrees with both the text and the listing's phi; 'nonlinear-listing' is the listing as printed (with "
+             "by corrected). No memo claim is judged on 'nonlinear-listing'.",
+        affects="nonlinear, nonlinear-listing", basis=("readings_difference.relative",)))
+
+    lp = data["listing_printed"]
     claims.append(Claim(
         id="synthesize.listing_by",
         memo="approximate.m: by = Together[Expand[LieD[gy, phi4, y]] /. horule] (the same formula as ay)",
-        computed="by must be L_f phi4 for the law (17); with the printed by = ay the law is u = v/ay - 1, which at "
-                 f"rest at the upright point gives u = -1 N m instead of 0 (ay(0) = {lg0:.6g}); its closed loop at "
-                 f"the upright point (reference 0) has eigenvalues {eig} instead of -3.5 x 4",
-        agrees=False, where="approximate.m", note="Listing error; corrected to by = L_f phi4 (LieD[fy, phi4, y]).",
-        affects="nonlinear-listing"))
+        computed=f"with the printed by = ay the law is u = v/ay - 1 (at rest at the upright point u = -1 N m instead "
+                 f"of 0; ay(0) = {lp['ay_upright']:.6g}); its closed loop at the upright point (reference 0) has "
+                 f"eigenvalues {_fmt_eigs(lp['eigenvalues'])} (characteristic polynomial off by "
+                 f"{_finite_or_inf(lp['charpoly_error']):.3g}, relative) instead of the requested poles",
+        agrees=bool(_finite_or_inf(lp["charpoly_error"]) < POLE_TOL), tolerance=POLE_TOL, where="approximate.m",
+        note="Listing error: the law (17) needs L_f phi4 there; corrected to by = LieD[fy, phi4, y] (as schedule.m "
+             "has it).",
+        affects="nonlinear-listing", basis=("listing_printed.charpoly_error",)))
 
-    fit = _beta_fit_comparison(params)
+    fit = data["beta"]["memo_fit_comparison"]
     claims.append(Claim(
         id="synthesize.beta_exact_vs_fit",
         memo="schedule.m/approximate.m evaluate beta by a quintic fit, alpha1 = 0.4397, alpha3 = 0.00108799, "
@@ -803,33 +867,61 @@ def _claims(params, designs, bs, h, checks, charpoly, gains, poles, namespaces) 
              "branch) and its exact derivatives; the fit is not needed in generated code and would make the "
              "controller inconsistent with h (c2 depends on beta' through a small difference). The listings' fit "
              "is for the UCB parameters; for the balanced set beta = x1/2 exactly.",
-        affects="schedule, nonlinear"))
+        affects="schedule, nonlinear", basis=("beta.memo_fit_comparison.max_abs_beta_minus_fit",)))
 
-    zeros = {n: _lg_zero_cached(_pkey(params), n) for n in CONTROLLERS[1:]}
+    bal = [n for n in CONTROLLERS if ctrls[n]["coordinates"] == "balancing"]
+    man = {n: ctrls[n]["lg_phi4_on_manifold"] for n in bal}
+    near = {n: ctrls[n]["lg_phi4_nearest_zero"] for n in bal}
+    rng = man[bal[0]]["x1_range"]
     claims.append(Claim(
-        id="synthesize.lg_phi4_singular_set",
-        memo="L_g phi_n(x0) != 0 for x0 on the equilibrium manifold, so the law (17) is defined near it (Section 4.4, "
-             "Theorem 3)",
-        computed="; ".join(
-            f"{n}: L_g phi4 = 0 at |x2| = {z['min_abs_x2']:.4g} (x1 = {z['at_x1']:.3g})" if z["min_abs_x2"] is not None
-            else f"{n}: no zero of L_g phi4 for |x1| <= 1, |x2| <= 1" for n, z in zeros.items()),
-        agrees=True, where="Section 4.4",
-        note="True on the manifold for every controller, but keeping all nonlinearities in L_g phi4 (Section 5's "
-             "text) puts a singular surface of (17) close to it; a trajectory that reaches it diverges (see "
-             "simulate-stability.json).",
-        affects="nonlinear, nonlinear-listing"))
+        id="synthesize.lg_phi4_nonzero_on_manifold",
+        memo="since the linearization is controllable on E and dh/dx satisfies (14), L_g phi_n(x0) != 0 for x0 in E "
+             "(Section 4.4)",
+        computed="; ".join(f"{n}: min |L_g phi4(x_e(x1))| = {m['min_abs']:.4g}, {m['sign_changes']} sign changes"
+                           for n, m in man.items())
+                 + f" (x1 in [{rng[0]:g}, {rng[1]:g}], {man[bal[0]]['points']} points). Off the manifold: " + "; ".join(
+                     f"{n}: L_g phi4 = 0 at |x2| = {z['min_abs_x2']:.4g} (x1 = {z['at_x1']:.3g})"
+                     if z["min_abs_x2"] is not None else f"{n}: no zero for |x1| <= 1, |x2| <= 1"
+                     for n, z in near.items()),
+        agrees=bool(all(m["sign_changes"] == 0 and m["min_abs"] > LG_MIN for m in man.values())),
+        tolerance=f"no sign change and min |L_g phi4| > {LG_MIN:g} on the sampled manifold", where="Section 4.4",
+        note="The law (17) divides by L_g phi4; where it vanishes off the manifold, a trajectory that reaches the "
+             "zero set diverges.",
+        affects="schedule, nonlinear", basis=tuple(f"controllers.{n}.lg_phi4_on_manifold.{k}"
+                                                   for n in ("schedule", "nonlinear") for k in ("min_abs", "sign_changes"))))
 
-    A0, b0, c0 = linearization_at_upright(params, h)
-    lg = list(_lg_upright_cached(_pkey(params)).values())
-    ref_lg = float((c0 * A0**3 * b0)[0, 0])
+    lg, ref_lg = data["Lg_phi4_upright"], data["linearization"]["c0_A0_3_b0"]
     claims.append(Claim(
-        id="synthesize.Lg_phi4_upright",
+        id="synthesize.Lg_phi4_upright", kind="check",
         memo="L_g phi_n(x0) != 0 on the equilibrium manifold (Section 4.4); at the upright point all controllers "
              "agree with the linear one",
-        computed=f"c0 A0^3 b0 = {ref_lg:.10g}; L_g phi4(0) = " + ", ".join(f"{v:.10g}" for v in lg),
-        agrees=bool(max(abs(v - ref_lg) for v in lg) < 1e-9 * max(1, abs(ref_lg)) and abs(ref_lg) > 0),
-        tolerance=1e-9, where="Section 4.4"))
+        computed=f"c0 A0^3 b0 = {ref_lg:.10g}; L_g phi4(0) = " + ", ".join(f"{v:.10g}" for v in lg.values()),
+        agrees=bool(max(abs(v - ref_lg) for v in lg.values()) < 1e-9 * max(1, abs(ref_lg)) and abs(ref_lg) > 0),
+        tolerance=1e-9, where="Section 4.4", basis=("linearization.c0_A0_3_b0",)))
+
+    eff = data["linear_effective_gain"]
+    off = [i for i, x in enumerate(eff["x1"]) if x != 0]
+    at0 = eff["x1"].index(0.0)
+    reduced = all(eff["gain_ratio"][i] < 1 for i in off)
+    slower = all(eff["slowest_pole"][i] > eff["slowest_pole"][at0] for i in off)
+    claims.append(Claim(
+        id="synthesize.linear_reduced_gain",
+        memo="the linear controller sees a reduced effective gain at system configurations away from the nominal "
+             "operating point, so it converges somewhat more slowly (Section 5.1)",
+        computed="input gain c0 A0^3 g(x_e) / c0 A0^3 b0 = " + ", ".join(
+            f"{eff['gain_ratio'][i]:.4g} (x1 = {eff['x1'][i]:g})" for i in range(len(eff["x1"])))
+            + "; slowest closed-loop pole " + ", ".join(
+            f"{eff['slowest_pole'][i]:.4g} (x1 = {eff['x1'][i]:g})" for i in range(len(eff["x1"]))),
+        agrees=bool(reduced and slower), where="Section 5.1",
+        tolerance="gain ratio < 1 and slowest pole to the right of the upright point's at every x1 != 0 checked",
+        note=eff["definition"],
+        affects="linear", basis=tuple(f"linear_effective_gain.gain_ratio.{i}" for i in off)
+        + tuple(f"linear_effective_gain.slowest_pole.{i}" for i in off)))
     return claims
+
+
+def _finite_or_inf(v) -> float:
+    return math.inf if v is None or not math.isfinite(v) else float(v)
 
 
 def summarize(artifact: dict) -> str:

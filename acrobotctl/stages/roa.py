@@ -56,11 +56,11 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from acrobotctl.artifacts import Claim, StageResult
+from acrobotctl.artifacts import Claim, StageResult, to_jsonable
 from acrobotctl.config import Params
 from acrobotctl.errors import ConfigError, StageError
 
-STAGE_VERSION = 2
+STAGE_VERSION = 3
 
 # attraction.m / the issue: fixed by the memo's procedure, not options.
 N_RAYS = 16
@@ -89,10 +89,15 @@ STATUS_DIVERGED = -1
 STATUS_CODES = {"converged": STATUS_CONVERGED, "undecided": STATUS_UNDECIDED, "diverged": STATUS_DIVERGED}
 
 # §5.1 / §5.4 read as numbers (our reading, stated in the claims): "not noticeably different" =
-# every controller's area within 10 % of the linear controller's; "small decrease" = both
-# nonlinear controllers' areas below the linear one's, by less than 20 %.
+# the nonlinear controller's area within 10 % of the linear controller's; "small decrease" = below
+# the linear one's, by less than 20 %. attraction.m and Fig. 10 compare linear and nonlinear only.
+MEMO_COMPARED = ("linear", "nonlinear")
 NOT_DIFFERENT_REL = 0.10
 SMALL_DECREASE_REL = 0.20
+# §5.1 "roughly uniform size about the equilibrium manifold": the width across the manifold varies
+# by at most this factor over the operating region x1 = theta2 in UNIFORM_X1.
+UNIFORM_X1 = (-1.0, 1.0)
+UNIFORM_MAX_RATIO = 2.0
 
 # Progress reporting is a side channel for the CLI (a pure stage cannot print): the CLI sets a
 # callback(fraction_done, label) here around Runner.run. It never affects the result.
@@ -436,6 +441,7 @@ def estimate_region_of_attraction(sources: dict[str, str], refs: dict[str, Seque
             if np.allclose(window, [-window[1], window[1], -window[3], window[3]]) else None,
             "touches_window_edge": {c: bool(np.any(statuses[c][[0, -1], :] == STATUS_CONVERGED)
                                             or np.any(statuses[c][:, [0, -1]] == STATUS_CONVERGED)) for c in names},
+            "width_along_manifold": width_along_manifold(theta1, theta2, statuses),
         }
     data["runs"] = {c: {"trajectories": runners[c].n_trajectories, "exits": dict(sorted(runners[c].exit_counts.items()))}
                     for c in names}
@@ -444,61 +450,99 @@ def estimate_region_of_attraction(sources: dict[str, str], refs: dict[str, Seque
     return data
 
 
-def _claims(data: dict) -> list[Claim]:
-    names = data["controllers"]
-    if "linear" not in names or len(names) < 2:
-        return []
-    measures = {}
+def width_along_manifold(theta1, theta2, status: dict, x1_range=UNIFORM_X1) -> dict:
+    """Width of the converged set across the manifold, column by column of the grid.
+
+    The zero-velocity slice of the equilibrium manifold is theta1 = -beta(theta2), parameterized
+    by x1 = theta2; for each grid column theta2 = x1 in ``x1_range`` the width is the number of
+    converged points in the column times the theta1 spacing (rad).
+    """
+    theta1, theta2 = np.asarray(theta1), np.asarray(theta2)
+    cols = np.nonzero((theta2 >= x1_range[0] - 1e-12) & (theta2 <= x1_range[1] + 1e-12))[0]
+    d1 = float(theta1[1] - theta1[0]) if theta1.size > 1 else 0.0
+    out = {"x1": theta2[cols].tolist(), "x1_range": list(x1_range)}
+    widths, ratio = {}, {}
+    for c, st in status.items():
+        w = np.sum(np.asarray(st)[:, cols] == STATUS_CONVERGED, axis=0) * d1
+        widths[c] = w.tolist()
+        ratio[c] = float(np.max(w) / np.min(w)) if w.size and np.min(w) > 0 else math.inf
+    out["width"] = widths
+    out["max_over_min"] = ratio
+    return out
+
+
+def _areas(data: dict) -> tuple[str, dict, dict]:
+    """(primary measure name, {measure: {controller: area}}, {measure: basis path prefix})."""
+    measures, prefix = {}, {}
     if "rays" in data:
-        measures["ray polygon area"] = data["rays"]["polygon_area"]
+        measures["ray polygon area"], prefix["ray polygon area"] = data["rays"]["polygon_area"], "rays.polygon_area"
     if "grid" in data:
-        measures["grid area"] = data["grid"]["area"]
+        measures["grid area"], prefix["grid area"] = data["grid"]["area"], "grid.area"
+    return ("ray polygon area" if "rays" in data else "grid area"), measures, prefix
+
+
+def judge(params: Params, options: dict, data: dict) -> list[Claim]:
+    """The memo's region-of-attraction statements, judged on the controllers it compared (linear, nonlinear)."""
+    names = data["controllers"]
+    if not all(c in names for c in MEMO_COMPARED):
+        return []
+    primary, measures, prefix = _areas(data)
     if not measures:
         return []
-    primary_name = "ray polygon area" if "rays" in data else "grid area"
     rel = {m: {c: (v[c] / v["linear"] - 1.0) if v["linear"] > 0 else None for c in names if c != "linear"}
            for m, v in measures.items()}
-    primary = rel[primary_name]
+    r = rel[primary]["nonlinear"]
     computed = {m: {"area": {c: measures[m][c] for c in names}, "relative_to_linear": rel[m]} for m in measures}
+
     def pct(v):
         return "n/a" if v is None else f"{100 * v:+.1f} %"
 
-    measured = "; ".join(f"{c}: " + ", ".join(f"{pct(rel[m][c])} ({m})" for m in rel) for c in names if c != "linear")
-    measured = f"Measured relative to linear: {measured}."
-    if "nonlinear-listing" in names:
-        measured += (" attraction.m simulated approximate.m's controller as printed, which is 'nonlinear-listing' here; "
-                     "'nonlinear' is Section 5's text reading (all nonlinearities kept in L_f phi4, L_g phi4).")
-    claims = []
-    # The memo's three controllers decide; other variants (nonlinear-listing) are shown in 'computed'.
-    memo_three = [c for c in ("schedule", "nonlinear") if c in names]
-    not_diff = bool(memo_three) and all(primary[c] is not None and abs(primary[c]) <= NOT_DIFFERENT_REL
-                                        for c in memo_three)
-    claims.append(Claim(
+    measured = ("Measured, area relative to linear: " + "; ".join(
+        f"{c}: " + ", ".join(f"{pct(rel[m][c])} ({m})" for m in rel) for c in names if c != "linear")
+        + f". Judged on nonlinear against linear, on the {primary}.")
+    basis = (f"{prefix[primary]}.linear", f"{prefix[primary]}.nonlinear")
+    compared = ("attraction.m computes LNdata (linear) and NLdata (nonlinear, approximate.m's controller) and Fig. 10 "
+                "draws those two; the gain-scheduled controller is not in the figure. ")
+    claims = [Claim(
         id="roa.not_noticeably_different",
-        memo="The region of attraction is not noticeably different [for the three controllers]",
-        computed=computed,
-        agrees=bool(not_diff),
-        tolerance=f"|area(c)/area(linear) - 1| <= {NOT_DIFFERENT_REL} for c in {memo_three}, on the {primary_name}",
-        where="Section 5.1",
-        note=("Read as: every controller's area within 10 % of the linear controller's (the memo gives no number; "
-              "Fig. 10 is the 16-ray outline of attraction.m, so the ray polygon area is the primary measure when "
-              "rays were computed). " + measured),
-        affects="Fig. 10, Section 5.1",
-    ))
-    nonlinear = memo_three
-    decrease = [primary[c] for c in nonlinear]
-    small = bool(decrease) and all(r is not None and -SMALL_DECREASE_REL < r < 0 for r in decrease)
-    claims.append(Claim(
+        memo="The region of attraction is not noticeably different [for the linear and nonlinear controllers]",
+        computed=computed, agrees=bool(r is not None and abs(r) <= NOT_DIFFERENT_REL),
+        tolerance=f"|area(nonlinear)/area(linear) - 1| <= {NOT_DIFFERENT_REL:g}", where="Section 5.1, Fig. 10",
+        note=compared + "Read as: within 10 % (the memo gives no number; Fig. 10 is the 16-ray outline of attraction.m, "
+             "so the ray polygon area is the primary measure when rays were computed). " + measured,
+        affects="Fig. 10, Section 5.1", basis=basis),
+        Claim(
         id="roa.small_decrease",
         memo="the nonlinear controllers constructed here result in a small decrease in the region of attraction",
-        computed=computed,
-        agrees=small,
-        tolerance=f"-{SMALL_DECREASE_REL} < area(c)/area(linear) - 1 < 0 for c in {nonlinear}, on the {primary_name}",
-        where="Section 5.4 (and Fig. 10)",
-        note=("Read as: the gain-scheduled and nonlinear controllers' areas are smaller than the linear one's, by less "
-              "than 20 %. " + measured),
-        affects="Section 5.4",
-    ))
+        computed=computed, agrees=bool(r is not None and -SMALL_DECREASE_REL < r < 0),
+        tolerance=f"-{SMALL_DECREASE_REL:g} < area(nonlinear)/area(linear) - 1 < 0", where="Section 5.4, Fig. 10",
+        note=compared + "Read as: smaller than the linear controller's, by less than 20 %. " + measured,
+        affects="Section 5.4", basis=basis),
+        Claim(
+        id="roa.two_descriptions",
+        memo="Section 5.1 (\"not noticeably different\") and Section 5.4 (\"a small decrease\") describe the same "
+             "figure, Fig. 10, in two different ways",
+        computed=f"area(nonlinear)/area(linear) - 1 = {pct(r)} ({primary})",
+        agrees=bool(r is not None and -NOT_DIFFERENT_REL <= r < 0),
+        tolerance=f"both readings hold at once: -{NOT_DIFFERENT_REL:g} <= area(nonlinear)/area(linear) - 1 < 0",
+        where="Sections 5.1 and 5.4, Fig. 10",
+        note="The two sentences are compatible only for a decrease of at most 10 %: a larger change is noticeable, "
+             "an increase is no decrease.", affects="Sections 5.1, 5.4", basis=basis)]
+    wid = data.get("grid", {}).get("width_along_manifold")
+    if wid:
+        ratio = {c: wid["max_over_min"][c] for c in MEMO_COMPARED}
+        claims.append(Claim(
+            id="roa.uniform_about_manifold",
+            memo="The region of stability is roughly uniform size about the equilibrium manifold (Fig. 10)",
+            computed="max/min width across the manifold for x1 = theta2 in "
+                     f"[{wid['x1_range'][0]:g}, {wid['x1_range'][1]:g}]: "
+                     + ", ".join(f"{c} {ratio[c]:.3g}" for c in MEMO_COMPARED),
+            agrees=bool(all(ratio[c] is not None and ratio[c] <= UNIFORM_MAX_RATIO for c in MEMO_COMPARED)),
+            tolerance=f"max/min width <= {UNIFORM_MAX_RATIO:g} for linear and nonlinear",
+            where="Section 5.1, Fig. 10",
+            note="Width = theta1 extent of the converged grid points in the column theta2 = x1 (the slice's manifold "
+                 "is theta1 = -beta(theta2)).",
+            basis=tuple(f"grid.width_along_manifold.max_over_min.{c}" for c in MEMO_COMPARED)))
     return claims
 
 
@@ -548,7 +592,7 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
     }
     data["tolerances"] = {"rtol": options["rtol"], "atol": options["atol"], "converged_tol": CONVERGED_TOL,
                           "bisection_eps": BISECTION_EPS}
-    return StageResult(data=data, claims=_claims(data))
+    return StageResult(data=data, claims=judge(params, options, to_jsonable(data)))
 
 
 def summarize(artifact: dict) -> str:

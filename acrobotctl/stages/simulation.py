@@ -37,21 +37,30 @@ import re
 
 import numpy as np
 
-from acrobotctl.artifacts import Claim, StageResult, sha256_of
+from acrobotctl.artifacts import Claim, StageResult, sha256_of, to_jsonable
 from acrobotctl.config import Params
 from acrobotctl.errors import ConfigError, StageError
 
-STAGE_VERSION = 6
+STAGE_VERSION = 7
 
 CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 NONLINEAR = ("schedule", "nonlinear", "nonlinear-listing")
+MEMO_CONTROLLERS = ("linear", "schedule", "nonlinear")  # the three the memo compares (Section 5)
+MEMO_NONLINEAR = ("schedule", "nonlinear")  # "the nonlinear controllers" of Sections 5.1-5.3
 METHOD = "DOP853"
 RTOL = 1e-10
 ATOL = 1e-12
 GUARD = 3.0  # |theta1| or |theta2| at or beyond this: diverged (the listings' exit(3))
 MAX_STEPS = 50_000  # 25x the ~2000 steps of the longest memo run (80 s); beyond: the step size collapsed
 SETTLE_FRACTION = 0.02  # settling time: last time |x_i| exceeds 2 % of its largest excursion
-TRACKING_RATIO_MIN = 1.5  # "significantly better": linear RMS error at least 1.5 x the best nonlinear one
+TRACKING_RATIO_MIN = 1.5  # "significantly better": linear RMS error at least 1.5 x that of each nonlinear one
+# Theorem 3 and Sections 5.2-5.3: the same reference at other frequencies, run length omega * t_final kept.
+OMEGA_STUDY = (1.0, 0.5, 0.25, 0.125)  # rad/s: the memo's three frequencies and one more halving
+THEOREM3_SLOPE_MIN = 1.7  # "tracking error of order eps^2", eps ~ omega: log-log slope >= 2 less a margin
+COROLLARY_OFFSET = 0.3  # rad: a constant y_d = y1 != 0 for Corollary 3.1
+COROLLARY_T = 20.0  # s
+COROLLARY_TOL = 1e-6  # |y - y1| and |velocities| at the end: "converges to the operating point"
+FIG9_LABEL_TOL = 1e-3  # rad: Fig. 9's x2 axis label theta1 + theta2/2 vs the set's centre-of-mass angle
 FIELDS = ("x0", "amplitude", "omega", "offset", "t_final", "dt")
 _LABEL = re.compile(r"^[A-Za-z0-9_.+-]+$")
 
@@ -354,7 +363,8 @@ def run_controller(params: Params, synth: dict, controller: str, options: dict) 
     lg = np.array([ns["coordinates"](c)[5] for c in cols]) if "coordinates" in ns else np.full(len(cols), np.nan)
     e = y - y_d
     return {
-        "status": run["status"], "t_end": run["t_end"], "x_end": run["x_end"], "reason": run["reason"],
+        "status": run["status"], "diverged": run["status"] != "ok",
+        "t_end": run["t_end"], "x_end": run["x_end"], "reason": run["reason"],
         "t": t, "x": x, "x_balancing": xb, "u": u, "y": y, "y_d": y_d,
         "metrics": tracking_metrics(t, e, options["window"], run["status"]),
         "settling_time": {"x1": settling_time(t, xb[0]) if run["status"] == "ok" else math.nan,
@@ -368,6 +378,100 @@ def run_controller(params: Params, synth: dict, controller: str, options: dict) 
 
 
 # --------------------------------------------------------------------------- the stage
+
+def _closed_loop_source(synth: dict, controller: str) -> str:
+    from acrobotctl.stages.controller import closed_loop_source
+
+    return closed_loop_source(synth, controller)
+
+
+def _batch_runs(synth: dict, controllers, cases: list[dict]) -> dict:
+    """Compiled batch runs (acrobotctl.integrate): for each controller and case, y - y_d at the case's samples.
+
+    A case is {"ref": (amplitude, omega, offset), "x0", "t_final", "samples"}; the gains are the
+    synthesize artifact's. Returns {controller: [{"status", "t", "e", "x_end"}, ...]}.
+    """
+    from acrobotctl.integrate import STATUS_FINISHED, batch_integrator, integrate_many, python_closed_loop
+
+    g = synth["gains"]
+    gains = (g["K1"], g["K2"], g["K3"], g["K4"])
+    jobs, where = [], []
+    for c in controllers:
+        integ = batch_integrator(_closed_loop_source(synth, c))
+        for i, case in enumerate(cases):
+            jobs.append((integ, [case["x0"]], {"ref": [*case["ref"], *gains], "t_final": case["t_final"],
+                                               "rtol": RTOL, "atol": ATOL, "guard": GUARD,
+                                               "sample_times": case["samples"]}))
+            where.append((c, i))
+    results = integrate_many(jobs)
+    outputs = {c: python_closed_loop(_closed_loop_source(synth, c))["output"] for c in controllers}
+    out = {c: [None] * len(cases) for c in controllers}
+    for (c, i), res in zip(where, results):
+        amp, om, off = cases[i]["ref"]
+        t = np.asarray(cases[i]["samples"], dtype=float)
+        ok = int(res.status[0]) == STATUS_FINISHED
+        y = np.array([outputs[c](list(xk)) for xk in res.samples[0]]) if ok else np.full(t.shape, np.nan)
+        out[c][i] = {"status": "ok" if ok else "diverged", "t": t, "e": y - reference(t, amp, om, off),
+                     "x_end": res.x_final[0].tolist()}
+    return out
+
+
+def omega_study(synth: dict, options: dict) -> dict:
+    """RMS tracking error of the memo's controllers at OMEGA_STUDY, the run length omega * t_final kept.
+
+    Same x0, amplitude and offset as the scenario; t_final = omega0 t_final0 / omega; the window is
+    the same fraction of the run, sampled at 1001 points. Theorem 3 (error O(eps^2) for references
+    eps-near the manifold with a small fourth derivative; for y_d = A sin(omega t), eps ~ A omega)
+    predicts a log-log slope of about 2 for the approximate-linearization controllers; the linear
+    controller's error, dominated by the missing trim, should not shrink.
+    """
+    w0, T0 = options["omega"], options["t_final"]
+    lo, hi = options["window"][0] / T0, options["window"][1] / T0
+    cases = []
+    for om in OMEGA_STUDY:
+        T = T0 * w0 / om
+        cases.append({"ref": (options["amplitude"], om, options["offset"]), "x0": options["x0"], "t_final": T,
+                      "samples": np.linspace(lo * T, hi * T, 1001)})
+    ctrls = [c for c in MEMO_CONTROLLERS if c in options["controllers"]]
+    runs = _batch_runs(synth, ctrls, cases)
+    rms = {c: [float(np.sqrt(np.mean(r["e"] ** 2))) if r["status"] == "ok" else math.nan for r in runs[c]]
+           for c in ctrls}
+    slow = [i for i, om in enumerate(OMEGA_STUDY) if om <= 0.5]  # Theorem 3: slowly varying references
+    slope = {}
+    for c in ctrls:
+        pts = [(math.log(OMEGA_STUDY[i]), math.log(rms[c][i])) for i in slow if math.isfinite(rms[c][i]) and rms[c][i] > 0]
+        slope[c] = float(np.polyfit(*zip(*pts), 1)[0]) if len(pts) >= 2 else math.nan
+    return {"omega": list(OMEGA_STUDY), "t_final": [c["t_final"] for c in cases], "rms_error": rms,
+            "loglog_slope": slope, "slope_fit": "least squares of log rms on log omega over omega <= 0.5",
+            "integrator": "compiled Dormand-Prince 5(4) (acrobotctl.integrate), rtol 1e-10, atol 1e-12",
+            "window_fraction": [lo, hi]}
+
+
+def constant_reference(synth: dict, options: dict) -> dict:
+    """Corollary 3.1: y_d = y1 != 0 from rest at the upright point; does the loop settle at xi = (y1, 0, 0, 0)?"""
+    ctrls = [c for c in MEMO_CONTROLLERS if c in options["controllers"]]
+    case = {"ref": (0.0, 1.0, COROLLARY_OFFSET), "x0": [0.0, 0.0, 0.0, 0.0], "t_final": COROLLARY_T,
+            "samples": np.array([COROLLARY_T])}
+    runs = _batch_runs(synth, ctrls, [case])
+    out = {}
+    for c in ctrls:
+        r = runs[c][0]
+        ok = r["status"] == "ok"
+        out[c] = {"status": r["status"], "final_error": float(abs(r["e"][-1])) if ok else math.nan,
+                  "final_speed": float(max(abs(r["x_end"][2]), abs(r["x_end"][3]))) if ok else math.nan,
+                  "x_end": r["x_end"]}
+    return {"y1": COROLLARY_OFFSET, "t_final": COROLLARY_T, "x0": [0.0, 0.0, 0.0, 0.0], "runs": out}
+
+
+def fig9_label_check(runs: dict) -> dict:
+    """Fig. 9's right plot is labelled x2 = theta1 + theta2/2: is that this set's centre-of-mass angle there?"""
+    worst = 0.0
+    for r in runs.values():
+        x = np.asarray(r["x"])
+        worst = max(worst, float(np.max(np.abs(np.asarray(r["x_balancing"])[1] - (x[0] + 0.5 * x[1])))))
+    return {"max_abs_difference": worst,
+            "definition": "max over the runs of |x2 - (theta1 + theta2/2)|, x2 = theta1 + beta(theta2)"}
+
 
 def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
     """Simulate every requested controller on one scenario."""
@@ -399,83 +503,166 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
         "state": ["theta1", "theta2", "theta1dot", "theta2dot"],
         "state_balancing": ["x1", "x2", "x3", "x4"],
     }
-    return StageResult(data=data, claims=_claims(params, options, runs))
+    memo_run = not options["modified"] and all(c in runs for c in MEMO_CONTROLLERS)
+    if memo_run and options["scenario"] == "stability":
+        data["constant_reference"] = constant_reference(synth, options)
+        data["fig9_label"] = fig9_label_check(runs)
+    if memo_run and options["scenario"].startswith("tracking"):
+        data["omega_study"] = omega_study(synth, options)
+    return StageResult(data=data, claims=judge(params, options, to_jsonable(data)))
 
 
 def _fmt(v) -> str:
-    return "null" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.4g}"
+    return "n/a" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.4g}"
 
 
-def _claims(params: Params, options: dict, runs: dict) -> list[Claim]:
-    if options["modified"]:
+def _num(v) -> float:
+    return math.nan if v is None else float(v)
+
+
+def _ratio(lin, v) -> float:
+    lin, v = _num(lin), _num(v)
+    return lin / v if math.isfinite(lin) and math.isfinite(v) and v > 0 else math.nan
+
+
+def judge(params: Params, options: dict, data: dict) -> list[Claim]:
+    """The stage's claims, judged from its artifact data alone (the memo's scenarios, all three controllers)."""
+    if data["scenario_modified"] or not all(c in data["controllers"] for c in MEMO_CONTROLLERS):
         return []
-    scen = options["scenario"]
-    claims = []
-    have_lin = "linear" in runs
-    nl = [n for n in NONLINEAR if n in runs]
-    if scen == "stability" and have_lin and nl:
-        ok = {n: r for n, r in runs.items() if r["status"] == "ok"}
-        desc = "; ".join(
-            f"{n}: {r['status']}, settling (2 %) x1 {_fmt(r['settling_time']['x1'])} s, x2 "
-            f"{_fmt(r['settling_time']['x2'])} s, int(x1^2 + x2^2) dt {_fmt(r['integral_square_state'])}"
-            for n, r in runs.items())
-        converged = [n for n in nl if n in ok]
-        diverged = [n for n in nl if n not in ok]
-        slower = "linear" in ok and bool(converged) and all(
-            ok["linear"]["settling_time"]["x1"] > ok[n]["settling_time"]["x1"]
-            and ok["linear"]["settling_time"]["x2"] > ok[n]["settling_time"]["x2"] for n in converged)
+    if data["scenario"] == "stability":
+        return _stability_claims(data)
+    if data["scenario"].startswith("tracking"):
+        return _tracking_claims(data)
+    return []
+
+
+def _stability_claims(data: dict) -> list[Claim]:
+    runs = data["controllers"]
+    desc = "; ".join(
+        f"{n}: {'diverged at t = ' + _fmt(r['t_end']) + ' s' if r['diverged'] else 'converged'}, settling (2 %) x1 "
+        f"{_fmt(r['settling_time']['x1'])} s, x2 {_fmt(r['settling_time']['x2'])} s" for n, r in runs.items())
+    similar = not any(runs[n]["diverged"] for n in MEMO_CONTROLLERS)
+    slower = similar and all(_num(runs["linear"]["settling_time"][k]) > _num(runs[n]["settling_time"][k])
+                             for n in MEMO_NONLINEAR for k in ("x1", "x2"))
+    diverged = [n for n in MEMO_CONTROLLERS if runs[n]["diverged"]]
+    claims = [Claim(
+        id="simulate.stability.linear_slower",
+        memo="regulation from theta1 = 0, theta2 = 0.2: the system performance is similar for all three controllers, "
+             "though the linear system converges somewhat more slowly (Fig. 9)",
+        computed=desc, agrees=bool(slower),
+        where="Section 5.1, Fig. 9 (stability.m; the memo shows the balanced parameters)",
+        tolerance="all three of the memo's controllers (linear, schedule, nonlinear) converge, and linear's 2 % "
+                  "settling times of x1 and x2 are both longer than those of schedule and nonlinear",
+        note="settling time = last time |x_i| exceeds 2 % of its largest excursion (balancing coordinates)"
+             + ("; diverged: " + ", ".join(f"{n} ({runs[n]['reason']})" for n in diverged) if diverged else ""),
+        basis=tuple(f"controllers.{n}.diverged" for n in MEMO_CONTROLLERS)
+        + tuple(f"controllers.{n}.settling_time.{k}" for n in MEMO_CONTROLLERS for k in ("x1", "x2")))]
+    cr = data.get("constant_reference")
+    if cr:
+        r = cr["runs"]
+        ok = all(r[n]["status"] == "ok" and _num(r[n]["final_error"]) < COROLLARY_TOL
+                 and _num(r[n]["final_speed"]) < COROLLARY_TOL for n in MEMO_NONLINEAR)
         claims.append(Claim(
-            id="simulate.stability.linear_slower",
-            memo="regulation from theta1 = 0, theta2 = 0.2: performance similar for all three controllers, the "
-                 "linear system converges somewhat more slowly (Fig. 9)",
-            computed=desc, agrees=bool(slower), where="Section 5.1, Fig. 9 (stability.m; the memo shows the balanced parameters)",
-            tolerance="linear's 2 % settling times of x1 and x2 both longer than those of every nonlinear "
-                      "controller that converged",
-            note="settling time = last time |x_i| exceeds 2 % of its largest excursion (balancing coordinates)"
-                 + (". Diverged (contradicting 'similar for all three'): " + ", ".join(
-                     f"{n} at t = {runs[n]['t_end']:.3g} s ({runs[n]['reason']}; L_g phi4 there = "
-                     f"{_fmt(runs[n]['Lg_phi4_end'])})" for n in diverged) if diverged else "")))
-    if scen.startswith("tracking") and have_lin and nl:
-        lin = runs["linear"]["metrics"]["rms_error"]
-        rms = {n: runs[n]["metrics"]["rms_error"] for n in nl}
-        finite = {n: v for n, v in rms.items() if math.isfinite(v)}
-        best = min(finite.values()) if finite else math.nan
-        ratio = lin / best if math.isfinite(lin) and finite else math.nan
-        ratios = {n: (lin / v if math.isfinite(lin) and v > 0 else math.nan) for n, v in rms.items()}
-        desc = (f"RMS error of y - y_d over t in [{options['window'][0]:g}, {options['window'][1]:g}] s: linear "
-                f"{_fmt(lin)}, " + ", ".join(f"{n} {_fmt(v)}" for n, v in rms.items())
-                + "; ratio linear / " + ", ".join(f"{n} {_fmt(v)}" for n, v in ratios.items())
-                + "; status " + ", ".join(f"{n} {r['status']}" for n, r in runs.items()))
-        if scen == "tracking":
-            claims.append(Claim(
-                id="simulate.tracking.nonlinear_better",
-                memo="the nonlinear controllers had significantly better output tracking capability (Fig. 11)",
-                computed=desc, agrees=bool(math.isfinite(ratio) and ratio >= TRACKING_RATIO_MIN),
-                tolerance=f"linear RMS / best nonlinear RMS >= {TRACKING_RATIO_MIN}",
-                where="Section 5.2, Fig. 11 (tracking.m; the memo shows the balanced parameters)"))
-        elif scen == "tracking-fast":
-            claims.append(Claim(
-                id="simulate.tracking_fast.improvement_unclear",
-                memo="UCB parameters, omega = 0.5: it is not clear that the nonlinear controller is improving the "
-                     "tracking error (Fig. 12)",
-                computed=desc, agrees=bool(math.isfinite(ratio) and ratio < TRACKING_RATIO_MIN),
-                tolerance=f"linear RMS / best nonlinear RMS < {TRACKING_RATIO_MIN} (no clear improvement)",
-                where="Section 5.3, Fig. 12",
-                note="compare simulate-tracking-slow.json (omega = 0.25) and simulate-tracking.json (omega = 1). The "
-                     "linear controller's error is dominated by the missing nonlinear trim (it cannot hold y != 0 "
-                     "without a steady error), which does not shrink as the reference slows; the nonlinear "
-                     "controllers' errors do shrink (Theorem 3 asks for slowly varying references), so the ratio "
-                     "grows as omega decreases - the memo's direction - but it is already large at omega = 0.5 if "
-                     "this claim disagrees. The closed-loop poles of every controller are checked in "
-                     "synthesize.json; we have no explanation for Fig. 12 other than a different setup in the "
-                     "memo (e.g. the listings' quintic beta fit or lsoda settings)."))
-        elif scen == "tracking-slow":
-            claims.append(Claim(
-                id="simulate.tracking_slow.improvement_clear",
-                memo="UCB parameters, omega = 0.25: the improvement is more apparent (Fig. 13)",
-                computed=desc, agrees=bool(math.isfinite(ratio) and ratio >= TRACKING_RATIO_MIN),
-                tolerance=f"linear RMS / best nonlinear RMS >= {TRACKING_RATIO_MIN}",
-                where="Section 5.3, Fig. 13"))
+            id="simulate.corollary_3_1",
+            memo="if the desired output becomes constant, y_d = y1, the tracking error converges to zero and the system "
+                 "converges to the operating point xi = (y1, 0, ..., 0) (Corollary 3.1)",
+            computed=f"y_d = {cr['y1']:g} rad from rest at the upright point, |y - y1| and max |velocity| after "
+                     f"{cr['t_final']:g} s: " + "; ".join(
+                         f"{n} {_fmt(r[n]['final_error'])}, {_fmt(r[n]['final_speed'])}" for n in MEMO_CONTROLLERS),
+            agrees=bool(ok), tolerance=f"< {COROLLARY_TOL:g} for schedule and nonlinear (the law (17)); linear shown",
+            where="Section 4.4, Corollary 3.1",
+            note="The linear controller is not built by (17) and has no trim, so a steady error is expected for it.",
+            basis=tuple(f"constant_reference.runs.{n}.{k}" for n in MEMO_NONLINEAR for k in ("final_error", "final_speed"))))
+    lab = data.get("fig9_label")
+    if lab:
+        claims.append(Claim(
+            id="simulate.fig9_parameter_set",
+            memo="Fig. 9's right plot is labelled x2 = theta1 + theta2/2, the centre-of-mass angle of the balanced set; "
+                 "compare.m's header says \"all simulations ... use the *real* values\", Section 5 \"except as noted, "
+                 "we have used the special set\"",
+            computed=f"on this set's Fig. 9 runs, max |x2 - (theta1 + theta2/2)| = {lab['max_abs_difference']:.3g} rad",
+            agrees=bool(lab["max_abs_difference"] < FIG9_LABEL_TOL), tolerance=f"{FIG9_LABEL_TOL:g} rad",
+            where="Section 5, Fig. 9, compare.m",
+            note="The label is the centre-of-mass angle only where beta(theta2) = theta2/2, i.e. d = e (the balanced "
+                 "set). The memo contradicts itself: compare.m's header (added 4/2/91) says the real (UCB) values, "
+                 "Section 5 and Fig. 9's label say the balanced set. Decision: Fig. 9 (and Fig. 11) show the balanced "
+                 "set, as Section 5 says; the header holds for Figs. 12-13 (Section 5.3). For the UCB set this claim "
+                 "fails, which is the point: with the real values the figure's label would be wrong.",
+            basis=("fig9_label.max_abs_difference",)))
+    return claims
+
+
+def _tracking_claims(data: dict) -> list[Claim]:
+    runs, scen, w = data["controllers"], data["scenario"], data["window"]
+    rms = {n: runs[n]["metrics"]["rms_error"] for n in runs}
+    ratios = {n: _ratio(rms["linear"], rms[n]) for n in NONLINEAR if n in runs}
+    desc = (f"RMS error of y - y_d over t in [{w[0]:g}, {w[1]:g}] s: " + ", ".join(f"{n} {_fmt(v)}" for n, v in rms.items())
+            + "; ratio linear / " + ", ".join(f"{n} {_fmt(v)}" for n, v in ratios.items()))
+    basis = tuple(f"controllers.{n}.metrics.rms_error" for n in MEMO_CONTROLLERS)
+    claims = []
+    if scen == "tracking":
+        claims.append(Claim(
+            id="simulate.tracking.nonlinear_better",
+            memo="the nonlinear controllers had significantly better output tracking capability (Fig. 11)",
+            computed=desc, agrees=bool(all(ratios[n] >= TRACKING_RATIO_MIN for n in MEMO_NONLINEAR)),
+            tolerance=f"linear RMS / RMS of each of schedule and nonlinear >= {TRACKING_RATIO_MIN}",
+            where="Section 5.2, Fig. 11 (tracking.m; the memo shows the balanced parameters)", basis=basis))
+    elif scen == "tracking-fast":
+        claims.append(Claim(
+            id="simulate.tracking_fast.improvement_unclear",
+            memo="UCB parameters, omega = 0.5: it is not clear that the nonlinear controller is improving the "
+                 "tracking error (Fig. 12)",
+            computed=desc, agrees=bool(math.isfinite(ratios["nonlinear"]) and ratios["nonlinear"] < TRACKING_RATIO_MIN),
+            tolerance=f"linear RMS / nonlinear RMS < {TRACKING_RATIO_MIN} (no clear improvement)",
+            where="Section 5.3, Fig. 12",
+            note="The linear controller's error is dominated by the missing nonlinear trim (it cannot hold y != 0 "
+                 "without a steady error), which does not shrink as the reference slows; the nonlinear controllers' "
+                 "errors do shrink (Theorem 3 asks for slowly varying references). We have no explanation for Fig. 12 "
+                 "other than a different set-up in the memo (e.g. the listings' quintic beta fit, or lsoda settings).",
+            basis=basis))
+    study = data.get("omega_study")
+    if not study:
+        return claims
+    om, srms, slope = study["omega"], study["rms_error"], study["loglog_slope"]
+    if scen == "tracking-slow" and data["omega"] in om and 2 * data["omega"] in om:
+        i, j = om.index(data["omega"]), om.index(2 * data["omega"])
+        r_here = _ratio(srms["linear"][i], srms["nonlinear"][i])
+        r_fast = _ratio(srms["linear"][j], srms["nonlinear"][j])
+        claims.append(Claim(
+            id="simulate.tracking_slow.improvement_more_apparent",
+            memo=f"if we slow down the desired trajectory (omega = {2 * data['omega']:g} -> {data['omega']:g}), the "
+                 "nonlinear controller's improvement is more apparent (Figs. 12-13)",
+            computed=f"linear RMS / nonlinear RMS = {_fmt(r_here)} at omega = {data['omega']:g} and {_fmt(r_fast)} at "
+                     f"omega = {2 * data['omega']:g} (same run length omega t_final)",
+            agrees=bool(math.isfinite(r_here) and math.isfinite(r_fast) and r_here > r_fast),
+            tolerance="the ratio at the slower frequency is the larger", where="Section 5.3, Figs. 12-13",
+            basis=tuple(f"omega_study.rms_error.{n}.{k}" for n in ("linear", "nonlinear") for k in (i, j))))
+    if scen == "tracking":
+        claims.append(Claim(
+            id="simulate.tracking.theorem3_order",
+            memo="approximate tracking with an error of order eps^2 for slowly varying references eps-near the "
+                 "manifold (Theorem 3)",
+            computed="log-log slope of the RMS error against omega (omega <= 0.5): " + ", ".join(
+                f"{n} {_fmt(v)}" for n, v in slope.items()) + "; RMS at omega = " + ", ".join(f"{o:g}" for o in om)
+                + ": " + "; ".join(f"{n} " + ", ".join(_fmt(v) for v in srms[n]) for n in srms),
+            agrees=bool(all(_num(slope[n]) >= THEOREM3_SLOPE_MIN for n in MEMO_NONLINEAR)),
+            tolerance=f"slope >= {THEOREM3_SLOPE_MIN} for schedule and nonlinear (eps ~ omega for y_d = sin(omega t), "
+                      "so O(eps^2) is a slope of 2)",
+            where="Section 4.4, Theorem 3",
+            note="For y_d = A sin(omega t) the desired state xi_d = (y_d, y_d', y_d'', y_d''') lies within about "
+                 "A omega of the manifold (omega < 1) and |y_d''''| = A omega^4, so eps ~ omega. The linear "
+                 "controller's slope (shown) is near 0: its error is the missing trim, not a tracking lag.",
+            basis=tuple(f"omega_study.loglog_slope.{n}" for n in MEMO_NONLINEAR)))
+    if data["omega"] in om:
+        i0 = om.index(data["omega"])
+        worst = max(abs(_num(srms[n][i0]) / _num(rms[n]) - 1) if _num(rms[n]) > 0 else math.inf
+                    for n in MEMO_CONTROLLERS)
+        claims.append(Claim(
+            id=f"simulate.{scen.replace('-', '_')}.study_matches_run", kind="check",
+            memo="the frequency study's run at the scenario's omega reproduces the scenario's RMS errors",
+            computed=f"max relative difference {worst:.2e} (compiled RK45 on 1001 window samples vs DOP853 every dt)",
+            agrees=bool(worst < 1e-2), tolerance="1e-2 (different integrators and sampling)",
+            basis=tuple(f"omega_study.rms_error.{n}.{i0}" for n in MEMO_CONTROLLERS)))
     return claims
 
 

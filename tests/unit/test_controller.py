@@ -198,34 +198,41 @@ def test_balanced_c0_and_Lg_at_upright(synth):
     np.testing.assert_allclose(art["linearization"]["c0"], [10.0, 6.0, 0.0, 0.0], atol=1e-12)
 
 
-def test_text_reading_matches_an_independent_series_truncation(balanced):
-    """'nonlinear' (Section 5's text) against the eps-series after x3, x4 -> eps x3, eps x4, with the
-    balanced beta = x1/2 substituted from the start and the trim u_e = -e sin(x1 - beta) in the drift."""
-    d = C.derive_controllers(balanced)["nonlinear"]
+def _literal_horule(expr, x2, x3, x4):
+    """approximate.m's rule list applied as Mathematica does after Expand: a term of the expanded sum is
+    dropped when its bare factors x2, x3, x4 have total degree >= 2 (x2 inside sin/cos is not a bare x2)."""
+    kept = []
+    for term in sp.Add.make_args(sp.expand(expr)):
+        powers = term.as_powers_dict()
+        if sum(powers.get(v, 0) for v in (x2, x3, x4)) < 2:
+            kept.append(term)
+    return sp.Add(*kept)
+
+
+def _balanced_fields(balanced):
+    """f and g of the balanced acrobot in balancing coordinates, written out independently (beta = x1/2)."""
     s0 = ac.acrobot_system(balanced)
     x1, x2, x3, x4 = ac.x1, ac.x2, ac.x3, ac.x4
     B = x1 / 2
     sub = {ac.theta1: x2 - B, ac.theta2: x1, ac.theta1dot: x4 - x3 / 2, ac.theta2dot: x3}
     a1, a2 = s0.f[2].xreplace(sub), s0.f[3].xreplace(sub)
     q1, q2 = s0.g[2].xreplace(sub), s0.g[3].xreplace(sub)
-    F = [x3, x4, a2, a1 + a2 / 2]
-    G = [0, 0, q2, q1 + q2 / 2]
-    ue = -80 * sp.sin(x1 - B)  # e = g m2 l2 = 80
-    Fbar = [F[i] + G[i] * ue for i in range(4)]
-    X = [x1, x2, x3, x4]
-    eps = sp.Symbol("eps")
+    return [x3, x4, a2, a1 + a2 / 2], [0, 0, q2, q1 + q2 / 2]
+
+
+def test_nonlinear_matches_an_independent_horule_derivation(balanced):
+    """'nonlinear' = approximate.m's phi (horule after Expand, term by term) with exact L_f phi4, L_g phi4,
+    derived here from the balanced f, g with beta = x1/2 substituted from the start (Section 4.3: h)."""
+    d = C.derive_controllers(balanced)["nonlinear"]
+    F, G = _balanced_fields(balanced)
+    X = [ac.x1, ac.x2, ac.x3, ac.x4]
 
     def lie(expr, V):
         return sum(sp.diff(expr, X[i]) * V[i] for i in range(4))
 
-    def trunc(expr):
-        # The eps-series to O(eps^2): value and first eps-derivative at eps = 0 (sympy.series is far slower).
-        scaled = expr.xreplace({x3: eps * x3, x4: eps * x4})
-        return scaled.xreplace({eps: 0}) + sp.diff(scaled, eps).xreplace({eps: 0})
-
-    phi = [x1 + (6 + 4 * sp.cos(x1)) * x2]
+    phi = [ac.x1 + (6 + 4 * sp.cos(ac.x1)) * ac.x2]
     for _ in range(3):
-        phi.append(trunc(lie(phi[-1], Fbar)))
+        phi.append(_literal_horule(lie(phi[-1], F), *X[1:]))
     ref = [*phi, lie(phi[3], F), lie(phi[3], G)]
     mine = [ac.substitute_beta(e, balanced) for e in (*d.phi, d.Lf_phi4, d.Lg_phi4)]
     f_mine = sp.lambdify(X, mine, "math")
@@ -234,6 +241,20 @@ def test_text_reading_matches_an_independent_series_truncation(balanced):
     for _ in range(5):
         pt = [rng.uniform(-1, 1), rng.uniform(-0.5, 0.5), rng.uniform(-1, 1), rng.uniform(-1, 1)]
         np.testing.assert_allclose(f_mine(*pt), f_ref(*pt), rtol=1e-10, atol=1e-10)
+    # And the input never appears before phi4 for this construction (end of Section 4.4), exactly.
+    for k in range(3):
+        assert sp.simplify(lie(phi[k], G)) == 0
+
+
+def test_keeping_x2_x3_would_make_the_input_appear(balanced):
+    """The rejected reading (drop only velocity terms of order >= 2, keep x2 x3): L_g phi2 = c2'(x1) x2 g3 != 0."""
+    F, G = _balanced_fields(balanced)
+    X = [ac.x1, ac.x2, ac.x3, ac.x4]
+    h = ac.x1 + (6 + 4 * sp.cos(ac.x1)) * ac.x2
+    phi2 = sum(sp.diff(h, X[i]) * F[i] for i in range(4))  # linear in the velocities already: nothing dropped
+    lg_phi2 = sp.lambdify(X, sum(sp.diff(phi2, X[i]) * G[i] for i in range(4)), "math")
+    assert abs(lg_phi2(0.5, 0.2, 0.0, 0.0)) > 1e-2
+    assert lg_phi2(0.5, 0.0, 0.0, 0.0) == pytest.approx(0.0, abs=1e-12)  # zero on the manifold only
 
 
 def test_horule_keeps_trig_of_x2_and_drops_monomials():
@@ -242,29 +263,15 @@ def test_horule_keeps_trig_of_x2_and_drops_monomials():
     assert sp.simplify(C.horule(expr) - (3 + x2 + x3 * sp.sin(x2))) == 0
     # The schedule truncation is the first-order Taylor polynomial (sin x2 -> x2).
     assert sp.simplify(C.truncate_first_order(expr, (x2, x3, x4)) - (3 + x2)) == 0
-    assert sp.simplify(C.truncate_velocities(expr) - (3 + x2 + x3 * sp.sin(x2) + x2 * x3 + x4 * x2**2)) == 0
 
 
 def test_input_never_appears_claim(synth):
-    """End of Section 4.4: true for schedule.m and approximate.m's horule, not for the text's reading."""
-    for _, art in [synth["balanced"]]:
+    """End of Section 4.4: true for schedule.m's truncation and approximate.m's horule (derived above)."""
+    for name in ("balanced",):
+        _, art = synth[name]
         claim = next(c for c in art["claims"] if c["id"] == "synthesize.input_never_appears")
-        assert "schedule: max |L_g phi_i| (i < 4) = " in claim["computed"]
-        values = dict(part.split(": max |L_g phi_i| (i < 4) = ") for part in claim["computed"].split(" (seeded")[0].split("; "))
-        assert float(values["schedule"]) < 1e-10 and float(values["nonlinear-listing"]) < 1e-10
-        assert float(values["nonlinear"]) > 0.1
-
-
-def test_untrimmed_text_reading_misses_the_requested_poles(synth):
-    """Why 'nonlinear' uses the trimmed drift: with the untrimmed f its poles move off -3.5 away from theta = 0."""
-    params, art = synth["balanced"]
-    d = C.derive_controllers(params)["nonlinear-untrimmed"]
-    from acrobotctl.stages.output_function import output_expression
-
-    ns = codegen.exec_source(C.closed_loop_module_source(params, d, output_expression(params)))
-    x_e = _equilibrium(params, 1.0)
-    charpoly = np.real(np.poly(_jacobian(ns["rhs"], x_e, (0.0, 1.0, 1.0, *MEMO_GAINS.values()))))
-    assert np.max(np.abs(charpoly - WANTED) / WANTED) > 0.05
+        assert claim["agrees"] is True and claim["kind"] == "memo"
+        assert art["input_appears"]["schedule"] < 1e-10 and art["input_appears"]["nonlinear"] < 1e-10
 
 
 def test_nonlinear_readings_differ(synth):
@@ -276,17 +283,18 @@ def test_nonlinear_readings_differ(synth):
 
 
 def test_lg_zero_gives_nan_not_an_exception(balanced, synth):
-    """The text reading's L_g phi4 changes sign off the manifold; at its zero rhs must give NaN."""
+    """L_g phi4 of 'nonlinear' changes sign off the manifold (|x2| ~ 0.4); at its zero rhs must give NaN."""
     from scipy.optimize import brentq
 
     params, art = synth["balanced"]
     d = C.derive_controllers(params)["nonlinear"]
     lg = sp.lambdify((ac.x1, ac.x2), ac.substitute_beta(d.Lg_phi4, params).subs({ac.x3: 0, ac.x4: 0}), "math")
-    grid = np.linspace(-0.6, 0.6, 241)
-    vals = [lg(-0.14, v) for v in grid]
+    grid = np.linspace(-1.0, 1.0, 401)
+    x1 = -1.0
+    vals = [lg(x1, v) for v in grid]
     i = next(k for k in range(len(grid) - 1) if vals[k] * vals[k + 1] < 0)
-    x2 = brentq(lambda v: lg(-0.14, v), grid[i], grid[i + 1], xtol=1e-16)
-    x = [x2 - (-0.14) / 2, -0.14, 0.0, 0.0]  # theta1 = x2 - beta(x1), beta = x1/2 (balanced)
+    x2 = brentq(lambda v: lg(x1, v), grid[i], grid[i + 1], xtol=1e-16)
+    x = [x2 - x1 / 2, x1, 0.0, 0.0]  # theta1 = x2 - beta(x1), beta = x1/2 (balanced)
     ns = C.load_closed_loop(art, "nonlinear")
     out = [0.0] * 4
     ns["rhs"](0.0, x, (0.0, 1.0, 0.0, *MEMO_GAINS.values()), out)
