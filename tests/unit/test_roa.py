@@ -177,7 +177,8 @@ def test_artifact_keys(roa_artifact):
         assert a["grid"]["area"][c] >= 0
     assert a["criterion"]["guard"] == 3.0 and a["criterion"]["converged_tol"] == 1e-3
     assert a["integrator"]["rtol"] == 1e-8 and a["tolerances"]["atol"] == 1e-10
-    assert {c["id"] for c in a["claims"]} == {"roa.not_noticeably_different", "roa.small_decrease"}
+    assert {c["id"] for c in a["claims"]} == {"roa.not_noticeably_different", "roa.small_decrease",
+                                              "roa.two_descriptions", "roa.uniform_about_manifold"}
     assert "workers" not in a["meta"]["options"]
 
 
@@ -208,9 +209,43 @@ def test_region_contains_the_origin_neighbourhood_and_follows_the_manifold(roa_a
 
 def test_claims_carry_measured_numbers(roa_artifact):
     for cl in roa_artifact["claims"]:
+        assert cl["kind"] == "memo" and cl["basis"] and cl["where"] and cl["tolerance"]
+        if cl["id"] not in ("roa.not_noticeably_different", "roa.small_decrease"):
+            continue
         comp = cl["computed"]
         assert set(comp) == {"ray polygon area", "grid area"}
         for m in comp.values():
             assert set(m["area"]) == {"linear", "schedule", "nonlinear"}
             assert all(isinstance(v, float) for v in m["relative_to_linear"].values())
         assert cl["where"] and cl["tolerance"]
+
+
+def test_roa_verdicts_follow_the_linear_vs_nonlinear_areas(roa_artifact):
+    """attraction.m compares linear and nonlinear: the verdicts are functions of those two areas alone, with
+    the stated thresholds (10 % for "not noticeably different", a decrease below 20 % for "small decrease")."""
+    a = roa_artifact
+    area = a["rays"]["polygon_area"]
+    r = area["nonlinear"] / area["linear"] - 1
+    got = {c["id"]: c["agrees"] for c in a["claims"]}
+    assert got["roa.not_noticeably_different"] == (abs(r) <= 0.10)
+    assert got["roa.small_decrease"] == (-0.20 < r < 0)
+    assert got["roa.two_descriptions"] == (-0.10 <= r < 0)
+    # Changing only the schedule controller's area changes no verdict.
+    import copy
+
+    data = copy.deepcopy({k: v for k, v in a.items() if k not in ("meta", "claims")})
+    data["rays"]["polygon_area"]["schedule"] *= 10
+    again = {c.id: c.agrees for c in roa.judge(None, {}, data)}
+    assert again == got
+
+
+def test_width_along_manifold_counts_converged_points_per_column():
+    """A hand-made 5 x 5 status map: column j's width is (converged points in it) x the theta1 step."""
+    theta = np.linspace(-1.0, 1.0, 5)
+    st = np.full((5, 5), roa.STATUS_DIVERGED)
+    st[1:4, 2] = roa.STATUS_CONVERGED  # 3 points in the middle column
+    st[2, 1] = st[2, 3] = roa.STATUS_CONVERGED  # 1 point in the neighbours
+    w = roa.width_along_manifold(theta, theta, {"c": st}, x1_range=(-0.5, 0.5))
+    assert w["x1"] == [-0.5, 0.0, 0.5]
+    np.testing.assert_allclose(w["width"]["c"], [0.5, 1.5, 0.5])
+    assert w["max_over_min"]["c"] == pytest.approx(3.0)

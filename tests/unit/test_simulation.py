@@ -63,25 +63,71 @@ def test_tracking_nonlinear_controllers_track_better(sims):
 
 def test_stability_linear_converges_more_slowly(sims):
     """Section 5.1 / Fig. 9: linear is slower. Measured 2 % settling of x1: linear 3.7 s, schedule 2.6 s,
-    listing 2.8 s; require 0.3 s of margin."""
+    nonlinear 2.2 s, listing 2.8 s; require 0.3 s of margin."""
     _, _, arts = sims
     runs = arts["stability"]["controllers"]
-    for name in ("schedule", "nonlinear-listing"):
+    for name in ("schedule", "nonlinear", "nonlinear-listing"):
         for coord in ("x1", "x2"):
             assert runs["linear"]["settling_time"][coord] > runs[name]["settling_time"][coord] + 0.3, (name, coord)
 
 
 def test_a_diverged_run_is_recorded_not_raised(sims):
-    """The text reading ('nonlinear') leaves the region where L_g phi4 != 0 in the stability run (balanced)."""
+    """From theta2 = 1 at rest every controller leaves |theta| < 3: a diverged run is data, not an exception."""
+    params, runner, _ = sims
+    art = runner.run("simulate", S.scenario_options(params, None, x0=[0.0, 1.0, 0.0, 0.0], t_final=5.0))
+    assert art["claims"] == []  # not a memo scenario: nothing is judged
+    for name in ("linear", "nonlinear"):
+        run = art["controllers"][name]
+        assert run["status"] == "diverged" and run["diverged"] is True and "guard" in run["reason"]
+        assert 0 < run["t_end"] < 5 and len(run["x_end"]) == 4 and run["reason"]
+        assert run["metrics"]["rms_error"] is None and run["metrics"]["max_error"] is None
+        assert len(run["t"]) == len(run["x"][0]) == len(run["u"]) and run["t"][-1] <= run["t_end"] + 1e-12
+    json.dumps(art, allow_nan=False)
+
+
+def test_fig9_all_three_memo_controllers_converge_and_linear_is_slowest(sims):
+    """Fig. 9 (balanced, x0 = (0, 0.2, 0, 0)): the memo shows linear, gain-scheduled and nonlinear converging,
+    the linear one more slowly; the claim judges exactly that sentence."""
     _, _, arts = sims
-    run = arts["stability"]["controllers"]["nonlinear"]
-    assert run["status"] == "diverged"
-    assert 0 < run["t_end"] < 5 and len(run["x_end"]) == 4 and run["reason"]
-    assert run["metrics"]["rms_error"] is None and run["metrics"]["max_error"] is None
-    # It ran into the singular surface of the law (17): L_g phi4 has fallen from -10 to ~0.
-    assert abs(run["Lg_phi4_end"]) < 1e-3 and run["min_abs_Lg_phi4"] < 2.0
-    assert len(run["t"]) == len(run["x"][0]) == len(run["u"]) and run["t"][-1] <= run["t_end"] + 1e-12
-    json.dumps(arts["stability"], allow_nan=False)
+    runs = arts["stability"]["controllers"]
+    for name in ("linear", "schedule", "nonlinear"):
+        assert runs[name]["status"] == "ok" and max(abs(v) for v in runs[name]["x_end"]) < 1e-3, name
+    claim = next(c for c in arts["stability"]["claims"] if c["id"] == "simulate.stability.linear_slower")
+    assert claim["agrees"] is True and claim["kind"] == "memo"
+
+
+def test_stability_claim_fails_when_a_memo_controller_diverges(sims):
+    """'performance similar for all three' cannot hold if one of the three diverged (whatever the others do)."""
+    import copy
+
+    params, _, arts = sims
+    data = copy.deepcopy({k: v for k, v in arts["stability"].items() if k not in ("meta", "claims")})
+    data["controllers"]["nonlinear"]["diverged"] = True
+    claim = next(c for c in S.judge(params, {}, data) if c.id == "simulate.stability.linear_slower")
+    assert claim.agrees is False
+
+
+def test_theorem3_tracking_error_scales_like_omega_squared(sims):
+    """Theorem 3: for y_d = sin(omega t), eps ~ omega, so the approximate-linearization controllers' RMS error
+    falls by about 4 (slope 2) each time omega halves; the linear controller's error (no trim) does not."""
+    _, _, arts = sims
+    st = arts["tracking"]["omega_study"]
+    assert st["omega"] == [1.0, 0.5, 0.25, 0.125]
+    for name in ("schedule", "nonlinear"):
+        rms = st["rms_error"][name]
+        assert all(rms[k + 1] < rms[k] / 3.0 for k in range(1, 3)), (name, rms)
+    lin = st["rms_error"]["linear"]
+    assert min(lin[1:]) > 0.5 * max(lin[1:])
+
+
+def test_corollary_3_1_constant_reference(sims):
+    """y_d = 0.3 from rest: the (17)-type controllers settle at h(x) = 0.3; the balanced manifold point with
+    h = x1 + (6 + 4 cos x1) x2 = 0.3 and x2 = 0 is theta2 = 0.3, theta1 = -0.15 (beta = theta2/2)."""
+    _, _, arts = sims
+    cr = arts["stability"]["constant_reference"]
+    for name in ("schedule", "nonlinear"):
+        np.testing.assert_allclose(cr["runs"][name]["x_end"], [-0.15, 0.3, 0.0, 0.0], atol=1e-9)
+    assert cr["runs"]["linear"]["final_error"] > 1e-4  # no trim: a steady error
 
 
 def test_the_guard_stops_a_run_at_three_radians(sims):
