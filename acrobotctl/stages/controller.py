@@ -667,6 +667,21 @@ def lg_phi4_along_manifold(params: Params, design: ControllerDesign) -> dict:
             "at_upright": float(vals[x1s.size // 2])}
 
 
+def velocity_position_terms(params: Params, design: ControllerDesign) -> float:
+    """max |d^2 phi_i / dx2 dx_j| (i = 2..4, j = 3, 4) at x_e(x1), x1 in CHECK_X1: terms such as x3 sin x2.
+
+    Zero when every term of second order in (x2, x3, x4) was dropped (schedule.m); non-zero when a
+    velocity times a trigonometric function of x2 survives (approximate.m's horule, Section 5's example).
+    """
+    worst = 0.0
+    for phi in design.phi[1:]:
+        for xj in (ac.x3, ac.x4):
+            d2 = sp.diff(phi, ac.x2, xj).xreplace({ac.x2: 0, ac.x3: 0, ac.x4: 0})
+            fn = sp.lambdify(ac.x1, ac.substitute_beta(d2, params), "math")
+            worst = max(worst, max(abs(float(fn(x1))) for x1 in CHECK_X1))
+    return worst
+
+
 def linear_effective_gain(params: Params, h, checks: list[dict]) -> dict:
     """What the linear controller's input gain is at x_e(x1), relative to the c0 A0^3 b0 it was designed with.
 
@@ -751,6 +766,7 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
                             "eigenvalues": printed["eigenvalues"],
                             "ay_upright": _lg_upright_cached(_pkey(params))["nonlinear-listing"]},
         "Lg_phi4_upright": _lg_upright_cached(_pkey(params)),
+        "velocity_position_terms": {n: velocity_position_terms(params, designs[n]) for n in ("schedule", "nonlinear")},
         "linear_effective_gain": linear_effective_gain(params, h, checks["linear"]),
     }
     return StageResult(data=data, claims=judge(params, options, to_jsonable(data)))
@@ -823,6 +839,25 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
              "only through terms that horule keeps linear, and the same argument repeats. It would be false for a "
              "truncation that kept x2 x3 in phi2 (then L_g phi2 = c2'(x1) x2 g3(x1)).",
         affects="nonlinear, schedule", basis=("input_appears.schedule", "input_appears.nonlinear")))
+
+    vp = data["velocity_position_terms"]
+    claims.append(Claim(
+        id="synthesize.section5_truncations",
+        memo="schedule.m \"ignores all second order and higher nonlinearities in the variables x2, x3, x4\"; "
+             "approximate.m throws away higher order terms in the velocities, \"thus terms of the form x3 sin x2 are "
+             "not thrown away\" (Section 5)",
+        computed=f"max |d^2 phi_i/dx2 dx_j| (i = 2..4, j = 3, 4) on x_e(x1), x1 = "
+                 + ", ".join(f"{x:g}" for x in data["check_x1"]) + f": schedule {vp['schedule']:.3g}, "
+                 f"nonlinear {vp['nonlinear']:.3g}",
+        agrees=bool(vp["schedule"] < 1e-12 and vp["nonlinear"] > 1e-6),
+        tolerance="schedule < 1e-12 (nothing of second order kept), nonlinear > 1e-6 (velocity x trig(x2) kept)",
+        where="Section 5; schedule.m, approximate.m",
+        note="approximate.m's horule = {y2 y3 -> 0, y2 y4 -> 0, y3 y4 -> 0, y2^2 -> 0, y3^2 -> 0, y4^2 -> 0} after "
+             "Expand matches monomials only: sin(x2 - beta(x1) + x1) is not the symbol x2, so the gravity terms' "
+             "x2-dependence survives and L_f of it gives x4 cos(x2 + ...), a velocity times a trigonometric function "
+             "of x2 (the text's x3 sin x2), while the monomial x2 x3 is dropped. That is how text and listing agree "
+             "on phi1..phi4.",
+        affects="schedule, nonlinear", basis=("velocity_position_terms.schedule", "velocity_position_terms.nonlinear")))
 
     rd = data["readings_difference"]
     claims.append(Claim(

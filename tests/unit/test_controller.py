@@ -274,12 +274,22 @@ def test_input_never_appears_claim(synth):
         assert art["input_appears"]["schedule"] < 1e-10 and art["input_appears"]["nonlinear"] < 1e-10
 
 
-def test_nonlinear_readings_differ(synth):
-    _, art = synth["balanced"]
+def test_nonlinear_readings_differ_at_second_order(synth):
+    """Text vs listing: horule on L_f phi4, L_g phi4 drops only terms of degree >= 2 in (x2, x3, x4), so the two
+    laws agree on the manifold and their difference shrinks like the square of the distance from it."""
+    params, art = synth["balanced"]
     a, b = C.load_closed_loop(art, "nonlinear"), C.load_closed_loop(art, "nonlinear-listing")
-    x, ref = [0.05, 0.3, 0.4, -0.2], (0.0, 1.0, 0.0, *MEMO_GAINS.values())
-    ua, ub = a["control"](0.0, x, ref), b["control"](0.0, x, ref)
-    assert abs(ua - ub) > 1e-3 * abs(ua)
+    ref = (0.0, 1.0, 0.5, *MEMO_GAINS.values())
+    x_e = _equilibrium(params, 0.5)
+    d = np.array([0.3, 0.0, 0.4, -0.2])  # off the manifold in x2 (theta1) and the velocities
+
+    def diff(s):
+        x = list(np.array(x_e) + s * d)
+        return abs(a["control"](0.0, x, ref) - b["control"](0.0, x, ref))
+
+    assert diff(0.0) < 1e-9
+    assert diff(0.2) > 1e-6
+    assert diff(0.2) / diff(0.1) == pytest.approx(4.0, rel=0.1)
 
 
 def test_lg_zero_gives_nan_not_an_exception(balanced, synth):
