@@ -536,7 +536,8 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
             memo="The region of stability is roughly uniform size about the equilibrium manifold (Fig. 10)",
             computed="max/min width across the manifold for x1 = theta2 in "
                      f"[{wid['x1_range'][0]:g}, {wid['x1_range'][1]:g}]: "
-                     + ", ".join(f"{c} {ratio[c]:.3g}" for c in MEMO_COMPARED),
+                     + ", ".join(f"{c} " + ("unbounded (a column without converged points)" if ratio[c] is None
+                                            else f"{ratio[c]:.3g}") for c in MEMO_COMPARED),
             agrees=bool(all(ratio[c] is not None and ratio[c] <= UNIFORM_MAX_RATIO for c in MEMO_COMPARED)),
             tolerance=f"max/min width <= {UNIFORM_MAX_RATIO:g} for linear and nonlinear",
             where="Section 5.1, Fig. 10",

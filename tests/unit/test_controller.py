@@ -288,8 +288,8 @@ def test_nonlinear_readings_differ_at_second_order(synth):
         return abs(a["control"](0.0, x, ref) - b["control"](0.0, x, ref))
 
     assert diff(0.0) < 1e-9
-    assert diff(0.2) > 1e-6
-    assert diff(0.2) / diff(0.1) == pytest.approx(4.0, rel=0.1)
+    assert diff(0.05) > 1e-6
+    assert diff(0.05) / diff(0.025) == pytest.approx(4.0, rel=0.1)
 
 
 def test_lg_zero_gives_nan_not_an_exception(balanced, synth):

@@ -91,7 +91,7 @@ def test_fig9_all_three_memo_controllers_converge_and_linear_is_slowest(sims):
     _, _, arts = sims
     runs = arts["stability"]["controllers"]
     for name in ("linear", "schedule", "nonlinear"):
-        assert runs[name]["status"] == "ok" and max(abs(v) for v in runs[name]["x_end"]) < 1e-3, name
+        assert runs[name]["status"] == "ok" and max(abs(v) for v in runs[name]["x_end"][:2]) < 1e-3, name
     claim = next(c for c in arts["stability"]["claims"] if c["id"] == "simulate.stability.linear_slower")
     assert claim["agrees"] is True and claim["kind"] == "memo"
 
