@@ -76,7 +76,7 @@ from acrobotctl.errors import ConfigError, StageError
 from acrobotctl.model import acrobot as ac
 from acrobotctl.model import codegen
 
-STAGE_VERSION = 6
+STAGE_VERSION = 7
 
 CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 DEFAULT_POLES = (-3.5, -3.5, -3.5, -3.5)  # Section 5: "We placed all poles ... at -3.5"
@@ -833,11 +833,13 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
         agrees=bool(all(appear[n] < ZERO_TOL for n in ("schedule", "nonlinear"))),
         tolerance=ZERO_TOL, where="Section 4.4 (last paragraph); schedule.m, approximate.m",
         note="Derivation: h = x1 + c2(x1) x2 depends on the positions only and g = (0, 0, g3(x1), g4(x1)) in "
-             "balancing coordinates (M depends on theta2 = x1 only), so L_g phi1 = 0; horule (and schedule.m's first-"
-             "order truncation) make phi2 = x3 + c2(x1) x4, whose L_g phi2 = g3 + c2 g4 vanishes identically because "
-             "c solves (14) (c . A b = g3 + c2 g4 = 0 at every x1); phi3 then depends on the positions and x3, x4 "
-             "only through terms that horule keeps linear, and the same argument repeats. It would be false for a "
-             "truncation that kept x2 x3 in phi2 (then L_g phi2 = c2'(x1) x2 g3(x1)).",
+             "balancing coordinates (M depends on theta2 = x1 only), so L_g phi1 = 0. L_f h = (1 + c2' x2) x3 + c2 x4; "
+             "horule (like schedule.m's first-order truncation) drops the monomial c2' x2 x3, so phi2 = x3 + c2(x1) x4 "
+             "and L_g phi2 = g3 + c2 g4 = c . A b = 0 identically, because c solves (14) at every x1. L_f phi2 = "
+             "c2' x3 x4 + f3 + c2 f4: the first term is a y3 y4 monomial and the Coriolis terms of f3, f4 are "
+             "quadratic in the velocities, so horule keeps only the gravity part, a function of (x1, x2): phi3 does "
+             "not depend on x3, x4 and L_g phi3 = 0. A truncation that kept x2 x3 in phi2 would give L_g phi2 = "
+             "c2'(x1) x2 g3(x1), not zero.",
         affects="nonlinear, schedule", basis=("input_appears.schedule", "input_appears.nonlinear")))
 
     vp = data["velocity_position_terms"]
