@@ -820,6 +820,8 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
         agrees=bool(min(residual("linear", i) for i in lin_off) > 1e-3
                     and max(residual(n, i) for n, i in others) < 1e-9),
         tolerance="linear > 1e-3 off the upright point; every other controller < 1e-9", where="Section 5.2",
+        note="rhs(x_e) = 0 means the controller holds x_e(x1) with the reference at h(x_e): the trim u_e(x1) is "
+             "part of its law.",
         basis=tuple(f"controllers.linear.closed_loop_checks.{i}.equilibrium_residual" for i in lin_off)
         + tuple(f"controllers.{n}.closed_loop_checks.{i}.equilibrium_residual" for n, i in others)))
 
@@ -934,7 +936,8 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
              "agree with the linear one",
         computed=f"c0 A0^3 b0 = {ref_lg:.10g}; L_g phi4(0) = " + ", ".join(f"{v:.10g}" for v in lg.values()),
         agrees=bool(max(abs(v - ref_lg) for v in lg.values()) < 1e-9 * max(1, abs(ref_lg)) and abs(ref_lg) > 0),
-        tolerance=1e-9, where="Section 4.4", basis=("linearization.c0_A0_3_b0",)))
+        tolerance=1e-9, where="Section 4.4", basis=("linearization.c0_A0_3_b0",),
+        note="At x = 0 every approximation keeps the linear terms, so L_g phi4(0) = c0 A0^3 b0 for all of them."))
 
     eff = data["linear_effective_gain"]
     off = [i for i, x in enumerate(eff["x1"]) if x != 0]

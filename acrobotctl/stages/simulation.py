@@ -636,6 +636,8 @@ def _tracking_claims(data: dict) -> list[Claim]:
                      f"omega = {2 * data['omega']:g} (same run length omega t_final)",
             agrees=bool(math.isfinite(r_here) and math.isfinite(r_fast) and r_here > r_fast),
             tolerance="the ratio at the slower frequency is the larger", where="Section 5.3, Figs. 12-13",
+            note="Both runs of the frequency study (same x0, amplitude, run length omega t_final and window "
+                 "fraction as the memo's Figs. 12-13); Theorem 3 asks for slowly varying references.",
             basis=tuple(f"omega_study.rms_error.{n}.{k}" for n in ("linear", "nonlinear") for k in (i, j))))
     if scen == "tracking":
         claims.append(Claim(
@@ -662,6 +664,7 @@ def _tracking_claims(data: dict) -> list[Claim]:
             memo="the frequency study's run at the scenario's omega reproduces the scenario's RMS errors",
             computed=f"max relative difference {worst:.2e} (compiled RK45 on 1001 window samples vs DOP853 every dt)",
             agrees=bool(worst < 1e-2), tolerance="1e-2 (different integrators and sampling)",
+            note="A disagreement means the study's integration cannot be trusted for the claims built on it.",
             basis=tuple(f"omega_study.rms_error.{n}.{i0}" for n in MEMO_CONTROLLERS)))
     return claims
 
