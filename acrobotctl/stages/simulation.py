@@ -41,7 +41,7 @@ from acrobotctl.artifacts import Claim, StageResult, sha256_of, to_jsonable
 from acrobotctl.config import Params
 from acrobotctl.errors import ConfigError, StageError
 
-STAGE_VERSION = 7
+STAGE_VERSION = 8
 
 CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 NONLINEAR = ("schedule", "nonlinear", "nonlinear-listing")
