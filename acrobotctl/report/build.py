@@ -73,6 +73,7 @@ class FigureItem:
     differs: str
     file: str = ""  # relative path, set when written
     unavailable: Unavailable | None = None
+    animation: str = ""  # relative path of an animated GIF shown beside the figure in the HTML (not the PDF)
 
 
 @dataclass
@@ -227,6 +228,28 @@ def figure(item: FigureItem, needs: list[Outcome], draw: Callable[[], Any], out_
     rel = f"figures/{item.id}.svg"
     F.save_svg(fig, out_dir / rel)
     item.file = rel
+    return item
+
+
+def motion_figure(params: Params, name: str, sc, o: Outcome, names, out_dir: Path) -> FigureItem:
+    """The filmstrip of one simulation (page and PDF) and its animated GIF (HTML)."""
+    from acrobotctl.report import motion as M
+
+    item = figure(FigureItem(
+        f"motion_{name}", f"{sc.figure}m" if sc.figure else "m", f"The acrobot moving ({name})",
+        f"{sc.description or name}: the acrobot at the same {M.FILMSTRIP_POSES} instants under each controller, "
+        "chosen at equal fractions of the motion (so the fast swing gets most of them); links and point masses to "
+        "scale, the bar's pivot as a dot. The HTML version also plays the runs side by side.",
+        "Not in the memo (its Fig. 2 shows poses along the equilibrium manifold, not a run). A run that diverged "
+        "is drawn up to where it stopped."),
+        [o], lambda: M.fig_filmstrip(params, o.artifact, names), out_dir)
+    if item.unavailable is None:
+        rel = f"figures/{item.id}.gif"
+        try:
+            M.write_gif(params, o.artifact, out_dir / rel, names)
+            item.animation = rel
+        except (T.MissingData, KeyError, ValueError, IndexError) as exc:
+            item.unavailable = Unavailable(item.id, f"cannot animate the artifact: {type(exc).__name__}: {exc}", True)
     return item
 
 
@@ -415,6 +438,11 @@ def plan_sections(params: Params, get: Callable[..., Outcome], get_other: Callab
             [o], lambda o=o: F.fig_tracking(o.artifact, names), out_dir))
     s.items.append(table("metrics", "Stability and tracking metrics", [o for _, _, o in sims],
                          lambda: T.metrics_table([(n, dict(o.artifact, figure=sc.figure)) for n, sc, o in sims])))
+    sections.append(s)
+
+    s = Section("motion", "The acrobot moving", "Sections 5.1-5.3 (every simulation above)")
+    for name, sc, o in sims:
+        s.items.append(motion_figure(params, name, sc, o, names, out_dir))
     sections.append(s)
 
     s = Section("beta", "Balancing coordinates", "Appendix A, eq. (20), Fig. 15")

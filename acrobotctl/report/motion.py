@@ -1,0 +1,154 @@
+"""Pictures of the acrobot moving: a filmstrip (for the page and the PDF) and an animated GIF (for the HTML).
+
+Both are drawn from a ``simulate`` artifact's sampled joint angles, nothing is integrated here. The
+stick figure is the memo's Fig. 2 style (links, point masses, the centre of mass); a run that
+diverged is drawn up to where it stopped, and its last pose is marked in red with the time.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from acrobotctl.report import figures as F
+
+FILMSTRIP_POSES = 9  # poses per controller, at equal fractions of the motion
+GIF_FRAMES_MAX = 100  # frames per animation: longer runs are played faster (the speed-up is printed)
+GIF_FPS = 10
+GIF_DPI = 90
+DIVERGED_COLOR = "#b00020"
+
+
+def _runs(sim: dict, names) -> list[tuple[str, dict]]:
+    runs = F.sim_runs(sim)
+    return [(n, runs[n]) for n in F.ordered_controllers(runs) if not names or n in names]
+
+
+def _pose_at(run: dict, t_query: float) -> tuple[float, float, bool]:
+    """(theta1, theta2, past_the_end) at t_query from the run's samples (the last pose once the run stopped)."""
+    t = F.arr(run["t"])
+    x = F.arr(run["x"])
+    if t_query >= t[-1]:
+        return float(x[0, -1]), float(x[1, -1]), t_query > t[-1] + 1e-9
+    i = int(np.searchsorted(t, t_query))
+    return float(x[0, i]), float(x[1, i]), False
+
+
+def _stopped(run: dict) -> bool:
+    return run.get("status") not in (None, "ok")
+
+
+def filmstrip_times(runs: list[tuple[str, dict]], poses: int) -> np.ndarray:
+    """Times at equal fractions of the motion (cumulative |d theta1| + |d theta2| over all runs), not of the clock:
+    a regulation that is over in a second gets its poses in that second; the last pose is the end of the run."""
+    t_ref = max((F.arr(r["t"]) for _, r in runs), key=len)
+    motion = np.zeros(len(t_ref))
+    for _, r in runs:
+        t, x = F.arr(r["t"]), F.arr(r["x"])
+        step = np.abs(np.diff(x[0])) + np.abs(np.diff(x[1]))
+        cum = np.concatenate([[0.0], np.cumsum(np.nan_to_num(step))])
+        motion += np.interp(t_ref, t, cum, right=cum[-1])
+    if motion[-1] <= 0:
+        return np.linspace(t_ref[0], t_ref[-1], poses)
+    times = np.interp(np.linspace(0.0, motion[-1], poses), motion, t_ref)
+    times[-1] = t_ref[-1]  # the last pose is where the runs ended (at rest, or stopped)
+    return times
+
+
+def fig_filmstrip(params, sim: dict, names=(), poses: int = FILMSTRIP_POSES) -> Figure:
+    """One row per controller: the acrobot at ``poses`` times, side by side (Fig. 2 style), the same times for all."""
+    runs = _runs(sim, names)
+    times = filmstrip_times(runs, poses)
+    reach = params.l1 + params.l2
+    step = 1.6 * reach
+    lowest = min(min(F.link_points(params, *_pose_at(r, float(tq))[:2])[k][1] for k in (1, 2))
+                 for _, r in runs for tq in times)
+    y_lo = min(-0.15 * reach, lowest - 0.12 * reach)
+    fig, axes = F.new_figure(0.3 + 0.55 * len(runs) * (1.15 * reach - y_lo) / reach, nrows=len(runs))
+    for (name, run), ax in zip(runs, axes[:, 0]):
+        style = F.controller_style(name, [n for n, _ in runs])
+        for k, tq in enumerate(times):
+            th1, th2, past = _pose_at(run, float(tq))
+            ax.plot([k * step - 1.1 * reach, k * step + 1.1 * reach], [0, 0], color="0.8", lw=0.6, zorder=0)
+            if past:
+                ax.text(k * step, 0.4 * reach, "stopped", ha="center", va="center", color=DIVERGED_COLOR,
+                        fontsize=7)
+                continue
+            p0, p1, p2 = F.link_points(params, th1, th2)
+            off = np.array([k * step, 0.0])
+            ax.plot([p0[0] + off[0], p1[0] + off[0], p2[0] + off[0]], [p0[1], p1[1], p2[1]],
+                    color=style["color"], lw=1.8, solid_capstyle="round")
+            ax.scatter([p1[0] + off[0], p2[0] + off[0]], [p1[1], p2[1]], s=14, color="white",
+                       edgecolor=style["color"], linewidth=1.0, zorder=3)
+            ax.scatter([off[0]], [0.0], s=8, color="k", zorder=4)
+        if _stopped(run):
+            t_end = float(run.get("t_end") or F.arr(run["t"])[-1])
+            ax.text(1.0, 1.0, f"diverged at t = {t_end:.3g} s", transform=ax.transAxes, ha="right", va="top",
+                    color=DIVERGED_COLOR, fontsize=8)
+        ax.set_aspect("equal")
+        ax.set_xlim(-1.2 * reach, (poses - 1) * step + 1.2 * reach)
+        ax.set_ylim(y_lo, 1.15 * reach)
+        ax.set_yticks([])
+        ax.set_xticks([k * step for k in range(poses)], [f"{tq:.3g} s" for tq in times])
+        ax.set_ylabel(style["label"], rotation=0, ha="right", va="center")
+        for spine in ("left", "right", "top"):
+            ax.spines[spine].set_visible(False)
+    axes[-1, 0].set_xlabel("time")
+    return fig
+
+
+def write_gif(params, sim: dict, path: Path, names=()) -> dict:
+    """An animated GIF of every controller's run side by side; returns {frames, speedup, seconds}."""
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    runs = _runs(sim, names)
+    t_final = float(sim.get("t_final") or max(F.arr(r["t"])[-1] for _, r in runs))
+    natural = max(2, int(math.ceil(t_final * GIF_FPS)) + 1)
+    frames = min(natural, GIF_FRAMES_MAX)
+    times = np.linspace(0.0, t_final, frames)
+    speedup = (t_final * GIF_FPS) / max(frames - 1, 1)
+    reach = params.l1 + params.l2
+    lowest = min(min(F.link_points(params, *_pose_at(r, float(tq))[:2])[k][1] for k in (1, 2))
+                 for _, r in runs for tq in times)
+    y_lo = min(-0.15 * reach, lowest - 0.12 * reach)
+    with F.plt.rc_context(F.RC):
+        fig = Figure(figsize=(2.2 * len(runs), 0.45 + 2.2 * (1.15 * reach - y_lo) / (2.3 * reach)))
+        axes = fig.subplots(1, len(runs), squeeze=False)[0]
+        fig.subplots_adjust(left=0.01, right=0.99, bottom=0.14, top=0.86, wspace=0.04)
+        artists = []
+        for (name, run), ax in zip(runs, axes):
+            style = F.controller_style(name, [n for n, _ in runs])
+            ax.set_aspect("equal")
+            ax.set_xlim(-1.15 * reach, 1.15 * reach)
+            ax.set_ylim(y_lo, 1.15 * reach)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            for spine in ax.spines.values():
+                spine.set_visible(False)
+            ax.set_title(style["label"], fontsize=9)
+            ax.plot([-0.3 * reach, 0.3 * reach], [0, 0], color="0.4", lw=3)
+            (line,) = ax.plot([], [], color=style["color"], lw=2.2, marker="o", ms=4, mfc="white")
+            label = ax.text(0.02, 0.02, "", transform=ax.transAxes, fontsize=7)
+            artists.append((run, line, label))
+        clock = fig.text(0.5, 0.01, "", ha="center", fontsize=8)
+
+        def draw(k):
+            tq = float(times[k])
+            for run, line, label in artists:
+                th1, th2, past = _pose_at(run, tq)
+                p0, p1, p2 = F.link_points(params, th1, th2)
+                line.set_data([p0[0], p1[0], p2[0]], [p0[1], p1[1], p2[1]])
+                if past or (_stopped(run) and tq >= F.arr(run["t"])[-1]):
+                    line.set_color(DIVERGED_COLOR)
+                    label.set_text(f"diverged at {float(run.get('t_end') or tq):.3g} s")
+                    label.set_color(DIVERGED_COLOR)
+            clock.set_text(f"t = {tq:5.2f} s" + (f"  (x{speedup:.2g} speed)" if speedup > 1.01 else ""))
+            return []
+
+        anim = FuncAnimation(fig, draw, frames=frames, blit=False)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        anim.save(str(path), writer=PillowWriter(fps=GIF_FPS), dpi=GIF_DPI)
+    return {"frames": frames, "speedup": speedup, "seconds": t_final}
