@@ -53,6 +53,19 @@ def test_every_figure_and_table_listed_is_present(built):
     assert sorted(result.tables) == sorted(UCB_TABLES)
 
 
+def test_an_animation_and_a_filmstrip_per_simulation(built):
+    from PIL import Image
+
+    from acrobotctl.config import load_params
+
+    _, out = built
+    p = parse_html((out / "report.html").read_text(encoding="utf-8"))
+    for name in load_params("ucb").scenarios:
+        assert f"figures/motion_{name}.svg" in p.links and f"figures/motion_{name}.gif" in p.links, name
+        with Image.open(out / "figures" / f"motion_{name}.gif") as im:
+            assert im.n_frames > 10, name
+
+
 def test_figures_appear_in_memo_order(built):
     _, out = built
     html = (out / "report.html").read_text(encoding="utf-8")
