@@ -442,6 +442,12 @@ def plan_sections(params: Params, get: Callable[..., Outcome], get_other: Callab
 
     s = Section("motion", "The acrobot moving", "Sections 5.1-5.3 (every simulation above)")
     for name, sc, o in sims:
+        s.items.append(figure(FigureItem(
+            f"states_{name}", f"{sc.figure}u" if sc.figure else "u", f"Joint angles and hip torque ({name})",
+            f"{sc.description or name}: θ1(t), θ2(t) and the hip torque u(t) under each controller"
+            + ("; lowest panel: the tracking error |y − y_d| on a log scale." if sc.amplitude else "."),
+            "Not in the memo, which plots the balancing coordinates and the output only." + _diverged_note(o)),
+            [o], lambda o=o: F.fig_states_and_input(o.artifact, names), out_dir))
         s.items.append(motion_figure(params, name, sc, o, names, out_dir))
     sections.append(s)
 

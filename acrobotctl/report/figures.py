@@ -357,6 +357,37 @@ def fig_tracking(sim: dict, all_names: Iterable[str] = ()) -> Figure:
     return fig
 
 
+def fig_states_and_input(sim: dict, all_names: Iterable[str] = ()) -> Figure:
+    """theta1(t), theta2(t) and the hip torque u(t) of every run; for tracking, |y - y_d| on a log scale too."""
+    runs = sim_runs(sim)
+    tracking = bool(sim.get("amplitude"))
+    fig, axes = new_figure(5.6 if tracking else 4.4, nrows=4 if tracking else 3, sharex=True)
+    for name, run in runs.items():
+        st = controller_style(name, all_names)
+        t = arr(need(run, "t"))
+        x = arr(need(run, "x"))
+        u = arr(need(run, "u"))
+        kw = {"color": st["color"], "linestyle": st["linestyle"], "label": st["label"]}
+        axes[0, 0].plot(t, x[0], **kw)
+        axes[1, 0].plot(t, x[1], **kw)
+        axes[2, 0].plot(t, u, **kw)
+        for k, yv in ((0, x[0]), (1, x[1]), (2, u)):
+            _diverged_marks(axes[k, 0], run, t, yv, st)
+        if tracking:
+            err = np.abs(arr(need(run, "y")) - arr(need(run, "y_d")))
+            axes[3, 0].semilogy(t, np.where(err > 0, err, np.nan), **kw)
+    axes[0, 0].set_ylabel("θ1 [rad]")
+    axes[1, 0].set_ylabel("θ2 [rad]")
+    axes[2, 0].set_ylabel("u = τ [N m]")
+    if tracking:
+        axes[3, 0].set_ylabel("|y − y_d| [rad]")
+    axes[-1, 0].set_xlabel("time [s]")
+    for ax in axes[:3, 0]:
+        ax.axhline(0, color="0.4", lw=0.6)
+    outside_legend(fig, axes[0, 0])
+    return fig
+
+
 def _manifold_line(equilibrium: dict | None):
     if equilibrium is None or "inverted" not in equilibrium:
         return None
@@ -380,6 +411,15 @@ def fig_roa_rays(roa: dict, equilibrium: dict | None, all_names: Iterable[str] =
         px, py = r * np.cos(angles), r * np.sin(angles)
         ax.plot(np.append(px, px[0]), np.append(py, py[0]), color=st["color"], linestyle=st["linestyle"],
                 label=f"{st['label']} (area {polygon_area(list(angles), list(r)):.3g} rad²)", marker=".", ms=5)
+    # attraction.m searches s in [0, 1]: a ray stable all the way reports 1 - 1/128, a lower bound only.
+    s_max = float(roa["rays"].get("s_max", 1.0))
+    eps = float(roa["rays"].get("eps", 0.01))
+    capped = [(name, i) for name in names for i, r in enumerate(arr(radius[name])) if r >= s_max - eps]
+    if capped:
+        cx = [arr(radius[n])[i] * np.cos(angles[i]) for n, i in capped]
+        cy = [arr(radius[n])[i] * np.sin(angles[i]) for n, i in capped]
+        ax.scatter(cx, cy, s=70, facecolor="none", edgecolor="k", linewidth=1.0, zorder=5,
+                   label=f"capped at s = {s_max:g}\n(stable further out)")
     manifold = _manifold_line(equilibrium)
     if manifold is not None:
         ax.plot(*manifold, color="0.5", lw=0.8, ls=":", label="inverted equilibrium manifold")

@@ -102,3 +102,34 @@ def test_a_dollar_in_a_parameter_set_name_is_literal_text(tmp_path, balanced):
     odd = dataclasses.replace(balanced, name="x$^$y")  # as mathtext: a parse error (superscript of nothing)
     F.save_svg(F.fig_acrobot(odd), tmp_path / "odd.svg")  # mathtext would raise on an unbalanced '$'
     assert F.plain("a$b") == "a\\$b"
+
+
+def test_states_and_input_plots_the_joint_angles_torque_and_log_error():
+    sim = _sim(["linear", "nonlinear"])
+    for run in sim["controllers"].values():
+        run["u"] = (np.cos(np.array(run["t"])) * 3).tolist()
+    sim["amplitude"] = 1.0
+    fig = F.fig_states_and_input(sim)
+    axes = fig.axes
+    assert len(axes) == 4 and axes[3].get_yscale() == "log"
+    lin = sim["controllers"]["linear"]
+    first = [line for line in axes[0].get_lines() if line.get_label() == "linear"][0]
+    np.testing.assert_allclose(first.get_ydata(), lin["x"][0])
+    torque = [line for line in axes[2].get_lines() if line.get_label() == "linear"][0]
+    np.testing.assert_allclose(torque.get_ydata(), lin["u"])
+    err = [line for line in axes[3].get_lines() if line.get_label() == "nonlinear"][0]
+    np.testing.assert_allclose(err.get_ydata(), 0.01)  # |y - y_d| of the hand-made run
+    sim["amplitude"] = 0.0
+    assert len(F.fig_states_and_input(sim).axes) == 3  # regulation: no error panel
+
+
+def test_rays_that_reach_s_max_are_marked_as_capped():
+    angles = (np.arange(16) * 2 * math.pi / 16).tolist()
+    r = [0.2] * 16
+    r[5] = r[13] = 1 - 1 / 128  # the whole ray was stable: attraction.m reports 1 - 1/128
+    roa = {"controllers": ["linear"], "rays": {"angles": angles, "radius": {"linear": r}, "s_max": 1.0, "eps": 0.01}}
+    fig = F.fig_roa_rays(roa, None)
+    marks = [c for c in fig.axes[0].collections if c.get_label().startswith("capped")]
+    assert len(marks) == 1 and len(marks[0].get_offsets()) == 2
+    roa["rays"]["radius"]["linear"] = [0.2] * 16
+    assert not [c for c in F.fig_roa_rays(roa, None).axes[0].collections if c.get_label().startswith("capped")]
