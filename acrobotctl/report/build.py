@@ -393,6 +393,14 @@ def plan_sections(params: Params, get: Callable[..., Outcome], get_other: Callab
         item = table(tid, title, [synth], lambda fn=fn: fn(synth.artifact))
         if item is not None:
             s.items.append(item)
+    s.items.append(figure(FigureItem(
+        "fig_linear_gain", "5.1", "The linear controller's effective gain along the equilibrium manifold",
+        "c0 A0³ g(x_e(x1)) / (c0 A0³ b0): the factor by which the hip torque reaches the fourth derivative of the "
+        "linear controller's output at the equilibrium x_e(x1), relative to the upright point where its gains "
+        "were designed (synthesize.linear_effective_gain).",
+        "Not in the memo, which states the effect in words (Section 5.1: 'the linear controller sees a reduced "
+        "effective gain at system configurations away from the nominal operating point')."),
+        [synth], lambda: F.fig_linear_gain([(params, synth.artifact)]), out_dir))
     sections.append(s)
 
     stab = [(n, sc, o) for n, sc, o in sims if sc.amplitude == 0]

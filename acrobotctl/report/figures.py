@@ -357,6 +357,21 @@ def fig_tracking(sim: dict, all_names: Iterable[str] = ()) -> Figure:
     return fig
 
 
+def fig_linear_gain(sets: list[tuple[Any, dict]]) -> Figure:
+    """Section 5.1: the linear controller's input gain along the manifold relative to its design at x1 = 0."""
+    fig, axes = new_figure(2.8)
+    ax = axes[0, 0]
+    for params, synth in sets:
+        prof = need(synth, "linear_effective_gain", "profile")
+        ax.plot(arr(prof["x1"]), arr(prof["gain_ratio"]), color=SET_COLOURS.get(params.name, "k"),
+                label=plain(params.name))
+    ax.axhline(1.0, color="0.4", lw=0.6)
+    ax.set_xlabel("x1 = θ2 on the equilibrium manifold [rad]")
+    ax.set_ylabel("c0 A0³ g(x_e) / c0 A0³ b0")
+    ax.legend(frameon=False)
+    return fig
+
+
 def fig_states_and_input(sim: dict, all_names: Iterable[str] = ()) -> Figure:
     """theta1(t), theta2(t) and the hip torque u(t) of every run; for tracking, |y - y_d| on a log scale too."""
     runs = sim_runs(sim)

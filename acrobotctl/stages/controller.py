@@ -76,7 +76,7 @@ from acrobotctl.errors import ConfigError, StageError
 from acrobotctl.model import acrobot as ac
 from acrobotctl.model import codegen
 
-STAGE_VERSION = 7
+STAGE_VERSION = 8
 
 CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 DEFAULT_POLES = (-3.5, -3.5, -3.5, -3.5)  # Section 5: "We placed all poles ... at -3.5"
@@ -85,6 +85,7 @@ LG_MIN = 1e-9  # |L_g phi4| below this: the law (17) is undefined; rhs returns N
 CHECK_X1 = (0.0, 0.5, 1.0)  # equilibria x_e(x1) at which the closed-loop poles are measured
 POLE_TOL = 1e-5  # relative error of characteristic-polynomial coefficients (central differences, h = 1e-6)
 ZERO_TOL = 1e-10  # "the input never appears": max |L_g phi_i| over the sample box, i < 4
+GAIN_PROFILE_X1 = (-2.5, 2.5, 101)  # x1 samples of the linear controller's effective gain (a figure)
 MANIFOLD_X1 = (-3.0, 3.0, 601)  # x1 samples of E for L_g phi4 != 0 (controllability is lost at x1 = +-pi)
 
 # The listings' quintic fit of beta (schedule.m / approximate.m, UCB acrobot).
@@ -697,8 +698,13 @@ def linear_effective_gain(params: Params, h, checks: list[dict]) -> dict:
     for c in checks:
         g_e = np.array(g_num(*equilibrium_state(params, c["x1"])), dtype=float).ravel()
         ratios.append(float(np.dot(np.array(row.tolist(), dtype=float).ravel(), g_e)) / designed)
+    profile_x1 = np.linspace(*GAIN_PROFILE_X1)
+    row_num = np.array(row.tolist(), dtype=float).ravel()
+    profile = [float(np.dot(row_num, np.array(g_num(*equilibrium_state(params, float(x))), dtype=float).ravel()))
+               / designed for x in profile_x1]
     return {"x1": [c["x1"] for c in checks], "gain_ratio": ratios,
             "slowest_pole": [max(e[0] for e in c["eigenvalues"]) for c in checks],
+            "profile": {"x1": profile_x1.tolist(), "gain_ratio": profile},
             "definition": "c0 A0^3 g(x_e(x1)) / (c0 A0^3 b0); slowest pole = largest real part of the closed loop "
                           "linearized at x_e(x1)"}
 
