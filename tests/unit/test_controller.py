@@ -132,7 +132,7 @@ def test_linear_controller_poles_at_the_upright_point_only(synth, params_name):
         assert max(abs(v) for v in out) > 0.1, x1
 
 
-def _independent_linear_law(params):
+def _independent_linear_law(params, parts=False):
     """linear.m derived here from the memo's equations (1)-(3) (with G2 = -e sin(th1 + th2)) by finite
     differences, and c0 from h = x1 + c2(x1) x2 with c2 = -g3/g4 on the manifold (Section 4.3)."""
     m1, m2, l1, l2, g = params.m1, params.m2, params.l1, params.l2, params.g
@@ -173,6 +173,8 @@ def _independent_linear_law(params):
         v = yd[4] + sum(K[i] * (yd[i] - z[i]) for i in range(4))
         return (-rows[4] @ np.asarray(x) + v) / (rows[3] @ b0)
 
+    if parts:
+        return {"u": u, "field": field, "rows": rows, "b0": b0, "beta": beta}
     return u, field
 
 
@@ -189,6 +191,20 @@ def test_linear_controller_matches_an_independent_derivation(synth, params_name)
         mine = ns["control"](t, x, (0.7, 1.3, 0.1, *K))
         theirs = u_ref(t, x, 0.7, 1.3, 0.1, K)
         assert mine == pytest.approx(theirs, rel=1e-5, abs=1e-6)  # finite-difference A0, c0 in the reference
+
+
+@pytest.mark.parametrize("params_name", BOTH)
+def test_linear_effective_gain_matches_an_independent_derivation(synth, params_name):
+    """Section 5.1's 'reduced effective gain': c0 A0^3 g(x_e(x1)) / c0 A0^3 b0 from the memo's equations, with
+    g(x) = f(x, u = 1) - f(x, u = 0) (the field is affine in u) and x_e(x1) = (-beta(x1), x1, 0, 0)."""
+    params, art = synth[params_name]
+    ref = _independent_linear_law(params, parts=True)
+    prof = art["linear_effective_gain"]["profile"]
+    for x1, ratio in list(zip(prof["x1"], prof["gain_ratio"]))[::10]:
+        x_e = np.array([-ref["beta"](x1), x1, 0.0, 0.0])
+        g_e = ref["field"](x_e, 1.0) - ref["field"](x_e, 0.0)
+        assert ratio == pytest.approx((ref["rows"][3] @ g_e) / (ref["rows"][3] @ ref["b0"]), rel=1e-5, abs=1e-8)
+    assert prof["gain_ratio"][len(prof["x1"]) // 2] == pytest.approx(1.0, abs=1e-12)  # x1 = 0: the design point
 
 
 def test_balanced_c0_and_Lg_at_upright(synth):
