@@ -179,8 +179,9 @@ def fig_acrobot(params) -> Figure:
     ax.annotate(f"l1 = {params.l1:g} m", (p0 + p1) / 2, xytext=(10, -6), textcoords="offset points")
     ax.annotate(f"l2 = {params.l2:g} m", (p1 + p2) / 2, xytext=(10, -8), textcoords="offset points")
     ax.annotate("pivot (free joint on the bar)", (0, 0), xytext=(12, -14), textcoords="offset points")
-    ax.scatter([], [], marker="P", color="#d62728", label="centre of mass")
-    ax.legend(loc="lower left", frameon=False)
+    com = (params.m1 * p1 + params.m2 * p2) / (params.m1 + params.m2)
+    ax.annotate("centre of mass", com, xytext=(30, -34), textcoords="offset points", color="#d62728",
+                arrowprops={"arrowstyle": "-", "color": "#d62728", "lw": 0.6})
     ax.set_aspect("equal")
     ax.set_xlim(-1.25 * reach, 1.25 * reach)
     ax.set_ylim(-0.25 * reach, 1.08 * reach)
@@ -254,7 +255,7 @@ def fig_equilibria(sets: list[tuple[Any, dict]]) -> Figure:
         pi_ticks(ax, "x")
         pi_ticks(ax, "y")
         ax.set_xlabel("θ1 [rad]")
-        ax.set_title(f"{plain(params.name)} (d = {d:g} N m, e = {e:g} N m)")
+        ax.set_title(f"{plain(params.name)}\nd = {d:g} N m, e = {e:g} N m", fontsize="medium")
     axes[0, 0].set_ylabel("θ2 [rad]")
     handles, labels = [], []
     for ax in axes[0]:
