@@ -469,7 +469,8 @@ def fig_roa_grid(roa: dict, equilibrium: dict | None, all_names: Iterable[str] =
     ncols = min(len(names), 4)
     nrows = math.ceil(len(names) / ncols)
     fig, axes = new_figure(2.15 * nrows + 0.5, ncols=ncols, nrows=nrows, sharex=True, sharey=True)
-    cmap = ListedColormap(["#f4cccc", "#fff2cc", "#93c47d"])  # diverged, undecided, converged
+    undecided_colour = "#e69138"  # strong: a handful of undecided points must stand out on the pale diverged area
+    cmap = ListedColormap(["#f4cccc", undecided_colour, "#93c47d"])  # diverged, undecided, converged
     manifold = _manifold_line(equilibrium)
     d1 = (th1[-1] - th1[0]) / max(len(th1) - 1, 1) / 2
     d2 = (th2[-1] - th2[0]) / max(len(th2) - 1, 1) / 2
@@ -487,7 +488,10 @@ def fig_roa_grid(roa: dict, equilibrium: dict | None, all_names: Iterable[str] =
             ax.plot(*manifold, color="0.3", lw=0.7, ls=":")
         ax.set_xlim(th1[0] - d1, th1[-1] + d1)
         ax.set_ylim(th2[0] - d2, th2[-1] + d2)
+        n_und = int(np.sum(code == STATUS_CODE["undecided"]))
         ax.set_title(controller_style(name, all_names)["label"], color=controller_style(name, all_names)["color"])
+        if n_und:
+            ax.text(0.04, 0.04, f"{n_und} undecided", transform=ax.transAxes, fontsize=7, color="k")
         ax.grid(False)
         ax.set_aspect("equal")
     for ax in axes[-1]:
@@ -496,7 +500,7 @@ def fig_roa_grid(roa: dict, equilibrium: dict | None, all_names: Iterable[str] =
         ax.set_ylabel("θ2(0) [rad]")
     for ax in axes.ravel()[len(names):]:
         ax.set_visible(False)
-    fig.legend(handles=[Patch(color="#93c47d", label="converged"), Patch(color="#fff2cc", label="undecided"),
+    fig.legend(handles=[Patch(color="#93c47d", label="converged"), Patch(color=undecided_colour, label="undecided"),
                         Patch(color="#f4cccc", label="diverged"),
                         matplotlib.lines.Line2D([], [], color="k", lw=0.8, label="16-ray polygon"),
                         matplotlib.lines.Line2D([], [], color="0.3", lw=0.7, ls=":", label="inverted manifold")],
