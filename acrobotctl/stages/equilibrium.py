@@ -39,13 +39,12 @@ and searches the R that reproduces the listing's numbers.
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 from functools import lru_cache
 from typing import Any
 
 import numpy as np
 
-from acrobotctl.artifacts import Claim, StageResult
+from acrobotctl.artifacts import Claim, StageResult, to_jsonable
 from acrobotctl.config import Params
 from acrobotctl.errors import ConfigError
 
@@ -58,6 +57,8 @@ FIT_QUADRATURE_NODES = 400  # Gauss-Legendre nodes: the continuous fit is exact 
 RESIDUAL_TOL = 1e-9  # equilibrium residual max |f + g u0| that counts as zero (f is O(100))
 SLOPE_TOL = 1e-9
 SYMMETRY_TOL = 1e-9
+GAP_MIN_WIDTH = 0.5  # rad: an uncovered theta1 interval wider than this is a gap (sampling leaves < 0.09)
+BETA_LINEAR_TOL = 0.05  # rad: 'well approximated by a linear function' (Fig. 15 spans about +-0.93 rad)
 
 
 def normalize_options(options: dict) -> dict:
@@ -141,7 +142,7 @@ def search_fit_range(beta, target=LISTING_BETA_FIT) -> dict[str, Any]:
 def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | None = None) -> StageResult:
     """The inverted and hanging equilibrium components over theta2 in [-pi, pi], beta, its slope and fit."""
     from acrobotctl.model.acrobot import beta_derivatives, memo_coefficients, theta2
-    from acrobotctl.stages.linearization import numeric_fields, system_for, wrap_angle
+    from acrobotctl.stages.linearization import count_components, numeric_fields, system_for, wrap_angle
 
     import sympy as sp
 
@@ -164,8 +165,45 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
         residuals[name] = res
     residual_max = max(residuals.values())
 
-    # Which theta1 the inverted acrobot can hold (the "gap" of Section 2).
-    inv_th1 = components["inverted"]["theta1"]
+    # The memo's printed pair (u0 = +e sin(th1 + th2), d sin th2 = -e sin(th1 + th2)) on the computed set.
+    inv, hang = components["inverted"], components["hanging"]
+    both1 = np.concatenate([inv["theta1"], hang["theta1"]])
+    both2 = np.concatenate([th2, th2])
+    printed_equations = {
+        "condition_residual_max": float(np.max(np.abs(d * np.sin(both2) + e * np.sin(both1 + both2)))),
+        "trim_difference_max": float(np.max(np.abs(e * np.sin(both1 + both2)
+                                                   - np.concatenate([inv["trim"], hang["trim"]])))),
+        "corrected_condition_residual_max": float(np.max(np.abs(d * np.sin(both1) + e * np.sin(both1 + both2)))),
+    }
+
+    # The line theta2 = +-pi, sampled in theta1 (including the curves' end points, so that coincidences are exact).
+    ends = [float(wrap_angle(c["theta1"][k])) for c in (inv, hang) for k in (0, -1)]
+    th1_line = np.unique(np.round(np.concatenate([np.linspace(-np.pi, np.pi, 73)[:-1], ends]), 15))
+    line_residuals = np.array([float(np.max(np.abs(fields.rhs(np.array([a1, np.pi, 0.0, 0.0]),
+                                                              -e * np.sin(a1 + np.pi))))) for a1 in th1_line])
+    line_res = float(line_residuals.max())
+    line_height = d * np.cos(th1_line) + e * np.cos(th1_line + np.pi)  # V: centre of mass height times g (m1 + m2)
+    line_is_eq = line_residuals < RESIDUAL_TOL
+
+    # Components of the equilibrium set, counted on the samples (neighbours along each curve + coincident points).
+    comp_count = count_components([
+        {"label": "inverted", "theta1": inv["theta1"], "theta2": th2, "keep": np.ones_like(th2, bool)},
+        {"label": "hanging", "theta1": hang["theta1"], "theta2": th2, "keep": np.ones_like(th2, bool)},
+        {"label": "theta2 = pi line", "theta1": np.append(th1_line, th1_line[0] + 2 * np.pi),
+         "theta2": np.full(len(th1_line) + 1, np.pi), "keep": np.append(line_is_eq, line_is_eq[0])},
+    ])
+
+    # Which theta1 the acrobot can hold with its centre of mass at or above the bar (the "gap" of Section 2):
+    # the inverted curve, and the points of the theta2 = pi line that are equilibria with V >= 0.
+    covered = np.concatenate([inv["theta1"], th1_line[line_is_eq & (line_height >= -RESIDUAL_TOL * max(d, e))]])
+    covered = np.sort(wrap_angle(covered))
+    spacing = np.diff(np.append(covered, covered[0] + 2 * np.pi))
+    k = int(np.argmax(spacing))
+    coverage = {"largest_uncovered_interval": [float(covered[k]), float(covered[k] + spacing[k])],
+                "largest_uncovered_width": float(spacing[k]), "gap_min_width": GAP_MIN_WIDTH,
+                "covered_by": "inverted curve, and points of the theta2 = pi line that are equilibria with the "
+                              "centre of mass at or above the bar"}
+    inv_th1 = inv["theta1"]
     theta1_range = [float(inv_th1.min()), float(inv_th1.max())]
     if d > e:
         half_width = math.asin(e / d)
@@ -173,19 +211,14 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
         half_width = math.pi / 2
     else:
         half_width = math.pi
-    # For d = e the line theta2 = +-pi holds every theta1, so there is no gap.
-    gap = [[half_width, math.pi], [-math.pi, -half_width]] if d > e else []
+    has_gap = coverage["largest_uncovered_width"] > GAP_MIN_WIDTH
+    lo, hi = coverage["largest_uncovered_interval"]
+    gap = [[lo, math.pi], [-math.pi, hi - 2 * math.pi]] if has_gap and hi > math.pi else ([[lo, hi]] if has_gap else [])
 
-    # The line theta2 = +-pi: every theta1 is an equilibrium iff d = e.
-    th1_line = np.linspace(-np.pi, np.pi, 73)
-    line_res = max(float(np.max(np.abs(fields.rhs(np.array([a1, np.pi, 0.0, 0.0]), -e * np.sin(a1 + np.pi)))))
-                   for a1 in th1_line)
-
-    # Connectivity: the centre of mass distance from the bar; the components touch only where it is 0.
+    # Centre of mass distance from the bar (the components can only touch where it is 0).
     mass = params.g * (params.m1 + params.m2)
     r_cm = np.sqrt(np.maximum(d * d + e * e + 2 * d * e * np.cos(th2), 0.0)) / mass
     r_min_closed = abs(d - e) / mass
-    connected = bool(balanced)
 
     # Symmetries: residual of each candidate map applied to both components.
     maps = {
@@ -218,6 +251,19 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
     sec42 = e * np.sin(th2) / np.sqrt(np.maximum(d * d + e * e + 2 * d * e * np.cos(th2), 1e-300))
     sec42_diff = float(np.max(np.abs(np.where(ok20, sec42 - b, 0.0))))
 
+    # Fig. 15: beta against the straight line of slope beta'(0) on |theta2| < pi/2 (and the least-squares line).
+    xl = np.linspace(-np.pi / 2, np.pi / 2, 2001)
+    bl = np.asarray(beta(xl), dtype=float)
+    lsq_slope = float(np.dot(xl, bl) / np.dot(xl, xl))
+    err_tangent = np.abs(bl - slope_closed * xl)
+    beta_linear = {
+        "range": [-math.pi / 2, math.pi / 2], "samples": len(xl), "slope": slope_closed,
+        "max_abs_error": float(err_tangent.max()), "at_theta2": float(xl[int(np.argmax(err_tangent))]),
+        "max_abs_beta": float(np.max(np.abs(bl))),
+        "lsq_slope": lsq_slope, "lsq_max_abs_error": float(np.max(np.abs(bl - lsq_slope * xl))),
+        "max_abs_error_whole_circle": float(np.max(np.abs(b - slope_closed * th2))),
+    }
+
     search = search_fit_range(beta)
     if options["fit_range"] is not None:
         fit_range, range_source = options["fit_range"], "option fit_range"
@@ -230,22 +276,33 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
     xf = np.linspace(-fit_range, fit_range, 2001)
     fit_err = np.abs(alpha[0] * xf + alpha[1] * xf**3 + alpha[2] * xf**5 - beta(xf))
 
+    hang_wrapped = wrap_angle(hang["theta1"] + hang["theta2"] / 2 - np.pi)
     data = {
         "inverted": components["inverted"],
         "hanging": components["hanging"],
         "residual": residuals,
         "residual_max": residual_max,
+        "printed_equations": printed_equations,
         "theta1_range": theta1_range,
         "theta1_range_closed_form": [-half_width, half_width],
         "theta1_gap": gap,
+        "theta1_coverage": coverage,
         "coefficients": {"d": d, "e": e},
-        "connected": connected,
+        "d_equals_e": bool(balanced),
+        "connected": comp_count["count"] == 1,
+        "components": comp_count,
         "cm_distance_min": float(r_cm.min()),
         "cm_distance_min_closed_form": r_min_closed,
         "theta2_pi_line_residual": line_res,
+        "theta2_pi_line": {"theta1": th1_line, "residual": line_residuals, "is_equilibrium": line_is_eq},
+        "balanced_lines": {"inverted_max_abs_theta1_plus_half_theta2": float(np.max(np.abs(inv["theta1"] + th2 / 2))),
+                           "hanging_max_abs_theta1_plus_half_theta2_minus_pi": float(np.max(np.abs(hang_wrapped)))},
         "symmetry_residuals": symmetry,
         "beta": {"theta2": th2, "beta": b},
         "beta_slope": {"numeric": slope_numeric, "closed_form": slope_closed, "memo": slope_memo},
+        "beta_eq20_max_diff": eq20_diff,
+        "x2_section42_max_diff": sec42_diff,
+        "beta_linear": beta_linear,
         "beta_fit": {
             "alpha1": float(alpha[0]), "alpha3": float(alpha[1]), "alpha5": float(alpha[2]),
             "range": [-fit_range, fit_range],
@@ -254,12 +311,13 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
             "range_source": range_source,
             "search": search,
         },
+        "model_equations": _model_equations(),
     }
-    claims = _model_claims() + _claims(params, data, balanced=balanced, eq20_diff=eq20_diff, sec42_diff=sec42_diff)
-    return StageResult(data=data, claims=claims)
+    data = to_jsonable(data)
+    return StageResult(data=data, claims=judge(params, options, data))
 
 
-def _model_claims() -> list[Claim]:
+def _model_equations() -> dict:
     """The printed eqs. (1)-(3) against the Lagrangian M, C, G of the model (symbolic in a..e)."""
     import sympy as sp
 
@@ -274,129 +332,200 @@ def _model_claims() -> list[Claim]:
         "G": sp.Matrix([-d * sp.sin(theta1) - e * sp.sin(theta1 + theta2), e * sp.sin(theta1 + theta2)]),
     }
     derived = dict(zip("MCG", lagrangian_terms()))
-    text = {
-        "M": "[[a + b + 2c cos th2, b + c cos th2], [b + c cos th2, b]]",
-        "C": "[[-c sin th2 th2dot, -c sin th2 (th1dot + th2dot)], [c sin th2 th1dot, 0]]",
-        "G": "[-d sin th1 - e sin(th1 + th2), e sin(th1 + th2)]",
-    }
-    # "M is uniformly positive definite": det M = ab - c^2 cos^2 th2 >= ab - c^2 = m1 m2 l1^2 l2^2 > 0, M11 > 0.
+    # "M is uniformly positive definite": det M = ab - c^2 cos^2 th2 >= ab - c^2 = m1 m2 l1^2 l2^2 > 0, M22 > 0.
     detM = derived["M"].det()
-    a_, b_, c_ = co["a"], co["b"], co["c"]
-    identity = sp.simplify(sp.expand_trig(detM - (a_ * b_ - c_**2 * sp.cos(theta2) ** 2))) == 0
-    bound = sp.factor(sp.simplify(a_ * b_ - c_**2))
-    out = [Claim(
-        id="equilibrium.model_M_positive_definite",
-        memo="M is the (uniformly positive definite) inertia tensor",
-        computed={"det_M": "a b - c^2 cos^2 theta2" if identity else str(detM), "lower_bound": str(bound),
-                  "M22": str(derived["M"][1, 1])},
-        agrees=bool(identity and bound.is_positive and derived["M"][1, 1].is_positive),
-        note="det M = ab - c^2 cos^2 th2 >= ab - c^2 = m1 m2 l1^2 l2^2 > 0 and M22 = b > 0, uniformly in theta.",
-        where="Section 2, after eq. (1)",
-    )]
-    for key, eq in (("M", "1"), ("C", "2"), ("G", "3")):
+    identity = sp.simplify(sp.expand_trig(detM - (a * b - c**2 * sp.cos(theta2) ** 2))) == 0
+    bound = sp.factor(sp.simplify(a * b - c**2))
+    out = {"M_positive_definite": {
+        "det_M": "a b - c^2 cos^2 theta2" if identity else str(detM), "lower_bound": str(bound),
+        "M22": str(derived["M"][1, 1]), "det_identity_holds": bool(identity),
+        "lower_bound_positive": bool(bound.is_positive), "M22_positive": bool(derived["M"][1, 1].is_positive)}}
+    for key in "MCG":
         diff = (derived[key] - printed[key]).applyfunc(lambda v: sp.simplify(sp.expand_trig(v)))
-        ok = diff == sp.zeros(*diff.shape)
-        note = ""
-        if not ok:
-            note = ("The second row is wrong in sign: with V = d cos th1 + e cos(th1 + th2) (acrobot.m's v[q], "
-                    "G = Jac[v[q], q]) G2 = dV/dth2 = -e sin(th1 + th2). The derived sign reproduces the printed A "
-                    "of Section 3.1 and the Drake/Gymnasium accelerations (tests/data); the printed one does not.")
-        out.append(Claim(
-            id=f"equilibrium.model_eq{eq}_{key}",
-            memo=text[key],
-            computed={"derived_minus_printed": [[str(v) for v in row] for row in diff.tolist()]},
-            agrees=bool(ok),
-            note=note or "Lagrangian of the point-mass acrobot (Hessian of T, Christoffel symbols, dV/dtheta).",
-            where=f"Section 2, eq. ({eq})",
-            tolerance="symbolic (sympy.simplify of the difference)",
-            affects="" if ok else "trim sign, A matrix, everything downstream",
-        ))
+        out[key] = {"derived_minus_printed": [[str(v) for v in row] for row in diff.tolist()],
+                    "difference_is_zero": bool(diff == sp.zeros(*diff.shape))}
     return out
 
 
 compute = compute_equilibrium_set
 
+_EQ_TEXT = {
+    "M": "[[a + b + 2c cos th2, b + c cos th2], [b + c cos th2, b]]",
+    "C": "[[-c sin th2 th2dot, -c sin th2 (th1dot + th2dot)], [c sin th2 th1dot, 0]]",
+    "G": "[-d sin th1 - e sin(th1 + th2), e sin(th1 + th2)]",
+}
+# The maps the memo asserts (Section 2): (-th1, -th2) and (pi +- th1, pi +- th2).
+MEMO_SYMMETRIES = ("(-th1, -th2)", "(pi + th1, pi + th2)", "(pi + th1, pi - th2)", "(pi - th1, pi + th2)",
+                   "(pi - th1, pi - th2)")
 
-def _claims(params: Params, data: dict, *, balanced: bool, eq20_diff, sec42_diff) -> list[Claim]:
+
+def judge(params: Params, options: dict, data: dict) -> list[Claim]:
+    """Every claim of the stage, judged from the artifact's data alone (no computation beyond comparisons)."""
+    return _model_claims(data) + _claims(params, data)
+
+
+def _model_claims(data: dict) -> list[Claim]:
+    me = data["model_equations"]
+    pd = me["M_positive_definite"]
+    out = [Claim(
+        id="equilibrium.model_M_positive_definite",
+        memo="M is the (uniformly positive definite) inertia tensor",
+        computed={"det_M": pd["det_M"], "lower_bound": pd["lower_bound"], "M22": pd["M22"]},
+        agrees=bool(pd["det_identity_holds"] and pd["lower_bound_positive"] and pd["M22_positive"]),
+        note="det M = ab - c^2 cos^2 th2 >= ab - c^2 = m1 m2 l1^2 l2^2 > 0 and M22 = b > 0, uniformly in theta.",
+        where="Section 2, after eq. (1)",
+        kind="memo",
+        basis=("model_equations.M_positive_definite.det_identity_holds",
+               "model_equations.M_positive_definite.lower_bound_positive",
+               "model_equations.M_positive_definite.M22_positive"),
+    )]
+    for key, eq in (("M", "1"), ("C", "2"), ("G", "3")):
+        ok = bool(me[key]["difference_is_zero"])
+        note = ("The second row is wrong in sign: with V = d cos th1 + e cos(th1 + th2) (acrobot.m's v[q], "
+                "G = Jac[v[q], q]) G2 = dV/dth2 = -e sin(th1 + th2). The derived sign reproduces the printed A "
+                "of Section 3.1 and the Drake/Gymnasium accelerations (tests/data); the printed one does not."
+                if not ok else "Lagrangian of the point-mass acrobot (Hessian of T, Christoffel symbols, dV/dtheta).")
+        out.append(Claim(
+            id=f"equilibrium.model_eq{eq}_{key}",
+            memo=_EQ_TEXT[key],
+            computed={"derived_minus_printed": me[key]["derived_minus_printed"]},
+            agrees=ok,
+            note=note,
+            where=f"Section 2, eq. ({eq})",
+            tolerance="symbolic (sympy.simplify of the difference)",
+            affects="" if ok else "trim sign, A matrix, everything downstream",
+            kind="memo",
+            basis=(f"model_equations.{key}.difference_is_zero",),
+        ))
+    return out
+
+
+def _claims(params: Params, data: dict) -> list[Claim]:
     d, e = data["coefficients"]["d"], data["coefficients"]["e"]
+    balanced = bool(data["d_equals_e"])
     sym = data["symmetry_residuals"]
+    pe = data["printed_equations"]
+    comps = data["components"]
+    cov = data["theta1_coverage"]
+    printed_ok = pe["condition_residual_max"] < RESIDUAL_TOL and pe["trim_difference_max"] < RESIDUAL_TOL
+    expected_components = 1 if balanced else 2
+    has_gap = cov["largest_uncovered_width"] > cov["gap_min_width"]
+    memo_sym_ok = all(sym[k] < SYMMETRY_TOL for k in MEMO_SYMMETRIES)
+    eq20 = data["beta_eq20_max_diff"]
+    slope = data["beta_slope"]
+    bl = data["beta_linear"]
     claims = [
         Claim(
             id="equilibrium.equations",
             memo={"u0": "e sin(theta1 + theta2)", "condition": "d sin theta2 = -e sin(theta1 + theta2)"},
             computed={"u0": "-e sin(theta1 + theta2)", "condition": "d sin theta1 = -e sin(theta1 + theta2)",
+                      "printed condition, max |d sin th2 + e sin(th1 + th2)| on the set": pe["condition_residual_max"],
+                      "printed trim, max |e sin(th1 + th2) - u0|": pe["trim_difference_max"],
                       "residual_max": data["residual_max"]},
-            agrees=False,
-            note=("Both printed equations are wrong. With thetadot = 0, f + g u0 = 0 is G(theta) = (0, u0) with "
-                  "G = dV/dtheta, V = d cos th1 + e cos(th1 + th2): the first row gives d sin th1 = -e sin(th1 + th2) "
-                  "(the memo has th2 for th1) and the second gives u0 = G2 = -e sin(th1 + th2) (the memo's sign "
-                  "follows its wrong eq. (3)). The corrected pair makes f + g u0 vanish at every sample "
-                  f"(max residual {data['residual_max']:.3g})."),
+            agrees=bool(printed_ok),
+            note=("" if printed_ok else "Both printed equations are wrong. ")
+                 + ("With thetadot = 0, f + g u0 = 0 is G(theta) = (0, u0) with G = dV/dtheta, V = d cos th1 + "
+                    "e cos(th1 + th2): the first row gives d sin th1 = -e sin(th1 + th2) (the memo has th2 for th1) "
+                    "and the second gives u0 = G2 = -e sin(th1 + th2) (the memo's sign follows its wrong eq. (3)). "
+                    "On the computed set (where f + g u0 vanishes to "
+                    f"{data['residual_max']:.3g}) the printed condition leaves {pe['condition_residual_max']:.4g} "
+                    f"and the printed trim differs by up to {pe['trim_difference_max']:.4g} N m."),
             where="Section 2, equilibrium equations after eq. (4)",
             tolerance=RESIDUAL_TOL,
             affects="trim u0 along the manifold (controllability, output, controllers)",
+            kind="memo",
+            basis=("printed_equations.condition_residual_max", "printed_equations.trim_difference_max"),
         ),
         Claim(
             id="equilibrium.connected_iff_d_eq_e",
             memo="if d = e the equilibrium set has one connected component, otherwise two (above / below the bar)",
-            computed={"d": d, "e": e, "connected": data["connected"],
+            computed={"d": d, "e": e, "d_equals_e": balanced, "components counted": comps["count"],
+                      "curves of each component": comps["curves"],
                       "cm_distance_min": data["cm_distance_min"],
-                      "cm_distance_min_closed_form": data["cm_distance_min_closed_form"],
                       "theta2_pi_line_residual": data["theta2_pi_line_residual"]},
-            agrees=bool(abs(data["cm_distance_min"] - data["cm_distance_min_closed_form"]) < 1e-9
-                        and ((data["theta2_pi_line_residual"] < RESIDUAL_TOL) == data["connected"])),
-            note=("The inverted (centre of mass above the bar) and hanging (below) components can only meet where the "
-                  "centre of mass is at the bar; its distance is sqrt(d^2 + e^2 + 2de cos th2)/(g(m1+m2)) >= |d-e|/(g(m1+m2)), "
-                  "zero only for d = e at th2 = +-pi, where (e - d) sin th1 = 0 makes the whole line th2 = +-pi "
-                  "equilibria. Checked: sampled minimum distance vs closed form, and the line's residual."),
+            agrees=bool(comps["count"] == expected_components),
+            note=("Counted on the samples (union-find: neighbours along the inverted curve, the hanging curve and the "
+                  "points of the line theta2 = pi that are equilibria, and coincident points of the torus): "
+                  f"{comps['count']} component(s), {comps['curves']}; the memo's rule gives {expected_components} for "
+                  f"d {'=' if balanced else '!='} e. Why: the two curves can only meet where the centre of mass is at "
+                  "the bar; its distance sqrt(d^2 + e^2 + 2de cos th2)/(g(m1+m2)) >= |d - e|/(g(m1+m2)) is zero only "
+                  "for d = e at th2 = +-pi, where (e - d) sin th1 = 0 also makes the whole line th2 = +-pi equilibria."),
             where="Section 2, paragraph after the trim",
-            tolerance=1e-9,
+            tolerance="component count (exact)",
+            kind="memo",
+            basis=("components.count", "d_equals_e"),
         ),
         Claim(
             id="equilibrium.symmetry",
             memo="if (th1, th2) is an equilibrium then so are (-th1, -th2) and (pi +- th1, pi +- th2)",
             computed={"max |G1| after the map": sym,
                       "true symmetries": [k for k, v in sym.items() if v < SYMMETRY_TOL]},
-            agrees=False,
+            agrees=bool(memo_sym_ok),
             note=("(-th1, -th2) holds (G is odd). The four maps (pi +- th1, pi +- th2) do not: on the set, "
                   "G1(pi + th1, pi + th2) = d sin th1 - e sin(th1 + th2) = 2 d sin th1, which is not zero "
                   f"(max {sym['(pi + th1, pi + th2)']:.4g} here). The true extra symmetries are (th1 + pi, th2), which "
                   "swaps the inverted and hanging components, and (pi - th1, -th2)."),
             where="Section 2, Fig. 3",
             tolerance=SYMMETRY_TOL,
+            kind="memo",
+            basis=tuple(f"symmetry_residuals.{k}" for k in MEMO_SYMMETRIES),
         ),
-        Claim(
-            id="equilibrium.theta1_gap",
-            memo="there is a gap in the range of theta1 for which the 'actual' (UCB) system may be balanced",
-            computed={"theta1_range": data["theta1_range"],
-                      "theta1_range_closed_form": data["theta1_range_closed_form"],
-                      "gap": data["theta1_gap"]},
-            agrees=bool(abs(data["theta1_range"][1] - data["theta1_range_closed_form"][1]) < 1e-3
-                        and (bool(data["theta1_gap"]) == (d > e))),
-            note=("On the inverted component theta1 = -beta(theta2), and |beta| <= asin(e/d) when d > e (UCB: "
-                  "asin(0.8) = 0.9273 rad), so the inverted acrobot cannot hold |theta1| > asin(e/d): the gap. For "
-                  "d = e the line theta1 = -theta2/2 covers |theta1| < pi/2 and the line theta2 = +-pi covers every "
-                  "theta1 (no gap); for d < e beta covers (-pi, pi). The sampled range is compared with the closed "
-                  "form to the sampling resolution (1e-3 rad)."),
-            where="Section 2, end; Fig. 4 right",
-            tolerance=1e-3,
-        ),
+    ]
+    if balanced:
+        gap_memo = ("(balanced set) the centre of mass is at the bar on theta2 = +-pi, 'and hence every value of "
+                    "theta1 corresponds to an equilibrium configuration': no gap in theta1")
+    else:
+        gap_memo = "there is a gap in the range of theta1 for which the 'actual' (UCB) system may be balanced"
+    claims.append(Claim(
+        id="equilibrium.theta1_gap",
+        memo=gap_memo,
+        computed={"largest uncovered theta1 interval": cov["largest_uncovered_interval"],
+                  "width": cov["largest_uncovered_width"], "gap": data["theta1_gap"],
+                  "inverted theta1 range": data["theta1_range"]},
+        agrees=bool(has_gap != balanced),
+        note=("Measured on the computed set: the theta1 values held with the centre of mass at or above the bar (the "
+              "inverted curve, plus the equilibria of the line theta2 = pi with V >= 0) are sorted round the circle and "
+              f"the widest interval between neighbours is {cov['largest_uncovered_width']:.4g} rad; a gap is an "
+              f"interval wider than {cov['gap_min_width']} rad (the sampling leaves at most ~0.09 rad). "
+              "Closed form: on the inverted curve theta1 = -beta(theta2) and |beta| <= asin(e/d) when d > e "
+              "(UCB: asin(0.8) = 0.9273 rad); for d = e the line theta2 = +-pi holds every theta1."),
+        where="Section 2, end; Fig. 4",
+        tolerance=cov["gap_min_width"],
+        kind="memo",
+        basis=("theta1_coverage.largest_uncovered_width",),
+    ))
+    claims.append(Claim(
+        id="equilibrium.theta1_range_closed_form",
+        memo="(check) the sampled theta1 range of the inverted curve equals the closed form +-asin(e/d) (d > e), "
+             "+-pi/2 (d = e)",
+        computed={"theta1_range": data["theta1_range"], "theta1_range_closed_form": data["theta1_range_closed_form"]},
+        agrees=bool(abs(data["theta1_range"][1] - data["theta1_range_closed_form"][1]) < 1e-3
+                    and abs(data["theta1_range"][0] - data["theta1_range_closed_form"][0]) < 1e-3),
+        note="To the sampling resolution (1e-3 rad).",
+        where="Section 2, Fig. 4",
+        tolerance=1e-3,
+        kind="check",
+        basis=("theta1_range",),
+    ))
+    claims += [
         Claim(
             id="equilibrium.beta_eq20",
             memo="beta = asin(m2 l2 sin th2 / sqrt(l2^2 m2^2 + (m1+m2)^2 l1^2 + 2 l1 l2 m2 (m1+m2) cos th2))",
-            computed={"max |eq20 - atan2 form|": eq20_diff},
-            agrees=bool(eq20_diff is not None and eq20_diff < 1e-9 and d >= e),
+            computed={"max |eq20 - atan2 form|": eq20},
+            agrees=bool(eq20 is not None and eq20 < 1e-9 and d >= e),
             note=("eq. (20) equals beta = atan2(e sin th2, d + e cos th2) on the branch d + e cos th2 >= 0, which holds "
                   "everywhere when d >= e (both Table 1 sets); for e > d the printed arcsin takes the wrong branch where "
                   "|th2| > acos(-d/e). Points where the root vanishes (d = e, th2 = +-pi) are excluded."),
             where="Appendix A, eq. (20)",
             tolerance=1e-9,
+            kind="memo",
+            basis=("beta_eq20_max_diff",),
         ),
         Claim(
             id="equilibrium.x2_section42",
             memo="x2 = theta1 + e sin th2 / sqrt(d^2 + e^2 + 2 e d cos th2)",
-            computed={"max |printed - (theta1 + beta)|": sec42_diff},
-            agrees=False,
+            computed={"max |printed - (theta1 + beta)|": data["x2_section42_max_diff"]},
+            agrees=bool(data["x2_section42_max_diff"] < 1e-9),
             note=("The printed x2 adds sin(beta), not beta: e sin th2 / sqrt(d^2 + e^2 + 2ed cos th2) is the sine of the "
                   "centre-of-mass angle (law of sines, Appendix A). The arcsin of eq. (20) is missing; the correct "
                   "coordinate is x2 = theta1 + beta(theta2). For the balanced set the printed formula gives "
@@ -404,39 +533,62 @@ def _claims(params: Params, data: dict, *, balanced: bool, eq20_diff, sec42_diff
             where="Section 4.2, change of coordinates",
             tolerance=1e-9,
             affects="balancing coordinates (output function, controllers)",
+            kind="memo",
+            basis=("x2_section42_max_diff",),
         ),
         Claim(
             id="equilibrium.beta_slope",
             memo="slope of beta at 0 = l2 m2 / (l1 m1 + (l1 + l2) m2)",
-            computed=data["beta_slope"],
-            agrees=bool(abs(data["beta_slope"]["memo"] - data["beta_slope"]["closed_form"]) < SLOPE_TOL
-                        and abs(data["beta_slope"]["numeric"] - data["beta_slope"]["closed_form"]) < 1e-8),
+            computed=slope,
+            agrees=bool(abs(slope["memo"] - slope["closed_form"]) < SLOPE_TOL
+                        and abs(slope["numeric"] - slope["closed_form"]) < 1e-8),
             note="beta'(0) = e/(d + e) = m2 l2/((m1 + m2) l1 + m2 l2), the memo's formula; the central difference "
                  "(h = 1e-5) agrees to O(h^2).",
             where="Appendix A, after Fig. 15",
             tolerance=SLOPE_TOL,
+            kind="memo",
+            basis=("beta_slope.numeric", "beta_slope.closed_form"),
+        ),
+        Claim(
+            id="equilibrium.beta_linear_fig15",
+            memo="for theta2 < pi/2, beta is well approximated by a simple linear function (Fig. 15, UCB)"
+                 + (" (here: balanced set, where beta = theta2/2)" if balanced else ""),
+            computed={"max |beta - beta'(0) theta2| on |theta2| <= pi/2": bl["max_abs_error"],
+                      "at theta2": bl["at_theta2"], "max |beta| there": bl["max_abs_beta"],
+                      "least-squares slope": bl["lsq_slope"], "its max error": bl["lsq_max_abs_error"],
+                      "max error of the same line on the whole circle": bl["max_abs_error_whole_circle"]},
+            agrees=bool(bl["max_abs_error"] <= BETA_LINEAR_TOL),
+            note=("Measured with the memo's own line, the tangent of slope beta'(0) = e/(d + e), on 2001 points of "
+                  f"|theta2| <= pi/2: the largest deviation is {bl['max_abs_error']:.3g} rad at theta2 = "
+                  f"{bl['at_theta2']:.3g} (beta itself reaches {bl['max_abs_beta']:.3g} there); 'well approximated' is "
+                  f"read as within {BETA_LINEAR_TOL} rad (under 3 % of the plotted range of beta, below what Fig. 15 "
+                  "can show). The same line is far off on the whole circle "
+                  f"({bl['max_abs_error_whole_circle']:.3g} rad), so the restriction to |theta2| < pi/2 matters."),
+            where="Appendix A, Fig. 15",
+            tolerance=BETA_LINEAR_TOL,
+            kind="memo",
+            basis=("beta_linear.max_abs_error",),
         ),
     ]
     fit = data["beta_fit"]
     search = fit["search"]
     if balanced:
+        lines = data["balanced_lines"]
+        values = {"inverted max |theta1 + theta2/2|": lines["inverted_max_abs_theta1_plus_half_theta2"],
+                  "hanging max |wrap(theta1 + theta2/2 - pi)|": lines["hanging_max_abs_theta1_plus_half_theta2_minus_pi"],
+                  "theta2 = pi line residual": data["theta2_pi_line_residual"]}
         claims.append(Claim(
             id="equilibrium.balanced_set",
             memo="balanced values: equilibria are theta1 + theta2/2 = 0, theta1 + theta2/2 = pi, and theta2 = +-pi",
-            computed={
-                "inverted max |theta1 + theta2/2|": float(np.max(np.abs(
-                    np.asarray(data["inverted"]["theta1"]) + np.asarray(data["inverted"]["theta2"]) / 2))),
-                "hanging max |wrap(theta1 + theta2/2 - pi)|": float(np.max(np.abs(
-                    (np.asarray(data["hanging"]["theta1"]) + np.asarray(data["hanging"]["theta2"]) / 2) % (2 * np.pi)
-                    - np.pi))),
-                "theta2 = pi line residual": data["theta2_pi_line_residual"],
-            },
-            agrees=True,  # re-evaluated just below from the numbers
+            computed=values,
+            agrees=all(abs(v) < 1e-9 for v in values.values()),
             note="For d = e, beta = atan2(sin th2, 1 + cos th2) = th2/2, and on th2 = +-pi every theta1 is an equilibrium.",
             where="Section 2, after Table 1",
             tolerance=1e-9,
+            kind="memo",
+            basis=("balanced_lines.inverted_max_abs_theta1_plus_half_theta2",
+                   "balanced_lines.hanging_max_abs_theta1_plus_half_theta2_minus_pi", "theta2_pi_line_residual"),
         ))
-        claims[-1] = replace(claims[-1], agrees=all(abs(v) < 1e-9 for v in claims[-1].computed.values()))
         claims.append(Claim(
             id="equilibrium.beta_linear_balanced",
             memo="balance.m: for the balanced parameters the balancing angle is linear, beta = l2 m2 th2/(l1 m1 + (l1 + l2) m2) = th2/2",
@@ -448,6 +600,8 @@ def _claims(params: Params, data: dict, *, balanced: bool, eq20_diff, sec42_diff
                   f"(the closest any range gets is a relative error of {search['max_rel_error']:.3g})."),
             where="balance.m; approximate.m, schedule.m",
             tolerance=1e-9,
+            kind="memo",
+            basis=("beta_fit.alpha1", "beta_fit.alpha3", "beta_fit.alpha5"),
         ))
     else:
         claims.append(Claim(
@@ -455,7 +609,7 @@ def _claims(params: Params, data: dict, *, balanced: bool, eq20_diff, sec42_diff
             memo={"alpha1": LISTING_BETA_FIT[0], "alpha3": LISTING_BETA_FIT[1], "alpha5": LISTING_BETA_FIT[2],
                   "range": "not stated"},
             computed={"alpha1": fit["alpha1"], "alpha3": fit["alpha3"], "alpha5": fit["alpha5"], "range": fit["range"],
-                      "rel_errors": search["rel_errors"], "exact_slope": data["beta_slope"]["closed_form"]},
+                      "rel_errors": search["rel_errors"], "exact_slope": slope["closed_form"]},
             agrees=bool(search["max_rel_error"] < 1e-3),
             note=(f"A continuous least-squares odd quintic fit of beta on |theta2| <= {search['best_range']:.6f} rad "
                   f"({math.degrees(search['best_range']):.2f} deg) reproduces the listing's three coefficients to a relative "
@@ -465,6 +619,8 @@ def _claims(params: Params, data: dict, *, balanced: bool, eq20_diff, sec42_diff
                   "parameters are expected to match (compare.m uses real[])."),
             where="approximate.m and schedule.m, Params alpha1, alpha3, alpha5",
             tolerance=1e-3,
+            kind="memo",
+            basis=("beta_fit.search.max_rel_error",),
         ))
     return claims
 

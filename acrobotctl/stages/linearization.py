@@ -73,3 +73,62 @@ def ctrb_det(A: np.ndarray, b: np.ndarray) -> float:
 def wrap_angle(a):
     """Angles to [-pi, pi) (numpy)."""
     return (np.asarray(a, dtype=float) + np.pi) % (2 * np.pi) - np.pi
+
+
+def torus_distance(a1, a2, b1, b2):
+    """Distance between (a1, a2) and (b1, b2) on the torus of the two joint angles (numpy, broadcasting)."""
+    return np.hypot(wrap_angle(np.asarray(a1) - b1), wrap_angle(np.asarray(a2) - b2))
+
+
+def count_components(curves: list[dict], *, coincide_tol: float = 1e-9) -> dict:
+    """Connected components of a set of sampled curves on the (theta1, theta2) torus.
+
+    ``curves``: ``{"label", "theta1", "theta2", "keep"}`` with ``keep`` a boolean mask (the
+    samples that belong to the set). Two kept samples are connected when they are neighbours
+    along the same curve (its parametrization: a removed sample cuts the curve there) or when
+    they are the same point of the torus (distance < ``coincide_tol``: where curves meet, or a
+    curve closes on itself). Union-find over the kept samples; returns the number of
+    components, their sizes, and the curve labels each one contains.
+
+    Neighbours along a curve rather than "closer than some radius": components of the
+    controllable set can approach each other arbitrarily closely at a removed point (balanced
+    set, theta2 = +-pi), where any radius would join them.
+    """
+    th1 = np.concatenate([np.asarray(c["theta1"], float) for c in curves]) if curves else np.zeros(0)
+    th2 = np.concatenate([np.asarray(c["theta2"], float) for c in curves]) if curves else np.zeros(0)
+    keep = np.concatenate([np.asarray(c["keep"], bool) for c in curves]) if curves else np.zeros(0, bool)
+    label = [c["label"] for c in curves for _ in range(len(c["theta1"]))]
+    parent = list(range(len(th1)))
+
+    def find(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    def union(i, j):
+        ri, rj = find(i), find(j)
+        if ri != rj:
+            parent[max(ri, rj)] = min(ri, rj)
+
+    start = 0
+    for c in curves:
+        n = len(c["theta1"])
+        for i in range(start, start + n - 1):
+            if keep[i] and keep[i + 1]:
+                union(i, i + 1)
+        start += n
+    idx = np.flatnonzero(keep)
+    for k, i in enumerate(idx):
+        near = idx[k + 1:][torus_distance(th1[idx[k + 1:]], th2[idx[k + 1:]], th1[i], th2[i]) < coincide_tol]
+        for j in near:
+            union(int(i), int(j))
+    roots: dict[int, list[int]] = {}
+    for i in idx:
+        roots.setdefault(find(int(i)), []).append(int(i))
+    groups = sorted(roots.values(), key=lambda g: g[0])
+    return {"count": len(groups), "sizes": [len(g) for g in groups],
+            "curves": [sorted({label[i] for i in g}) for g in groups],
+            "samples_kept": int(keep.sum()), "samples_total": int(len(keep)),
+            "coincide_tol": coincide_tol,
+            "method": "union-find: neighbours along each curve, and coincident points of the torus"}
