@@ -22,10 +22,11 @@ Method
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
-from acrobotctl.artifacts import Claim, StageResult
+from acrobotctl.artifacts import Claim, StageResult, to_jsonable
 from acrobotctl.config import Params
 from acrobotctl.errors import ConfigError, StageError
 
@@ -35,6 +36,9 @@ EQUILIBRIUM_OPTIONS = {"samples": 361}  # the equilibrium stage's defaults: one 
 # Table 1, balanced column: the printed transfer function is for these values only.
 TABLE1_BALANCED = {"l1": 0.5, "l2": 1.0, "m1": 8.0, "m2": 8.0, "g": 10.0}
 DET_ZERO_REL = 1e-9  # |det| below this fraction of max |det| on the manifold counts as a zero
+RANK_TOL = 1e-9  # sigma_min / sigma_max of DF below this: rank deficient
+LEMMA1_TOL = 1e-8  # sine of the largest principal angle between the two spans (round-off ~1e-13)
+ZD_TOL = 1e-6  # zero-dynamics eigenvalues vs transfer-function zeros (np.roots of an exact quadratic)
 SYMBOLIC_NOTE = "symbolic in l1, l2, m1, m2, g (sympy.simplify of the difference)"
 
 
@@ -153,7 +157,7 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
 
     from acrobotctl.model.acrobot import grav, memo_coefficients, param_subs, theta1, theta1dot, theta2, theta2dot
     from acrobotctl.model.system import controllability_matrix
-    from acrobotctl.stages.linearization import ctrb_det, numeric_fields, system_for
+    from acrobotctl.stages.linearization import count_components, ctrb_det, numeric_fields, system_for
 
     system = system_for(params)
     origin = {theta1: 0, theta2: 0, theta1dot: 0, theta2dot: 0}
@@ -238,6 +242,88 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
         raise StageError("controllability: the controllability determinant is not finite on the inverted manifold")
     det_upright_float = float(det_exact)
 
+    # The hanging component (centre of mass below the bar), with its trim.
+    h1 = np.asarray(eq["hanging"]["theta1"], dtype=float)
+    h_trim = np.asarray(eq["hanging"]["trim"], dtype=float)
+
+    def det_hanging(t2):
+        t1 = math.pi - float(beta(t2))
+        A, b = fields.linearization(np.array([t1, t2, 0.0, 0.0]), -e * math.sin(t1 + t2))
+        return ctrb_det(A, b)
+
+    det_hang = np.array([ctrb_det(*fields.linearization(np.array([a1, a2, 0.0, 0.0]), u))
+                         for a1, a2, u in zip(h1, th2, h_trim)])
+    zeros_hang = find_det_zeros(th2, det_hang, det_hanging)
+
+    # The line theta2 = +-pi where it is made of equilibria (d = e), with its trim.
+    line = eq.get("theta2_pi_line") or {"theta1": [], "is_equilibrium": []}
+    l1_line = np.asarray(line["theta1"], dtype=float)
+    line_eq = np.asarray(line["is_equilibrium"], dtype=bool)
+    det_line = np.array([ctrb_det(*fields.linearization(np.array([a1, math.pi, 0.0, 0.0]), -e * math.sin(a1 + math.pi)))
+                         for a1 in l1_line])
+
+    # E: the controllable equilibria, and its components (Section 4.2).
+    scale = float(max(np.max(np.abs(det_manifold)), np.max(np.abs(det_hang))))
+    ctrl_inv = np.abs(det_manifold) > DET_ZERO_REL * scale
+    ctrl_hang = np.abs(det_hang) > DET_ZERO_REL * scale
+    ctrl_line = line_eq & (np.abs(det_line) > DET_ZERO_REL * scale) if len(l1_line) else np.zeros(0, bool)
+    comp_E = count_components([
+        {"label": "inverted", "theta1": th1, "theta2": th2, "keep": ctrl_inv},
+        {"label": "hanging", "theta1": h1, "theta2": th2, "keep": ctrl_hang},
+        {"label": "theta2 = pi line", "theta1": np.append(l1_line, l1_line[:1] + 2 * np.pi),
+         "theta2": np.full(len(l1_line) + (1 if len(l1_line) else 0), math.pi),
+         "keep": np.append(ctrl_line, ctrl_line[:1])},
+    ])
+    comp_E.update({
+        "det_zero_rel": DET_ZERO_REL, "det_scale": scale,
+        "uncontrollable_theta2": {"inverted": th2[~ctrl_inv], "hanging": th2[~ctrl_hang]},
+        "line_equilibria": int(line_eq.sum()), "line_controllable": int(ctrl_line.sum()),
+        "line_max_abs_det": float(np.max(np.abs(det_line[line_eq]))) if line_eq.any() else None,
+    })
+
+    # Theorem 2: DF(x0, u0) = (A0, b0), 4 x 5, has rank n = 4 on E.
+    def df_ratio(a1, a2, u):
+        A, b = fields.linearization(np.array([a1, a2, 0.0, 0.0]), u)
+        s = np.linalg.svd(np.column_stack([A, b]), compute_uv=False)
+        return float(s[-1] / s[0])
+
+    ratio_inv = np.array([df_ratio(a1, a2, u) for a1, a2, u in zip(th1, th2, trim)])
+    ratio_hang = np.array([df_ratio(a1, a2, u) for a1, a2, u in zip(h1, th2, h_trim)])
+    on_E = np.concatenate([ratio_inv[ctrl_inv], ratio_hang[ctrl_hang]])
+    off_E = np.concatenate([ratio_inv[~ctrl_inv], ratio_hang[~ctrl_hang]])
+    df_rank = {"inverted_sigma_ratio": ratio_inv, "hanging_sigma_ratio": ratio_hang,
+               "min_ratio_on_E": float(on_E.min()) if on_E.size else None,
+               "min_ratio_off_E": float(off_E.min()) if off_E.size else None,
+               "rank_tol": RANK_TOL,
+               "method": "sigma_min / sigma_max of [A, b] (4 x 5) at every sample of both components"}
+
+    # Lemma 1: span{b, A b, .., A^(j-2) b} = span{b, Abar b, .., Abar^(j-2) b}, Abar = A + b du_c/dx.
+    lemma1 = _lemma1(fields, e, [(th1, trim, ctrl_inv), (h1, h_trim, ctrl_hang)], th2)
+
+    # g^2: the same curves with g / 10 (for UCB that is acrobot.m's real[] value 98/100).
+    listing = _listing_parameters(params)
+    g_alt = params.g / 10
+    fields_alt = numeric_fields(system_for(replace(params, g=g_alt)))
+    e_alt = e * g_alt / params.g
+    det_own_alt = np.array([ctrb_det(*fields_alt.linearization(np.array([a1, a2, 0.0, 0.0]), u * g_alt / params.g))
+                            for a1, a2, u in zip(th1, th2, trim)])
+    det_list_alt = np.array([ctrb_det(*fields_alt.linearization(np.array([-t / 2, t, 0.0, 0.0]), 0.0)) for t in th2])
+    big = (np.abs(det_manifold) > 1e-6 * scale) & (np.abs(det_own_alt) > 0)
+    big_l = (np.abs(det_list) > 1e-6 * float(np.max(np.abs(det_list)))) & (np.abs(det_list_alt) > 0)
+    log_ratio = np.concatenate([np.log10(det_manifold[big] / det_own_alt[big]),
+                                np.log10(det_list[big_l] / det_list_alt[big_l])])
+    gravity_scaling = {"g": params.g, "g_alt": g_alt, "e_alt": e_alt, "samples": int(log_ratio.size),
+                       "exponent_min": float(log_ratio.min()), "exponent_max": float(log_ratio.max()),
+                       "method": "log10(det(g) / det(g/10)) on both curves (own manifold and linearize.m's), samples "
+                                 "with |det| > 1e-6 max |det|"}
+    g_listing = listing["listing"]["g"] if listing else params.g
+    if math.isclose(g_listing, params.g, rel_tol=1e-12):
+        det_listing_g = det_list
+    elif math.isclose(g_listing, g_alt, rel_tol=1e-12):
+        det_listing_g = det_list_alt
+    else:
+        det_listing_g = None
+
     data = {
         "point": {"theta1": 0.0, "theta2": 0.0, "theta1dot": 0.0, "theta2dot": 0.0, "u0": 0.0},
         "A": A_num,
@@ -246,6 +332,10 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
         "b_exact": [str(v) for v in b_exact],
         "A_symbolic": [[str(v) for v in row] for row in A_sym.tolist()],
         "b_symbolic": [str(v) for v in b_sym],
+        "printed_A_b": {"A_symbolic_equals_printed": bool(sym_A_ok), "b_symbolic_equals_printed": bool(sym_b_ok),
+                        "A_printed_numeric": A_memo_num, "b_printed_numeric": b_memo_num,
+                        "A_max_abs_diff": float(np.max(np.abs(A_num - A_memo_num))),
+                        "b_max_abs_diff": float(np.max(np.abs(b_num - b_memo_num)))},
         "ctrb_det": det_upright_float,
         "ctrb_det_exact": str(det_exact),
         "ctrb_det_symbolic": str(det_sym),
@@ -254,12 +344,27 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
                               "string": tf_string, "input": "tau", "output": "theta1"},
         "transfer_function_theta2": tf2,
         "open_loop_unstable": any(p["re"] > 1e-9 for p in poles),
+        "zero_dynamics": {"theta1": zero_dynamics(A_num, b_num, np.array([1.0, 0, 0, 0])),
+                          "theta2": zero_dynamics(A_num, b_num, np.array([0, 1.0, 0, 0]))},
         "gravity_free": g0,
         "manifold": {"theta2": th2, "theta1": th1, "det": det_manifold,
                      "method": "A = df/dx + u_e dg/dx at (theta1, theta2) = (-beta(theta2), theta2), this set's inverted manifold"},
         "det_zeros_theta2": zeros_own,
         "manifold_listing": {"theta2": th2, "det": det_list, "det_zeros_theta2": zeros_list,
-                             "method": "linearize.m: theta1 -> -theta2/2 (balanced manifold) for every set, Jac[f] without u0 dg/dx"},
+                             "g": params.g, "g_listing": g_listing, "det_with_listing_g": det_listing_g,
+                             "rel_diff_to_manifold": float(np.max(np.abs(det_list - det_manifold))
+                                                           / max(float(np.max(np.abs(det_manifold))), 1e-300)),
+                             "method": ("linearize.m: theta1 -> -theta2/2 (balanced manifold) for every set, Jac[f] "
+                                        f"without u0 dg/dx; 'det' with g = {params.g:g} (Table 1), 'det_with_listing_g' "
+                                        f"with acrobot.m's g = {g_listing:g}")},
+        "hanging_manifold": {"theta2": th2, "theta1": h1, "det": det_hang, "det_zeros_theta2": zeros_hang,
+                             "method": "A = df/dx + u_e dg/dx at (pi - beta(theta2), theta2), the hanging component"},
+        "theta2_pi_line": {"theta1": l1_line, "is_equilibrium": line_eq, "det": det_line},
+        "controllable_equilibria": comp_E,
+        "DF_rank": df_rank,
+        "lemma1": lemma1,
+        "gravity_scaling": gravity_scaling,
+        "listing_parameters": listing,
     }
     # What the printed eq. (3) (G2 = +e sin(th1 + th2)) would give for the lower block of A at the upright point.
     co = {k: float(v) for k, v in memo_coefficients(params).items()}
@@ -268,48 +373,140 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
     A_printed_eq3 = np.array(A_num)
     A_printed_eq3[2:, :2] = -np.linalg.solve(M0, dG_printed)
     data["A_with_printed_eq3"] = A_printed_eq3
-    claims = _claims(params, data, sym_A_ok=sym_A_ok, sym_b_ok=sym_b_ok, A_memo_num=A_memo_num, b_memo_num=b_memo_num)
-    return StageResult(data=data, claims=claims)
+    if params.physical() == TABLE1_BALANCED:
+        s_, tf_memo = printed_transfer_function()
+        num_m, den_m = sp.fraction(sp.cancel(tf_memo))
+        lead = sp.Poly(den_m, s_).LC()
+        data["transfer_function_memo"] = {"num": [float(v / lead) for v in sp.Poly(num_m, s_).all_coeffs()],
+                                          "den": [float(v / lead) for v in sp.Poly(den_m, s_).all_coeffs()]}
+    data = to_jsonable(data)
+    return StageResult(data=data, claims=judge(params, options, data))
 
 
 compute = compute_controllability
 
 
-def _claims(params: Params, data: dict, *, sym_A_ok, sym_b_ok, A_memo_num, b_memo_num) -> list[Claim]:
-    import sympy as sp
+def zero_dynamics(A: np.ndarray, b: np.ndarray, c: np.ndarray) -> dict:
+    """Zero dynamics of (A, b, c) under the input/output linearizing feedback (Section 3.2).
 
-    A, b = np.asarray(data["A"]), np.asarray(data["b"])
-    errA = float(np.max(np.abs(A - A_memo_num)))
-    errb = float(np.max(np.abs(b - b_memo_num)))
+    r = relative degree (first k with c A^(k-1) b != 0); the feedback u = (v - c A^r x) / (c A^(r-1) b)
+    gives A_cl = A - b c A^r / (c A^(r-1) b), whose kernel of [c; c A; ..; c A^(r-1)] is invariant: the
+    zero dynamics are A_cl restricted to it (orthonormal basis N: N^T A_cl N). Their eigenvalues are
+    the closed-loop poles that cancel the transfer function's zeros.
+    """
+    from scipy.linalg import null_space
+
+    A, b, c = np.asarray(A, float), np.asarray(b, float), np.asarray(c, float)
+    n = len(b)
+    markov = [float(c @ np.linalg.matrix_power(A, k) @ b) for k in range(n)]
+    scale = max(abs(m) for m in markov) or 1.0
+    r = next((k + 1 for k, m in enumerate(markov) if abs(m) > 1e-12 * scale), None)
+    if r is None:
+        return {"relative_degree": None, "markov": markov, "eigenvalues": [], "closed_loop_poles": []}
+    A_cl = A - np.outer(b, c @ np.linalg.matrix_power(A, r)) / markov[r - 1]
+    O = np.vstack([c @ np.linalg.matrix_power(A, k) for k in range(r)])
+    N = null_space(O)
+    eig = np.linalg.eigvals(N.T @ A_cl @ N) if N.shape[1] else np.array([])
+    as_list = lambda zs: [{"re": float(z.real), "im": float(z.imag)} for z in
+                          sorted(zs, key=lambda z: (round(z.real, 12), round(z.imag, 12)))]
+    return {"relative_degree": r, "markov": markov, "eigenvalues": as_list(eig),
+            "closed_loop_poles": as_list(np.linalg.eigvals(A_cl)),
+            "method": "A_cl = A - b c A^r / (c A^(r-1) b) restricted to ker [c; ..; c A^(r-1)]"}
+
+
+def _lemma1(fields, e, components, th2) -> dict:
+    """Largest principal-angle sine between span{b, .., A^(j-2) b} and span{b, .., Abar^(j-2) b}, j = 2, 3, 4.
+
+    Two trim functions with u_c(x_e) = u_e: the trim formula u_c = -e sin(th1 + th2), and the same plus
+    3 th1dot - 2 th2dot (zero on the manifold, but du_c/dx b != 0, so Abar b != A b already).
+    Samples where W is nearly singular (sigma_min/sigma_max < 1e-6) are left out: the spans are ill-posed there.
+    """
+    from scipy.linalg import subspace_angles
+
+    trims = {"-e sin(th1 + th2)": lambda a1, a2: np.array([-e * math.cos(a1 + a2), -e * math.cos(a1 + a2), 0, 0]),
+             "-e sin(th1 + th2) + 3 th1dot - 2 th2dot":
+                 lambda a1, a2: np.array([-e * math.cos(a1 + a2), -e * math.cos(a1 + a2), 3.0, -2.0])}
+    worst = {f"j={j}": 0.0 for j in (2, 3, 4)}
+    differ = {f"j={j}": 0.0 for j in (2, 3, 4)}
+    used = 0
+    for th1, trim, _ in components:
+        for a1, a2, u in zip(th1, th2, trim):
+            A, b = fields.linearization(np.array([a1, a2, 0.0, 0.0]), u)
+            W = np.column_stack([np.linalg.matrix_power(A, k) @ b for k in range(4)])
+            s = np.linalg.svd(W, compute_uv=False)
+            if s[-1] / s[0] < 1e-6:
+                continue
+            used += 1
+            for grad in trims.values():
+                Abar = A + np.outer(b, grad(a1, a2))
+                Wbar = np.column_stack([np.linalg.matrix_power(Abar, k) @ b for k in range(4)])
+                for j in (2, 3, 4):
+                    k = j - 1
+                    ang = subspace_angles(W[:, :k], Wbar[:, :k])
+                    worst[f"j={j}"] = max(worst[f"j={j}"], float(np.sin(np.max(ang))))
+                    differ[f"j={j}"] = max(differ[f"j={j}"], float(np.linalg.norm(Wbar[:, k - 1] - W[:, k - 1])
+                                                                   / np.linalg.norm(W[:, k - 1])))
+    return {"trim_functions": list(trims), "max_sin_principal_angle": worst,
+            "max_rel_difference_last_column": differ, "samples_used": used, "tol": LEMMA1_TOL,
+            "method": "scipy.linalg.subspace_angles of the first j - 1 columns of W and Wbar, both components"}
+
+
+# acrobot.m: balance[] and real[] (the listing's parameter substitutions), beside Table 1's two columns.
+LISTING_SUBSTITUTIONS = {
+    "balance[]": {"l1": 0.5, "l2": 1.0, "m1": 8.0, "m2": 8.0, "g": 10.0},
+    "real[]": {"l1": 0.5, "l2": 0.75, "m1": 7.0, "m2": 8.0, "g": 98 / 100},
+}
+TABLE1_ACTUAL = {"l1": 0.5, "l2": 0.75, "m1": 7.0, "m2": 8.0, "g": 9.8}
+
+
+def _listing_parameters(params: Params) -> dict | None:
+    phys = params.physical()
+    for column, table, listing in (("Balanced Value", TABLE1_BALANCED, "balance[]"),
+                                   ("Actual Value", TABLE1_ACTUAL, "real[]")):
+        if phys == table:
+            return {"table1_column": column, "listing_function": listing, "table1": dict(table),
+                    "listing": dict(LISTING_SUBSTITUTIONS[listing])}
+    return None
+
+
+def judge(params: Params, options: dict, data: dict) -> list[Claim]:
+    """Every claim of the stage, judged from the artifact's data alone (no computation beyond comparisons)."""
+    pr = data["printed_A_b"]
+    A = data["A"]
     tf = data["transfer_function"]
     g0 = data["gravity_free"]
     zeros = data["det_zeros_theta2"]
     at_pi = len(zeros) == 2 and all(abs(abs(z) - math.pi) < 1e-6 for z in zeros)
     rhp = [z for z in tf["zeros"] if z["re"] > 1e-9 and abs(z["im"]) < 1e-9]
+    unstable_poles = [p for p in tf["poles"] if p["re"] > 1e-9]
     claims = [
         Claim(
             id="controllability.A_upright",
             memo=[["0", "0", "1", "0"], ["0", "0", "0", "1"], ["g/l1", "-g m2/(l1 m1)", "0", "0"],
                   ["-g/l1", "g (l1 m1 + l1 m2 + l2 m2)/(l1 l2 m1)", "0", "0"]],
-            computed={"symbolic": data["A_symbolic"], "numeric": data["A"], "max_abs_diff_numeric": errA,
+            computed={"symbolic": data["A_symbolic"], "numeric": A, "max_abs_diff_numeric": pr["A_max_abs_diff"],
                       "A_with_printed_eq3": data["A_with_printed_eq3"]},
-            agrees=bool(sym_A_ok and errA < 1e-12),
+            agrees=bool(pr["A_symbolic_equals_printed"] and pr["A_max_abs_diff"] < 1e-12),
             note=("Reproduced exactly, symbolically in l1, l2, m1, m2, g and numerically for this set, with G derived "
                   "from V = d cos th1 + e cos(th1 + th2) (G2 = -e sin(th1 + th2)). The printed eq. (3) (G2 = +e sin) "
                   "would give a different lower block, -M(0)^{-1} dG/dtheta = "
-                  + str(np.round(data["A_with_printed_eq3"][2:, :2], 6).tolist())
+                  + str([[round(v, 6) for v in row[:2]] for row in data["A_with_printed_eq3"][2:]])
                   + ", which the printed A contradicts: eq. (3) is the typo, A is right."),
             where="Section 3.1, A at theta = 0",
             tolerance={"symbolic": SYMBOLIC_NOTE, "numeric": 1e-12},
+            kind="memo",
+            basis=("printed_A_b.A_symbolic_equals_printed", "printed_A_b.A_max_abs_diff"),
         ),
         Claim(
             id="controllability.b_upright",
             memo=["0", "0", "-(l1 + l2)/(l1^2 l2 m1)", "(l1^2 m1 + (l1 + l2)^2 m2)/(l1^2 l2^2 m1 m2)"],
-            computed={"symbolic": data["b_symbolic"], "numeric": data["b"], "max_abs_diff_numeric": errb},
-            agrees=bool(sym_b_ok and errb < 1e-12),
+            computed={"symbolic": data["b_symbolic"], "numeric": data["b"], "max_abs_diff_numeric": pr["b_max_abs_diff"]},
+            agrees=bool(pr["b_symbolic_equals_printed"] and pr["b_max_abs_diff"] < 1e-12),
             note="b = g(0) = (0, M(0)^{-1} (0, 1)); reproduced exactly.",
             where="Section 3.1, b at theta = 0",
             tolerance={"symbolic": SYMBOLIC_NOTE, "numeric": 1e-12},
+            kind="memo",
+            basis=("printed_A_b.b_symbolic_equals_printed", "printed_A_b.b_max_abs_diff"),
         ),
         Claim(
             id="controllability.controllable_upright",
@@ -319,17 +516,21 @@ def _claims(params: Params, data: dict, *, sym_A_ok, sym_b_ok, A_memo_num, b_mem
             agrees=bool(abs(data["ctrb_det"]) > 0),
             note="det [b, Ab, A^2 b, A^3 b] at the upright point, exact rational.",
             where="Section 3.1, eq. (5)",
+            kind="memo",
+            basis=("ctrb_det",),
         ),
         Claim(
             id="controllability.gravity_needed",
             memo="equation (5) is not satisfied if g = 0 (Ab is zero)",
             computed=g0,
-            agrees=False if not g0["Ab_is_zero"] else True,
+            agrees=bool(g0["rank"] < 4 and g0["Ab_is_zero"]),
             note=("With g = 0 the controllability determinant is indeed 0 (rank 2), but Ab is not zero: A = [[0, I], "
                   "[K, 0]] with K proportional to g, so Ab = (b3, b4, 0, 0) (the lower half of b moved up) and it is "
                   "A^2 b = (0, 0, K (b3, b4)) and A^3 b that vanish. The conclusion (gravity is needed) stands; the "
                   "parenthesis should read 'A^2 b is zero'."),
             where="Section 3.1, after Fig. 5",
+            kind="memo",
+            basis=("gravity_free.Ab_is_zero", "gravity_free.rank"),
         ),
         Claim(
             id="controllability.rhp_zero",
@@ -339,38 +540,43 @@ def _claims(params: Params, data: dict, *, sym_A_ok, sym_b_ok, A_memo_num, b_mem
             note="A real zero in the right half plane: theta1/tau is non-minimum phase.",
             where="Section 3.1, before the transfer function",
             tolerance=1e-9,
+            kind="memo",
+            basis=("transfer_function.zeros",),
         ),
         Claim(
             id="controllability.open_loop_unstable",
             memo="solving for the poles of this transfer function verifies that the acrobot is open loop unstable",
             computed={"poles": tf["poles"]},
-            agrees=bool(data["open_loop_unstable"]),
+            agrees=bool(unstable_poles),
             note="At least one pole with positive real part (the poles come in pairs +-p: det(sI - A) is even in s).",
             where="Section 3.1, after the transfer function",
             tolerance=1e-9,
+            kind="memo",
+            basis=("transfer_function.poles",),
         ),
     ]
-    rhp2 = [z for z in data["transfer_function_theta2"]["zeros"] if z["re"] > 1e-9 and abs(z["im"]) < 1e-9]
+    tf2 = data["transfer_function_theta2"]
+    rhp2 = [z for z in tf2["zeros"] if z["re"] > 1e-9 and abs(z["im"]) < 1e-9]
     claims.append(Claim(
         id="controllability.obvious_outputs_unstable_zero_dynamics",
         memo="both of the obvious output functions (theta1 and theta2) have unstable zero dynamics",
-        computed={"theta1/tau zeros": tf["zeros"], "theta2/tau zeros": data["transfer_function_theta2"]["zeros"]},
+        computed={"theta1/tau zeros": tf["zeros"], "theta2/tau zeros": tf2["zeros"]},
         agrees=bool(rhp and rhp2),
         note=("Checked on the linearization at the upright point: the zero dynamics of (A, b, c) have the "
               "transfer-function zeros as eigenvalues (A, b controllable), and both theta1/tau and theta2/tau have a "
               "real zero in the right half plane. The nonlinear statement is not tested beyond this."),
         where="Section 3.2, input/output linearization paragraph",
         tolerance=1e-9,
+        kind="memo",
+        basis=("transfer_function.zeros", "transfer_function_theta2.zeros"),
     ))
-    if params.physical() == TABLE1_BALANCED:
-        s, tf_memo = printed_transfer_function()
-        num_m, den_m = sp.fraction(sp.cancel(tf_memo))
-        lead = sp.Poly(den_m, s).LC()
-        memo_num = [float(v / lead) for v in sp.Poly(num_m, s).all_coeffs()]
-        memo_den = [float(v / lead) for v in sp.Poly(den_m, s).all_coeffs()]
-        same_den = np.allclose(memo_den, tf["den"], rtol=0, atol=1e-12)
-        same_num = np.allclose(memo_num, tf["num"][-len(memo_num):], rtol=0, atol=1e-12)
-        flipped = np.allclose(memo_num, [-v for v in tf["num"][-len(memo_num):]], rtol=0, atol=1e-12)
+    claims += _zero_dynamics_claims(data)
+    if "transfer_function_memo" in data:
+        memo_num, memo_den = data["transfer_function_memo"]["num"], data["transfer_function_memo"]["den"]
+        own_num = tf["num"][-len(memo_num):]
+        same_den = len(memo_den) == len(tf["den"]) and all(abs(a - b) <= 1e-12 for a, b in zip(memo_den, tf["den"]))
+        same_num = all(abs(a - b) <= 1e-12 for a, b in zip(memo_num, own_num))
+        flipped = all(abs(a + b) <= 1e-12 for a, b in zip(memo_num, own_num))
         claims.append(Claim(
             id="controllability.transfer_function",
             memo={"string": "3 (s + 2 sqrt(5/3)) (s - 2 sqrt(5/3)) / (4 (s^4 - 60 s^2 + 400))",
@@ -387,32 +593,40 @@ def _claims(params: Params, data: dict, *, sym_A_ok, sym_b_ok, A_memo_num, b_mem
             where="Section 3.1, transfer function (balanced values)",
             tolerance=1e-12,
             affects="sign of the theta1 response; report's transfer-function table",
+            kind="memo",
+            basis=("transfer_function.num", "transfer_function.den"),
         ))
-    own = np.asarray(data["manifold"]["det"], dtype=float)
-    lst = np.asarray(data["manifold_listing"]["det"], dtype=float)
-    rel_diff = float(np.max(np.abs(lst - own)) / max(float(np.max(np.abs(own))), 1e-300))
+    ml = data["manifold_listing"]
+    rel_diff = ml["rel_diff_to_manifold"]
+    th2 = data["manifold"]["theta2"]
+    mid = min(range(len(th2)), key=lambda i: abs(th2[i] - math.pi / 2))
     claims.append(Claim(
         id="controllability.fig6_method",
         memo="linearize.m: det of the controllability matrix of Jac[f[x], x] and g[x] at x1 -> -x2/2, x3 = x4 = 0, for both sets",
         computed={"max |det_listing - det| / max |det|": rel_diff,
-                  "det_at_theta2_pi_over_2": {"listing": float(np.interp(math.pi / 2, data["manifold"]["theta2"], lst)),
-                                              "this stage": float(np.interp(math.pi / 2, data["manifold"]["theta2"], own))}},
+                  "det_at_theta2_pi_over_2": {"listing": ml["det"][mid], "this stage": data["manifold"]["det"][mid],
+                                              "theta2": th2[mid]},
+                  "g": ml["g"], "g_listing": ml["g_listing"]},
         agrees=bool(rel_diff < 1e-9),
         note=("Section 3.1 defines A = d(f + g u)/dx at (x0, u0), which includes u0 dg/dx; linearize.m drops that term "
               "(Jac[f[x], x] only), and it substitutes the balanced manifold theta1 = -theta2/2 for both parameter "
               "sets, which for d != e are not equilibria. Fig. 6 therefore shows a different curve from the "
               "determinant along each set's own equilibrium manifold; manifold_listing reproduces the listing, "
-              "manifold is the defined quantity. The curves agree at theta2 = 0 (u0 = 0 there)."),
+              "manifold is the defined quantity. The curves agree at theta2 = 0 (u0 = 0 there). Both curves here use "
+              f"Table 1's g = {ml['g']:g}; acrobot.m's substitution has g = {ml['g_listing']:g} "
+              "(see controllability.listing_parameters)."),
         where="Fig. 6; linearize.m",
         tolerance=1e-9,
         affects="Fig. 6",
+        kind="memo",
+        basis=("manifold_listing.rel_diff_to_manifold",),
     ))
     claims.append(Claim(
         id="controllability.det_zeros_theta2",
         memo="the system is controllable except at points where theta2 = +-pi (Fig. 6, both parameter sets)",
-        computed={"det_zeros_theta2": zeros, "det_at_theta2_pm_pi": [float(data["manifold"]["det"][0]),
-                                                                    float(data["manifold"]["det"][-1])],
-                  "listing_det_zeros_theta2": data["manifold_listing"]["det_zeros_theta2"]},
+        computed={"det_zeros_theta2": zeros, "det_at_theta2_pm_pi": [data["manifold"]["det"][0],
+                                                                    data["manifold"]["det"][-1]],
+                  "listing_det_zeros_theta2": ml["det_zeros_theta2"]},
         agrees=bool(at_pi),
         note=("On this set's own inverted manifold (theta1 = -beta(theta2), trim term kept) the determinant vanishes "
               "exactly at theta2 = +-pi, where the centre of mass sits on the bar (d = e)." if at_pi else
@@ -425,8 +639,201 @@ def _claims(params: Params, data: dict, *, sym_A_ok, sym_b_ok, A_memo_num, b_mem
         where="Section 3.1, Fig. 6; linearize.m",
         tolerance=DET_ZERO_REL,
         affects="Fig. 6 (right)",
+        kind="memo",
+        basis=("det_zeros_theta2",),
     ))
+    claims += _manifold_claims(data)
+    claims += _listing_claims(data)
     return claims
+
+
+def _zero_dynamics_claims(data: dict) -> list[Claim]:
+    zd1, zd2 = data["zero_dynamics"]["theta1"], data["zero_dynamics"]["theta2"]
+    zeros1 = data["transfer_function"]["zeros"]
+    zeros2 = data["transfer_function_theta2"]["zeros"]
+
+    def matches(eigs, zeros):
+        return len(eigs) == len(zeros) and all(
+            min(abs(complex(z["re"], z["im"]) - complex(v["re"], v["im"])) for z in zeros) < ZD_TOL for v in eigs)
+
+    unstable1 = [v for v in zd1["eigenvalues"] if v["re"] > 1e-9]
+    unstable2 = [v for v in zd2["eigenvalues"] if v["re"] > 1e-9]
+    cancels = matches(zd1["eigenvalues"], zeros1)
+    fmt = lambda vs: ", ".join(f"{v['re']:.6g}" + (f"{v['im']:+.3g}j" if abs(v["im"]) > 1e-12 else "") for v in vs)
+    return [
+        Claim(
+            id="controllability.theta1_io_feedback_cancels_rhp_zero",
+            memo=("with y = theta1, the input/output linearizing feedback cancels the right half plane zero with a pole "
+                  "at the same location and results in unstable zero dynamics"),
+            computed={"relative_degree": zd1["relative_degree"], "zero_dynamics_eigenvalues": zd1["eigenvalues"],
+                      "transfer_function_zeros": zeros1, "closed_loop_poles": zd1["closed_loop_poles"]},
+            agrees=bool(cancels and unstable1),
+            note=("On the linearization at the upright point: c = (1, 0, 0, 0) has c b = 0, c A b = b3 != 0, so r = 2 "
+                  "and u = (v - c A^2 x)/(c A b) leaves y'' = v. The closed loop A_cl = A - b c A^2/(c A b) has two poles "
+                  "at 0 (the chain y'' = v) and, on ker [c; c A], the zero dynamics, with eigenvalues "
+                  f"{fmt(zd1['eigenvalues'])}: the zeros of theta1/tau ({fmt(zeros1)}) "
+                  + ("exactly (to " + str(ZD_TOL) + "), i.e. the feedback puts poles on the zeros, one of them in the "
+                     "right half plane." if cancels else "do not match.")),
+            where="Section 3.2, input/output linearization paragraph",
+            tolerance=ZD_TOL,
+            kind="memo",
+            basis=("zero_dynamics.theta1.eigenvalues", "transfer_function.zeros"),
+        ),
+        Claim(
+            id="controllability.theta2_zero_dynamics_unstable",
+            memo="similar problems [unstable zero dynamics] occur when using theta2 as the output",
+            computed={"relative_degree": zd2["relative_degree"], "zero_dynamics_eigenvalues": zd2["eigenvalues"],
+                      "theta2/tau zeros": zeros2, "theta2/tau": data["transfer_function_theta2"]["string"]},
+            agrees=bool(unstable2),
+            note=("c = (0, 1, 0, 0): c A b = b4 != 0, r = 2; the zero dynamics (same construction) have eigenvalues "
+                  f"{fmt(zd2['eigenvalues'])}, the zeros of theta2/tau. With A = [[0, I], [K, 0]] and b = (0, bv) the "
+                  "numerator is e2^T adj(s^2 I - K) bv, a quadratic in s^2 (balanced: 5/4 s^2 - 10, zeros +-2 sqrt 2): "
+                  + ("a real zero in the right half plane, so the theta2 output has unstable zero dynamics too."
+                     if unstable2 else "no zero in the right half plane.")),
+            where="Section 3.2, input/output linearization paragraph",
+            tolerance=1e-9,
+            kind="memo",
+            basis=("zero_dynamics.theta2.eigenvalues",),
+        ),
+    ]
+
+
+def _manifold_claims(data: dict) -> list[Claim]:
+    hang = data["hanging_manifold"]
+    E = data["controllable_equilibria"]
+    df = data["DF_rank"]
+    lem = data["lemma1"]
+    hz = hang["det_zeros_theta2"]
+    hang_ok = all(abs(abs(z) - math.pi) < 1e-6 for z in hz)
+    lemma_ok = all(v < lem["tol"] for v in lem["max_sin_principal_angle"].values())
+    return [
+        Claim(
+            id="controllability.hanging_controllable",
+            memo=("(Section 4.2: E has an inverted and a non-inverted component) the linearization is controllable "
+                  "on the hanging equilibria, except where theta2 = +-pi"),
+            computed={"det_zeros_theta2": hz, "det_range": [min(hang["det"]), max(hang["det"])]},
+            agrees=bool(hang_ok),
+            note=("det [b, Ab, A^2 b, A^3 b] along theta1 = pi - beta(theta2) with the trim (the same zero test as "
+                  f"det_zeros_theta2): zeros at {hz or 'none'}. "
+                  "Why it mirrors the inverted curve: at rest A = [[0, I], [L, 0]] with L = -M^{-1} dG/dtheta and "
+                  "b = (0, bv), so det W = -det[bv, L bv]^2; M depends on theta2 only and (theta1 + pi, theta2) flips "
+                  "the sign of G, hence L -> -L and det W is the same as on the inverted curve at the same theta2."),
+            where="Section 4.2",
+            tolerance=DET_ZERO_REL,
+            kind="memo",
+            basis=("hanging_manifold.det_zeros_theta2",),
+        ),
+        Claim(
+            id="controllability.E_two_components",
+            memo="for the acrobot there are always two components [of E], consisting of the inverted and non-inverted "
+                 "equilibrium points",
+            computed={"components": E["count"], "curves": E["curves"], "sizes": E["sizes"],
+                      "uncontrollable samples (theta2)": E["uncontrollable_theta2"],
+                      "theta2 = pi line: equilibria / controllable": [E["line_equilibria"], E["line_controllable"]]},
+            agrees=bool(E["count"] == 2),
+            note=("E = the equilibria where det W != 0 (|det| > 1e-9 of its largest value on the set), counted on the "
+                  "samples of the inverted curve, the hanging curve and the equilibria of the line theta2 = pi "
+                  f"(union-find over neighbours along each curve and coincident points): {E['count']} component(s), "
+                  f"{E['curves']}. "
+                  + ("For UCB (d != e) the line theta2 = pi holds no equilibria besides the curves' own points, and the "
+                     "two closed curves (centre of mass above / below the bar) are controllable throughout: two "
+                     "components, as the memo says." if E["line_equilibria"] <= 2 else
+                     "For d = e the line theta2 = +-pi is made of equilibria (centre of mass on the bar), and it is "
+                     f"controllable at {E['line_controllable']} of its {E['line_equilibria']} samples: at (theta1, pi) "
+                     "dG/dtheta = e cos theta1 [[0, 1], [1, 1]] and M(pi) = [[a + b - 2c, b - c], [b - c, b]], so "
+                     "det W = -det[bv, L bv]^2 vanishes only where cos theta1 = 0 (balanced values: det W = "
+                     "-(25/16) cos^2 theta1), i.e. exactly at the two points (-+pi/2, +-pi) where the line crosses the "
+                     "inverted and hanging curves. Those crossings are the uncontrollable points theta2 = +-pi of "
+                     "Fig. 6; removing them cuts the connected equilibrium set into four controllable pieces: the "
+                     "inverted arc, the hanging arc and two arcs of the line (|theta1| < pi/2 and |theta1 - pi| < pi/2). "
+                     "'Always two components' holds for d != e, not for the balanced set.")),
+            where="Section 4.2, after Theorem 2",
+            tolerance="component count (exact)",
+            kind="memo",
+            basis=("controllable_equilibria.count",),
+        ),
+        Claim(
+            id="controllability.theorem2_DF_full_rank",
+            memo="Theorem 2: at any controllable equilibrium point DF(x0, u0) = (A0, b0) is full rank, so E is a "
+                 "manifold of dimension 1",
+            computed={"min sigma_min/sigma_max on E": df["min_ratio_on_E"],
+                      "min off E (uncontrollable points)": df["min_ratio_off_E"]},
+            agrees=bool(df["min_ratio_on_E"] is not None and df["min_ratio_on_E"] > df["rank_tol"]),
+            note=("Singular values of the 4 x 5 matrix [A, b] at every sample of both components. Derivation: at rest "
+                  "the top rows are [0, I, 0] and the bottom rows [-M^{-1} dG/dtheta, 0, M^{-1} e2] (the trim terms "
+                  "cancel because e2 u0 - G = 0), so rank DF = 3 + rank grad G1, with G1 = -d sin th1 - e sin(th1 + th2); "
+                  "grad G1 = 0 needs cos th1 = cos(th1 + th2) = 0, which together with G1 = 0 forces d = e: only the "
+                  "balanced set loses rank, at (theta1, theta2) = (-+pi/2, +-pi), where the curves cross the line of "
+                  "equilibria (not in E)."),
+            where="Section 4.2, Theorem 2 and its proof",
+            tolerance=df["rank_tol"],
+            kind="memo",
+            basis=("DF_rank.min_ratio_on_E",),
+        ),
+        Claim(
+            id="controllability.lemma1_equal_spans",
+            memo="Lemma 1: span{b, .., A^(j-2) b} = span{b, .., Abar^(j-2) b}, j = 2, 3, ..., for Abar = A + b du_c/dx",
+            computed={"max sin(principal angle)": lem["max_sin_principal_angle"],
+                      "max relative difference of the last column": lem["max_rel_difference_last_column"],
+                      "samples": lem["samples_used"], "trim functions": lem["trim_functions"]},
+            agrees=bool(lemma_ok),
+            note=("Both components, two trim functions with u_c(x_e) = u_e (the trim formula, and the same plus "
+                  "3 th1dot - 2 th2dot so that du_c/dx b != 0). The columns themselves differ (relative differences "
+                  + ", ".join(f"{k}: {v:.3g}" for k, v in lem["max_rel_difference_last_column"].items())
+                  + ") but the spans agree to round-off (largest principal-angle sine "
+                  + f"{max(lem['max_sin_principal_angle'].values()):.2g} < {lem['tol']}), as the induction of the "
+                  "proof says: Abar^k b = A Abar^(k-1) b + b (du_c/dx Abar^(k-1) b)."),
+            where="Section 4.3, Lemma 1",
+            tolerance=lem["tol"],
+            kind="memo",
+            basis=tuple(f"lemma1.max_sin_principal_angle.j={j}" for j in (2, 3, 4)),
+        ),
+    ]
+
+
+def _listing_claims(data: dict) -> list[Claim]:
+    lp = data["listing_parameters"]
+    gs = data["gravity_scaling"]
+    out = []
+    if lp is not None:
+        differs = {k: [lp["table1"][k], lp["listing"][k]] for k in lp["table1"]
+                   if not math.isclose(lp["table1"][k], lp["listing"][k], rel_tol=1e-12)}
+        note = (f"acrobot.m's {lp['listing_function']} substitutes "
+                + ", ".join(f"{k} -> {v:g}" for k, v in lp["listing"].items())
+                + f"; Table 1 ({lp['table1_column']}) has " + ", ".join(f"{k} = {v:g}" for k, v in lp["table1"].items())
+                + ".")
+        if "g" in differs:
+            note += (f" gr -> 98/100 is Table 1's 9.8 divided by 10. At rest A = [[0, I], [L, 0]] with L = "
+                     "-M^{-1} dG/dtheta proportional to g (G and the trim are both proportional to g; M and b are not), "
+                     "and det W = -det[bv, L bv]^2, so det W scales as g^2: a Fig. 6 computed with the listing's value "
+                     f"is (9.8/0.98)^2 = 100 times smaller (checked: log10 of the ratio over {gs['samples']} samples is "
+                     f"{gs['exponent_min']:.12g} to {gs['exponent_max']:.12g} for g/10). The shape, and the zeros, are "
+                     "the same; only the scale of the right plot of Fig. 6 depends on it.")
+        out.append(Claim(
+            id="controllability.listing_parameters",
+            memo=f"acrobot.m's {lp['listing_function']} uses Table 1's {lp['table1_column'].lower()}s",
+            computed={"table1": lp["table1"], "listing": lp["listing"], "differences [table, listing]": differs},
+            agrees=not differs,
+            note=note,
+            where="Table 1; acrobot.m, balance[] and real[]",
+            tolerance="relative 1e-12",
+            affects="the scale of Fig. 6 (right), if computed with the listing" if differs else "",
+            kind="memo",
+            basis=tuple(f"listing_parameters.listing.{k}" for k in lp["listing"]),
+        ))
+    out.append(Claim(
+        id="controllability.det_scales_as_g_squared",
+        memo="(check) det W is proportional to g^2 on the equilibrium manifold (derived: det W = -det[bv, L bv]^2, L ~ g)",
+        computed={"log10(det(g)/det(g/10)) range": [gs["exponent_min"], gs["exponent_max"]], "samples": gs["samples"]},
+        agrees=bool(abs(gs["exponent_min"] - 2) < 1e-9 and abs(gs["exponent_max"] - 2) < 1e-9),
+        note="The same two curves (own manifold with its trim, and linearize.m's) recomputed with g/10: the ratio is "
+             "100 at every sample, the exponent 2 of the derivation.",
+        where="Fig. 6; acrobot.m real[]",
+        tolerance=1e-9,
+        kind="check",
+        basis=("gravity_scaling.exponent_min", "gravity_scaling.exponent_max"),
+    ))
+    return out
 
 
 def summarize(artifact: dict) -> str:
