@@ -61,7 +61,40 @@ def test_artifact_keys_and_claims(runner_for, ucb):
     row = art["c"][180]  # x1 = 0
     assert row[0] == 1.0
     assert row[1] == pytest.approx(_c2_independent(ucb, 0.0), rel=1e-8)
-    assert all(c["agrees"] for c in art["claims"]), [c for c in art["claims"] if not c["agrees"]]
+    # Every claim but the eq. (14) typo (test_eq14_printed_b0_is_a_typo) is reproduced.
+    assert all(c["agrees"] for c in art["claims"] if c["id"] != "output.eq14_b0_typo"), \
+        [c for c in art["claims"] if not c["agrees"]]
+    assert {c["kind"] for c in art["claims"]} <= {"memo", "check"}
+
+
+def test_eq14_printed_b0_is_a_typo(runner_for, balanced):
+    """Eq. (14) read literally, [b(x1), A(x1) b0, A(x1)^2 b(x1)] with b0 = b(0), derived here from the numpy
+    reference model (finite-difference A at (-theta2/2, theta2, 0, 0) with the trim) and the balanced
+    balancing map y = (th2, th1 + th2/2, th2dot, th1dot + th2dot/2): its null vector is not the memo's
+    c = (1, 6 + 4 cos x1, 0, 0) away from x1 = 0."""
+    import reference_acrobot as ref
+
+    e = ref.coefficients(balanced)["e"]
+    T = np.array([[0, 1, 0, 0], [1, 0.5, 0, 0], [0, 0, 0, 1], [0, 0, 1, 0.5]], dtype=float)
+
+    def Ab(x1):
+        th1, th2 = -x1 / 2, x1
+        A, b = ref.jacobian(balanced, [th1, th2, 0, 0], -e * math.sin(th1 + th2))
+        return T @ A @ np.linalg.inv(T), T @ b
+
+    _, b0 = Ab(0.0)
+    x1 = 2.0
+    A, b = Ab(x1)
+    U, _, _ = np.linalg.svd(np.column_stack([b, A @ b0, A @ A @ b]))
+    c_printed = U[:, -1] / U[0, -1]
+    c_memo = np.array([1.0, 6 + 4 * math.cos(x1), 0, 0])
+    assert np.max(np.abs(c_memo @ np.column_stack([b, A @ b, A @ A @ b]))) < 1e-5  # the right construction
+    gap = float(np.max(np.abs(c_printed - c_memo)))
+    assert gap > 1.0
+    art = runner_for(balanced).run("output")
+    claim = next(c for c in art["claims"] if c["id"] == "output.eq14_b0_typo")
+    assert claim["agrees"] is False and claim["kind"] == "memo"
+    assert claim["computed"]["max |c_printed - c|"] >= gap - 1e-4
 
 
 def test_balanced_uncontrollable_points_have_no_c(runner_for, balanced):
