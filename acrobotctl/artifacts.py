@@ -136,3 +136,12 @@ def set_path(data: Any, path: str, value: Any) -> None:
     for part in parts[:-1]:
         data = data[part]
     data[parts[-1]] = value
+
+
+def stored_form(data: Any) -> Any:
+    """``data`` exactly as it will read back from the artifact file (JSON types, keys sorted, NaN -> None).
+
+    A stage's ``judge`` must give the same claims on the data it just computed as on the artifact read
+    later, so ``compute`` judges this form.
+    """
+    return json.loads(canonical_json(data))

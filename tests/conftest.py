@@ -62,3 +62,23 @@ class Cli:
 @pytest.fixture
 def cli(results) -> Cli:
     return Cli(results)
+
+
+@pytest.fixture(scope="session")
+def stage_artifact(tmp_path_factory):
+    """stage_artifact(params_name, stage, options=None) -> the artifact, computed once per test session.
+
+    One Runner per parameter set on a shared session results directory, so upstream artifacts are
+    reused across stages and test modules. The returned dicts are shared: do not mutate them.
+    """
+    from acrobotctl.pipeline import Runner, Store
+
+    root = tmp_path_factory.mktemp("session-results")
+    runners = {}
+
+    def get(name: str, stage: str, options: dict | None = None) -> dict:
+        if name not in runners:
+            runners[name] = Runner(params=load_params(name), store=Store(root, name))
+        return runners[name].run(stage, options or {})
+
+    return get

@@ -91,7 +91,8 @@ class Section:
     intro: str = ""
     items: list[Any] = field(default_factory=list)  # FigureItem | TableItem, in display order
     facts: list[tuple[str, str]] = field(default_factory=list)
-    claims: list[tuple[str, bool, str]] = field(default_factory=list)  # (label, agrees, anchor of its card)
+    claims: list[tuple[str, bool, str]] = field(default_factory=list)  # memo claims: (label, agrees, anchor of its card)
+    checks: list[tuple[str, bool, str]] = field(default_factory=list)  # kind "check": (label, passes, anchor)
 
 
 @dataclass
@@ -439,31 +440,39 @@ def plan_sections(params: Params, get: Callable[..., Outcome], get_other: Callab
     others = [o for _, o in eq_sets + ctrb_sets if o not in own]
     claim_arts = {f"{o.params_name}/{o.artifact_name}": o.artifact for o in own + others if o.ok}
     s = Section("errata", "Errata and reproduced results", "all sections")
-    s.intro = ("Every claim recorded by the stages: a result the memo prints beside what we computed. "
+    s.intro = ("Every memo claim recorded by the stages: a result the memo prints or states, beside what we computed. "
+               "Internal checks of the computation are listed separately and not counted here. "
                "Claims of stages that are not available are missing from both tables.")
     s.items.append(table("errata", "Errata", [], lambda: T.errata_table(claim_arts)))
     s.items.append(table("reproduced", "Reproduced", [], lambda: T.reproduced_table(claim_arts)))
     sections.append(s)
+    s = Section("checks", "Internal checks", "not results of the memo")
+    s.intro = ("Consistency and design checks of the computation itself (two routes to the same number, a derivation "
+               "re-checked numerically). A failing check points at a bug or a broken assumption here, not at the memo.")
+    s.items.append(table("checks", "Internal checks", [], lambda: T.checks_table(claim_arts)))
+    sections.append(s)
 
-    # Each section lists the claims of its stages, linked to their cards (same order as the two tables).
+    # Each section lists the claims of its stages, linked to their cards (same order as the tables).
     home = {"equilibrium": "equilibrium", "controllability": "linearization", "exact-check": "exact",
             "output": "output", "synthesize": "controllers", "roa": "stability"}
     for n, sc, o in sims:
         home[o.artifact_name] = "stability" if sc.amplitude == 0 else "tracking"
     by_id = {sec.id: sec for sec in sections}
-    counters = {True: 0, False: 0}
+    counters = {True: 0, False: 0, "check": 0}
     for art_key, c in T.collect_claims(claim_arts):
         agrees = c.get("agrees")
         if agrees not in (True, False):
             continue
-        counters[agrees] += 1
+        memo = T.is_memo_claim(c)
+        slot = agrees if memo else "check"
+        counters[slot] += 1
         set_name, art_name = art_key.split("/", 1)
         sec = by_id.get(home.get(art_name, ""))
         if sec is None:
             continue
-        anchor = f"{'reproduced' if agrees else 'errata'}-{counters[agrees]}"
+        anchor = (f"{'reproduced' if agrees else 'errata'}-{counters[slot]}" if memo else f"checks-{counters[slot]}")
         label = c.get("id", "") if set_name == params.name else f"{c.get('id', '')} ({set_name})"
-        sec.claims.append((label, agrees, anchor))
+        (sec.claims if memo else sec.checks).append((label, agrees, anchor))
     return sections
 
 

@@ -437,29 +437,51 @@ def collect_claims(artifacts: dict[str, dict]) -> list[tuple[str, dict]]:
     return out
 
 
+def is_memo_claim(claim: dict) -> bool:
+    """A result the memo prints or states (counted as reproduced or erratum); claims without a kind are memo claims."""
+    return claim.get("kind", "memo") == "memo"
+
+
 def errata_table(artifacts: dict[str, dict]) -> Table:
-    """Claims with agrees = false. ``artifacts`` maps '<set>/<artifact>' to the artifact, in report order."""
+    """Memo claims with agrees = false. ``artifacts`` maps '<set>/<artifact>' to the artifact, in report order."""
     cols = [Column("claim"), Column("set"), Column("where in the memo"), Column("memo says"), Column("we find"),
             Column("why (derivation)"), Column("affects")]
     rows = []
     for name, c in collect_claims(artifacts):
-        if c.get("agrees") is False:
+        if c.get("agrees") is False and is_memo_claim(c):
             rows.append([c.get("id", ""), name.split("/")[0], c.get("where", ""), claim_cell(c.get("memo")),
                          claim_cell(c.get("computed")), c.get("note", ""), c.get("affects", "")])
     return Table("errata", "Errata: where the memo and the computation disagree", cols, rows, layout="cards",
-                 caption="Every claim of every stage with agrees = false, for this set's stages and the other "
-                         "set's equilibrium and controllability (Figs. 4 and 6), by stage, then claim id.")
+                 caption="Every memo claim of every stage with agrees = false, for this set's stages and the other "
+                         "set's equilibrium and controllability (Figs. 4 and 6), by stage, then claim id. Internal "
+                         "checks are in their own table.")
 
 
 def reproduced_table(artifacts: dict[str, dict]) -> Table:
-    """Claims with agrees = true, same order as the errata."""
+    """Memo claims with agrees = true, same order as the errata."""
     cols = [Column("claim"), Column("set"), Column("where in the memo"), Column("memo says"), Column("we find"),
             Column("tolerance"), Column("note")]
     rows = []
     for name, c in collect_claims(artifacts):
-        if c.get("agrees") is True:
+        if c.get("agrees") is True and is_memo_claim(c):
             rows.append([c.get("id", ""), name.split("/")[0], c.get("where", ""), claim_cell(c.get("memo")),
                          claim_cell(c.get("computed")), format_value(c.get("tolerance")) if c.get("tolerance")
                          is not None else "", c.get("note", "")])
     return Table("reproduced", "Reproduced: claims of the memo that the computation confirms", cols, rows,
-                 layout="cards", caption="Every claim of every stage with agrees = true, by stage, then claim id.")
+                 layout="cards", caption="Every memo claim of every stage with agrees = true, by stage, then claim id.")
+
+
+def checks_table(artifacts: dict[str, dict]) -> Table:
+    """Claims of kind "check" (internal consistency and design checks), passing or not, same order."""
+    cols = [Column("check"), Column("set"), Column("where"), Column("expected"), Column("we find"),
+            Column("passes"), Column("tolerance"), Column("note")]
+    rows = []
+    for name, c in collect_claims(artifacts):
+        if not is_memo_claim(c):
+            rows.append([c.get("id", ""), name.split("/")[0], c.get("where", ""), claim_cell(c.get("memo")),
+                         claim_cell(c.get("computed")), "yes" if c.get("agrees") else "NO",
+                         format_value(c.get("tolerance")) if c.get("tolerance") is not None else "", c.get("note", "")])
+    return Table("checks", "Internal checks: consistency and design checks of the computation", cols, rows,
+                 layout="cards", caption="Claims of kind 'check' (symbolic against numeric routes, derivations "
+                                         "re-checked numerically, fit ranges): not results of the memo, so not "
+                                         "counted as reproduced or errata. By stage, then id.")

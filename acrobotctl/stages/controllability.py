@@ -26,7 +26,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from acrobotctl.artifacts import Claim, StageResult, to_jsonable
+from acrobotctl.artifacts import Claim, StageResult, stored_form
 from acrobotctl.config import Params
 from acrobotctl.errors import ConfigError, StageError
 
@@ -350,6 +350,9 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
         "manifold": {"theta2": th2, "theta1": th1, "det": det_manifold,
                      "method": "A = df/dx + u_e dg/dx at (theta1, theta2) = (-beta(theta2), theta2), this set's inverted manifold"},
         "det_zeros_theta2": zeros_own,
+        # |det| at theta2 = -pi and +pi over max |det| on the manifold (the memo's zeros, Fig. 6).
+        "det_at_theta2_pm_pi_rel": [float(abs(det_manifold[0]) / np.max(np.abs(det_manifold))),
+                                    float(abs(det_manifold[-1]) / np.max(np.abs(det_manifold)))],
         "manifold_listing": {"theta2": th2, "det": det_list, "det_zeros_theta2": zeros_list,
                              "g": params.g, "g_listing": g_listing, "det_with_listing_g": det_listing_g,
                              "rel_diff_to_manifold": float(np.max(np.abs(det_list - det_manifold))
@@ -379,7 +382,7 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
         lead = sp.Poly(den_m, s_).LC()
         data["transfer_function_memo"] = {"num": [float(v / lead) for v in sp.Poly(num_m, s_).all_coeffs()],
                                           "den": [float(v / lead) for v in sp.Poly(den_m, s_).all_coeffs()]}
-    data = to_jsonable(data)
+    data = stored_form(data)
     return StageResult(data=data, claims=judge(params, options, data))
 
 
@@ -476,7 +479,9 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
     tf = data["transfer_function"]
     g0 = data["gravity_free"]
     zeros = data["det_zeros_theta2"]
-    at_pi = len(zeros) == 2 and all(abs(abs(z) - math.pi) < 1e-6 for z in zeros)
+    # "Controllable except at theta2 = +-pi": no zero elsewhere, and det vanishes at both ends.
+    at_pi = (all(abs(abs(z) - math.pi) < 1e-6 for z in zeros)
+             and all(v < DET_ZERO_REL for v in data["det_at_theta2_pm_pi_rel"]))
     rhp = [z for z in tf["zeros"] if z["re"] > 1e-9 and abs(z["im"]) < 1e-9]
     unstable_poles = [p for p in tf["poles"] if p["re"] > 1e-9]
     claims = [
@@ -640,7 +645,7 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
         tolerance=DET_ZERO_REL,
         affects="Fig. 6 (right)",
         kind="memo",
-        basis=("det_zeros_theta2",),
+        basis=("det_zeros_theta2", "det_at_theta2_pm_pi_rel"),
     ))
     claims += _manifold_claims(data)
     claims += _listing_claims(data)

@@ -44,7 +44,7 @@ from typing import Any
 
 import numpy as np
 
-from acrobotctl.artifacts import Claim, StageResult, to_jsonable
+from acrobotctl.artifacts import Claim, StageResult, stored_form
 from acrobotctl.config import Params
 from acrobotctl.errors import ConfigError
 
@@ -313,7 +313,7 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
         },
         "model_equations": _model_equations(),
     }
-    data = to_jsonable(data)
+    data = stored_form(data)
     return StageResult(data=data, claims=judge(params, options, data))
 
 

@@ -30,7 +30,7 @@ import math
 
 import numpy as np
 
-from acrobotctl.artifacts import Claim, StageResult, to_jsonable
+from acrobotctl.artifacts import Claim, StageResult, stored_form
 from acrobotctl.config import Params
 from acrobotctl.errors import ConfigError, StageError
 
@@ -124,7 +124,7 @@ def check_involutivity(params: Params, *, options: dict, inputs: dict | None = N
     data = involutivity_of(system, points=options["points"], dps=options["dps"],
                            max_expr_chars=options["max_expr_chars"])
     data["ad_chain_at_equilibria"] = ad_chain_at_equilibria(params, system)
-    data = to_jsonable(data)
+    data = stored_form(data)
     return StageResult(data=data, claims=judge(params, options, data))
 
 

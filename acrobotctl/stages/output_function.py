@@ -31,7 +31,7 @@ from functools import lru_cache
 import numpy as np
 import sympy as sp
 
-from acrobotctl.artifacts import Claim, StageResult, to_jsonable
+from acrobotctl.artifacts import Claim, StageResult, stored_form
 from acrobotctl.config import Params
 from acrobotctl.model import acrobot as ac
 from acrobotctl.model.system import controllability_matrix
@@ -175,7 +175,7 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
         memo_h = ac.x1 + (6 + 4 * sp.cos(ac.x1)) * ac.x2
         data["h_memo"] = "x1 + (6 + 4 cos x1) x2"
         data["h_equals_memo"] = bool(sp.simplify(h_closed - memo_h) == 0)
-    data = to_jsonable(data)
+    data = stored_form(data)
     return StageResult(data=data, claims=judge(params, options, data))
 
 

@@ -19,7 +19,7 @@ UCB_FIGURES = ["fig01_acrobot", "fig02_poses", "fig04_equilibria", "fig06_ctrb_d
                "fig15_beta"]
 UCB_TABLES = ["table01_parameters", "linearization", "transfer_function", "involutivity", "output_function",
               "controllers", "closed_loop", "controller_approximations", "metrics", "roa_rays", "roa_areas",
-              "errata", "reproduced"]
+              "errata", "reproduced", "checks"]
 
 
 def shared_results(config) -> Path:

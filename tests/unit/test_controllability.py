@@ -23,10 +23,8 @@ FD_ATOL = 1e-6  # central differences, h = 1e-6, entries O(10)
 
 
 @pytest.fixture(scope="module")
-def art(tmp_path_factory):
-    root = tmp_path_factory.mktemp("ctrb")
-    return {name: Runner(params=load_params(name), store=Store(root, name)).run("controllability", {})
-            for name in ("balanced", "ucb")}
+def art(stage_artifact):
+    return {name: stage_artifact(name, "controllability") for name in ("balanced", "ucb")}
 
 
 def _claim(artifact, cid):

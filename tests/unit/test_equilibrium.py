@@ -23,13 +23,8 @@ LISTING_ALPHA = (0.4397, 0.00108799, -0.0018839)  # approximate.m / schedule.m
 
 
 @pytest.fixture(scope="module")
-def art(tmp_path_factory):
-    root = tmp_path_factory.mktemp("eq")
-    out = {}
-    for name in ("balanced", "ucb"):
-        p = load_params(name)
-        out[name] = Runner(params=p, store=Store(root, name)).run("equilibrium", {"samples": 361})
-    return out
+def art(stage_artifact):
+    return {name: stage_artifact(name, "equilibrium", {"samples": 361}) for name in ("balanced", "ucb")}
 
 
 def _claim(artifact, cid):

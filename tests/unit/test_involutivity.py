@@ -24,10 +24,8 @@ REQUIRED_POINTS = ([0.1, 0.2, 0.3, 0.4], [0.3, -0.2, 0.1, 0.5])  # from the issu
 
 
 @pytest.fixture(scope="module")
-def art(tmp_path_factory):
-    root = tmp_path_factory.mktemp("exact")
-    return {name: Runner(params=load_params(name), store=Store(root, name)).run("exact-check", {})
-            for name in ("balanced", "ucb")}
+def art(stage_artifact):
+    return {name: stage_artifact(name, "exact-check") for name in ("balanced", "ucb")}
 
 
 def _claim(artifact, cid):

@@ -55,8 +55,8 @@ def test_coefficients_match_independent_derivation(which, request):
     assert sp.diff(h, ac.x1).subs(ac.x2, 0) == 1  # c1 = 1 (Lemma 2 normalization)
 
 
-def test_artifact_keys_and_claims(runner_for, ucb):
-    art = runner_for(ucb).run("output")
+def test_artifact_keys_and_claims(stage_artifact, ucb):
+    art = stage_artifact("ucb", "output")
     assert len(art["x1"]) == len(art["c"]) == 361
     row = art["c"][180]  # x1 = 0
     assert row[0] == 1.0
@@ -67,7 +67,7 @@ def test_artifact_keys_and_claims(runner_for, ucb):
     assert {c["kind"] for c in art["claims"]} <= {"memo", "check"}
 
 
-def test_eq14_printed_b0_is_a_typo(runner_for, balanced):
+def test_eq14_printed_b0_is_a_typo(stage_artifact, balanced):
     """Eq. (14) read literally, [b(x1), A(x1) b0, A(x1)^2 b(x1)] with b0 = b(0), derived here from the numpy
     reference model (finite-difference A at (-theta2/2, theta2, 0, 0) with the trim) and the balanced
     balancing map y = (th2, th1 + th2/2, th2dot, th1dot + th2dot/2): its null vector is not the memo's
@@ -91,14 +91,14 @@ def test_eq14_printed_b0_is_a_typo(runner_for, balanced):
     assert np.max(np.abs(c_memo @ np.column_stack([b, A @ b, A @ A @ b]))) < 1e-5  # the right construction
     gap = float(np.max(np.abs(c_printed - c_memo)))
     assert gap > 1.0
-    art = runner_for(balanced).run("output")
+    art = stage_artifact("balanced", "output")
     claim = next(c for c in art["claims"] if c["id"] == "output.eq14_b0_typo")
     assert claim["agrees"] is False and claim["kind"] == "memo"
     assert claim["computed"]["max |c_printed - c|"] >= gap - 1e-4
 
 
-def test_balanced_uncontrollable_points_have_no_c(runner_for, balanced):
-    art = runner_for(balanced).run("output")
+def test_balanced_uncontrollable_points_have_no_c(stage_artifact, balanced):
+    art = stage_artifact("balanced", "output")
     assert art["c"][0] is None and art["c"][-1] is None  # x1 = theta2 = -pi, pi
     assert art["singular_x1"] == pytest.approx([-math.pi, math.pi])
     assert art["c"][180][1] == pytest.approx(10.0, abs=TOL)  # 6 + 4 cos 0

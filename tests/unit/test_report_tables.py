@@ -89,6 +89,24 @@ def test_reproduced_has_exactly_the_agreeing_claims():
     assert cells[0][1] == "ucb" and cells[0][5] == "1e-09"
 
 
+def test_only_memo_claims_count_and_checks_get_their_own_table():
+    arts = _claims_artifacts()
+    arts["ucb/output"] = {"claims": [
+        {"id": "output.svd", "memo": "(check) two routes", "computed": "2e-14", "agrees": True, "note": "",
+         "where": "S4.3", "tolerance": 1e-9, "kind": "check", "basis": ["d"]},
+        {"id": "output.broken", "memo": "(check) two routes", "computed": "3", "agrees": False, "note": "bug",
+         "where": "S4.3", "kind": "check", "basis": []},
+        {"id": "output.h", "memo": "h", "computed": "h", "agrees": True, "note": "", "where": "S4.3",
+         "kind": "memo", "basis": ["h"]},
+    ]}
+    assert [r[0] for r in T.errata_table(arts).cells()] == ["a.first", "roa.area"]
+    assert [r[0] for r in T.reproduced_table(arts).cells()] == ["b.second", "output.h"]
+    checks = T.checks_table(arts)
+    assert [r[0] for r in checks.cells()] == ["output.broken", "output.svd"]
+    assert [r[5] for r in checks.cells()] == ["NO", "yes"]
+    assert checks.id == "checks"
+
+
 def test_output_function_table_samples_include_both_ends_and_null_rows():
     x1 = [-math.pi + i * 2 * math.pi / 360 for i in range(361)]
     c = [[1.0, 6 + 4 * math.cos(v), 0.0, 0.0] for v in x1]
