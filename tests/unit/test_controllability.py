@@ -236,3 +236,77 @@ def test_fig6_listing_method_differs(art):
     assert got["listing"] == pytest.approx(without, rel=1e-5)
     assert abs(with_trim - without) > 0.1
     assert c["agrees"] is False
+
+
+def test_balanced_line_theta2_pi_is_controllable_except_at_the_crossings(art, balanced):
+    """d = e: on (theta1, pi) dG/dtheta = e cos th1 [[0, 1], [1, 1]], M(pi) = [[4, 4], [4, 8]], bv = (-1/4, 1/4),
+    L bv = -(e cos th1 / 16)(2, -1), det[bv, L bv] = e cos th1 / 64, det W = -(25/16) cos^2 th1 (by hand); the
+    reference model's finite-difference A agrees."""
+    e = ref.coefficients(balanced)["e"]
+    for th1 in (0.0, 0.7, 2.0, -2.8):
+        A, b = ref.jacobian(balanced, [th1, math.pi, 0, 0], -e * math.sin(th1 + math.pi))
+        assert ref.ctrb_det(A, b) == pytest.approx(-25 / 16 * math.cos(th1) ** 2, abs=1e-5)
+    line = art["balanced"]["theta2_pi_line"]
+    np.testing.assert_allclose(line["det"], -25 / 16 * np.cos(line["theta1"]) ** 2, rtol=0, atol=1e-12)
+
+
+def test_E_components(art):
+    """Section 4.2 says E always has two components: true for ucb; for balanced the line theta2 = pi adds two arcs."""
+    assert art["ucb"]["controllable_equilibria"]["count"] == 2
+    assert art["balanced"]["controllable_equilibria"]["count"] == 4
+    assert _claim(art["ucb"], "controllability.E_two_components")["agrees"] is True
+    assert _claim(art["balanced"], "controllability.E_two_components")["agrees"] is False
+
+
+def test_theorem2_rank_drops_only_at_the_balanced_crossings(art, balanced):
+    """rank DF = 3 + rank grad G1 at rest: at (-pi/2, pi) (balanced) cos th1 = cos(th1 + th2) = 0, rank 3."""
+    e = ref.coefficients(balanced)["e"]
+    A, b = ref.jacobian(balanced, [-math.pi / 2, math.pi, 0, 0], -e * math.sin(math.pi / 2))
+    s = np.linalg.svd(np.column_stack([A, b]), compute_uv=False)
+    assert s[-1] / s[0] < 1e-8
+    assert art["balanced"]["DF_rank"]["min_ratio_off_E"] < 1e-12
+    for name in ("balanced", "ucb"):
+        assert art[name]["DF_rank"]["min_ratio_on_E"] > 1e-3
+        assert _claim(art[name], "controllability.theorem2_DF_full_rank")["agrees"] is True
+
+
+def test_zero_dynamics_of_theta1_and_theta2(art):
+    """Balanced: theta1/tau zeros +-2 sqrt(5/3) (memo, Section 3.1); theta2/tau numerator e2^T adj(s^2 I - K) bv =
+    5/4 s^2 - 10 with K = [[20, -20], [-20, 40]], bv = (-3/4, 5/4) (by hand): zeros +-2 sqrt 2."""
+    zd = art["balanced"]["zero_dynamics"]
+    got1 = sorted(v["re"] for v in zd["theta1"]["eigenvalues"])
+    got2 = sorted(v["re"] for v in zd["theta2"]["eigenvalues"])
+    np.testing.assert_allclose(got1, [-2 * math.sqrt(5 / 3), 2 * math.sqrt(5 / 3)], rtol=1e-12)
+    np.testing.assert_allclose(got2, [-2 * math.sqrt(2), 2 * math.sqrt(2)], rtol=1e-12)
+    assert zd["theta1"]["relative_degree"] == zd["theta2"]["relative_degree"] == 2
+    for name in ("balanced", "ucb"):
+        assert _claim(art[name], "controllability.theta1_io_feedback_cancels_rhp_zero")["agrees"] is True
+        assert _claim(art[name], "controllability.theta2_zero_dynamics_unstable")["agrees"] is True
+
+
+def test_listing_gravity_is_an_erratum_and_det_scales_with_g_squared(art, ucb):
+    """acrobot.m real[]: gr -> 98/100 where Table 1 has 9.8; det W ~ g^2 (det W = -det[bv, L bv]^2, L ~ g), so the
+    curve with the listing's g is 100 times smaller; checked here with the reference model at g and g/10."""
+    from dataclasses import replace
+
+    c = _claim(art["ucb"], "controllability.listing_parameters")
+    assert c["agrees"] is False and c["computed"]["differences [table, listing]"] == {"g": [9.8, 0.98]}
+    assert _claim(art["balanced"], "controllability.listing_parameters")["agrees"] is True
+    slow = replace(ucb, g=0.98)
+    e, e_slow = ref.coefficients(ucb)["e"], ref.coefficients(slow)["e"]
+    th1, th2 = -0.3, 0.8
+    d_fast = ref.ctrb_det(*ref.jacobian(ucb, [th1, th2, 0, 0], -e * math.sin(th1 + th2)))
+    d_slow = ref.ctrb_det(*ref.jacobian(slow, [th1, th2, 0, 0], -e_slow * math.sin(th1 + th2)))
+    assert d_fast / d_slow == pytest.approx(100, rel=1e-5)
+    ml = art["ucb"]["manifold_listing"]
+    assert ml["g"] == 9.8 and ml["g_listing"] == pytest.approx(0.98)
+    np.testing.assert_allclose(np.asarray(ml["det_with_listing_g"]) * 100, ml["det"], rtol=1e-9, atol=1e-12)
+
+
+def test_hanging_component(art):
+    assert art["ucb"]["hanging_manifold"]["det_zeros_theta2"] == []
+    assert art["balanced"]["hanging_manifold"]["det_zeros_theta2"] == pytest.approx([-math.pi, math.pi])
+    # Same det as the inverted curve at the same theta2 (G changes sign under theta1 -> theta1 + pi).
+    for name in ("balanced", "ucb"):
+        np.testing.assert_allclose(art[name]["hanging_manifold"]["det"], art[name]["manifold"]["det"],
+                                   rtol=1e-9, atol=1e-12)

@@ -244,3 +244,43 @@ def test_model_claims_eq1_to_3(art):
         assert c["agrees"] is False
         assert c["computed"]["derived_minus_printed"][0] == ["0"]
         assert "sin(theta1 + theta2)" in c["computed"]["derived_minus_printed"][1][0]
+
+
+def test_components_counted_on_the_samples(art):
+    """Section 2: one component for d = e, two otherwise, counted numerically (not set from d and e)."""
+    assert art["balanced"]["components"]["count"] == 1
+    assert art["ucb"]["components"]["count"] == 2
+    assert art["balanced"]["connected"] is True and art["ucb"]["connected"] is False
+    # ucb: each component is one closed curve (plus the line's isolated equilibria at theta1 = 0 and pi)
+    assert sorted(map(tuple, art["ucb"]["components"]["curves"])) == [("hanging", "theta2 = pi line"),
+                                                                      ("inverted", "theta2 = pi line")]
+
+
+def test_theta1_gap_is_measured(art, ucb):
+    """The widest uncovered theta1 interval: 2 pi - 2 asin(e/d) for UCB (by hand: asin(0.8) = 0.9273);
+    for balanced the line theta2 = pi covers every theta1 up to its 5 degree sampling."""
+    k = ref.coefficients(ucb)
+    cov = art["ucb"]["theta1_coverage"]
+    assert cov["largest_uncovered_width"] == pytest.approx(2 * math.pi - 2 * math.asin(k["e"] / k["d"]), abs=1e-3)
+    assert art["balanced"]["theta1_coverage"]["largest_uncovered_width"] <= math.radians(5) + 1e-12
+    assert _claim(art["ucb"], "equilibrium.theta1_gap")["agrees"] is True
+    assert _claim(art["balanced"], "equilibrium.theta1_gap")["agrees"] is True
+
+
+def test_fig15_beta_nearly_linear_below_pi_over_2(art, ucb):
+    """Fig. 15: the tangent slope e/(d + e) = 4/9 against beta = atan2(e sin, d + e cos); the largest deviation on
+    |theta2| <= pi/2 is at the ends, 4/9 * pi/2 - atan(0.8) = 0.02339 (by hand), under the 0.05 rad tolerance."""
+    k = ref.coefficients(ucb)
+    want = (k["e"] / (k["d"] + k["e"])) * math.pi / 2 - math.atan2(k["e"], k["d"])
+    bl = art["ucb"]["beta_linear"]
+    assert bl["max_abs_error"] == pytest.approx(want, rel=1e-9)
+    assert _claim(art["ucb"], "equilibrium.beta_linear_fig15")["agrees"] is True
+    assert bl["max_abs_error_whole_circle"] == pytest.approx(4 / 9 * math.pi, rel=1e-9)  # beta(pi) = 0
+
+
+def test_no_constant_verdicts_left(art):
+    """Every claim has a kind; memo claims have a basis (the registry test checks that each can fail)."""
+    for name in ("balanced", "ucb"):
+        for c in art[name]["claims"]:
+            assert c["kind"] in ("memo", "check")
+            assert c["kind"] == "check" or c["basis"], c["id"]

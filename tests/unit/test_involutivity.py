@@ -174,3 +174,20 @@ def test_bad_options(bad):
 
     with pytest.raises(ConfigError):
         involutivity.normalize_options(bad)
+
+
+@pytest.mark.parametrize("name", ["balanced", "ucb"])
+def test_ad_chain_at_equilibria(art, name):
+    """ad_f^j g(x0) = (-A)^j b needs f(x0) = 0: with the trim in the drift it holds for every j; without it only
+    for j <= 1 (Dg f(x0) = -u0 Dg g is A's trim term), and at the upright point (u0 = 0) for every j."""
+    ad = art[name]["ad_chain_at_equilibria"]
+    assert max(ad["max_rel_diff"]["trim_function"]) < 1e-12 and max(ad["max_rel_diff"]["frozen_trim"]) < 1e-12
+    assert ad["max_rel_diff"]["untrimmed"][0] < 1e-12 and ad["max_rel_diff"]["untrimmed"][1] < 1e-12
+    assert ad["max_rel_diff"]["untrimmed"][2] > 0.01 and ad["max_rel_diff"]["untrimmed"][3] > 0.01
+    for p in ad["points"]:
+        if abs(p["u0"]) < 1e-9:
+            assert max(p["untrimmed_rel_diff"]) < 1e-12
+    verdicts = {c["id"]: c["agrees"] for c in art[name]["claims"]}
+    assert verdicts["exact-check.ad_chain_trimmed"] is True
+    assert verdicts["exact-check.condition_i_agrees_with_linearization"] is True
+    assert verdicts["exact-check.untrimmed_ad_chain_formula"] is True
