@@ -17,6 +17,25 @@ Method
   that variant is reported as ``manifold_listing`` so the difference is visible. For the UCB
   set the two disagree qualitatively: on UCB's own manifold the determinant does not vanish
   at theta2 = +-pi.
+
+Structure at rest (decides several claims)
+------------------------------------------
+At an equilibrium (rates 0, e2 u0 = G) the trim terms cancel and
+
+    A = [[0, I], [L, 0]],  L = -M^{-1} dG/dtheta,      b = (0, bv),  bv = M^{-1} e2,
+
+so W = [b, Ab, A^2 b, A^3 b] has det W = -det[bv, L bv]^2 <= 0. G and the trim are proportional to
+g, M and bv are not: det W ~ g^2 (acrobot.m's real[] has gr -> 98/100 for Table 1's 9.8, a Fig. 6
+100 times smaller). Under theta1 -> theta1 + pi, G changes sign, so the hanging component has the
+inverted component's det at the same theta2. DF(x0, u0) = [A, b] has rank 3 + rank grad G1, which
+drops only where cos th1 = cos(th1 + th2) = 0, possible on the set only for d = e (the crossings
+(-+pi/2, +-pi) of the curves with the line theta2 = +-pi). On that line (d = e) dG/dtheta =
+e cos th1 [[0, 1], [1, 1]]: controllable except at the crossings, so E has four components for the
+balanced set (the memo says two).
+
+Zero dynamics (Section 3.2): for y = c x with relative degree r, the feedback
+u = (v - c A^r x) / (c A^(r-1) b) leaves the zero dynamics on ker [c; ..; c A^(r-1)], whose
+eigenvalues are the transfer function's zeros.
 """
 
 from __future__ import annotations

@@ -34,6 +34,12 @@ beta fit: the listings (approximate.m, schedule.m) use an odd quintic alpha1 x +
 exact beta'(0) = e / (d + e) (= 4/9 for UCB), so the values come from a least-squares fit over
 some range; this stage fits by continuous least squares on [-R, R] (Gauss-Legendre quadrature)
 and searches the R that reproduces the listing's numbers.
+
+Verdicts come from the samples, not from d and e: the components are counted by union-find over
+neighbours along each sampled curve (inverted, hanging, the equilibria of the line theta2 = pi) and
+coincident torus points, and the theta1 gap is the widest interval of the circle not covered by
+the sampled theta1 of equilibria with the centre of mass at or above the bar. ``judge`` re-derives
+every claim from the artifact's data.
 """
 
 from __future__ import annotations

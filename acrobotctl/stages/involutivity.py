@@ -22,6 +22,10 @@ stays put. The relative value is d / (|c1| |c2| |c3| |B|) (Hadamard's bound), so
 
 Bracket convention: [a, b] = (db/dx) a - (da/dx) b, ad_f g = [f, g] (acrobotctl.model.system).
 The determinants do not depend on the sign convention up to an overall sign per column.
+
+At an equilibrium the ad-chain is compared with the linearization (``ad_chain_at_equilibria``):
+with the trim in the drift (f(x0) = 0) ad^j g(x0) = (-A)^j b exactly; for the untrimmed f only
+j <= 1, but the spans (and the determinant) still agree because [g, ad_f g] is parallel to g.
 """
 
 from __future__ import annotations

@@ -22,6 +22,10 @@ Two independent routes, compared in the claims:
 For this mechanical system c3 = c4 = 0 identically (the velocity part of c must be
 orthogonal to both b and A^2 b restricted to the velocities, which span R^2), so
 h = x1 + c2(x1) x2; for the balanced parameters c2 = 6 + 4 cos x1, as the memo prints.
+
+Eq. (14) prints the second column as A(x1) b0; the construction (eq. (13) with every column built
+from b(x1), and output.m's ``W = Join[W, {Ae.Last[W]}]``) uses A(x1) b(x1). The literal reading
+(b0 = b at the upright point) is computed too (``eq14_printed``): it changes c away from x1 = 0.
 """
 
 from __future__ import annotations
