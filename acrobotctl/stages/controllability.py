@@ -49,7 +49,7 @@ from acrobotctl.artifacts import Claim, StageResult, stored_form
 from acrobotctl.config import Params
 from acrobotctl.errors import ConfigError, StageError
 
-STAGE_VERSION = 1
+STAGE_VERSION = 2  # 2: judge(), kind and basis on every claim, new diagnostics and claims
 
 EQUILIBRIUM_OPTIONS = {"samples": 361}  # the equilibrium stage's defaults: one shared artifact
 # Table 1, balanced column: the printed transfer function is for these values only.

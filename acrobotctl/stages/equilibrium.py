@@ -54,7 +54,7 @@ from acrobotctl.artifacts import Claim, StageResult, stored_form
 from acrobotctl.config import Params
 from acrobotctl.errors import ConfigError
 
-STAGE_VERSION = 1
+STAGE_VERSION = 2  # 2: judge(), kind and basis on every claim, new diagnostics and claims
 
 DEFAULT_SAMPLES = 361
 # The odd quintic the listings approximate.m and schedule.m use for beta (UCB parameters).

@@ -38,7 +38,7 @@ from acrobotctl.artifacts import Claim, StageResult, stored_form
 from acrobotctl.config import Params
 from acrobotctl.errors import ConfigError, StageError
 
-STAGE_VERSION = 1
+STAGE_VERSION = 2  # 2: judge(), kind and basis on every claim, new diagnostics and claims
 
 DEFAULT_POINTS = [
     [0.1, 0.2, 0.3, 0.4],

@@ -40,7 +40,7 @@ from acrobotctl.config import Params
 from acrobotctl.model import acrobot as ac
 from acrobotctl.model.system import controllability_matrix
 
-STAGE_VERSION = 1
+STAGE_VERSION = 2  # 2: judge(), kind and basis on every claim, new diagnostics and claims
 RANK_TOL = 1e-9  # sigma_min / sigma_max below this: W is rank deficient (uncontrollable point)
 AGREE_TOL = 1e-9  # symbolic vs SVD coefficients
 
