@@ -65,15 +65,18 @@ def cli(results) -> Cli:
 
 
 @pytest.fixture(scope="session")
-def stage_artifact(tmp_path_factory):
+def stage_artifact(pytestconfig, tmp_path_factory):
     """stage_artifact(params_name, stage, options=None) -> the artifact, computed once per test session.
 
-    One Runner per parameter set on a shared session results directory, so upstream artifacts are
-    reused across stages and test modules. The returned dicts are shared: do not mutate them.
+    One Runner per parameter set on the results directory the report tests use (pytest's cache folder,
+    so CI's golden-table step reuses it too; keys carry the stage versions, so nothing stale is reused),
+    so upstream artifacts are shared across stages and test modules. The returned dicts are shared: do
+    not mutate them.
     """
     from acrobotctl.pipeline import Runner, Store
 
-    root = tmp_path_factory.mktemp("session-results")
+    cache = getattr(pytestconfig, "cache", None)
+    root = Path(cache.mkdir("acrobotctl-report-results")) if cache is not None else tmp_path_factory.mktemp("results")
     runners = {}
 
     def get(name: str, stage: str, options: dict | None = None) -> dict:

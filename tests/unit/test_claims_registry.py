@@ -25,15 +25,34 @@ from acrobotctl.artifacts import CLAIM_KINDS, get_path
 from acrobotctl.config import load_params
 from acrobotctl.pipeline import stage_module
 
-STAGES = ["equilibrium", "controllability", "exact-check", "output"]  # + "synthesize", "simulate", "roa"
-STAGE_OPTIONS: dict[str, list[dict]] = {}  # stage -> option sets to check; default [{}]
+STAGES = ["equilibrium", "controllability", "exact-check", "output", "synthesize", "simulate", "roa"]
+# stage -> option sets to check (default [{}]); a callable takes the parameter set and returns the options,
+# or None when the case does not exist for that set (e.g. the ucb-only scenarios).
+STAGE_OPTIONS: dict[str, list] = {
+    "simulate": [lambda p, s=s: _scenario(p, s) for s in ("stability", "tracking", "tracking-fast", "tracking-slow")],
+}
 PARAM_SETS = ["balanced", "ucb"]
 DEFAULT_TOL = 1e-9  # for the additive perturbation when a claim states no numeric tolerance
 SHORT = 8  # lists and dicts up to this size are also perturbed item by item
 
+
+def _scenario(params, name):
+    from acrobotctl.stages.simulation import scenario_options
+
+    return scenario_options(params, name) if name in params.scenarios else None
+
+
 CASES = [pytest.param(stage, name, options, id=f"{stage}-{name}" + (f"-{i}" if i else ""))
          for stage in STAGES for name in PARAM_SETS
          for i, options in enumerate(STAGE_OPTIONS.get(stage, [{}]))]
+
+
+def _artifact(stage_artifact, name, stage, options):
+    if callable(options):
+        options = options(load_params(name))
+        if options is None:
+            pytest.skip(f"no such case for {name}")
+    return stage_artifact(name, stage, options)
 
 
 def _data(artifact: dict) -> dict:
@@ -146,7 +165,7 @@ def perturbed_datas(data: dict, basis: tuple, tols: list[float]) -> Iterator[dic
 
 @pytest.mark.parametrize("stage, name, options", CASES)
 def test_judge_reproduces_the_stored_claims(stage_artifact, stage, name, options):
-    art = stage_artifact(name, stage, options)
+    art = _artifact(stage_artifact, name, stage, options)
     data = _data(art)
     before = copy.deepcopy(data)
     claims = _judge(stage, name, art, data)
@@ -156,7 +175,7 @@ def test_judge_reproduces_the_stored_claims(stage_artifact, stage, name, options
 
 @pytest.mark.parametrize("stage, name, options", CASES)
 def test_claims_have_kind_and_memo_claims_a_basis(stage_artifact, stage, name, options):
-    art = stage_artifact(name, stage, options)
+    art = _artifact(stage_artifact, name, stage, options)
     data = _data(art)
     problems = []
     for c in art["claims"]:
@@ -176,7 +195,7 @@ def test_claims_have_kind_and_memo_claims_a_basis(stage_artifact, stage, name, o
 
 @pytest.mark.parametrize("stage, name, options", CASES)
 def test_every_memo_claim_can_fail(stage_artifact, stage, name, options):
-    art = stage_artifact(name, stage, options)
+    art = _artifact(stage_artifact, name, stage, options)
     data = _data(art)
     stuck = []
     for c in art["claims"]:
