@@ -84,9 +84,10 @@ def solve_ivp_loop(rhs, x0s: np.ndarray, ref, rtol: float, atol: float):
 
 
 def bench_controller(name: str, synth: dict, x0s: np.ndarray, subset: int, rtol: float, atol: float) -> dict:
+    from acrobotctl.config import load_params
     from acrobotctl.stages.controller import closed_loop_source
 
-    src = closed_loop_source(synth, name)
+    src = closed_loop_source(load_params(synth["meta"]["params_name"]), name)  # derived, never the artifact's text
     ref = roa.regulation_ref(roa._gains(synth, name))
     bi = I.batch_integrator(src)
     compile_s = bi.compile()
@@ -127,11 +128,13 @@ GRID_SNIPPET = r"""
 import json, sys, time
 t0 = time.perf_counter()
 from acrobotctl.stages import roa
+from acrobotctl.config import load_params
 from acrobotctl.stages.controller import closed_loop_source
 synth = json.load(open(sys.argv[1]))
 names = sys.argv[2].split(",")
+params = load_params(synth["meta"]["params_name"])
 t1 = time.perf_counter()
-data = roa.estimate_region_of_attraction({c: closed_loop_source(synth, c) for c in names},
+data = roa.estimate_region_of_attraction({c: closed_loop_source(params, c) for c in names},
                                          {c: roa.regulation_ref(roa._gains(synth, c)) for c in names},
                                          method="grid", grid=101)
 t2 = time.perf_counter()

@@ -49,16 +49,20 @@ every step (first-order Taylor coefficients in eps after x_i -> eps x_i, compute
 as derivatives at 0, never by expanding), and only substitutes beta's closed form
 when generating code. The generated code (``acrobotctl.model.codegen``) defines
 ``control(t, x, ref)``, ``output(x)`` and ``rhs(t, x, ref, out)`` in the original
-coordinates with ``ref = (amplitude, omega, offset, K1, K2, K3, K4)``; it is stored
-in the artifact so that ``simulate`` (and the region of attraction) never re-derive.
+coordinates with ``ref = (amplitude, omega, offset, K1, K2, K3, K4)``. The artifact keeps
+it as documentation only: what ``simulate`` and ``roa`` execute is regenerated from the
+parameters (:func:`closed_loop_source`: in-process memo, a private code cache keyed on the
+derivation's inputs, or the derivation itself), never text read from a results folder.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import os
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 import sympy as sp
@@ -472,20 +476,145 @@ def closed_loop_module_source(params: Params, design: ControllerDesign, h) -> st
     return "\n".join(lines)
 
 
-def closed_loop_source(synth_artifact: dict, controller: str) -> str:
-    """The generated closed-loop module of one controller, from a ``synthesize`` artifact."""
-    ctrls = synth_artifact.get("controllers", {})
-    if controller not in ctrls:
-        raise ConfigError(f"unknown controller '{controller}' (known: {', '.join(ctrls) or 'none'})")
-    return ctrls[controller]["source"]
+# Generated modules that may be executed: every controller of the stage and the two diagnostic readings.
+EXECUTABLE_CONTROLLERS = (*CONTROLLERS, "nonlinear-untrimmed", "nonlinear-listing-printed")
+
+# The executable closed loop is never read from an artifact (artifacts are data: anyone who can write a
+# results folder can rewrite one and recompute its unkeyed hashes). It is regenerated from the derivation
+# (parameters + controller name), memoised in-process, and kept between processes in a code cache of our
+# own (code_cache_dir(): under the user's cache folder, never under a results folder), keyed on everything
+# the text is derived from. CODE_CACHE_VERSION: increase when the cache's layout or key changes.
+CODE_CACHE_VERSION = 1
+_SOURCES: dict[tuple, str] = {}
 
 
-def load_closed_loop(synth_artifact: dict, controller: str, *, jit: bool = False) -> dict:
-    """exec the generated module; a namespace with control, output, rhs (cached by source hash).
+def code_cache_dir() -> Path | None:
+    """``$ACROBOTCTL_CODE_CACHE`` if set, else ``$XDG_CACHE_HOME/acrobotctl/closed-loop`` (``~/.cache/...``);
+    None (no cache between processes: the code is derived again) when that folder cannot be made ours."""
+    env = os.environ.get("ACROBOTCTL_CODE_CACHE")
+    if env:
+        folder = Path(env)
+    else:
+        base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+        folder = Path(base) / "acrobotctl" / "closed-loop"
+    try:
+        folder.mkdir(parents=True, exist_ok=True, mode=0o700)
+        if not _private(folder):
+            return None
+    except OSError:
+        return None
+    return folder
 
-    With ``jit=True`` the three functions are numba.njit-compiled (lazily, at first call).
+
+def _private(path: Path) -> bool:
+    """Ours and writable by nobody else (POSIX); a cache entry anyone else could have written is not used."""
+    if not hasattr(os, "getuid"):
+        return True
+    st = os.stat(path)
+    return st.st_uid == os.getuid() and not (st.st_mode & 0o022)
+
+
+def _code_key(params: Params, controller: str) -> str:
+    """What the generated text depends on: parameters, controller, the stage versions and the code generator."""
+    from acrobotctl import __version__
+    from acrobotctl.artifacts import sha256_of
+    from acrobotctl.stages import output_function
+
+    return sha256_of({"cache_version": CODE_CACHE_VERSION, "params": params.physical(), "controller": controller,
+                      "synthesize_version": STAGE_VERSION, "output_version": output_function.STAGE_VERSION,
+                      "package_version": __version__, "code": _generator_digest()})
+
+
+@lru_cache(maxsize=1)
+def _generator_digest() -> str:
+    import hashlib
+
+    here = Path(__file__).resolve().parent.parent
+    code = hashlib.sha256()
+    for rel in ("model/codegen.py", "model/acrobot.py"):
+        code.update((here / rel).read_bytes())
+    return code.hexdigest()
+
+
+def _read_code_cache(key: str) -> str | None:
+    import json
+
+    folder = code_cache_dir()
+    if folder is None:
+        return None
+    path = folder / f"cl_{key}.json"
+    try:
+        if not _private(path):
+            return None
+        entry = json.loads(path.read_text(encoding="utf-8"))
+        source = entry["source"]
+        if entry.get("key") != key or codegen.source_sha256(source) != entry.get("source_sha256"):
+            return None
+    except (OSError, ValueError, KeyError, TypeError, RecursionError):
+        return None
+    return source if isinstance(source, str) else None
+
+
+def _write_code_cache(key: str, source: str) -> None:
+    """Atomic and private (0600); a cache that cannot be written only costs a derivation next time."""
+    import json
+    import tempfile
+
+    folder = code_cache_dir()
+    if folder is None:
+        return
+    text = json.dumps({"key": key, "source_sha256": codegen.source_sha256(source), "source": source})
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".cl_{key[:16]}.{os.getpid()}.", suffix=".tmp", dir=folder)
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as fh:
+                fh.write(text)
+            os.replace(tmp, folder / f"cl_{key}.json")
+        except BaseException:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            raise
+    except OSError:
+        pass
+
+
+def remember_source(params: Params, controller: str, source: str) -> None:
+    """Called by the stage with the text it has just derived: memoise it in-process and in the code cache."""
+    key = _code_key(params, controller)
+    if _SOURCES.get(key) != source:
+        _SOURCES[key] = source
+        _write_code_cache(key, source)
+
+
+def closed_loop_source(params: Params, controller: str) -> str:
+    """The generated closed-loop module of one controller, derived from the parameters (never read from an
+    artifact): in-process memo, then the code cache, then the derivation (tens of seconds, written to the cache)."""
+    if not isinstance(params, Params):
+        raise TypeError("closed_loop_source(params, controller): the executable closed loop is regenerated from "
+                        f"the parameters, never taken from an artifact (got {type(params).__name__})")
+    if controller not in EXECUTABLE_CONTROLLERS:
+        raise ConfigError(f"unknown controller '{controller}' (known: {', '.join(CONTROLLERS)})")
+    key = _code_key(params, controller)
+    source = _SOURCES.get(key)
+    if source is None:
+        source = _read_code_cache(key)
+    if source is None:
+        try:
+            source = _source_cached(_pkey(params), controller)
+        except ValueError as exc:
+            raise StageError(f"cannot generate code for controller '{controller}': {exc}") from None
+        _write_code_cache(key, source)
+    _SOURCES[key] = source
+    return source
+
+
+def load_closed_loop(params: Params, controller: str, *, jit: bool = False) -> dict:
+    """exec the generated module (regenerated from ``params``, see closed_loop_source); a namespace with
+    control, output, rhs and coordinates (cached in-process by source hash).
+
+    With ``jit=True`` the functions are numba.njit-compiled (lazily, at first call).
     """
-    return codegen.exec_source(closed_loop_source(synth_artifact, controller), jit=jit,
+    return codegen.exec_source(closed_loop_source(params, controller), jit=jit,
                                functions=("output", "control", "rhs", "coordinates"))
 
 
@@ -653,6 +782,7 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
             source = _source_cached(_pkey(params), name)
         except ValueError as exc:
             raise StageError(f"synthesize: cannot generate code for controller '{name}': {exc}") from None
+        remember_source(params, name, source)
         ns = codegen.exec_source(source, functions=("output", "control", "rhs"))
         namespaces[name] = ns
         checks[name] = [_safe_pole_check(params, ns, gains, x1) for x1 in CHECK_X1]

@@ -514,7 +514,7 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
     if missing:
         raise ConfigError(f"--controller: '{missing[0]}' is not in the synthesize artifact "
                           f"(available: {', '.join(available)}, or all)")
-    sources = {c: closed_loop_source(synth, c) for c in wanted}
+    sources = {c: closed_loop_source(params, c) for c in wanted}  # from the derivation, not the artifact
     refs = {c: regulation_ref(_gains(synth, c)) for c in wanted}
     data = estimate_region_of_attraction(sources, refs, method=options["method"],
                                          grid=options.get("grid", DEFAULT_GRID),

@@ -340,7 +340,7 @@ def run_controller(params: Params, synth: dict, controller: str, options: dict) 
     from acrobotctl.model.acrobot import to_balancing_numeric
     from acrobotctl.stages.controller import load_closed_loop
 
-    ns = load_closed_loop(synth, controller)
+    ns = load_closed_loop(params, controller)  # regenerated from the parameters, never the artifact's text
     g = synth["gains"]
     ref = (options["amplitude"], options["omega"], options["offset"], g["K1"], g["K2"], g["K3"], g["K4"])
     run = simulate_closed_loop(ns, x0=options["x0"], ref=ref, t_final=options["t_final"], dt=options["dt"],

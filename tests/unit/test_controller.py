@@ -107,7 +107,7 @@ def test_bad_poles_are_config_errors(spec, words):
 def test_closed_loop_poles_along_the_manifold(synth, params_name, controller, x1):
     """Section 5: all poles of the approximating closed loop at -3.5, at every equilibrium of the manifold."""
     params, art = synth[params_name]
-    ns = C.load_closed_loop(art, controller)
+    ns = C.load_closed_loop(params, controller)
     x_e = _equilibrium(params, x1)
     ref = (0.0, 1.0, x1, *MEMO_GAINS.values())  # reference at rest at y = h(x_e) = x1 (x2 = 0 on the manifold)
     assert ns["output"](x_e) == pytest.approx(x1, abs=1e-12)
@@ -123,7 +123,7 @@ def test_linear_controller_poles_at_the_upright_point_only(synth, params_name):
     """linear.m places the poles at theta = 0; elsewhere it has no trim, so x_e(x1) is not even an
     equilibrium of its closed loop (Section 5.2: a linear controller cannot hold more than one point)."""
     params, art = synth[params_name]
-    ns = C.load_closed_loop(art, "linear")
+    ns = C.load_closed_loop(params, "linear")
     ref0 = (0.0, 1.0, 0.0, *MEMO_GAINS.values())
     np.testing.assert_allclose(np.real(np.poly(_jacobian(ns["rhs"], [0.0] * 4, ref0))), WANTED, rtol=CHARPOLY_RTOL)
     for x1 in (0.5, 1.0):
@@ -179,7 +179,7 @@ def _independent_linear_law(params):
 @pytest.mark.parametrize("params_name", BOTH)
 def test_linear_controller_matches_an_independent_derivation(synth, params_name):
     params, art = synth[params_name]
-    ns = C.load_closed_loop(art, "linear")
+    ns = C.load_closed_loop(params, "linear")
     u_ref, _ = _independent_linear_law(params)
     rng = np.random.default_rng(11)
     K = list(MEMO_GAINS.values())
@@ -268,8 +268,8 @@ def test_untrimmed_text_reading_misses_the_requested_poles(synth):
 
 
 def test_nonlinear_readings_differ(synth):
-    _, art = synth["balanced"]
-    a, b = C.load_closed_loop(art, "nonlinear"), C.load_closed_loop(art, "nonlinear-listing")
+    params, _ = synth["balanced"]
+    a, b = C.load_closed_loop(params, "nonlinear"), C.load_closed_loop(params, "nonlinear-listing")
     x, ref = [0.05, 0.3, 0.4, -0.2], (0.0, 1.0, 0.0, *MEMO_GAINS.values())
     ua, ub = a["control"](0.0, x, ref), b["control"](0.0, x, ref)
     assert abs(ua - ub) > 1e-3 * abs(ua)
@@ -287,20 +287,20 @@ def test_lg_zero_gives_nan_not_an_exception(balanced, synth):
     i = next(k for k in range(len(grid) - 1) if vals[k] * vals[k + 1] < 0)
     x2 = brentq(lambda v: lg(-0.14, v), grid[i], grid[i + 1], xtol=1e-16)
     x = [x2 - (-0.14) / 2, -0.14, 0.0, 0.0]  # theta1 = x2 - beta(x1), beta = x1/2 (balanced)
-    ns = C.load_closed_loop(art, "nonlinear")
+    ns = C.load_closed_loop(params, "nonlinear")
     out = [0.0] * 4
     ns["rhs"](0.0, x, (0.0, 1.0, 0.0, *MEMO_GAINS.values()), out)
     assert all(math.isnan(v) for v in out[2:])
 
 
 def test_generated_code_is_math_only_and_runs_under_numba(synth):
-    _, art = synth["balanced"]
+    params, _ = synth["balanced"]
     for name in C.CONTROLLERS:
-        src = C.closed_loop_source(art, name)
+        src = C.closed_loop_source(params, name)
         assert "sympy" not in src and "numpy" not in src and "Derivative" not in src and "beta(" not in src
     numba = pytest.importorskip("numba")  # noqa: F841
-    ns_py = C.load_closed_loop(art, "nonlinear-listing")
-    ns_jit = C.load_closed_loop(art, "nonlinear-listing", jit=True)
+    ns_py = C.load_closed_loop(params, "nonlinear-listing")
+    ns_jit = C.load_closed_loop(params, "nonlinear-listing", jit=True)
     x, ref = np.array([0.1, 0.2, 0.3, -0.1]), (1.0, 1.0, 0.0, *MEMO_GAINS.values())
     out_py, out_jit = [0.0] * 4, np.zeros(4)
     ns_py["rhs"](0.3, list(x), ref, out_py)
@@ -309,9 +309,9 @@ def test_generated_code_is_math_only_and_runs_under_numba(synth):
 
 
 def test_unknown_controller_is_a_config_error(synth):
-    _, art = synth["balanced"]
+    params, _ = synth["balanced"]
     with pytest.raises(ConfigError, match="unknown controller"):
-        C.closed_loop_source(art, "pid")
+        C.closed_loop_source(params, "pid")
 
 
 @pytest.mark.slow
@@ -343,7 +343,7 @@ def test_any_hurwitz_poles_are_placed(synth):
     from hypothesis import strategies as st
 
     params, art = synth["balanced"]
-    namespaces = {n: C.load_closed_loop(art, n) for n in ("schedule", "nonlinear", "nonlinear-listing")}
+    namespaces = {n: C.load_closed_loop(params, n) for n in ("schedule", "nonlinear", "nonlinear-listing")}
     x_e = _equilibrium(params, 0.5)
     re = st.floats(min_value=-6.0, max_value=-0.5)
 

@@ -15,6 +15,7 @@ from scipy.integrate import RK45
 
 import roa_support as sup
 from acrobotctl import integrate as I
+from acrobotctl.config import load_params
 
 RTOL_EXACT = 1e-7  # rtol 1e-10 / atol 1e-12 over 10 s of a damped oscillator: global error ~1e-9
 ATOL_STEP_MATCH = 1e-12  # same tableau and step sequence as scipy: only summation order differs
@@ -24,6 +25,9 @@ ATOL_STEP_MATCH = 1e-12  # same tableau and step sequence as scipy: only summati
 # rtol 1e-8; that is the tolerance's global error on a sensitive trajectory, scipy's RK45 at rtol
 # 1e-8 takes the very same steps.)
 ATOL_AGREE = 1e-6
+
+
+_BALANCED = load_params("balanced")  # the closed loop is derived from the parameters, never the artifact
 
 
 @pytest.fixture(scope="module")
@@ -188,7 +192,7 @@ def _agreement(synth: dict, controller: str, n: int, seed: int, horizon_classify
     from acrobotctl.stages import roa
     from acrobotctl.stages.controller import closed_loop_source
 
-    src = closed_loop_source(synth, controller)
+    src = closed_loop_source(_BALANCED, controller)
     ref = roa.regulation_ref(roa._gains(synth, controller))
     bi = I.batch_integrator(src)
     x0 = _sample_initial_conditions(n, seed, band)
@@ -251,7 +255,7 @@ def test_compiled_rhs_matches_python(synth, controller):
     from acrobotctl.stages import roa
     from acrobotctl.stages.controller import closed_loop_source
 
-    src = closed_loop_source(synth, controller)
+    src = closed_loop_source(_BALANCED, controller)
     ref = np.array(roa.regulation_ref(roa._gains(synth, controller)))
     bi = I.batch_integrator(src)
     ns = I.python_closed_loop(src)
@@ -268,7 +272,7 @@ def test_scipy_backend_is_the_same_contract(synth):
     from acrobotctl.stages import roa
     from acrobotctl.stages.controller import closed_loop_source
 
-    src = closed_loop_source(synth, "nonlinear")
+    src = closed_loop_source(_BALANCED, "nonlinear")
     ref = roa.regulation_ref(roa._gains(synth, "nonlinear"))
     x0 = _sample_initial_conditions(40, seed=4)
     a = I.BatchIntegrator(src, backend="numba").integrate(x0, ref=ref, t_final=3.0, sample_times=[0.5, 1.0])

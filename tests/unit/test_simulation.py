@@ -87,10 +87,10 @@ def test_a_diverged_run_is_recorded_not_raised(sims):
 def test_the_guard_stops_a_run_at_three_radians(sims):
     from acrobotctl.stages.controller import load_closed_loop
 
-    _, runner, _ = sims
+    params, runner, _ = sims
     synth = runner.run("synthesize", {})
     g = synth["gains"]
-    run = S.simulate_closed_loop(load_closed_loop(synth, "linear"), x0=[0.0, 0.8, 0.0, 0.0],
+    run = S.simulate_closed_loop(load_closed_loop(params, "linear"), x0=[0.0, 0.8, 0.0, 0.0],
                                  ref=(0.0, 1.0, 0.0, g["K1"], g["K2"], g["K3"], g["K4"]), t_final=5.0, dt=0.02)
     assert run["status"] == "diverged" and "guard" in run["reason"]
     assert max(abs(run["x_end"][0]), abs(run["x_end"][1])) == pytest.approx(3.0, abs=1e-8)
