@@ -13,10 +13,21 @@ from typing import Callable, Optional
 
 import typer
 
-from acrobotctl.errors import EXIT_INTERRUPTED, AcrobotctlError
+from acrobotctl.errors import EXIT_INTERRUPTED, EXIT_USAGE, AcrobotctlError
+
+
+
+def folder_arg(value) -> "Path | str":
+    """A folder option: a Path, or "" when the text is empty (refused by handle_errors: Path("") would be the
+    current folder, and an empty --results would silently write ./<params-name>/)."""
+    if isinstance(value, Path):
+        return value
+    return Path(value) if str(value).strip() else ""
+
 
 ParamsOpt = typer.Option("balanced", "--params", "-p", help="Parameter set: balanced, ucb, or a path to a YAML file.")
-ResultsOpt = typer.Option(Path("results"), "--results", help="Results directory (artifacts go to RESULTS/<params-name>/).")
+ResultsOpt = typer.Option(Path("results"), "--results", parser=folder_arg, metavar="DIR",
+                          help="Results directory (artifacts go to RESULTS/<params-name>/).")
 ForceOpt = typer.Option(False, "--force", help="Recompute this stage even if its cached artifact is fresh.")
 JsonOpt = typer.Option(False, "--json", help="Print the artifact as JSON on stdout instead of a summary.")
 QuietOpt = typer.Option(False, "--quiet", "-q", help="No progress or cache messages on stderr.")
@@ -31,6 +42,10 @@ def handle_errors(fn: Callable) -> Callable:
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
+        for name in ("results", "out"):
+            if isinstance(kwargs.get(name), str):  # folder_arg's "" (an empty folder option)
+                err(f"error: --{name}: must not be empty; give a folder, e.g. --{name} {name}")
+                raise typer.Exit(EXIT_USAGE)
         try:
             return fn(*args, **kwargs)
         except AcrobotctlError as exc:

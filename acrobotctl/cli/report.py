@@ -15,7 +15,7 @@ from typing import Optional
 
 import typer
 
-from acrobotctl.cli.common import ForceOpt, ParamsOpt, QuietOpt, ResultsOpt, err, handle_errors
+from acrobotctl.cli.common import ForceOpt, ParamsOpt, QuietOpt, ResultsOpt, err, folder_arg, handle_errors
 from acrobotctl.errors import EXIT_OK, EXIT_STAGE
 
 
@@ -23,16 +23,20 @@ def register(app: typer.Typer) -> None:
     @app.command("report")
     @handle_errors
     def report(params: str = ParamsOpt,
-               out: Optional[Path] = typer.Option(None, "--out", help="Output folder (default reports/<params-name>/)."),
+               out: Optional[Path] = typer.Option(None, "--out", parser=folder_arg, metavar="DIR",
+                                                  help="Output folder (default reports/<params-name>/). An existing "
+                                                       "folder is replaced only when it is empty or an earlier "
+                                                       "report (it holds .acrobotctl-report)."),
                formats: str = typer.Option("html,pdf", "--format",
                                            help="Comma-separated: html, pdf (figures/ and tables/ are always written)."),
                results: Path = ResultsOpt, force: bool = ForceOpt, quiet: bool = QuietOpt):
         """HTML and PDF report with every figure and table of the memo, and its errata."""
         from acrobotctl.config import load_params
-        from acrobotctl.report.build import build_report
+        from acrobotctl.report.build import build_report, check_out
 
         fmt = tuple(f.strip() for f in formats.split(",") if f.strip())
         p = load_params(params)
+        check_out(out if out is not None else Path("reports") / p.name, results)  # refused: nothing runs
         log = (lambda m: None) if quiet else err
         log(f"report {p.name}: running stages (results in {results})")
         result = build_report(p, out=out, results=results, formats=fmt, force=force, log=log)

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
+from acrobotctl import leftovers
 from acrobotctl.config import Params, load_params
 from acrobotctl.errors import AcrobotctlError, NotImplementedStage
 from acrobotctl.report import tables as T
@@ -470,11 +471,110 @@ def plan_sections(params: Params, get: Callable[..., Outcome], get_other: Callab
 def _swap_into_place(tmp: Path, out: Path) -> None:
     old = None
     if out.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
+        old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-{leftovers.tag()}-", dir=out.parent))
         os.replace(out, old / out.name)
     os.replace(tmp, out)
     if old is not None:
         shutil.rmtree(old, ignore_errors=True)
+
+
+# The report folder's mark: `report --out DIR` replaces DIR only when it holds this file (written by us, into
+# every report) or is empty. Its content is fixed (no paths, no dates), so the committed reports stay stable.
+MARK_FILE = ".acrobotctl-report"
+MARK_FIRST_LINE = "acrobotctl-report 1"
+MARK_TEXT = (MARK_FIRST_LINE + "\n"
+             "This folder was written by `acrobotctl report`. The command replaces a folder only when it holds\n"
+             "this file (or is empty); anything else given as --out is refused and left untouched.\n")
+
+
+def has_mark(folder: Path) -> bool:
+    """Whether ``folder`` holds our mark (a regular file, not a link, whose first line is ours)."""
+    mark = Path(folder) / MARK_FILE
+    try:
+        if mark.is_symlink() or not mark.is_file():
+            return False
+        with open(mark, encoding="utf-8", errors="replace") as fh:
+            return fh.readline(200).rstrip("\n") == MARK_FIRST_LINE
+    except OSError:
+        return False
+
+
+def check_out(out: Path, results: Path) -> None:
+    """Refuse (ConfigError, exit 2; nothing touched) an --out that the report must not replace.
+
+    Allowed: a path that does not exist yet (its missing parents are created), an empty folder, or a folder
+    holding our mark. Refused: a file, a symbolic link, a non-empty folder without the mark, the root, the
+    home folder, the current folder or one that contains it, a folder that contains the results folder or
+    lies inside it, and a place where no folder can be created."""
+    from acrobotctl.errors import ConfigError
+
+    shown = str(out)
+    if shown in ("", "."):
+        raise ConfigError(f"--out '{shown}': the current folder cannot be the report folder "
+                          "(the report replaces its folder); give a folder of its own, e.g. --out report")
+    try:
+        real = Path(os.path.abspath(out)).resolve()
+        cwd = Path.cwd().resolve()
+        res = Path(os.path.abspath(results)).resolve()
+        home = Path(os.path.expanduser("~")).resolve()
+    except (OSError, RuntimeError) as exc:
+        raise ConfigError(f"--out {shown}: cannot resolve the path ({exc})") from None
+    if real == Path(real.anchor):
+        raise ConfigError(f"--out {shown}: is the root folder; give a folder of its own for the report")
+    if real == home:
+        raise ConfigError(f"--out {shown}: is your home folder; give a folder of its own for the report")
+    if real == cwd or real in cwd.parents:
+        raise ConfigError(f"--out {shown}: is the current folder or contains it; give a folder of its own "
+                          "for the report")
+    if real == res or real in res.parents:
+        raise ConfigError(f"--out {shown}: contains the results folder {results}; give a folder outside it")
+    if res in real.parents:
+        raise ConfigError(f"--out {shown}: is inside the results folder {results}; give a folder outside it")
+    if os.path.islink(out):
+        raise ConfigError(f"--out {shown}: is a symbolic link; give the folder itself")
+    if os.path.lexists(real):
+        if not real.is_dir():
+            raise ConfigError(f"--out {shown}: is a file, not a report folder; the report will not replace it")
+        try:
+            entries = os.listdir(real)
+        except OSError as exc:
+            raise ConfigError(f"--out {shown}: cannot read the folder ({exc.strerror or exc})") from None
+        if entries and not has_mark(real):
+            raise ConfigError(f"--out {shown}: is not empty and was not written by acrobotctl report (no {MARK_FILE} "
+                              "in it); the report replaces its folder, so choose a new or empty folder")
+    parent = real.parent
+    while not os.path.lexists(parent) and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise ConfigError(f"--out {shown}: {parent} is not a folder; cannot create the report folder there")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ConfigError(f"--out {shown}: cannot create the report folder in {parent} (permission denied)")
+    try:  # the real test (access() says yes to root everywhere, also in /proc): make and remove a folder there
+        os.rmdir(tempfile.mkdtemp(prefix=f".acrobotctl-probe-{leftovers.tag()}-", dir=parent))
+    except OSError as exc:
+        raise ConfigError(f"--out {shown}: cannot create the report folder in {parent} "
+                          f"({exc.strerror or exc})") from None
+
+
+def _make_parents(folder: Path, created: list[Path]) -> None:
+    """mkdir -p ``folder``, recording in ``created`` (deepest first) the folders it made, to remove them again
+    when the build fails."""
+    missing = []
+    p = Path(folder)
+    while not os.path.lexists(p) and p != p.parent:
+        missing.append(p)
+        p = p.parent
+    for d in reversed(missing):
+        os.mkdir(d)
+        created.insert(0, d)
+
+
+def _remove_created(created: list[Path]) -> None:
+    for d in created:
+        try:
+            os.rmdir(d)
+        except OSError:
+            break
 
 
 REPORT_VERSION = 1  # bump when the report's content changes for the same artifacts (beyond code edits)
@@ -579,7 +679,7 @@ def _write_stamp(path: Path, text: str) -> None:
     """Atomic (temporary file + rename); a stamp that cannot be written only costs a rebuild next time."""
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=".report-stamp.", suffix=".tmp", dir=path.parent)
+        fd, tmp = tempfile.mkstemp(prefix=f".report-stamp.{leftovers.tag()}.", suffix=".tmp", dir=path.parent)
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
             fh.write(text)
         os.replace(tmp, path)
@@ -678,6 +778,7 @@ def build_report(params: Params | str, *, out: Path | None = None, results: Path
 
         raise ConfigError(f"--format: unknown format '{bad[0]}' (choose from {', '.join(FORMATS)})")
     formats = tuple(f for f in FORMATS if f in formats)
+    check_out(out, results)  # before any stage runs: a refused --out leaves everything untouched
     own = Collector(params, results, force, log)
     others: dict[str, Collector] = {}
 
@@ -707,12 +808,22 @@ def build_report(params: Params | str, *, out: Path | None = None, results: Path
                               saved_unavailable=[(i, Unavailable(w, r, f)) for i, w, r, f in saved.get("unavailable", [])])
         return result
 
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
+    check_out(out, results)  # again: the folder may have changed while the stages ran
+    created: list[Path] = []
+    try:
+        _make_parents(out.parent, created)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-{leftovers.tag()}-", dir=out.parent))
+    except OSError as exc:
+        _remove_created(created)
+        from acrobotctl.errors import ConfigError
+
+        raise ConfigError(f"--out {out}: cannot create the report folder ({exc.strerror or exc})") from None
+    leftovers.remove_dead(out.parent, leftovers.report_tmp_pattern(out.name), dirs=True, log=log)
     umask = os.umask(0)
     os.umask(umask)
     os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it 0700; the report is an ordinary folder
     try:
+        (tmp / MARK_FILE).write_text(MARK_TEXT, encoding="utf-8", newline="\n")
         (tmp / "figures").mkdir()
         (tmp / "tables").mkdir()
         sections = plan_sections(params, own.get, get_other, tmp)
@@ -743,7 +854,12 @@ def build_report(params: Params | str, *, out: Path | None = None, results: Path
             "files": _file_digests(tmp)}, indent=1, sort_keys=True) + "\n"
         _swap_into_place(tmp, out)
         _write_stamp(stamp_file, stamp_text)
-    except BaseException:
+    except BaseException as exc:
         shutil.rmtree(tmp, ignore_errors=True)
+        _remove_created(created)
+        if isinstance(exc, OSError):
+            from acrobotctl.errors import ConfigError
+
+            raise ConfigError(f"--out {out}: cannot write the report ({exc.strerror or exc})") from None
         raise
     return result
