@@ -125,6 +125,32 @@ def resolve_params_path(spec: str) -> Path:
     raise ConfigError(f"--params: unknown parameter set '{spec}' (shipped: {known}; or give a path to a .yaml file)")
 
 
+MAX_NAME = 100  # characters of a set's name (it names RESULTS/<name>/ and reports/<name>/)
+
+
+def params_name_for(path: Path) -> str:
+    """The set's name, from its file name: the folder name under the results and reports folders.
+
+    Every character other than ASCII letters, digits, ``-``, ``_`` and ``.`` becomes ``_``, and leading and
+    trailing dots are dropped (no hidden folder, no ``.`` or ``..``). A name with no letter or digit left
+    (``...yaml``, ``.yaml``, ``___.yaml``) or longer than MAX_NAME is refused (ConfigError, exit 2)."""
+    import re
+
+    stem = path.name
+    for suffix in (".yaml", ".yml"):
+        if stem.endswith(suffix):
+            stem = stem[: -len(suffix)]
+            break
+    name = re.sub(r"[^A-Za-z0-9._-]", "_", stem).strip(".")
+    if not re.search(r"[A-Za-z0-9]", name):
+        raise ConfigError(f"{path}: the file name gives no usable parameter-set name (it names the results and "
+                          "report folders; use letters or digits, and '-', '_' or '.', e.g. myset.yaml)")
+    if len(name) > MAX_NAME:
+        raise ConfigError(f"{path}: the file name is too long for a parameter-set name ({len(name)} characters; "
+                          f"at most {MAX_NAME})")
+    return name
+
+
 def load_params(spec: str = "balanced") -> Params:
     """Load and validate a parameter set by name or path; raise ConfigError listing every problem."""
     import yaml
@@ -142,8 +168,7 @@ def load_params(spec: str = "balanced") -> Params:
         at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise ConfigError(f"{where}: YAML syntax error{at}: {problem}") from None
-    name = path.stem
-    return validate_params(raw, name=name, where=where)
+    return validate_params(raw, name=params_name_for(path), where=where)
 
 
 def validate_params(raw: Any, *, name: str, where: str = "<params>") -> Params:

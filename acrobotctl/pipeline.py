@@ -32,7 +32,7 @@ from typing import Any, Callable
 from acrobotctl import __version__
 from acrobotctl.artifacts import StageResult, canonical_json, content_hash, sha256_of, to_jsonable
 from acrobotctl.config import Params
-from acrobotctl.errors import AcrobotctlError, CacheError, StageError
+from acrobotctl.errors import AcrobotctlError, CacheError, ConfigError, StageError
 
 HASH_SCHEME = 1  # ATTENTION: increase whenever the key computation below changes.
 
@@ -93,6 +93,14 @@ class Store:
 
     root: Path
     params_name: str
+
+    def __post_init__(self):
+        # The name is one folder inside the results folder: never a path, never '.' or '..' (config.py
+        # derives it from the file name; this guards every other way a Params can be made).
+        name = self.params_name
+        if not isinstance(name, str) or name.strip(".") == "" or any(c in name for c in "/\\\0"):
+            raise ConfigError(f"parameter-set name {name!r} cannot name a folder inside the results folder "
+                             f"{self.root}")
 
     @property
     def folder(self) -> Path:
