@@ -10,7 +10,8 @@ EXIT_CHECK_FAILED = 1
 EXIT_USAGE = 2
 EXIT_STAGE = 3
 EXIT_STORE = 4
-EXIT_INTERRUPTED = 130
+EXIT_INTERRUPTED = 130  # SIGINT (Ctrl-C): 128 + 2
+EXIT_TERMINATED = 143  # SIGTERM: 128 + 15
 
 
 class AcrobotctlError(Exception):
@@ -49,3 +50,8 @@ class CacheError(AcrobotctlError):
 
 class NotImplementedStage(AcrobotctlError):
     """A subcommand whose issue has not landed yet (exit 3)."""
+
+
+class Terminated(KeyboardInterrupt):
+    """Raised in the main thread by the CLI's SIGTERM handler: unwinds exactly like Ctrl-C (every temporary
+    file or folder is removed on the way out), and the CLI exits 143 instead of 130."""

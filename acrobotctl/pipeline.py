@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from acrobotctl import __version__
+from acrobotctl import __version__, leftovers
 from acrobotctl.artifacts import StageResult, canonical_json, content_hash, sha256_of, to_jsonable
 from acrobotctl.config import Params
 from acrobotctl.errors import AcrobotctlError, CacheError, ConfigError, StageError
@@ -87,6 +87,9 @@ def stage_key(name: str, params: Params, options: dict) -> str:
     })
 
 
+_SWEPT: set = set()
+
+
 @dataclass
 class Store:
     """The results directory for one parameter set: RESULTS/<params-name>/."""
@@ -129,8 +132,12 @@ class Store:
         path = self.path(artifact)
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
+            if path.parent not in _SWEPT:  # once per folder and process: temporaries of killed runs
+                _SWEPT.add(path.parent)
+                leftovers.remove_dead(path.parent, leftovers.RESULTS_TMP, dirs=False)
             text = json.dumps(data, indent=1, sort_keys=False, allow_nan=False) + "\n"
-            fd, tmp = tempfile.mkstemp(prefix=f".{artifact}.", suffix=".tmp", dir=path.parent)
+            # The pid in the name: a run killed here (SIGKILL) leaves this file, and the next one removes it.
+            fd, tmp = tempfile.mkstemp(prefix=f".{artifact}.{leftovers.tag()}.", suffix=".tmp", dir=path.parent)
             try:
                 # mkstemp creates the file 0600; artifacts are meant to be shared like any output file.
                 umask = os.umask(0)

@@ -13,7 +13,8 @@ app = typer.Typer(
         "Reproduce and check Murray & Hauser (1991), 'A Case Study in Approximate Linearization: "
         "The Acrobot Example'. Each stage reads a parameter set, reuses cached upstream artifacts "
         "from the results directory and writes its own. Data goes to stdout, messages to stderr. "
-        "Exit codes: 0 ok, 1 check failed, 2 usage or parameter error, 3 stage failure, 4 results-store error."
+        "Exit codes: 0 ok, 1 check failed, 2 usage or parameter error, 3 stage failure, 4 results-store error, "
+        "130 interrupted (SIGINT), 143 terminated (SIGTERM)."
     ),
     context_settings={"help_option_names": ["-h", "--help"]},
 )

@@ -13,7 +13,7 @@ from typing import Callable, Optional
 
 import typer
 
-from acrobotctl.errors import EXIT_INTERRUPTED, EXIT_USAGE, AcrobotctlError
+from acrobotctl.errors import EXIT_INTERRUPTED, EXIT_TERMINATED, EXIT_USAGE, AcrobotctlError, Terminated
 
 
 
@@ -38,7 +38,8 @@ def err(msg: str) -> None:
 
 
 def handle_errors(fn: Callable) -> Callable:
-    """Turn AcrobotctlError into 'error: ...' on stderr and its exit code; Ctrl-C into exit 130."""
+    """Turn AcrobotctlError into 'error: ...' on stderr and its exit code; Ctrl-C into exit 130, SIGTERM
+    into exit 143 (both unwind normally, so every temporary file and folder is removed)."""
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
@@ -46,6 +47,7 @@ def handle_errors(fn: Callable) -> Callable:
             if isinstance(kwargs.get(name), str):  # folder_arg's "" (an empty folder option)
                 err(f"error: --{name}: must not be empty; give a folder, e.g. --{name} {name}")
                 raise typer.Exit(EXIT_USAGE)
+        previous = _catch_sigterm()
         try:
             return fn(*args, **kwargs)
         except AcrobotctlError as exc:
@@ -56,11 +58,44 @@ def handle_errors(fn: Callable) -> Callable:
             else:
                 err(f"error: {exc}")
             raise typer.Exit(exc.exit_code) from None
+        except Terminated:
+            err("terminated (SIGTERM): stopped cleanly; no partial artifact or report was written")
+            raise typer.Exit(EXIT_TERMINATED) from None
         except KeyboardInterrupt:
             err("interrupted: stopped cleanly; no partial artifact was written")
             raise typer.Exit(EXIT_INTERRUPTED) from None
+        finally:
+            _restore_sigterm(previous)
 
     return wrapper
+
+
+def _on_sigterm(signum, frame):
+    raise Terminated()
+
+
+def _catch_sigterm():
+    """Handle SIGTERM like SIGINT while a command runs (main thread only; returns the previous handler)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "SIGTERM"):
+        return None
+    try:
+        return signal.signal(signal.SIGTERM, _on_sigterm)
+    except (ValueError, OSError):
+        return None
+
+
+def _restore_sigterm(previous) -> None:
+    if previous is None:
+        return
+    import signal
+
+    try:
+        signal.signal(signal.SIGTERM, previous)
+    except (ValueError, OSError):
+        pass
 
 
 def make_runner(params_spec: str, results: Path, force: bool, quiet: bool):

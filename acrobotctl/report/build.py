@@ -473,7 +473,13 @@ def _swap_into_place(tmp: Path, out: Path) -> None:
     if out.exists():
         old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-{leftovers.tag()}-", dir=out.parent))
         os.replace(out, old / out.name)
-    os.replace(tmp, out)
+    try:
+        os.replace(tmp, out)
+    except BaseException:  # (also SIGINT/SIGTERM between the two renames) put the previous report back
+        if old is not None and not os.path.lexists(out):
+            os.replace(old / out.name, out)
+            shutil.rmtree(old, ignore_errors=True)
+        raise
     if old is not None:
         shutil.rmtree(old, ignore_errors=True)
 
