@@ -13,10 +13,21 @@ from typing import Callable, Optional
 
 import typer
 
-from acrobotctl.errors import EXIT_INTERRUPTED, AcrobotctlError
+from acrobotctl.errors import EXIT_INTERRUPTED, EXIT_TERMINATED, EXIT_USAGE, AcrobotctlError, Terminated
+
+
+
+def folder_arg(value) -> "Path | str":
+    """A folder option: a Path, or "" when the text is empty (refused by handle_errors: Path("") would be the
+    current folder, and an empty --results would silently write ./<params-name>/)."""
+    if isinstance(value, Path):
+        return value
+    return Path(value) if str(value).strip() else ""
+
 
 ParamsOpt = typer.Option("balanced", "--params", "-p", help="Parameter set: balanced, ucb, or a path to a YAML file.")
-ResultsOpt = typer.Option(Path("results"), "--results", help="Results directory (artifacts go to RESULTS/<params-name>/).")
+ResultsOpt = typer.Option(Path("results"), "--results", parser=folder_arg, metavar="DIR",
+                          help="Results directory (artifacts go to RESULTS/<params-name>/).")
 ForceOpt = typer.Option(False, "--force", help="Recompute this stage even if its cached artifact is fresh.")
 JsonOpt = typer.Option(False, "--json", help="Print the artifact as JSON on stdout instead of a summary.")
 QuietOpt = typer.Option(False, "--quiet", "-q", help="No progress or cache messages on stderr.")
@@ -27,10 +38,16 @@ def err(msg: str) -> None:
 
 
 def handle_errors(fn: Callable) -> Callable:
-    """Turn AcrobotctlError into 'error: ...' on stderr and its exit code; Ctrl-C into exit 130."""
+    """Turn AcrobotctlError into 'error: ...' on stderr and its exit code; Ctrl-C into exit 130, SIGTERM
+    into exit 143 (both unwind normally, so every temporary file and folder is removed)."""
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
+        for name in ("results", "out"):
+            if isinstance(kwargs.get(name), str):  # folder_arg's "" (an empty folder option)
+                err(f"error: --{name}: must not be empty; give a folder, e.g. --{name} {name}")
+                raise typer.Exit(EXIT_USAGE)
+        previous = _catch_sigterm()
         try:
             return fn(*args, **kwargs)
         except AcrobotctlError as exc:
@@ -41,11 +58,44 @@ def handle_errors(fn: Callable) -> Callable:
             else:
                 err(f"error: {exc}")
             raise typer.Exit(exc.exit_code) from None
+        except Terminated:
+            err("terminated (SIGTERM): stopped cleanly; no partial artifact or report was written")
+            raise typer.Exit(EXIT_TERMINATED) from None
         except KeyboardInterrupt:
             err("interrupted: stopped cleanly; no partial artifact was written")
             raise typer.Exit(EXIT_INTERRUPTED) from None
+        finally:
+            _restore_sigterm(previous)
 
     return wrapper
+
+
+def _on_sigterm(signum, frame):
+    raise Terminated()
+
+
+def _catch_sigterm():
+    """Handle SIGTERM like SIGINT while a command runs (main thread only; returns the previous handler)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "SIGTERM"):
+        return None
+    try:
+        return signal.signal(signal.SIGTERM, _on_sigterm)
+    except (ValueError, OSError):
+        return None
+
+
+def _restore_sigterm(previous) -> None:
+    if previous is None:
+        return
+    import signal
+
+    try:
+        signal.signal(signal.SIGTERM, previous)
+    except (ValueError, OSError):
+        pass
 
 
 def make_runner(params_spec: str, results: Path, force: bool, quiet: bool):

@@ -349,7 +349,7 @@ def run_controller(params: Params, synth: dict, controller: str, options: dict) 
     from acrobotctl.model.acrobot import to_balancing_numeric
     from acrobotctl.stages.controller import load_closed_loop
 
-    ns = load_closed_loop(synth, controller)
+    ns = load_closed_loop(params, controller)  # regenerated from the parameters, never the artifact's text
     g = synth["gains"]
     ref = (options["amplitude"], options["omega"], options["offset"], g["K1"], g["K2"], g["K3"], g["K4"])
     run = simulate_closed_loop(ns, x0=options["x0"], ref=ref, t_final=options["t_final"], dt=options["dt"],
@@ -379,32 +379,27 @@ def run_controller(params: Params, synth: dict, controller: str, options: dict) 
 
 # --------------------------------------------------------------------------- the stage
 
-def _closed_loop_source(synth: dict, controller: str) -> str:
-    from acrobotctl.stages.controller import closed_loop_source
-
-    return closed_loop_source(synth, controller)
-
-
-def _batch_runs(synth: dict, controllers, cases: list[dict]) -> dict:
+def _batch_runs(params: Params, synth: dict, controllers, cases: list[dict]) -> dict:
     """Compiled batch runs (acrobotctl.integrate): for each controller and case, y - y_d at the case's samples.
 
     A case is {"ref": (amplitude, omega, offset), "x0", "t_final", "samples"}; the gains are the
     synthesize artifact's. Returns {controller: [{"status", "t", "e", "x_end"}, ...]}.
     """
     from acrobotctl.integrate import STATUS_FINISHED, batch_integrator, integrate_many, python_closed_loop
+    from acrobotctl.stages.controller import closed_loop_source  # from the derivation, never the artifact
 
     g = synth["gains"]
     gains = (g["K1"], g["K2"], g["K3"], g["K4"])
     jobs, where = [], []
     for c in controllers:
-        integ = batch_integrator(_closed_loop_source(synth, c))
+        integ = batch_integrator(closed_loop_source(params, c))
         for i, case in enumerate(cases):
             jobs.append((integ, [case["x0"]], {"ref": [*case["ref"], *gains], "t_final": case["t_final"],
                                                "rtol": RTOL, "atol": ATOL, "guard": GUARD,
                                                "sample_times": case["samples"]}))
             where.append((c, i))
     results = integrate_many(jobs)
-    outputs = {c: python_closed_loop(_closed_loop_source(synth, c))["output"] for c in controllers}
+    outputs = {c: python_closed_loop(closed_loop_source(params, c))["output"] for c in controllers}
     out = {c: [None] * len(cases) for c in controllers}
     for (c, i), res in zip(where, results):
         amp, om, off = cases[i]["ref"]
@@ -416,7 +411,7 @@ def _batch_runs(synth: dict, controllers, cases: list[dict]) -> dict:
     return out
 
 
-def omega_study(synth: dict, options: dict) -> dict:
+def omega_study(params: Params, synth: dict, options: dict) -> dict:
     """RMS tracking error of the memo's controllers at OMEGA_STUDY, the run length omega * t_final kept.
 
     Same x0, amplitude and offset as the scenario; t_final = omega0 t_final0 / omega; the window is
@@ -433,7 +428,7 @@ def omega_study(synth: dict, options: dict) -> dict:
         cases.append({"ref": (options["amplitude"], om, options["offset"]), "x0": options["x0"], "t_final": T,
                       "samples": np.linspace(lo * T, hi * T, 1001)})
     ctrls = [c for c in MEMO_CONTROLLERS if c in options["controllers"]]
-    runs = _batch_runs(synth, ctrls, cases)
+    runs = _batch_runs(params, synth, ctrls, cases)
     rms = {c: [float(np.sqrt(np.mean(r["e"] ** 2))) if r["status"] == "ok" else math.nan for r in runs[c]]
            for c in ctrls}
     slow = [i for i, om in enumerate(OMEGA_STUDY) if om <= 0.5]  # Theorem 3: slowly varying references
@@ -447,12 +442,12 @@ def omega_study(synth: dict, options: dict) -> dict:
             "window_fraction": [lo, hi]}
 
 
-def constant_reference(synth: dict, options: dict) -> dict:
+def constant_reference(params: Params, synth: dict, options: dict) -> dict:
     """Corollary 3.1: y_d = y1 != 0 from rest at the upright point; does the loop settle at xi = (y1, 0, 0, 0)?"""
     ctrls = [c for c in MEMO_CONTROLLERS if c in options["controllers"]]
     case = {"ref": (0.0, 1.0, COROLLARY_OFFSET), "x0": [0.0, 0.0, 0.0, 0.0], "t_final": COROLLARY_T,
             "samples": np.array([COROLLARY_T])}
-    runs = _batch_runs(synth, ctrls, [case])
+    runs = _batch_runs(params, synth, ctrls, [case])
     out = {}
     for c in ctrls:
         r = runs[c][0]
@@ -505,10 +500,10 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
     }
     memo_run = not options["modified"] and all(c in runs for c in MEMO_CONTROLLERS)
     if memo_run and options["scenario"] == "stability":
-        data["constant_reference"] = constant_reference(synth, options)
+        data["constant_reference"] = constant_reference(params, synth, options)
         data["fig9_label"] = fig9_label_check(runs)
     if memo_run and options["scenario"].startswith("tracking"):
-        data["omega_study"] = omega_study(synth, options)
+        data["omega_study"] = omega_study(params, synth, options)
     return StageResult(data=data, claims=judge(params, options, to_jsonable(data)))
 
 
