@@ -80,7 +80,7 @@ from acrobotctl.errors import ConfigError, StageError
 from acrobotctl.model import acrobot as ac
 from acrobotctl.model import codegen
 
-STAGE_VERSION = 8
+STAGE_VERSION = 9
 
 CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 DEFAULT_POLES = (-3.5, -3.5, -3.5, -3.5)  # Section 5: "We placed all poles ... at -3.5"
@@ -1070,7 +1070,8 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
         id="synthesize.Lg_phi4_upright", kind="check",
         memo="L_g phi_n(x0) != 0 on the equilibrium manifold (Section 4.4); at the upright point all controllers "
              "agree with the linear one",
-        computed=f"c0 A0^3 b0 = {ref_lg:.10g}; L_g phi4(0) = " + ", ".join(f"{v:.10g}" for v in lg.values()),
+        computed=f"c0 A0^3 b0 = {ref_lg:.10g}; L_g phi4(0) = " + ", ".join(
+            f"{lg[n]:.10g} ({n})" for n in CONTROLLERS if n in lg),
         agrees=bool(max(abs(v - ref_lg) for v in lg.values()) < 1e-9 * max(1, abs(ref_lg)) and abs(ref_lg) > 0),
         tolerance=1e-9, where="Section 4.4", basis=("linearization.c0_A0_3_b0",),
         note="At x = 0 every approximation keeps the linear terms, so L_g phi4(0) = c0 A0^3 b0 for all of them."))

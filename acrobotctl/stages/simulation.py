@@ -41,7 +41,7 @@ from acrobotctl.artifacts import Claim, StageResult, sha256_of, to_jsonable
 from acrobotctl.config import Params
 from acrobotctl.errors import ConfigError, StageError
 
-STAGE_VERSION = 8
+STAGE_VERSION = 9
 
 CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 NONLINEAR = ("schedule", "nonlinear", "nonlinear-listing")
@@ -520,6 +520,12 @@ def _ratio(lin, v) -> float:
     return lin / v if math.isfinite(lin) and math.isfinite(v) and v > 0 else math.nan
 
 
+def _in_order(by_controller: dict) -> list:
+    """(name, value) in the canonical controller order: judged text must not depend on how a file orders keys."""
+    return sorted(by_controller.items(), key=lambda kv: (CONTROLLERS.index(kv[0]) if kv[0] in CONTROLLERS
+                                                         else len(CONTROLLERS), kv[0]))
+
+
 def judge(params: Params, options: dict, data: dict) -> list[Claim]:
     """The stage's claims, judged from its artifact data alone (the memo's scenarios, all three controllers)."""
     if data["scenario_modified"] or not all(c in data["controllers"] for c in MEMO_CONTROLLERS):
@@ -535,7 +541,7 @@ def _stability_claims(data: dict) -> list[Claim]:
     runs = data["controllers"]
     desc = "; ".join(
         f"{n}: {'diverged at t = ' + _fmt(r['t_end']) + ' s' if r['diverged'] else 'converged'}, settling (2 %) x1 "
-        f"{_fmt(r['settling_time']['x1'])} s, x2 {_fmt(r['settling_time']['x2'])} s" for n, r in runs.items())
+        f"{_fmt(r['settling_time']['x1'])} s, x2 {_fmt(r['settling_time']['x2'])} s" for n, r in _in_order(runs))
     similar = not any(runs[n]["diverged"] for n in MEMO_CONTROLLERS)
     slower = similar and all(_num(runs["linear"]["settling_time"][k]) > _num(runs[n]["settling_time"][k])
                              for n in MEMO_NONLINEAR for k in ("x1", "x2"))
@@ -589,7 +595,7 @@ def _stability_claims(data: dict) -> list[Claim]:
 
 def _tracking_claims(data: dict) -> list[Claim]:
     runs, scen, w = data["controllers"], data["scenario"], data["window"]
-    rms = {n: runs[n]["metrics"]["rms_error"] for n in runs}
+    rms = {n: r["metrics"]["rms_error"] for n, r in _in_order(runs)}
     ratios = {n: _ratio(rms["linear"], rms[n]) for n in NONLINEAR if n in runs}
     desc = (f"RMS error of y - y_d over t in [{w[0]:g}, {w[1]:g}] s: " + ", ".join(f"{n} {_fmt(v)}" for n, v in rms.items())
             + "; ratio linear / " + ", ".join(f"{n} {_fmt(v)}" for n, v in ratios.items()))
@@ -640,8 +646,8 @@ def _tracking_claims(data: dict) -> list[Claim]:
             memo="approximate tracking with an error of order eps^2 for slowly varying references eps-near the "
                  "manifold (Theorem 3)",
             computed="log-log slope of the RMS error against omega (omega <= 0.5): " + ", ".join(
-                f"{n} {_fmt(v)}" for n, v in slope.items()) + "; RMS at omega = " + ", ".join(f"{o:g}" for o in om)
-                + ": " + "; ".join(f"{n} " + ", ".join(_fmt(v) for v in srms[n]) for n in srms),
+                f"{n} {_fmt(v)}" for n, v in _in_order(slope)) + "; RMS at omega = " + ", ".join(f"{o:g}" for o in om)
+                + ": " + "; ".join(f"{n} " + ", ".join(_fmt(v) for v in vs) for n, vs in _in_order(srms)),
             agrees=bool(all(_num(slope[n]) >= THEOREM3_SLOPE_MIN for n in MEMO_NONLINEAR)),
             tolerance=f"slope >= {THEOREM3_SLOPE_MIN} for schedule and nonlinear (eps ~ omega for y_d = sin(omega t), "
                       "so O(eps^2) is a slope of 2)",
