@@ -107,8 +107,11 @@ def break_jumps(x: np.ndarray, y: np.ndarray, limit: float = np.pi) -> tuple[np.
 
 
 def plain(text: str) -> str:
-    """A user string (a parameter file's name) as literal matplotlib text: '$' would start mathtext."""
-    return str(text).replace("$", r"\$")
+    """A user string (a parameter file's name) as literal matplotlib text: '$' would start mathtext; bidi and
+    control characters are shown as [U+XXXX], and a very long string is cut."""
+    from acrobotctl.report.formatting import clip, neutralize
+
+    return clip(neutralize(str(text)), 200).replace("$", r"\$")
 
 
 def outside_legend(fig: Figure, ax) -> None:

@@ -29,6 +29,8 @@ Rules (documented in docs/report.md; the committed tables under ``reports/`` dep
 
 from __future__ import annotations
 
+import re
+
 import math
 from typing import Any
 
@@ -77,13 +79,35 @@ def format_complex(re: float | None, im: float | None, sig: int = DEFAULT_SIG,
     return f"{re_s}{sign}{im_s}j"
 
 
+# Characters that change how text is laid out or read rather than what it says: C0 and C1 controls (except
+# tab and newline), bidirectional marks, embeddings, overrides and isolates (U+202E turns the rest of a line
+# around in a browser or PDF viewer), zero-width characters, word joiners, the BOM, and the line and paragraph
+# separators. User text (names, descriptions) is shown with each of them as a visible [U+XXXX].
+_INVISIBLE = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u00ad\u061c\u180e\u200b-\u200f\u202a-\u202e"
+                        "\u2028\u2029\u2060-\u2069\ufeff\ufff9-\ufffb]")
+MAX_TEXT = 10_000  # characters of one string in the report (a longer one is cut, saying so)
+
+
+def neutralize(text: str) -> str:
+    """``text`` with every layout-changing invisible character (see _INVISIBLE) shown as ``[U+XXXX]``."""
+    return _INVISIBLE.sub(lambda m: f"[U+{ord(m.group()):04X}]", text)
+
+
+def clip(text: str, limit: int = MAX_TEXT) -> str:
+    """At most ``limit`` characters, plus a note of how many were cut."""
+    if len(text) <= limit:
+        return text
+    return text[:limit] + f" … [{len(text) - limit} more characters not shown]"
+
+
 def is_complex_dict(obj: Any) -> bool:
     return isinstance(obj, dict) and set(obj) == {"re", "im"}
 
 
 def format_value(obj: Any, sig: int = DEFAULT_SIG, zero_floor: float = DEFAULT_ZERO_FLOOR) -> str:
     """Any JSON value as one table cell: numbers as above, lists as ``[a, b]`` (matrices ``[[..], [..]]``),
-    mappings as ``key: value; ...`` (keys in their stored order), strings unchanged."""
+    mappings as ``key: value; ...`` (keys in their stored order), strings as they are but with invisible
+    layout characters made visible (:func:`neutralize`)."""
     if obj is None:
         return "nan"
     if isinstance(obj, bool):
@@ -93,7 +117,7 @@ def format_value(obj: Any, sig: int = DEFAULT_SIG, zero_floor: float = DEFAULT_Z
     if isinstance(obj, float):
         return format_float(obj, sig, zero_floor)
     if isinstance(obj, str):
-        return obj
+        return neutralize(obj)
     if isinstance(obj, complex):
         return format_complex(obj.real, obj.imag, sig, zero_floor)
     if is_complex_dict(obj):
@@ -101,7 +125,7 @@ def format_value(obj: Any, sig: int = DEFAULT_SIG, zero_floor: float = DEFAULT_Z
     if isinstance(obj, (list, tuple)):
         return "[" + ", ".join(format_value(v, sig, zero_floor) for v in obj) + "]"
     if isinstance(obj, dict):
-        return "; ".join(f"{k}: {format_value(v, sig, zero_floor)}" for k, v in obj.items())
+        return "; ".join(f"{neutralize(str(k))}: {format_value(v, sig, zero_floor)}" for k, v in obj.items())
     if hasattr(obj, "__float__"):
         return format_float(float(obj), sig, zero_floor)
-    return str(obj)
+    return neutralize(str(obj))

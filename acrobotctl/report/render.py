@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
@@ -48,6 +49,29 @@ def source_date() -> str | None:
         return None
 
 
+def _finalize(value):
+    """Every ``{{ ... }}`` of the template: user text with its invisible layout characters (U+202E and the
+    like) shown as [U+XXXX] and at most MAX_TEXT characters; markup of our own (the stylesheet) untouched."""
+    import markupsafe
+
+    from acrobotctl.report.formatting import clip, neutralize
+
+    if isinstance(value, str) and not isinstance(value, markupsafe.Markup):
+        return _LONG_RUN.sub(_breakable, clip(neutralize(value)))
+    return value
+
+
+# A run of 60 or more characters without a space (no word of the report's own is that long) gets a zero-width
+# space every 30 characters: a place to wrap. CSS overflow-wrap alone would do, but WeasyPrint takes minutes to
+# lay out a 10^4-character word that way.
+_LONG_RUN = re.compile(r"\S{60,}")
+
+
+def _breakable(m) -> str:
+    w = m.group()
+    return "\u200b".join(w[i:i + 30] for i in range(0, len(w), 30))
+
+
 def environment(template_dir: Path | None = None):
     import jinja2
 
@@ -59,6 +83,7 @@ def environment(template_dir: Path | None = None):
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader([str(d) for d in dirs]),
         autoescape=True,  # every string (parameter names, descriptions, claims) is escaped
+        finalize=_finalize,  # ... with bidi and control characters made visible, and cut when very long
         undefined=jinja2.StrictUndefined,
         trim_blocks=True,
         lstrip_blocks=True,

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 from typing import Any, Iterable
 
 from acrobotctl.errors import AcrobotctlError
-from acrobotctl.report.formatting import DEFAULT_SIG, DEFAULT_ZERO_FLOOR, format_value
+from acrobotctl.report.formatting import DEFAULT_SIG, DEFAULT_ZERO_FLOOR, format_value, neutralize
 
 
 class MissingData(AcrobotctlError):
@@ -63,31 +63,53 @@ class Table:
 
     @property
     def headers(self) -> list[str]:
-        return [c.header for c in self.columns]
+        return [neutralize(c.header) for c in self.columns]
+
+
+_NUMBER = re.compile(r"^[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?$|^[-+]?(?:inf|nan)$")
+_FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
+
+
+def csv_text_cell(text: str) -> str:
+    """A text cell that a spreadsheet would read as a formula (=, +, -, @, tab, CR first) gets a leading
+    apostrophe, which spreadsheets show as text; a number (-0.5, -1e-05, -inf) stays a number."""
+    if text.startswith(_FORMULA_START) and not _NUMBER.match(text):
+        return "'" + text
+    return text
 
 
 def to_csv(table: Table) -> str:
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(table.headers)
-    writer.writerows(table.cells())
+    writer.writerow([csv_text_cell(h) for h in table.headers])
+    for raw, row in zip(table.rows, table.cells()):  # numbers (also lists, complex) are never prefixed
+        writer.writerow([csv_text_cell(c) if isinstance(v, str) else c for v, c in zip(raw, row)])
     return buf.getvalue()
 
 
+# Raw HTML in Markdown is passed through by renderers: '<' opening a tag, comment, declaration or processing
+# instruction becomes '&lt;' ('x < 3' is left as is; Markdown shows '&lt;' as '<').
+_HTML_OPEN = re.compile(r"<(?=[A-Za-z/!?])")
+
+
+def _md_text(text: str) -> str:
+    return _HTML_OPEN.sub("&lt;", neutralize(text))
+
+
 def _md_cell(text: str) -> str:
-    return text.replace("\\", "\\\\").replace("|", "\\|").replace("\n", " ")
+    return _md_text(text.replace("\\", "\\\\").replace("|", "\\|").replace("\n", " "))
 
 
 def to_markdown(table: Table) -> str:
-    lines = [f"## {table.title}", ""]
+    lines = [f"## {_md_text(table.title).replace(chr(10), ' ')}", ""]
     lines.append("| " + " | ".join(_md_cell(h) for h in table.headers) + " |")
     lines.append("|" + "|".join("---" for _ in table.columns) + "|")
     for row in table.cells():
         lines.append("| " + " | ".join(_md_cell(c) for c in row) + " |")
     if table.caption:
-        lines += ["", table.caption]
+        lines += ["", _md_text(table.caption)]
     for note in table.notes:
-        lines += ["", note]
+        lines += ["", _md_text(note)]
     return "\n".join(lines) + "\n"
 
 
