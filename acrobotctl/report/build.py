@@ -34,7 +34,7 @@ from typing import Any, Callable
 
 from acrobotctl import leftovers
 from acrobotctl.config import Params, load_params
-from acrobotctl.errors import AcrobotctlError, NotImplementedStage
+from acrobotctl.errors import AcrobotctlError, CacheError, NotImplementedStage
 from acrobotctl.report import tables as T
 
 MEMO_SETS = ("balanced", "ucb")  # the two columns of Table 1, in the memo's order (left, right)
@@ -158,6 +158,8 @@ class Collector:
         n_computed, n_reused = len(self.runner.computed), len(self.runner.reused)
         try:
             artifact = self.runner.run(stage, options)
+        except CacheError:
+            raise  # the results folder cannot be written: no report at all (exit 4), not one of failure boxes
         except NotImplementedStage as exc:
             out = Outcome(stage, art_name, self.params.name, "not implemented", reason=str(exc))
             self.log(f"  {self.params.name}/{art_name}: not available ({exc})")

@@ -178,3 +178,14 @@ def test_the_committed_reports_carry_the_mark():
     for name in ("balanced", "ucb"):
         assert B.has_mark(reports / name), f"reports/{name}/{B.MARK_FILE} is missing"
         assert (reports / name / B.MARK_FILE).read_text() == B.MARK_TEXT
+
+
+def test_a_results_folder_that_cannot_be_written_is_exit_4_and_no_report(tmp_path):
+    """A results-store problem stops the report (exit 4, one sentence) instead of writing a report made of
+    failure boxes; nothing is left in the output folder's place."""
+    res = invoke("report", "--params", "balanced", "--results", "/proc/acrobotctl-test-results",
+                 "--out", str(tmp_path / "rep"), "--format", "html", "--quiet")
+    assert res.exit_code == 4, res.stderr
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: cannot write /proc/acrobotctl-test-results/"), res.stderr
+    assert list(tmp_path.iterdir()) == []
