@@ -134,16 +134,18 @@ def test_hostile_name_and_description_are_escaped(pytestconfig, tmp_path, built)
     path.write_text(src, encoding="utf-8")
     # Same physical parameters as ucb, so the cached ucb artifacts are valid for it (keys hash the
     # physics, not the name): copy them under the new name instead of recomputing.
+    params = load_params(str(path))
+    assert params.name == "_img_src_x_onerror_alert_1__"  # a file name becomes a folder name: sanitized
     results = tmp_path / "results"
-    shutil.copytree(shared_results(pytestconfig) / "ucb", results / hostile)
+    shutil.copytree(shared_results(pytestconfig) / "ucb", results / params.name)
     for name in ("ucb", "balanced"):
         shutil.copytree(shared_results(pytestconfig) / name, results / name)
     out = tmp_path / "out"
-    build_report(load_params(str(path)), out=out, results=results, formats=("html",))
+    build_report(params, out=out, results=results, formats=("html",))
     html = (out / "report.html").read_text(encoding="utf-8")
     assert "<script>alert(1)</script>" not in html
     assert "&lt;script&gt;alert(1)&lt;/script&gt;" in html
-    assert "<img src=x" not in html and "&lt;img src=x onerror=alert(1)&gt;" in html
+    assert "<img src=x" not in html and params.name in html
     p = parse_html(html)
     assert p.scripts == 0 and p.handlers == []
 
