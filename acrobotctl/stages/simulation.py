@@ -16,8 +16,12 @@ Divergence: the listings stop a simulation when |x1| > 3 or |x2| > 3
 joint angles there); we keep that guard, |theta1| >= 3 or |theta2| >= 3, as a
 terminal event located inside the step. A guard crossing, a non-finite
 derivative (the law (17) is undefined where |L_g phi4| < 1e-9: the generated code
-returns NaN), an integrator failure or the step limit give ``status: "diverged"``
-with the time, the state and the reason; never a crash, never a success.
+returns NaN) or an integrator failure give ``status: "diverged"`` with the time,
+the state and the reason; never a crash, never a success. A run that reaches the
+step cap (``MAX_STEPS`` accepted steps) before ``t_final`` gets ``status:
+"step-cap"``: it was stopped, not seen to diverge; its reason says where it was
+(a long run that has converged to the upright point takes ever longer steps but
+still reaches the cap eventually, e.g. at t ~ 9e4 s for ``--t-final 1e6``).
 
 Metrics of the output error e = y - y_d, y = h(x) the Section 4.3 output (the
 same function for every controller, so the errors are comparable): RMS and
@@ -38,10 +42,10 @@ import re
 import numpy as np
 
 from acrobotctl.artifacts import Claim, StageResult, sha256_of
-from acrobotctl.config import Params
+from acrobotctl.config import (MAX_ANGLE0, MAX_RATE0, MAX_REFERENCE, MAX_SAMPLES, MAX_T_FINAL, MIN_DT, Params)
 from acrobotctl.errors import ConfigError, StageError
 
-STAGE_VERSION = 6
+STAGE_VERSION = 7
 
 CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 NONLINEAR = ("schedule", "nonlinear", "nonlinear-listing")
@@ -49,7 +53,8 @@ METHOD = "DOP853"
 RTOL = 1e-10
 ATOL = 1e-12
 GUARD = 3.0  # |theta1| or |theta2| at or beyond this: diverged (the listings' exit(3))
-MAX_STEPS = 50_000  # 25x the ~2000 steps of the longest memo run (80 s); beyond: the step size collapsed
+MAX_STEPS = 50_000  # 25x the ~2000 steps of the longest memo run (80 s); reaching it: status "step-cap"
+STEP_CAP_CONVERGED = 1e-6  # max |x_i| below this at the step cap: the run had converged (said in the reason)
 SETTLE_FRACTION = 0.02  # settling time: last time |x_i| exceeds 2 % of its largest excursion
 TRACKING_RATIO_MIN = 1.5  # "significantly better": linear RMS error at least 1.5 x the best nonlinear one
 FIELDS = ("x0", "amplitude", "omega", "offset", "t_final", "dt")
@@ -166,10 +171,28 @@ def normalize_options(options: dict) -> dict:
     for key, flag in (("t_final", "--t-final"), ("dt", "--dt")):
         if not out[key] > 0:
             raise ConfigError(f"{flag}: must be positive (got {out[key]:g})")
+    if out["t_final"] > MAX_T_FINAL:
+        raise ConfigError(f"--t-final: {out['t_final']:g} s is longer than the cap of {MAX_T_FINAL:g} s "
+                          "(see README, Limits)")
+    if out["dt"] < MIN_DT:
+        raise ConfigError(f"--dt: {out['dt']:g} s is below the minimum of {MIN_DT:g} s")
     if out["dt"] > out["t_final"]:
         raise ConfigError(f"--dt: {out['dt']:g} s is longer than --t-final {out['t_final']:g} s")
-    if out["t_final"] / out["dt"] > 1e6:
-        raise ConfigError(f"--dt: {out['dt']:g} s gives more than 10^6 samples over {out['t_final']:g} s")
+    n_samples = out["t_final"] / out["dt"] + 1
+    if n_samples * len(out["controllers"]) > MAX_SAMPLES:
+        raise ConfigError(
+            f"--dt, --t-final: {n_samples:.3g} samples ({out['t_final']:g} s every {out['dt']:g} s) x "
+            f"{len(out['controllers'])} controller(s) exceeds the cap of {MAX_SAMPLES} samples in one artifact "
+            f"(~{MAX_SAMPLES * 230 / 1e6:.0f} MB); use a larger --dt, a shorter --t-final or fewer --controller "
+            "(see README, Limits)")
+    for i, v in enumerate(out["x0"]):
+        limit, unit = (MAX_ANGLE0, "rad") if i < 2 else (MAX_RATE0, "rad/s")
+        if (abs(v) >= limit) if i < 2 else (abs(v) > limit):
+            raise ConfigError(f"--x0: x0[{i}] = {v:g} {unit} is outside the allowed range "
+                              f"({'below' if i < 2 else 'at most'} {limit:g} {unit} in magnitude)")
+    for key in ("amplitude", "omega", "offset"):
+        if abs(out[key]) > MAX_REFERENCE:
+            raise ConfigError(f"--{key}: {out[key]:g} must be in [-{MAX_REFERENCE:g}, {MAX_REFERENCE:g}]")
     if not (0 < out["rtol"] < 1 and 0 < out["atol"] < 1):
         raise ConfigError("simulate: rtol and atol must be in (0, 1)")
     window = options.get("window")
@@ -225,7 +248,7 @@ def simulate_closed_loop(namespace: dict, *, x0, ref, t_final: float, dt: float,
                          atol: float = ATOL, guard: float = GUARD, max_steps: int = MAX_STEPS) -> dict:
     """Integrate the generated closed loop; sample at ``dt``; stop at the guard or on failure.
 
-    Returns t, x (4, N), status ("ok" | "diverged"), t_end, x_end, reason, n_steps, n_rhs.
+    Returns t, x (4, N), status ("ok" | "diverged" | "step-cap"), t_end, x_end, reason, n_steps, n_rhs.
     """
     from scipy.integrate import DOP853
     from scipy.optimize import brentq
@@ -293,8 +316,13 @@ def simulate_closed_loop(namespace: dict, *, x0, ref, t_final: float, dt: float,
         while k < len(grid) and grid[k] <= solver.t + 1e-12:
             xs.append(sol(grid[k]))
             k += 1
-        if steps >= max_steps:
-            status, reason = "diverged", f"more than {max_steps} integrator steps (step size collapsed)"
+        if steps >= max_steps and solver.status == "running":
+            size = float(np.max(np.abs(solver.y)))
+            where = ("it had converged to the upright point" if size < STEP_CAP_CONVERGED
+                     else "it had not converged")
+            status = "step-cap"
+            reason = (f"stopped at the cap of {max_steps} integrator steps at t = {float(solver.t):.4g} s of "
+                      f"{t_final:g} s; max |x_i| there = {size:.3g} ({where})")
             t_end, x_end = float(solver.t), solver.y.tolist()
             break
     if status == "ok":
