@@ -109,7 +109,17 @@ class Store:
         try:
             data = json.loads(path.read_text(encoding="utf-8"))
         except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-            return None, f"unreadable ({type(exc).__name__}: {exc})"
+            return None, f"unreadable ({type(exc).__name__}: {str(exc)[:200]})"
+        except RecursionError:  # '[' * 200000: no artifact nests that deep
+            return None, "unreadable (nested too deeply to be an artifact)"
+        except MemoryError:
+            return None, "unreadable (too large to load)"
+        try:
+            return self._check(data)
+        except RecursionError:  # a deep structure inside a valid-looking artifact (hashing recurses)
+            return None, "not an artifact (nested too deeply)"
+
+    def _check(self, data) -> tuple[dict | None, str]:
         if not isinstance(data, dict) or not isinstance(data.get("meta"), dict):
             return None, "not an artifact (no meta block)"
         if data["meta"].get("content_sha256") != content_hash(data):
@@ -177,7 +187,17 @@ class Runner:
         mod = stage_module(name)
         self.log(f"{art_name}: computing ...")
         started = time.perf_counter()
-        result = mod.compute(self.params, options=options, inputs=inputs)
+        try:
+            result = mod.compute(self.params, options=options, inputs=inputs)
+        except (AcrobotctlError, KeyboardInterrupt):
+            raise
+        except (ArithmeticError, ValueError, TypeError, IndexError, KeyError, RecursionError, MemoryError) as exc:
+            # The last line of defence: a numeric failure inside a stage is a stage failure (exit 3)
+            # with a sentence, not a traceback. The parameter ranges (config.PHYSICAL_RANGES) are
+            # chosen so this does not happen for valid input; when it does, say what and where.
+            detail = str(exc).splitlines()[0][:200] if str(exc) else ""
+            raise StageError(f"{art_name}: the computation failed for parameter set '{self.params.name}' "
+                             f"({type(exc).__name__}{': ' + detail if detail else ''}); nothing was written") from exc
         if not isinstance(result, StageResult):
             raise StageError(f"stage {name} returned {type(result).__name__}, not a StageResult")
         seconds = time.perf_counter() - started
