@@ -35,7 +35,13 @@ def register(app: typer.Typer) -> None:
         p = load_params(params)
         log = (lambda m: None) if quiet else err
         log(f"report {p.name}: running stages (results in {results})")
-        result = build_report(p, out=out, results=results, formats=fmt, force=force, log=log)
+        from acrobotctl.stages import roa as roa_stage
+
+        notice_token = roa_stage.NOTICE.set(None if quiet else err)  # the time estimate before a long grid
+        try:
+            result = build_report(p, out=out, results=results, formats=fmt, force=force, log=log)
+        finally:
+            roa_stage.NOTICE.reset(notice_token)
         computed = sum(o.state == "computed" for o in result.outcomes)
         reused = sum(o.state == "reused" for o in result.outcomes)
         failed = result.failed

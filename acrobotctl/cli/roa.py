@@ -68,6 +68,18 @@ def _set_workers(workers_text: Optional[str]) -> None:
     set_workers(workers)
 
 
+def _notice_writer(bar: "ProgressBar | None"):
+    """A notice on its own stderr line (ending a progress bar line first)."""
+
+    def write(message: str) -> None:
+        if bar is not None and bar.shown:
+            sys.stderr.write("\n")
+        sys.stderr.write(message + "\n")
+        sys.stderr.flush()
+
+    return write
+
+
 def register(app: typer.Typer) -> None:
     @app.command("roa")
     @handle_errors
@@ -103,10 +115,12 @@ def register(app: typer.Typer) -> None:
         runner = make_runner(params, results, force, quiet)
         bar = ProgressBar() if (not quiet and sys.stderr.isatty()) else None
         token = stage.PROGRESS.set(bar)
+        notice_token = stage.NOTICE.set(None if quiet else _notice_writer(bar))
         try:
             artifact = runner.run("roa", options)
         finally:
             stage.PROGRESS.reset(token)
+            stage.NOTICE.reset(notice_token)
             if bar is not None:
                 bar.close()
         print_artifact(artifact, json_, stage.summarize)

@@ -29,7 +29,8 @@ A run lasts 10 s (attraction.m's ``{0, 10}``). It is **diverged** when it reache
 fails (non-finite derivative, i.e. a singular control law, or step-size underflow); **converged**
 when it does neither and max_i |x_i(10 s)| < 1e-3; **undecided** otherwise (still inside the guard
 but not yet within 1e-3 of the origin after 10 s: slow, or caught near another equilibrium or
-orbit). A ray trial is stable exactly when it is converged. attraction.m itself counts any run that
+orbit), and also when the run is stopped at the step cap (``MAX_STEPS`` accepted steps before 10 s:
+the step size has collapsed near a singular control law, and the run has shown neither outcome). A ray trial is stable exactly when it is converged. attraction.m itself counts any run that
 was not stopped by the guard as stable (``SameQ[result, {}]`` only tests whether the run exited);
 the added 1e-3 test (the issue's criterion) keeps runs that wander inside |theta| < 3 for 10 s from
 counting as attracted.
@@ -57,10 +58,10 @@ from typing import Callable, Sequence
 import numpy as np
 
 from acrobotctl.artifacts import Claim, StageResult
-from acrobotctl.config import Params
+from acrobotctl.config import Params, short_repr
 from acrobotctl.errors import ConfigError, StageError
 
-STAGE_VERSION = 2
+STAGE_VERSION = 3
 
 # attraction.m / the issue: fixed by the memo's procedure, not options.
 N_RAYS = 16
@@ -70,6 +71,11 @@ BISECTION_EPS = 0.01
 HORIZON = 10.0  # s
 GUARD = 3.0  # rad, on |theta1| and |theta2|
 CONVERGED_TOL = 1e-3  # max_i |x_i(HORIZON)|
+# Per-trajectory step cap. A 10 s run of the shipped sets takes at most a few thousand steps (the
+# balanced and ucb grids: see the README, Limits); the integrator's own cap (10^6) let a heavy-tip set
+# (l1 0.4, l2 1.2, m1 2, m2 6) spend 810 s on 154 runs creeping along a singular control law.
+MAX_STEPS = 20_000
+ESTIMATE_NOTICE_SECONDS = 20.0  # say how long the rest will take when it is longer than this
 
 KNOWN_CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 METHODS = ("rays", "grid", "both")
@@ -98,6 +104,14 @@ SMALL_DECREASE_REL = 0.20
 # callback(fraction_done, label) here around Runner.run. It never affects the result.
 PROGRESS: contextvars.ContextVar[Callable[[float, str], None] | None] = contextvars.ContextVar(
     "roa_progress", default=None)
+# Notices (a line of text: the time estimate before long work); the CLI sets this to stderr.
+NOTICE: contextvars.ContextVar[Callable[[str], None] | None] = contextvars.ContextVar("roa_notice", default=None)
+
+
+def _notice(message: str) -> None:
+    cb = NOTICE.get()
+    if cb is not None:
+        cb(message)
 
 
 def _report(done: float, label: str) -> None:
@@ -125,10 +139,15 @@ def normalize_options(options: dict) -> dict:
     allowed = {"controllers", "method", "grid", "window", "rtol", "atol"}
     problems = [f"unknown roa option '{k}' (allowed: {', '.join(sorted(allowed))})" for k in sorted(set(options) - allowed)]
     controllers = options.get("controllers", "all")
+    given = controllers
     if isinstance(controllers, str):
         controllers = [c.strip() for c in controllers.split(",") if c.strip()]
-    controllers = list(controllers)
-    if not controllers or controllers == ["all"]:
+    controllers = [str(c) for c in controllers] if isinstance(controllers, (list, tuple)) else []
+    if not controllers:  # '' or ',' names no controller: an error, not a silent 'all'
+        problems.append(f"--controller: {short_repr(given)} names no controller (use one or more of "
+                        f"{', '.join(KNOWN_CONTROLLERS)}, comma-separated, or all)")
+        controllers = ["all"]
+    elif "all" in controllers:
         controllers = ["all"]
     else:
         for c in controllers:
@@ -255,9 +274,12 @@ def classify(status: np.ndarray, x_final: np.ndarray, *, tol: float = CONVERGED_
     """converged (1) / undecided (0) / diverged (-1) from integrator exit codes and final states."""
     from acrobotctl.integrate import STATUS_FINISHED
 
+    from acrobotctl.integrate import STATUS_MAX_STEPS
+
     finished = status == STATUS_FINISHED
     small = np.max(np.abs(x_final), axis=1) < tol
-    return np.where(finished, np.where(small, STATUS_CONVERGED, STATUS_UNDECIDED), STATUS_DIVERGED).astype(np.int64)
+    out = np.where(finished, np.where(small, STATUS_CONVERGED, STATUS_UNDECIDED), STATUS_DIVERGED)
+    return np.where(status == STATUS_MAX_STEPS, STATUS_UNDECIDED, out).astype(np.int64)
 
 
 def polygon_area(radius: Sequence[float], angles: Sequence[float]) -> float:
@@ -282,15 +304,18 @@ class ClosedLoopRunner:
         self.rtol = rtol
         self.atol = atol
         self.n_trajectories = 0
+        self.seconds = 0.0
         self.exit_counts: dict[str, int] = {}
 
     def _kwargs(self) -> dict:
-        return {"ref": self.ref, "t_final": HORIZON, "rtol": self.rtol, "atol": self.atol, "guard": GUARD}
+        return {"ref": self.ref, "t_final": HORIZON, "rtol": self.rtol, "atol": self.atol, "guard": GUARD,
+                "max_steps": MAX_STEPS}
 
     def _account(self, res):
         from acrobotctl.integrate import STATUS_NAMES
 
         self.n_trajectories += len(res.status)
+        self.seconds += float(res.seconds)
         for code, count in zip(*np.unique(res.status, return_counts=True)):
             name = STATUS_NAMES[int(code)]
             self.exit_counts[name] = self.exit_counts.get(name, 0) + int(count)
@@ -343,7 +368,8 @@ def ray_radii(runners: dict[str, ClosedLoopRunner], *, n_rays: int = N_RAYS,
 
 
 def grid_map(runner: ClosedLoopRunner, theta1: np.ndarray, theta2: np.ndarray, *,
-             progress: Callable[[float], None] | None = None) -> np.ndarray:
+             progress: Callable[[float], None] | None = None,
+             after_chunk: Callable[[int], None] | None = None) -> np.ndarray:
     """status[i, j] for the initial state (theta1[i], theta2[j], 0, 0)."""
     T1, T2 = np.meshgrid(theta1, theta2, indexing="ij")
     x0s = np.zeros((T1.size, 4))
@@ -355,6 +381,8 @@ def grid_map(runner: ClosedLoopRunner, theta1: np.ndarray, theta2: np.ndarray, *
         status[start:stop] = runner.run(x0s[start:stop])[0]
         if progress is not None:
             progress(stop / T1.size)
+        if after_chunk is not None:
+            after_chunk(stop)
     return status.reshape(T1.shape)
 
 
@@ -419,9 +447,31 @@ def estimate_region_of_attraction(sources: dict[str, str], refs: dict[str, Seque
         statuses, areas, counts = {}, {}, {}
         cell = (window[1] - window[0]) * (window[3] - window[2]) / (grid * grid)
         done = n_ray_runs
-        for name in names:
+        estimated = [False]
+
+        def estimate(ci: int, stop: int) -> None:
+            # Once, after the first chunk of the grid (or at once when rays ran first): the rate so far
+            # times the runs left. The step cap bounds the worst case; say both when it is long.
+            if estimated[0]:
+                return
+            estimated[0] = True
+            ran = sum(r.n_trajectories for r in runners.values())
+            secs = sum(r.seconds for r in runners.values())
+            left = n_grid_runs - (ci * grid * grid + stop)
+            if ran == 0 or left <= 0:
+                return
+            eta = secs / ran * left
+            if eta >= ESTIMATE_NOTICE_SECONDS:
+                _notice(f"roa: {left} more grid runs ({grid} x {grid} x {len(names)} controllers); estimated "
+                        f"{_duration(eta)} at the rate so far ({ran / max(secs, 1e-9):.0f} runs/s); every run "
+                        f"is capped at {MAX_STEPS} integrator steps; Ctrl-C stops cleanly")
+
+        if do_rays:
+            estimate(0, 0)
+        for ci, name in enumerate(names):
             st = grid_map(runners[name], theta1, theta2,
-                          progress=lambda f, d=done: _report((d + f * grid * grid) / total, f"grid {name}"))
+                          progress=lambda f, d=done: _report((d + f * grid * grid) / total, f"grid {name}"),
+                          after_chunk=lambda stop, ci=ci: estimate(ci, stop))
             done += grid * grid
             statuses[name] = st
             n_conv = int(np.sum(st == STATUS_CONVERGED))
@@ -442,6 +492,14 @@ def estimate_region_of_attraction(sources: dict[str, str], refs: dict[str, Seque
     data["backend"] = sorted({runners[c].integrator.backend for c in names})
     _report(1.0, "done")
     return data
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
 
 
 def _claims(data: dict) -> list[Claim]:
@@ -529,7 +587,9 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
                      "and max_i |x_i(10 s)| < 1e-3",
         "diverged": "reaches |theta1| >= 3 or |theta2| >= 3, or the integrator fails (non-finite derivative: "
                     "singular control law; step-size underflow)",
-        "undecided": "neither: inside the guard for 10 s but max_i |x_i(10 s)| >= 1e-3",
+        "undecided": "neither: inside the guard for 10 s but max_i |x_i(10 s)| >= 1e-3, or stopped at the step "
+                     f"cap ({MAX_STEPS} steps) before 10 s",
+        "max_steps": MAX_STEPS,
         "ray_stable": "converged",
         "memo": "attraction.m counts a run as stable when the simulation was not stopped by the guard "
                 "(SameQ[result, {}]); the 1e-3 test is added (issue 4)",
