@@ -318,6 +318,9 @@ def validate_params(raw: Any, *, name: str, where: str = "<params>") -> Params:
             if isinstance(value, str) and _looks_numeric(value):
                 hint = " (it was read as text: remove the quotes)"
             problems.append(f"{where}: key '{key}' = {shown} must be a number in {unit}{hint}")
+        elif isinstance(value, int) and value > hi:  # also a 400-digit integer (no float conversion)
+            problems.append(f"{where}: key '{key}' = {shown} is outside the supported range "
+                            f"{_fmt_range(lo, hi)} {unit} (see README, Limits)")
         elif not _is_finite_number(value) or value <= 0:
             problems.append(f"{where}: key '{key}' = {shown} must be positive and finite ({unit}), "
                             f"in {_fmt_range(lo, hi)}")
