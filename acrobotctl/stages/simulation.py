@@ -42,7 +42,8 @@ import re
 import numpy as np
 
 from acrobotctl.artifacts import Claim, StageResult, sha256_of
-from acrobotctl.config import (MAX_ANGLE0, MAX_RATE0, MAX_REFERENCE, MAX_SAMPLES, MAX_T_FINAL, MIN_DT, Params)
+from acrobotctl.config import (MAX_ANGLE0, MAX_RATE0, MAX_REFERENCE, MAX_SAMPLES, MAX_T_FINAL, MIN_DT, Params,
+                               short_repr)
 from acrobotctl.errors import ConfigError, StageError
 
 STAGE_VERSION = 7
@@ -63,13 +64,13 @@ _LABEL = re.compile(r"^[A-Za-z0-9_.+-]+$")
 
 # --------------------------------------------------------------------------- options
 
-def _finite(key: str, value) -> float:
+def _finite(key: str, value, prefix: str = "simulate") -> float:
     try:
         v = float(value)
-    except (TypeError, ValueError):
-        raise ConfigError(f"simulate: {key} = {value!r} must be a number") from None
+    except (TypeError, ValueError, OverflowError):
+        raise ConfigError(f"{prefix}: {key} = {short_repr(value)} must be a number") from None
     if isinstance(value, bool) or not math.isfinite(v):
-        raise ConfigError(f"simulate: {key} = {value!r} must be a finite number")
+        raise ConfigError(f"{prefix}: {key} = {short_repr(value)} must be a finite number")
     return v
 
 
@@ -78,12 +79,13 @@ def parse_controllers(spec) -> list[str]:
     items = spec.split(",") if isinstance(spec, str) else list(spec)
     items = [str(s).strip() for s in items if str(s).strip()]
     if not items:
-        raise ConfigError("simulate: no controller given (use one of " + ", ".join(CONTROLLERS) + ", or all)")
+        raise ConfigError("--controller: no controller given (use one of " + ", ".join(CONTROLLERS) + ", or all)")
     if "all" in items:
         return list(CONTROLLERS)
     unknown = [s for s in items if s not in CONTROLLERS]
     if unknown:
-        raise ConfigError(f"simulate: unknown controller '{unknown[0]}' (known: {', '.join(CONTROLLERS)}, all)")
+        raise ConfigError(f"--controller: unknown controller {short_repr(unknown[0])} "
+                          f"(known: {', '.join(CONTROLLERS)}, all)")
     return [c for c in CONTROLLERS if c in items]
 
 
@@ -93,11 +95,12 @@ def parse_x0(spec) -> list[float]:
     try:
         items = list(items)
     except TypeError:
-        raise ConfigError(f"--x0: {spec!r} must be 4 comma-separated numbers theta1,theta2,theta1dot,theta2dot") from None
+        raise ConfigError(f"--x0: {short_repr(spec)} must be 4 comma-separated numbers theta1,theta2,theta1dot,"
+                          "theta2dot") from None
     if len(items) != 4:
-        raise ConfigError(f"--x0: {spec!r} must be 4 comma-separated numbers theta1,theta2,theta1dot,theta2dot "
+        raise ConfigError(f"--x0: {short_repr(spec)} must be 4 comma-separated numbers theta1,theta2,theta1dot,theta2dot "
                           f"(got {len(items)})")
-    return [_finite(f"x0[{i}]", v) for i, v in enumerate(items)]
+    return [_finite(f"x0[{i}]", v, "--x0") for i, v in enumerate(items)]
 
 
 def scenario_options(params: Params, scenario: str | None = None, *, controllers="all", poles=None,
@@ -116,7 +119,7 @@ def scenario_options(params: Params, scenario: str | None = None, *, controllers
     if scenario is not None:
         if scenario not in params.scenarios:
             known = ", ".join(params.scenarios) or "none"
-            raise ConfigError(f"--scenario: unknown scenario '{scenario}' for parameter set '{params.name}' "
+            raise ConfigError(f"--scenario: unknown scenario {short_repr(scenario)} for parameter set '{params.name}' "
                               f"(known: {known})")
         base = params.scenarios[scenario].canonical()
         fields = {k: base[k] for k in FIELDS}

@@ -1,0 +1,6 @@
+# expect: 'm2' | '8 kg' | must be a number
+l1: 0.5
+l2: 1.0
+m1: 8.0
+m2: 8 kg
+g: 10.0

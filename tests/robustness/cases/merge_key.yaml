@@ -1,0 +1,6 @@
+# expect: merge keys | not allowed | line 2
+<<: {l1: 0.5}
+l2: 1.0
+m1: 8.0
+m2: 8.0
+g: 10.0

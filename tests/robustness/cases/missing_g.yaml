@@ -1,0 +1,5 @@
+# expect: missing key 'g'
+l1: 0.5
+l2: 1.0
+m1: 8.0
+m2: 8.0

@@ -1,0 +1,3 @@
+# expect: cannot read the file
+l1: 0.5
+description: ÿþ

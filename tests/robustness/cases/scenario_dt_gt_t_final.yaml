@@ -1,0 +1,10 @@
+# expect: 'scenarios.s.dt' | 20 | longer than t_final
+l1: 0.5
+l2: 1.0
+m1: 8.0
+m2: 8.0
+g: 10.0
+scenarios:
+  s:
+    dt: 20
+    t_final: 10

@@ -1,0 +1,9 @@
+# expect: scenario name '../x'
+l1: 0.5
+l2: 1.0
+m1: 8.0
+m2: 8.0
+g: 10.0
+scenarios:
+  ../x:
+    dt: 0.1

@@ -1,0 +1,9 @@
+# expect: scenario name | 200 characters
+l1: 0.5
+l2: 1.0
+m1: 8.0
+m2: 8.0
+g: 10.0
+scenarios:
+  ssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssssss:
+    dt: 0.1

@@ -1,0 +1,9 @@
+# expect: 'scenarios.s.omega' | 1000000000.0
+l1: 0.5
+l2: 1.0
+m1: 8.0
+m2: 8.0
+g: 10.0
+scenarios:
+  s:
+    omega: 1e9

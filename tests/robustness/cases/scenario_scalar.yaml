@@ -1,0 +1,8 @@
+# expect: 'scenarios.s' | 3 | mapping
+l1: 0.5
+l2: 1.0
+m1: 8.0
+m2: 8.0
+g: 10.0
+scenarios:
+  s: 3

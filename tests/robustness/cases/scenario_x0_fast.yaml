@@ -1,0 +1,9 @@
+# expect: 'scenarios.s.x0' | 1000 | rad/s
+l1: 0.5
+l2: 1.0
+m1: 8.0
+m2: 8.0
+g: 10.0
+scenarios:
+  s:
+    x0: [0, 0, 1000, 0]

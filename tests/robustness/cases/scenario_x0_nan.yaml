@@ -1,0 +1,9 @@
+# expect: 'scenarios.s.x0' | nan | 4 finite
+l1: 0.5
+l2: 1.0
+m1: 8.0
+m2: 8.0
+g: 10.0
+scenarios:
+  s:
+    x0: [0, .nan, 0, 0]
