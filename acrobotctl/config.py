@@ -30,13 +30,14 @@ PHYSICAL_KEYS = ("l1", "l2", "m1", "m2", "g")
 PHYSICAL_UNITS = {"l1": "m", "l2": "m", "m1": "kg", "m2": "kg", "g": "m/s^2"}
 TOP_LEVEL_KEYS = set(PHYSICAL_KEYS) | {"description", "scenarios"}
 
-# The physically meaningful range of each parameter (README, "Limits"). Outside it the model
-# still has a formula but the stages do not produce trustworthy numbers: the symbolic stages,
-# the integrators and the claims use absolute tolerances (1e-9 for a singular L_g phi4, 1e-3 rad
-# for "converged", 1e-10 atol) tuned for a desk-sized acrobot, and at 1e+308 kg or 1e-300 m the
-# floating-point arithmetic itself overflows or underflows (issue reproductions: OverflowError at
-# m1 = 1e308, l1 = 1e200; a zero determinant at g = 1e-300). Every stage was run at the corners
-# of these ranges (tests/robustness, docs in README).
+# The physically meaningful range of each parameter (README, "Limits"): 1 mm to 1 km, 1 g to 10 t,
+# a small asteroid to 100 g. Far outside, the floating-point arithmetic itself fails (reproduced:
+# OverflowError at m1 = 1e308 and l1 = 1e200; m1 = m2 = 1e-300 and g = 1e-300 underflow to a
+# degenerate model in equilibrium). Every stage runs without a crash at the corners of these
+# ranges (tests/robustness/test_range_corners.py, marked slow). Inside, the stages' absolute
+# tolerances (1e-9 for a singular L_g phi4, 1e-3 rad for "converged", atol 1e-10) are those of a
+# desk-sized acrobot, so at the far corners results are computed but the controllers may be
+# reported singular or the runs diverged (README, Limits).
 PHYSICAL_RANGES: dict[str, tuple[float, float]] = {
     "l1": (1e-3, 1e3),  # 1 mm to 1 km
     "l2": (1e-3, 1e3),
