@@ -305,6 +305,7 @@ class ClosedLoopRunner:
         self.atol = atol
         self.n_trajectories = 0
         self.seconds = 0.0
+        self.steps = 0
         self.exit_counts: dict[str, int] = {}
 
     def _kwargs(self) -> dict:
@@ -316,6 +317,7 @@ class ClosedLoopRunner:
 
         self.n_trajectories += len(res.status)
         self.seconds += float(res.seconds)
+        self.steps += int(np.sum(res.n_accepted) + np.sum(res.n_rejected))
         for code, count in zip(*np.unique(res.status, return_counts=True)):
             name = STATUS_NAMES[int(code)]
             self.exit_counts[name] = self.exit_counts.get(name, 0) + int(count)
@@ -447,27 +449,30 @@ def estimate_region_of_attraction(sources: dict[str, str], refs: dict[str, Seque
         statuses, areas, counts = {}, {}, {}
         cell = (window[1] - window[0]) * (window[3] - window[2]) / (grid * grid)
         done = n_ray_runs
-        estimated = [False]
+        first = runners[names[0]]
+        before = (first.n_trajectories, first.seconds, first.steps)
+        said = [False]
 
         def estimate(ci: int, stop: int) -> None:
-            # Once, after the first chunk of the grid (or at once when rays ran first): the rate so far
-            # times the runs left. The step cap bounds the worst case; say both when it is long.
-            if estimated[0]:
+            # Once, after the first chunk of the first controller's grid: its rate times the runs left,
+            # and the bound the step cap puts on the worst case. Said only when it is long.
+            if ci != 0 or said[0]:
                 return
-            estimated[0] = True
-            ran = sum(r.n_trajectories for r in runners.values())
-            secs = sum(r.seconds for r in runners.values())
-            left = n_grid_runs - (ci * grid * grid + stop)
-            if ran == 0 or left <= 0:
+            said[0] = True
+            runs = first.n_trajectories - before[0]
+            secs = first.seconds - before[1]
+            steps = first.steps - before[2]
+            left = n_grid_runs - stop
+            if runs == 0 or left <= 0 or secs <= 0:
                 return
-            eta = secs / ran * left
+            eta = secs / runs * left
+            worst = left * MAX_STEPS * secs / max(steps, 1)
             if eta >= ESTIMATE_NOTICE_SECONDS:
-                _notice(f"roa: {left} more grid runs ({grid} x {grid} x {len(names)} controllers); estimated "
-                        f"{_duration(eta)} at the rate so far ({ran / max(secs, 1e-9):.0f} runs/s); every run "
-                        f"is capped at {MAX_STEPS} integrator steps; Ctrl-C stops cleanly")
+                _notice(f"roa: {left} more grid runs ({grid} x {grid} x {len(names)} controllers): about "
+                        f"{_duration(eta)} at the first {runs} runs' rate ({runs / secs:.0f} runs/s; the nonlinear "
+                        f"controllers are often slower), at most {_duration(worst)} if every run reached the "
+                        f"{MAX_STEPS}-step cap; Ctrl-C stops cleanly")
 
-        if do_rays:
-            estimate(0, 0)
         for ci, name in enumerate(names):
             st = grid_map(runners[name], theta1, theta2,
                           progress=lambda f, d=done: _report((d + f * grid * grid) / total, f"grid {name}"),

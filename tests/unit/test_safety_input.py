@@ -400,4 +400,4 @@ def test_roa_says_how_long_a_long_grid_will_take(monkeypatch):
     finally:
         roa.NOTICE.reset(token)
     assert len(notices) == 1, notices
-    assert "65 more grid runs" in notices[0] and "estimated" in notices[0] and "capped at" in notices[0], notices
+    assert "65 more grid runs" in notices[0] and "about" in notices[0] and "20000-step cap" in notices[0], notices
