@@ -20,8 +20,8 @@ import numpy as np
 import pytest
 
 from acrobotctl import config
-from acrobotctl.config import load_params, short_repr, validate_params
-from acrobotctl.errors import ConfigError, StageError
+from acrobotctl.config import load_params, validate_params
+from acrobotctl.errors import ConfigError
 
 GOOD = "l1: 0.5\nl2: 1.0\nm1: 8.0\nm2: 8.0\ng: 10.0\n"
 
@@ -87,7 +87,7 @@ def test_full_alias_bomb_in_a_memory_limited_process(tmp_path):
     1.0e308,
 ])
 def test_short_repr_is_bounded(value):
-    assert len(short_repr(value)) <= config.REPR_LIMIT + 30
+    assert len(config.short_repr(value)) <= 60 + 30
 
 
 def test_messages_quote_values_shortened(tmp_path):
@@ -338,7 +338,7 @@ def _sim_opts(**kw):
     ({"t_final": 1e5, "dt": 0.1}, "exceeds the cap"),  # 10^6 samples x 4 controllers: ~0.9 GB
     ({"t_final": 1e5, "dt": 1.0, "controllers": "linear,schedule"}, "exceeds the cap"),
     ({"t_final": 2e6, "dt": 100.0}, "--t-final"),
-    ({"t_final": 1.0, "dt": 1e-8}, "--dt"),
+    ({"t_final": 1.0, "dt": 1e-8}, "minimum"),
     ({"x0": [0.0, 3.0, 0.0, 0.0]}, "--x0"),
     ({"omega": 1e6}, "--omega"),
 ])
