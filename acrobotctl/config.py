@@ -392,8 +392,8 @@ def scenario_problems(fields: dict, key: str) -> list[str]:
     if "t_final" in ok and "dt" in ok:
         if ok["dt"] > ok["t_final"]:
             problems.append(f"{key}.dt' = {ok['dt']:g} s is longer than t_final = {ok['t_final']:g} s")
-        elif ok["t_final"] / ok["dt"] > MAX_SAMPLES // N_CONTROLLERS:
-            problems.append(f"{key}.dt' = {ok['dt']:g} s gives {ok['t_final'] / ok['dt']:.3g} samples over t_final = "
+        elif ok["t_final"] / ok["dt"] + 1 > MAX_SAMPLES // N_CONTROLLERS:
+            problems.append(f"{key}.dt' = {ok['dt']:g} s gives {ok['t_final'] / ok['dt'] + 1:.6g} samples over t_final = "
                             f"{ok['t_final']:g} s; at most {MAX_SAMPLES // N_CONTROLLERS} per controller "
                             f"({MAX_SAMPLES} in one artifact; see README, Limits)")
     return problems

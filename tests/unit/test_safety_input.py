@@ -401,3 +401,15 @@ def test_roa_says_how_long_a_long_grid_will_take(monkeypatch):
         roa.NOTICE.reset(token)
     assert len(notices) == 1, notices
     assert "65 more grid runs" in notices[0] and "about" in notices[0] and "20000-step cap" in notices[0], notices
+
+
+def test_a_scenario_the_file_accepts_simulate_accepts(tmp_path):
+    """The file's per-scenario sample limit and simulate's artifact cap agree at the boundary."""
+    from acrobotctl.stages.simulation import scenario_options
+
+    n = config.MAX_SAMPLES // config.N_CONTROLLERS  # samples per controller, t = 0 included
+    ok = _write(tmp_path, GOOD + f"scenarios:\n  s:\n    t_final: {float(n - 1)}\n    dt: 1.0\n", "ok.yaml")
+    assert len(scenario_options(load_params(str(ok)), "s")["controllers"]) == config.N_CONTROLLERS
+    over = _write(tmp_path, GOOD + f"scenarios:\n  s:\n    t_final: {float(n)}\n    dt: 1.0\n", "over.yaml")
+    with pytest.raises(ConfigError, match="per controller"):
+        load_params(str(over))
