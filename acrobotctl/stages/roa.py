@@ -71,11 +71,13 @@ BISECTION_EPS = 0.01
 HORIZON = 10.0  # s
 GUARD = 3.0  # rad, on |theta1| and |theta2|
 CONVERGED_TOL = 1e-3  # max_i |x_i(HORIZON)|
-# Per-trajectory step cap. A 10 s run of the shipped sets takes at most a few thousand steps (the
-# balanced and ucb grids: see the README, Limits); the integrator's own cap (10^6) let a heavy-tip set
-# (l1 0.4, l2 1.2, m1 2, m2 6) spend 810 s on 154 runs creeping along a singular control law.
-MAX_STEPS = 20_000
-ESTIMATE_NOTICE_SECONDS = 20.0  # say how long the rest will take when it is longer than this
+# Per-trajectory step cap (accepted steps in one 10 s run). The shipped sets' 101 x 101 grids need at
+# most 736 (balanced) and 981 (ucb) steps, accepted and rejected, for any run and any controller; the
+# integrator's own cap (10^6) let a heavy-tip set (l1 0.4, l2 1.2, m1 2, m2 6) spend 810 s on 154 runs
+# creeping along with a step size of ~1e-5 s. A run stopped at the cap is undecided.
+MAX_STEPS = 5_000
+PILOT_RUNS = 256  # grid points (spread over the grid) run first for each controller, to time the rest
+ESTIMATE_NOTICE_SECONDS = 20.0  # say how long a controller's grid will take when it is longer than this
 
 KNOWN_CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 METHODS = ("rays", "grid", "both")
@@ -371,20 +373,34 @@ def ray_radii(runners: dict[str, ClosedLoopRunner], *, n_rays: int = N_RAYS,
 
 def grid_map(runner: ClosedLoopRunner, theta1: np.ndarray, theta2: np.ndarray, *,
              progress: Callable[[float], None] | None = None,
-             after_chunk: Callable[[int], None] | None = None) -> np.ndarray:
-    """status[i, j] for the initial state (theta1[i], theta2[j], 0, 0)."""
+             after_pilot: Callable[[int, float, int], None] | None = None) -> np.ndarray:
+    """status[i, j] for the initial state (theta1[i], theta2[j], 0, 0).
+
+    A pilot of ``PILOT_RUNS`` points spread over the grid runs first; ``after_pilot(runs, seconds,
+    capped)`` gets its timing (the stage's estimate of the rest). Every trajectory is computed alone,
+    so the order never changes a result.
+    """
     T1, T2 = np.meshgrid(theta1, theta2, indexing="ij")
     x0s = np.zeros((T1.size, 4))
     x0s[:, 0] = T1.ravel()
     x0s[:, 1] = T2.ravel()
     status = np.empty(T1.size, dtype=np.int64)
-    for start in range(0, T1.size, GRID_CHUNK):
-        stop = min(start + GRID_CHUNK, T1.size)
-        status[start:stop] = runner.run(x0s[start:stop])[0]
+    order = np.arange(T1.size)
+    if T1.size > 4 * PILOT_RUNS:
+        pilot = order[:: T1.size // PILOT_RUNS][:PILOT_RUNS]
+        capped_before, seconds_before = runner.exit_counts.get("max-steps", 0), runner.seconds
+        status[pilot] = runner.run(x0s[pilot])[0]
+        if after_pilot is not None:
+            after_pilot(pilot.size, runner.seconds - seconds_before,
+                        runner.exit_counts.get("max-steps", 0) - capped_before)
+        order = np.setdiff1d(order, pilot)
+    done = T1.size - order.size
+    for start in range(0, order.size, GRID_CHUNK):
+        rows = order[start:start + GRID_CHUNK]
+        status[rows] = runner.run(x0s[rows])[0]
+        done += rows.size
         if progress is not None:
-            progress(stop / T1.size)
-        if after_chunk is not None:
-            after_chunk(stop)
+            progress(done / T1.size)
     return status.reshape(T1.shape)
 
 
@@ -449,34 +465,21 @@ def estimate_region_of_attraction(sources: dict[str, str], refs: dict[str, Seque
         statuses, areas, counts = {}, {}, {}
         cell = (window[1] - window[0]) * (window[3] - window[2]) / (grid * grid)
         done = n_ray_runs
-        first = runners[names[0]]
-        before = (first.n_trajectories, first.seconds, first.steps)
-        said = [False]
-
-        def estimate(ci: int, stop: int) -> None:
-            # Once, after the first chunk of the first controller's grid: its rate times the runs left,
-            # and the bound the step cap puts on the worst case. Said only when it is long.
-            if ci != 0 or said[0]:
+        def estimate(name: str, runs: int, seconds: float, capped: int) -> None:
+            # After each controller's pilot: its rate times the runs left, said when it is long.
+            left = grid * grid - runs
+            if runs == 0 or seconds <= 0 or left <= 0:
                 return
-            said[0] = True
-            runs = first.n_trajectories - before[0]
-            secs = first.seconds - before[1]
-            steps = first.steps - before[2]
-            left = n_grid_runs - stop
-            if runs == 0 or left <= 0 or secs <= 0:
-                return
-            eta = secs / runs * left
-            worst = left * MAX_STEPS * secs / max(steps, 1)
+            eta = seconds / runs * left
             if eta >= ESTIMATE_NOTICE_SECONDS:
-                _notice(f"roa: {left} more grid runs ({grid} x {grid} x {len(names)} controllers): about "
-                        f"{_duration(eta)} at the first {runs} runs' rate ({runs / secs:.0f} runs/s; the nonlinear "
-                        f"controllers are often slower), at most {_duration(worst)} if every run reached the "
-                        f"{MAX_STEPS}-step cap; Ctrl-C stops cleanly")
+                share = f"; {100 * capped / runs:.0f} % of them stopped at the {MAX_STEPS}-step cap" if capped else ""
+                _notice(f"roa: grid for {name}: {left} more runs, about {_duration(eta)} at the rate of a pilot of "
+                        f"{runs} runs ({runs / seconds:.1f} runs/s{share}); Ctrl-C stops cleanly")
 
-        for ci, name in enumerate(names):
+        for name in names:
             st = grid_map(runners[name], theta1, theta2,
                           progress=lambda f, d=done: _report((d + f * grid * grid) / total, f"grid {name}"),
-                          after_chunk=lambda stop, ci=ci: estimate(ci, stop))
+                          after_pilot=lambda runs, secs, capped, name=name: estimate(name, runs, secs, capped))
             done += grid * grid
             statuses[name] = st
             n_conv = int(np.sum(st == STATUS_CONVERGED))

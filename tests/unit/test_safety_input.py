@@ -376,7 +376,7 @@ def test_roa_runs_use_the_per_trajectory_cap(monkeypatch):
 
     from acrobotctl.stages import roa
 
-    assert roa.MAX_STEPS <= 20_000
+    assert roa.MAX_STEPS <= 5_000
     runner = roa.ClosedLoopRunner(sup.TOY_SOURCE, [0.0] * 7, rtol=1e-8, atol=1e-10)
     assert runner._kwargs()["max_steps"] == roa.MAX_STEPS
     monkeypatch.setattr(roa, "MAX_STEPS", 5)  # every toy run is then stopped early: undecided
@@ -392,15 +392,20 @@ def test_roa_says_how_long_a_long_grid_will_take(monkeypatch):
     from acrobotctl.stages import roa
 
     notices: list[str] = []
-    monkeypatch.setattr(roa, "GRID_CHUNK", 16)
+    monkeypatch.setattr(roa, "PILOT_RUNS", 8)
     monkeypatch.setattr(roa, "ESTIMATE_NOTICE_SECONDS", 0.0)
     token = roa.NOTICE.set(notices.append)
     try:
-        roa.estimate_region_of_attraction({"toy": sup.TOY_SOURCE}, {"toy": [0.0] * 7}, method="grid", grid=9)
+        data = roa.estimate_region_of_attraction({"toy": sup.TOY_SOURCE}, {"toy": [0.0] * 7}, method="grid", grid=9)
     finally:
         roa.NOTICE.reset(token)
     assert len(notices) == 1, notices
-    assert "65 more grid runs" in notices[0] and "about" in notices[0] and "20000-step cap" in notices[0], notices
+    assert "grid for toy: 73 more runs" in notices[0] and "pilot of 8 runs" in notices[0], notices
+    # The pilot runs first, but every point is computed once and the map is the same as without it.
+    monkeypatch.setattr(roa, "PILOT_RUNS", 10 ** 6)
+    again = roa.estimate_region_of_attraction({"toy": sup.TOY_SOURCE}, {"toy": [0.0] * 7}, method="grid", grid=9)
+    assert np.array_equal(np.asarray(data["grid"]["status"]["toy"]), np.asarray(again["grid"]["status"]["toy"]))
+    assert data["runs"]["toy"]["trajectories"] == again["runs"]["toy"]["trajectories"] == 81
 
 
 def test_a_scenario_the_file_accepts_simulate_accepts(tmp_path):
