@@ -25,8 +25,8 @@ CORNERS = {
     "huge-slow": (L_HI, L_HI, M_HI, M_HI, G_LO),
     "short-tip": (1.0, LR_LO, 1.0, 1.0, 10.0),
     "long-tip": (0.1, 0.1 * LR_HI, 1.0, 1.0, 10.0),
-    "light-tip": (0.5, 1.0, 1.0 / MR_LO, 1.0, 10.0),
-    "heavy-tip": (0.5, 1.0, 1.0, MR_HI, 10.0),
+    "tip-100x-lighter": (0.5, 1.0, 1.0 / MR_LO, 1.0, 10.0),
+    "tip-100x-heavier": (0.5, 1.0, 1.0, MR_HI, 10.0),
 }
 
 COMMANDS = [["equilibrium"], ["controllability"], ["exact-check"], ["output"], ["synthesize"],
