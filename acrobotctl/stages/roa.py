@@ -29,7 +29,8 @@ A run lasts 10 s (attraction.m's ``{0, 10}``). It is **diverged** when it reache
 fails (non-finite derivative, i.e. a singular control law, or step-size underflow); **converged**
 when it does neither and max_i |x_i(10 s)| < 1e-3; **undecided** otherwise (still inside the guard
 but not yet within 1e-3 of the origin after 10 s: slow, or caught near another equilibrium or
-orbit). A ray trial is stable exactly when it is converged. attraction.m itself counts any run that
+orbit), and also when the run is stopped at the step cap (``MAX_STEPS`` accepted steps before 10 s:
+the step size has collapsed near a singular control law, and the run has shown neither outcome). A ray trial is stable exactly when it is converged. attraction.m itself counts any run that
 was not stopped by the guard as stable (``SameQ[result, {}]`` only tests whether the run exited);
 the added 1e-3 test (the issue's criterion) keeps runs that wander inside |theta| < 3 for 10 s from
 counting as attracted.
@@ -57,10 +58,10 @@ from typing import Callable, Sequence
 import numpy as np
 
 from acrobotctl.artifacts import Claim, StageResult, to_jsonable
-from acrobotctl.config import Params
+from acrobotctl.config import Params, short_repr
 from acrobotctl.errors import ConfigError, StageError
 
-STAGE_VERSION = 3
+STAGE_VERSION = 4
 
 # attraction.m / the issue: fixed by the memo's procedure, not options.
 N_RAYS = 16
@@ -70,6 +71,13 @@ BISECTION_EPS = 0.01
 HORIZON = 10.0  # s
 GUARD = 3.0  # rad, on |theta1| and |theta2|
 CONVERGED_TOL = 1e-3  # max_i |x_i(HORIZON)|
+# Per-trajectory step cap (accepted steps in one 10 s run). The shipped sets' 101 x 101 grids need at
+# most 736 (balanced) and 981 (ucb) steps, accepted and rejected, for any run and any controller; the
+# integrator's own cap (10^6) let a heavy-tip set (l1 0.4, l2 1.2, m1 2, m2 6) spend 810 s on 154 runs
+# creeping along with a step size of ~1e-5 s. A run stopped at the cap is undecided.
+MAX_STEPS = 5_000
+PILOT_RUNS = 256  # grid points (spread over the grid) run first for each controller, to time the rest
+ESTIMATE_NOTICE_SECONDS = 20.0  # say how long a controller's grid will take when it is longer than this
 
 KNOWN_CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 METHODS = ("rays", "grid", "both")
@@ -103,6 +111,14 @@ UNIFORM_MAX_RATIO = 2.0
 # callback(fraction_done, label) here around Runner.run. It never affects the result.
 PROGRESS: contextvars.ContextVar[Callable[[float, str], None] | None] = contextvars.ContextVar(
     "roa_progress", default=None)
+# Notices (a line of text: the time estimate before long work); the CLI sets this to stderr.
+NOTICE: contextvars.ContextVar[Callable[[str], None] | None] = contextvars.ContextVar("roa_notice", default=None)
+
+
+def _notice(message: str) -> None:
+    cb = NOTICE.get()
+    if cb is not None:
+        cb(message)
 
 
 def _report(done: float, label: str) -> None:
@@ -130,10 +146,15 @@ def normalize_options(options: dict) -> dict:
     allowed = {"controllers", "method", "grid", "window", "rtol", "atol"}
     problems = [f"unknown roa option '{k}' (allowed: {', '.join(sorted(allowed))})" for k in sorted(set(options) - allowed)]
     controllers = options.get("controllers", "all")
+    given = controllers
     if isinstance(controllers, str):
         controllers = [c.strip() for c in controllers.split(",") if c.strip()]
-    controllers = list(controllers)
-    if not controllers or controllers == ["all"]:
+    controllers = [str(c) for c in controllers] if isinstance(controllers, (list, tuple)) else []
+    if not controllers:  # '' or ',' names no controller: an error, not a silent 'all'
+        problems.append(f"--controller: {short_repr(given)} names no controller (use one or more of "
+                        f"{', '.join(KNOWN_CONTROLLERS)}, comma-separated, or all)")
+        controllers = ["all"]
+    elif "all" in controllers:
         controllers = ["all"]
     else:
         for c in controllers:
@@ -260,9 +281,12 @@ def classify(status: np.ndarray, x_final: np.ndarray, *, tol: float = CONVERGED_
     """converged (1) / undecided (0) / diverged (-1) from integrator exit codes and final states."""
     from acrobotctl.integrate import STATUS_FINISHED
 
+    from acrobotctl.integrate import STATUS_MAX_STEPS
+
     finished = status == STATUS_FINISHED
     small = np.max(np.abs(x_final), axis=1) < tol
-    return np.where(finished, np.where(small, STATUS_CONVERGED, STATUS_UNDECIDED), STATUS_DIVERGED).astype(np.int64)
+    out = np.where(finished, np.where(small, STATUS_CONVERGED, STATUS_UNDECIDED), STATUS_DIVERGED)
+    return np.where(status == STATUS_MAX_STEPS, STATUS_UNDECIDED, out).astype(np.int64)
 
 
 def polygon_area(radius: Sequence[float], angles: Sequence[float]) -> float:
@@ -287,15 +311,20 @@ class ClosedLoopRunner:
         self.rtol = rtol
         self.atol = atol
         self.n_trajectories = 0
+        self.seconds = 0.0
+        self.steps = 0
         self.exit_counts: dict[str, int] = {}
 
     def _kwargs(self) -> dict:
-        return {"ref": self.ref, "t_final": HORIZON, "rtol": self.rtol, "atol": self.atol, "guard": GUARD}
+        return {"ref": self.ref, "t_final": HORIZON, "rtol": self.rtol, "atol": self.atol, "guard": GUARD,
+                "max_steps": MAX_STEPS}
 
     def _account(self, res):
         from acrobotctl.integrate import STATUS_NAMES
 
         self.n_trajectories += len(res.status)
+        self.seconds += float(res.seconds)
+        self.steps += int(np.sum(res.n_accepted) + np.sum(res.n_rejected))
         for code, count in zip(*np.unique(res.status, return_counts=True)):
             name = STATUS_NAMES[int(code)]
             self.exit_counts[name] = self.exit_counts.get(name, 0) + int(count)
@@ -348,18 +377,35 @@ def ray_radii(runners: dict[str, ClosedLoopRunner], *, n_rays: int = N_RAYS,
 
 
 def grid_map(runner: ClosedLoopRunner, theta1: np.ndarray, theta2: np.ndarray, *,
-             progress: Callable[[float], None] | None = None) -> np.ndarray:
-    """status[i, j] for the initial state (theta1[i], theta2[j], 0, 0)."""
+             progress: Callable[[float], None] | None = None,
+             after_pilot: Callable[[int, float, int], None] | None = None) -> np.ndarray:
+    """status[i, j] for the initial state (theta1[i], theta2[j], 0, 0).
+
+    A pilot of ``PILOT_RUNS`` points spread over the grid runs first; ``after_pilot(runs, seconds,
+    capped)`` gets its timing (the stage's estimate of the rest). Every trajectory is computed alone,
+    so the order never changes a result.
+    """
     T1, T2 = np.meshgrid(theta1, theta2, indexing="ij")
     x0s = np.zeros((T1.size, 4))
     x0s[:, 0] = T1.ravel()
     x0s[:, 1] = T2.ravel()
     status = np.empty(T1.size, dtype=np.int64)
-    for start in range(0, T1.size, GRID_CHUNK):
-        stop = min(start + GRID_CHUNK, T1.size)
-        status[start:stop] = runner.run(x0s[start:stop])[0]
+    order = np.arange(T1.size)
+    if T1.size > 4 * PILOT_RUNS:
+        pilot = order[:: T1.size // PILOT_RUNS][:PILOT_RUNS]
+        capped_before, seconds_before = runner.exit_counts.get("max-steps", 0), runner.seconds
+        status[pilot] = runner.run(x0s[pilot])[0]
+        if after_pilot is not None:
+            after_pilot(pilot.size, runner.seconds - seconds_before,
+                        runner.exit_counts.get("max-steps", 0) - capped_before)
+        order = np.setdiff1d(order, pilot)
+    done = T1.size - order.size
+    for start in range(0, order.size, GRID_CHUNK):
+        rows = order[start:start + GRID_CHUNK]
+        status[rows] = runner.run(x0s[rows])[0]
+        done += rows.size
         if progress is not None:
-            progress(stop / T1.size)
+            progress(done / T1.size)
     return status.reshape(T1.shape)
 
 
@@ -424,9 +470,21 @@ def estimate_region_of_attraction(sources: dict[str, str], refs: dict[str, Seque
         statuses, areas, counts = {}, {}, {}
         cell = (window[1] - window[0]) * (window[3] - window[2]) / (grid * grid)
         done = n_ray_runs
+        def estimate(name: str, runs: int, seconds: float, capped: int) -> None:
+            # After each controller's pilot: its rate times the runs left, said when it is long.
+            left = grid * grid - runs
+            if runs == 0 or seconds <= 0 or left <= 0:
+                return
+            eta = seconds / runs * left
+            if eta >= ESTIMATE_NOTICE_SECONDS:
+                share = f"; {100 * capped / runs:.0f} % of them stopped at the {MAX_STEPS}-step cap" if capped else ""
+                _notice(f"roa: grid for {name}: {left} more runs, about {_duration(eta)} at the rate of a pilot of "
+                        f"{runs} runs ({runs / seconds:.1f} runs/s{share}); Ctrl-C stops cleanly")
+
         for name in names:
             st = grid_map(runners[name], theta1, theta2,
-                          progress=lambda f, d=done: _report((d + f * grid * grid) / total, f"grid {name}"))
+                          progress=lambda f, d=done: _report((d + f * grid * grid) / total, f"grid {name}"),
+                          after_pilot=lambda runs, secs, capped, name=name: estimate(name, runs, secs, capped))
             done += grid * grid
             statuses[name] = st
             n_conv = int(np.sum(st == STATUS_CONVERGED))
@@ -448,6 +506,14 @@ def estimate_region_of_attraction(sources: dict[str, str], refs: dict[str, Seque
     data["backend"] = sorted({runners[c].integrator.backend for c in names})
     _report(1.0, "done")
     return data
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
 
 
 def width_along_manifold(theta1, theta2, status: dict, x1_range=UNIFORM_X1) -> dict:
@@ -574,7 +640,9 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
                      "and max_i |x_i(10 s)| < 1e-3",
         "diverged": "reaches |theta1| >= 3 or |theta2| >= 3, or the integrator fails (non-finite derivative: "
                     "singular control law; step-size underflow)",
-        "undecided": "neither: inside the guard for 10 s but max_i |x_i(10 s)| >= 1e-3",
+        "undecided": "neither: inside the guard for 10 s but max_i |x_i(10 s)| >= 1e-3, or stopped at the step "
+                     f"cap ({MAX_STEPS} steps) before 10 s",
+        "max_steps": MAX_STEPS,
         "ray_stable": "converged",
         "memo": "attraction.m counts a run as stable when the simulation was not stopped by the guard "
                 "(SameQ[result, {}]); the 1e-3 test is added (issue 4)",
