@@ -19,8 +19,9 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from dataclasses import asdict, dataclass, field
-from typing import Any
+from dataclasses import MISSING, asdict, dataclass, field
+from dataclasses import fields as dataclass_fields
+from typing import Any, ClassVar
 
 
 CLAIM_KINDS = ("memo", "check")
@@ -145,3 +146,84 @@ def stored_form(data: Any) -> Any:
     later, so ``compute`` judges this form.
     """
     return json.loads(canonical_json(data))
+
+
+# --------------------------------------------------------------------------------- typed artifacts
+
+class _Absent:
+    """The value of an artifact field its stage did not write (omitted from ``to_dict``)."""
+
+    __slots__ = ()
+
+    def __repr__(self) -> str:
+        return "ABSENT"
+
+    def __bool__(self) -> bool:
+        return False
+
+
+ABSENT: Any = _Absent()
+
+
+class ArtifactShapeError(ValueError):
+    """A stored artifact's keys are not its stage's fields (written by another version, or edited)."""
+
+
+@dataclass(frozen=True)
+class Artifact:
+    """Base of every stage's typed artifact: ``meta``, ``claims`` and the stage's own keys as fields.
+
+    ``to_dict()`` is exactly the JSON the store writes and ``--json`` prints (keys sorted as stored);
+    ``from_dict(to_dict(a)) == a``. Fields a stage did not write hold :data:`ABSENT`.
+    """
+
+    meta: dict
+    claims: tuple
+
+    STAGE: ClassVar[str] = ""
+
+    @classmethod
+    def field_names(cls) -> list[str]:
+        return [f.name for f in dataclass_fields(cls)][2:]
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "Artifact":
+        names = cls.field_names()
+        unknown = sorted(set(data) - set(names) - {"meta", "claims"})
+        if unknown or not isinstance(data.get("meta"), dict) or not isinstance(data.get("claims"), list):
+            raise ArtifactShapeError(f"not a {cls.STAGE} artifact (unexpected keys: {', '.join(unknown[:5]) or 'none'})")
+        required = [f.name for f in dataclass_fields(cls)[2:] if f.default is MISSING and f.default_factory is MISSING]
+        missing = [k for k in required if k not in data]
+        if missing:
+            raise ArtifactShapeError(f"not a {cls.STAGE} artifact (missing keys: {', '.join(missing[:5])})")
+        try:
+            claims = tuple(Claim(**c) for c in data["claims"])
+        except (TypeError, ValueError) as exc:
+            raise ArtifactShapeError(f"not a {cls.STAGE} artifact (a claim: {exc})") from None
+        return cls(meta=data["meta"], claims=claims, **{k: data[k] for k in names if k in data})
+
+    def to_dict(self) -> dict:
+        out = {"meta": self.meta, "claims": [dict(sorted(c.to_dict().items())) for c in self.claims]}
+        for name in self.field_names():
+            value = getattr(self, name)
+            if value is not ABSENT:
+                out[name] = value
+        return dict(sorted(out.items()))
+
+    def data(self) -> dict:
+        """The stage's own keys (what ``judge`` reads): everything but ``meta`` and ``claims``."""
+        return {k: v for k, v in self.to_dict().items() if k not in ("meta", "claims")}
+
+    @property
+    def key(self) -> str:
+        return self.meta.get("key", "")
+
+    @property
+    def options(self) -> dict:
+        return self.meta.get("options", {})
+
+    def claim(self, claim_id: str) -> Claim:
+        for c in self.claims:
+            if c.id == claim_id:
+                return c
+        raise KeyError(claim_id)

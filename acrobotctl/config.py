@@ -28,7 +28,9 @@ from acrobotctl.errors import ConfigError
 
 PHYSICAL_KEYS = ("l1", "l2", "m1", "m2", "g")
 PHYSICAL_UNITS = {"l1": "m", "l2": "m", "m1": "kg", "m2": "kg", "g": "m/s^2"}
-TOP_LEVEL_KEYS = set(PHYSICAL_KEYS) | {"description", "scenarios"}
+# A section per stage, named as the command, holds that stage's options (acrobotctl/options.py).
+STAGE_SECTIONS = ("equilibrium", "controllability", "exact-check", "output", "synthesize", "simulate", "roa")
+TOP_LEVEL_KEYS = set(PHYSICAL_KEYS) | {"description", "scenarios"} | set(STAGE_SECTIONS)
 
 # The physically meaningful range of each parameter (README, "Limits"): 1 mm to 1 km, 1 g to 10 t,
 # a small asteroid to 100 g. Far outside, the floating-point arithmetic itself fails (reproduced:
@@ -118,6 +120,7 @@ class Params:
     description: str = ""
     source: str = ""
     scenarios: dict[str, Scenario] = field(default_factory=dict)
+    sections: dict[str, dict] = field(default_factory=dict)  # stage options from the file, checked
 
     def physical(self) -> dict[str, float]:
         """The five numbers that define the model; this is what stage keys hash."""
@@ -370,9 +373,31 @@ def validate_params(raw: Any, *, name: str, where: str = "<params>") -> Params:
         problems.append(f"{where}: key 'description' = {short_repr(description)} is longer than {MAX_TEXT} characters")
         description = ""
     scenarios = _validate_scenarios(raw.get("scenarios", {}), where, problems)
+    sections = _validate_sections(raw, where, problems)
     if problems:
         raise ConfigError(problems[0] if len(problems) == 1 else f"{len(problems)} problems in {where}", problems)
-    return Params(name=name, description=description, source=where, scenarios=scenarios, **values)
+    return Params(name=name, description=description, source=where, scenarios=scenarios, sections=sections,
+                  **values)
+
+
+def _validate_sections(raw: dict, where: str, problems: list[str]) -> dict[str, dict]:
+    """The stage sections, each checked against its options class (every problem at once)."""
+    from acrobotctl.options import OPTIONS
+
+    out = {}
+    for stage in STAGE_SECTIONS:
+        if stage not in raw:
+            continue
+        section = raw[stage]
+        if section is None:
+            continue
+        if not isinstance(section, dict):
+            problems.append(f"{where}: key '{stage}' must be a mapping of {stage} options "
+                            f"(e.g. {stage}: {{...}}); got {short_repr(section)}")
+            continue
+        OPTIONS[stage].parse({str(k): (v, f"{where}: {stage}.{k}") for k, v in section.items()}, problems)
+        out[stage] = {str(k): v for k, v in section.items()}
+    return out
 
 
 def _looks_numeric(text: str) -> bool:

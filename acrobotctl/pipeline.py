@@ -1,21 +1,17 @@
-"""The cached stage pipeline: keys, the results store, and the runner.
+"""The cached stage pipeline: the stage registry, keys, the results store, and the runner.
 
-A stage is a module under ``acrobotctl.stages`` with
+:data:`STAGES` is the one table of stages: name, options class, artifact class, inputs (input name ->
+upstream stage), the module holding ``compute`` / ``judge`` / ``summarize`` and ``STAGE_VERSION``,
+and a one-line summary. The declared inputs are the real ones: a stage receives exactly these
+upstream artifacts, run with the options the same :class:`~acrobotctl.options.Config` gives them.
 
-* ``STAGE_VERSION``: bump whenever outputs can change for the same inputs;
-* ``upstream(options) -> {input_name: (stage_name, options)}``: what it needs;
-* ``compute(params, *, options, inputs) -> StageResult``: pure; ``inputs`` maps
-  input names to upstream artifacts (dicts);
-* ``summarize(artifact) -> str``: the human-readable stdout summary;
-* optionally ``artifact_name(options) -> str`` (default: the stage name) and
-  ``normalize_options(options) -> dict`` (validation + defaults).
-
-Key = sha256(canonical_json({stage, stage_version, hash_scheme, params, options,
-inputs: {name: upstream key}})), chained, so any upstream change invalidates
-everything downstream. Artifacts live at ``RESULTS/<params-name>/<artifact>.json``
-and are written atomically (temporary file in the same folder, then os.replace).
-A file that does not parse, whose content hash does not match, or whose key is
-not the expected one is never trusted: it is recomputed (with a warning).
+Key = sha256(canonical_json({stage, stage_version, hash_scheme, params, options, inputs: {name:
+upstream key}})), chained, so any upstream change gives every downstream stage a new key. The store
+keeps every variant: ``RESULTS/<set>/<stage>/<key[:16]>.json``, written atomically (a temporary file
+in the same folder, then os.replace), so running a variant never overwrites another. The index
+``RESULTS/<set>/index.json`` records, per stage and label, the key written last (for ``status`` and
+for people). A file that does not parse, whose content hash does not match, whose key is not the
+expected one or whose keys are not its stage's fields is never trusted: it is recomputed.
 """
 
 from __future__ import annotations
@@ -30,69 +26,95 @@ from pathlib import Path
 from typing import Any, Callable
 
 from acrobotctl import __version__, leftovers
-from acrobotctl.artifacts import StageResult, canonical_json, content_hash, sha256_of, to_jsonable
+from acrobotctl.artifact_types import ARTIFACTS
+from acrobotctl.artifacts import (Artifact, ArtifactShapeError, StageResult, canonical_json, content_hash, sha256_of,
+                                  to_jsonable)
 from acrobotctl.config import Params
 from acrobotctl.errors import AcrobotctlError, CacheError, ConfigError, StageError
+from acrobotctl.options import OPTIONS, Config, StageOptions, resolve
 
-HASH_SCHEME = 1  # ATTENTION: increase whenever the key computation below changes.
-
-# Stage name -> module. Order is the pipeline order (used by `status`).
-STAGE_MODULES = {
-    "equilibrium": "acrobotctl.stages.equilibrium",
-    "controllability": "acrobotctl.stages.controllability",
-    "exact-check": "acrobotctl.stages.involutivity",
-    "output": "acrobotctl.stages.output_function",
-    "synthesize": "acrobotctl.stages.controller",
-    "simulate": "acrobotctl.stages.simulation",
-    "roa": "acrobotctl.stages.roa",
-}
+HASH_SCHEME = 2  # ATTENTION: increase whenever the key computation below changes. 2: typed options, config.
+KEY_CHARS = 16  # characters of the key in a file name (the full key is inside, and checked)
 
 
-def stage_module(name: str):
-    if name not in STAGE_MODULES:
-        raise StageError(f"unknown stage '{name}' (known: {', '.join(STAGE_MODULES)})")
-    return importlib.import_module(STAGE_MODULES[name])
+@dataclass(frozen=True)
+class Stage:
+    """One row of the stage table."""
+
+    name: str
+    module: str  # compute(params, *, options, inputs) -> StageResult; judge; summarize; STAGE_VERSION
+    function: str
+    inputs: dict[str, str]  # input name -> upstream stage name
+    summary: str
+    options: type = None  # the options class
+    artifact: type = None  # the artifact class
+
+    def load(self):
+        return importlib.import_module(self.module)
+
+    @property
+    def version(self) -> int:
+        return self.load().STAGE_VERSION
+
+    def compute(self, params, *, options, inputs) -> StageResult:
+        return getattr(self.load(), self.function)(params, options=options, inputs=inputs)
+
+    def summarize(self, artifact: Artifact) -> str:
+        fn = getattr(self.load(), "summarize", None)
+        return fn(artifact) if fn is not None else json.dumps(artifact.to_dict(), indent=1)
+
+    def label(self, options: StageOptions) -> str:
+        """A human name for a variant (the index and ``status``); never part of the key."""
+        fn = getattr(self.load(), "label", None)
+        return fn(options) if fn is not None else self.name
 
 
-def normalize_options(name: str, options: dict | None) -> dict:
-    mod = stage_module(name)
-    opts = dict(options or {})
-    if hasattr(mod, "normalize_options"):
-        opts = mod.normalize_options(opts)
-    return to_jsonable(opts)
+def _stage(name, module, function, inputs, summary) -> Stage:
+    return Stage(name, f"acrobotctl.stages.{module}", function, inputs, summary, OPTIONS.get(name), ARTIFACTS.get(name))
 
 
-def artifact_name(name: str, options: dict) -> str:
-    mod = stage_module(name)
-    return mod.artifact_name(options) if hasattr(mod, "artifact_name") else name
+STAGES: dict[str, Stage] = {s.name: s for s in (
+    _stage("equilibrium", "equilibrium", "compute", {}, "Equilibrium manifold and balancing coordinates (§2, §4.2)"),
+    _stage("controllability", "controllability", "compute", {"equilibrium": "equilibrium"},
+           "Linearization, transfer function and controllability determinant (§3.1, Fig. 6)"),
+    _stage("exact-check", "involutivity", "compute", {}, "Involutivity check for exact linearization (§3.2)"),
+    _stage("output", "output_function", "compute", {}, "The artificial output function h (§4.3)"),
+    _stage("synthesize", "controller", "compute", {"output": "output"},
+           "Linear, gain-scheduled and approximate-linearization controllers (§4.4, §5)"),
+    _stage("simulate", "simulation", "compute", {"synthesize": "synthesize"},
+           "Closed-loop stability and tracking runs (§5.1-5.3, Figs. 9, 11-13)"),
+    _stage("roa", "roa", "compute", {"synthesize": "synthesize"}, "Region of attraction (§5.1, §5.4, Fig. 10)"),
+)}
 
 
-def upstream_of(name: str, options: dict) -> dict[str, tuple[str, dict]]:
-    mod = stage_module(name)
-    return mod.upstream(options) if hasattr(mod, "upstream") else {}
+def stage(name: str) -> Stage:
+    if name not in STAGES:
+        raise StageError(f"unknown stage '{name}' (known: {', '.join(STAGES)})")
+    return STAGES[name]
 
 
-def stage_key(name: str, params: Params, options: dict) -> str:
-    """The expected key of a stage for these inputs, chained through its upstream keys."""
-    mod = stage_module(name)
-    options = normalize_options(name, options)
-    inputs = {inp: stage_key(up, params, upopts) for inp, (up, upopts) in sorted(upstream_of(name, options).items())}
+def stage_key(name: str, config: Config, options: StageOptions | None = None) -> str:
+    """The expected key of a stage under this configuration, chained through its inputs' keys."""
+    st = stage(name)
+    options = config.resolved(name) if options is None else options
+    inputs = {inp: stage_key(up, config) for inp, up in sorted(st.inputs.items())}
     return sha256_of({
         "stage": name,
-        "stage_version": mod.STAGE_VERSION,
+        "stage_version": st.version,
         "hash_scheme": HASH_SCHEME,
-        "params": params.physical(),
-        "options": options,
+        "params": config.params.physical(),
+        "options": options.to_dict(),
         "inputs": inputs,
     })
 
 
 _SWEPT: set = set()
+INDEX = "index.json"
 
 
 @dataclass
 class Store:
-    """The results directory for one parameter set: RESULTS/<params-name>/."""
+    """The results directory for one parameter set: RESULTS/<params-name>/<stage>/<key>.json."""
 
     root: Path
     params_name: str
@@ -109,13 +131,18 @@ class Store:
     def folder(self) -> Path:
         return Path(self.root) / self.params_name
 
-    def path(self, artifact: str) -> Path:
-        return self.folder / f"{artifact}.json"
+    def path(self, stage_name: str, key: str) -> Path:
+        return self.folder / stage_name / f"{key[:KEY_CHARS]}.json"
 
-    def read(self, artifact: str) -> tuple[dict | None, str]:
-        """(artifact, problem): problem is '' when the file is readable and intact."""
-        path = self.path(artifact)
-        if not path.exists():
+    def read(self, stage_name: str, key: str) -> tuple[dict | None, str]:
+        """(artifact, problem): problem is '' when the file is readable, intact and has this key."""
+        data, problem = self.read_path(self.path(stage_name, key))
+        if data is not None and data["meta"].get("key") != key:
+            return None, "written for other inputs (its key differs)"
+        return data, problem
+
+    def read_path(self, path: Path) -> tuple[dict | None, str]:
+        if not path.is_file():
             return None, "missing"
         try:
             data = json.loads(path.read_text(encoding="utf-8"))
@@ -130,80 +157,137 @@ class Store:
         except RecursionError:  # a deep structure inside a valid-looking artifact (hashing recurses)
             return None, "not an artifact (nested too deeply)"
 
-    def _check(self, data) -> tuple[dict | None, str]:
+    @staticmethod
+    def _check(data) -> tuple[dict | None, str]:
         if not isinstance(data, dict) or not isinstance(data.get("meta"), dict):
             return None, "not an artifact (no meta block)"
         if data["meta"].get("content_sha256") != content_hash(data):
             return None, "content does not match its recorded hash (edited or damaged)"
         return data, ""
 
-    def write(self, artifact: str, data: dict) -> Path:
-        """Atomic write: a temporary file next to the target, then os.replace."""
-        path = self.path(artifact)
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            if path.parent not in _SWEPT:  # once per folder and process: temporaries of killed runs
-                _SWEPT.add(path.parent)
-                leftovers.remove_dead(path.parent, leftovers.RESULTS_TMP, dirs=False)
-            text = json.dumps(data, indent=1, sort_keys=False, allow_nan=False) + "\n"
-            # The pid in the name: a run killed here (SIGKILL) leaves this file, and the next one removes it.
-            fd, tmp = tempfile.mkstemp(prefix=f".{artifact}.{leftovers.tag()}.", suffix=".tmp", dir=path.parent)
-            try:
-                # mkstemp creates the file 0600; artifacts are meant to be shared like any output file.
-                umask = os.umask(0)
-                os.umask(umask)
-                os.chmod(tmp, 0o666 & ~umask)
-                with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                    fh.write(text)
-                    fh.flush()
-                    os.fsync(fh.fileno())
-                os.replace(tmp, path)
-            except BaseException:
-                if os.path.exists(tmp):
-                    os.unlink(tmp)
-                raise
-        except OSError as exc:
-            raise CacheError(f"cannot write {path}: {exc.strerror or exc}") from None
+    def variants(self, stage_name: str) -> list[Path]:
+        folder = self.folder / stage_name
+        if not folder.is_dir():
+            return []
+        return sorted(p for p in folder.iterdir() if p.suffix == ".json" and not p.name.startswith(".")
+                      and p.is_file())
+
+    def write(self, stage_name: str, key: str, data: dict, label: str = "") -> Path:
+        """Atomic write of one variant; then the index records it as the latest of its label."""
+        path = self.path(stage_name, key)
+        _atomic_write(path, json.dumps(data, indent=1, sort_keys=False, allow_nan=False) + "\n", stage_name)
+        self._index_update(stage_name, label or stage_name, key, path)
         return path
+
+    def index(self) -> dict:
+        path = self.folder / INDEX
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError, RecursionError):
+            return {}
+        return data if isinstance(data, dict) else {}
+
+    def _index_update(self, stage_name: str, label: str, key: str, path: Path) -> None:
+        # The index is a convenience for people (which file is the latest roa?): the runner never
+        # trusts it, it looks artifacts up by key. Last writer wins; a lost update only loses a pointer.
+        index = self.index()
+        entries = index.get("artifacts") if isinstance(index.get("artifacts"), dict) else {}
+        entries[label] = {"stage": stage_name, "key": key, "path": str(path.relative_to(self.folder))}
+        text = json.dumps({"artifacts": dict(sorted(entries.items()))}, indent=1) + "\n"
+        _atomic_write(self.folder / INDEX, text, "index")
+
+    def remove(self, path: Path) -> None:
+        """Remove one artifact file of this store (gc): only a file under this folder."""
+        path = Path(path)
+        if self.folder.resolve() not in path.resolve().parents:
+            raise CacheError(f"refusing to remove {path}: not inside {self.folder}")
+        path.unlink()
+
+
+def _atomic_write(path: Path, text: str, prefix: str) -> None:
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if path.parent not in _SWEPT:  # once per folder and process: temporaries of killed runs
+            _SWEPT.add(path.parent)
+            leftovers.remove_dead(path.parent, leftovers.RESULTS_TMP, dirs=False)
+        # The pid in the name: a run killed here (SIGKILL) leaves this file, and the next one removes it.
+        fd, tmp = tempfile.mkstemp(prefix=f".{prefix}.{leftovers.tag()}.", suffix=".tmp", dir=path.parent)
+        try:
+            # mkstemp creates the file 0600; artifacts are meant to be shared like any output file.
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)
+            with os.fdopen(fd, "w", encoding="utf-8") as fh:
+                fh.write(text)
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, path)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            raise
+    except OSError as exc:
+        raise CacheError(f"cannot write {path}: {exc.strerror or exc}") from None
 
 
 @dataclass
 class Runner:
-    """Runs stages with caching; reports what it did through ``log`` (stderr in the CLI)."""
+    """Runs stages with caching under one configuration; reports what it did through ``log``."""
 
-    params: Params
-    store: Store
+    params: Params | None = None
+    store: Store | None = None
     force: bool = False
     log: Callable[[str], None] = lambda msg: None
+    config: Config | None = None
     computed: list[str] = field(default_factory=list)
     reused: list[str] = field(default_factory=list)
     _memo: dict = field(default_factory=dict)
 
-    def run(self, name: str, options: dict | None = None, *, force: bool | None = None) -> dict:
-        """The artifact of stage ``name`` with ``options``: reused when fresh, else computed."""
-        options = normalize_options(name, options)
-        art_name = artifact_name(name, options)
-        key = stage_key(name, self.params, options)
+    def __post_init__(self):
+        if self.config is None:
+            self.config = resolve(self.params)
+        self.params = self.config.params
+
+    def configured(self, name: str, options: dict | StageOptions | None) -> Config:
+        """The configuration a run of ``name`` uses: this one, with ``options`` (raw values, validated
+        like ``--set``) or an options object for that stage."""
+        if options is None or options == {}:
+            return self.config
+        if isinstance(options, StageOptions):
+            return Config(self.config.params, {**self.config.options, name: options})
+        return self.config.with_options(name, **options)
+
+    def run(self, name: str, options: dict | StageOptions | None = None, *, force: bool | None = None) -> Artifact:
+        """The artifact of stage ``name``: reused when its key is stored and intact, else computed."""
+        return self._run(name, self.configured(name, options), force=self.force if force is None else force)
+
+    def _run(self, name: str, config: Config, *, force: bool) -> Artifact:
+        st = stage(name)
+        options = config.resolved(name)
+        key = stage_key(name, config, options)
+        label = st.label(options)
         if key in self._memo:
             return self._memo[key]
-        force = self.force if force is None else force
+        path = self.store.path(name, key)
         if not force:
-            existing, problem = self.store.read(art_name)
-            if existing is not None and existing["meta"].get("key") == key:
-                self.log(f"{art_name}: reused ({self.store.path(art_name)})")
-                self.reused.append(art_name)
-                self._memo[key] = existing
-                return existing
+            existing, problem = self.store.read(name, key)
             if existing is not None:
-                self.log(f"warning: {art_name}: stale (inputs changed), recomputing")
+                try:
+                    artifact = st.artifact.from_dict(existing)
+                except ArtifactShapeError as exc:
+                    self.log(f"warning: {path}: {exc}; recomputing")
+                else:
+                    self.log(f"{label}: reused ({path})")
+                    self.reused.append(label)
+                    self._memo[key] = artifact
+                    return artifact
             elif problem != "missing":
-                self.log(f"warning: {self.store.path(art_name)}: {problem}; recomputing")
-        inputs = {inp: self.run(up, upopts, force=False) for inp, (up, upopts) in upstream_of(name, options).items()}
-        mod = stage_module(name)
-        self.log(f"{art_name}: computing ...")
+                self.log(f"warning: {path}: {problem}; recomputing")
+        inputs = {inp: self._run(up, config, force=False) for inp, up in st.inputs.items()}
+        self.log(f"{label}: computing ...")
         started = time.perf_counter()
         try:
-            result = mod.compute(self.params, options=options, inputs=inputs)
+            result = st.compute(self.params, options=options, inputs=inputs)
         except (AcrobotctlError, KeyboardInterrupt):
             raise
         except (ArithmeticError, ValueError, TypeError, IndexError, KeyError, RecursionError, MemoryError) as exc:
@@ -211,7 +295,7 @@ class Runner:
             # with a sentence, not a traceback. The parameter ranges (config.PHYSICAL_RANGES) are
             # chosen so this does not happen for valid input; when it does, say what and where.
             detail = str(exc).splitlines()[0][:200] if str(exc) else ""
-            raise StageError(f"{art_name}: the computation failed for parameter set '{self.params.name}' "
+            raise StageError(f"{label}: the computation failed for parameter set '{self.params.name}' "
                              f"({type(exc).__name__}{': ' + detail if detail else ''}); nothing was written") from exc
         if not isinstance(result, StageResult):
             raise StageError(f"stage {name} returned {type(result).__name__}, not a StageResult")
@@ -219,14 +303,14 @@ class Runner:
         artifact = {
             "meta": {
                 "stage": name,
-                "artifact": art_name,
+                "artifact": label,
                 "key": key,
-                "stage_version": mod.STAGE_VERSION,
+                "stage_version": st.version,
                 "hash_scheme": HASH_SCHEME,
                 "params_name": self.params.name,
                 "params": self.params.physical(),
-                "options": options,
-                "inputs": {inp: art["meta"]["key"] for inp, art in inputs.items()},
+                "options": options.to_dict(),
+                "inputs": {inp: art.key for inp, art in inputs.items()},
                 "package_version": __version__,
                 "seconds": round(seconds, 3),
             },
@@ -236,32 +320,104 @@ class Runner:
         artifact["meta"]["content_sha256"] = content_hash(artifact)
         # Round-trip through JSON so the returned object is exactly what a reuse would read.
         artifact = json.loads(canonical_json(artifact))
-        self.store.write(art_name, artifact)
-        self.log(f"{art_name}: computed in {seconds:.2f} s -> {self.store.path(art_name)}")
-        self.computed.append(art_name)
-        self._memo[key] = artifact
-        return artifact
+        typed = st.artifact.from_dict(artifact)
+        self.store.write(name, key, artifact, label)
+        self.log(f"{label}: computed in {seconds:.2f} s -> {path}")
+        self.computed.append(label)
+        self._memo[key] = typed
+        return typed
 
     def tally(self) -> str:
         return f"{len(self.computed)} computed, {len(self.reused)} reused from cache"
 
 
-def status(params: Params, store: Store, entries: list[tuple[str, dict]]) -> list[dict[str, Any]]:
-    """fresh / stale / missing (or damaged) for each (stage, options)."""
+# ------------------------------------------------------------------------------ what a config needs
+
+def needed(config: Config) -> list[tuple[str, Config]]:
+    """Every (stage, configuration) the full report of this configuration runs: each stage once,
+    simulate once per scenario of the parameter file."""
     out = []
-    for name, options in entries:
+    for name in STAGES:
+        if name == "simulate":
+            for scenario in config.params.scenarios:
+                out.append((name, config.with_options("simulate", scenario=scenario)))
+        else:
+            out.append((name, config))
+    return out
+
+
+def status(config: Config, store: Store, entries: list[tuple[str, Config]] | None = None) -> list[dict[str, Any]]:
+    """fresh / stale / missing / damaged for each (stage, configuration) needed; and the other
+    variants stored. ``stale``: no artifact for the current key, but one for other inputs."""
+    out = []
+    wanted = set()
+    for name, cfg in entries if entries is not None else needed(config):
+        st = stage(name)
         try:
-            options = normalize_options(name, options)
-            key = stage_key(name, params, options)
+            options = cfg.resolved(name)
+            key = stage_key(name, cfg, options)
         except AcrobotctlError as exc:
             out.append({"stage": name, "artifact": name, "state": "unavailable", "detail": str(exc)})
             continue
-        art = artifact_name(name, options)
-        existing, problem = store.read(art)
-        if existing is None:
-            state = "missing" if problem == "missing" else "damaged"
+        label = st.label(options)
+        wanted.add(store.path(name, key))
+        existing, problem = store.read(name, key)
+        if existing is not None:
+            state, detail = "fresh", ""
+        elif problem == "missing":
+            others = [p for p in store.variants(name) if p != store.path(name, key)]
+            state, detail = ("stale", "stored only for other inputs") if others else ("missing", "")
         else:
-            state = "fresh" if existing["meta"].get("key") == key else "stale"
-        out.append({"stage": name, "artifact": art, "state": state, "path": str(store.path(art)),
-                    "detail": problem if problem not in ("", "missing") else ""})
+            state, detail = "damaged", problem
+        out.append({"stage": name, "artifact": label, "state": state, "key": key,
+                    "path": str(store.path(name, key)), "detail": detail})
+    for name in STAGES:
+        for p in store.variants(name):
+            if p not in wanted:
+                out.append({"stage": name, "artifact": f"{name}/{p.stem}", "state": "other variant", "key": "",
+                            "path": str(p), "detail": ""})
     return out
+
+
+def garbage(config: Config, store: Store) -> list[Path]:
+    """Artifact files of this store that the configuration does not reach (``acrobotctl gc``).
+
+    Only files this tool writes are candidates: ``<stage>/<key>.json`` that parse as artifacts of
+    that stage, and artifacts of the earlier flat layout (``<set>/<name>.json`` with a meta block
+    naming a stage). Anything else in the folder is not ours and is left alone.
+    """
+    keep = set()
+    for name, cfg in needed(config):
+        try:
+            keep.add(store.path(name, stage_key(name, cfg)))
+        except AcrobotctlError:
+            continue
+        for up_name, up_cfg in _upstream_closure(name, cfg):
+            keep.add(store.path(up_name, stage_key(up_name, up_cfg)))
+    out = []
+    for name in STAGES:
+        for p in store.variants(name):
+            if p not in keep and _is_our_artifact(p, name):
+                out.append(p)
+    if store.folder.is_dir():  # the flat layout of earlier versions: RESULTS/<set>/<artifact>.json
+        for p in sorted(store.folder.glob("*.json")):
+            if p.name != INDEX and p.is_file() and _is_our_artifact(p, None):
+                out.append(p)
+    return out
+
+
+def _upstream_closure(name: str, cfg: Config):
+    for up in stage(name).inputs.values():
+        yield up, cfg
+        yield from _upstream_closure(up, cfg)
+
+
+def _is_our_artifact(path: Path, stage_name: str | None) -> bool:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError, MemoryError):
+        return False
+    meta = data.get("meta") if isinstance(data, dict) else None
+    if not isinstance(meta, dict) or meta.get("stage") not in STAGES:
+        return False
+    return stage_name is None or meta.get("stage") == stage_name

@@ -28,13 +28,26 @@ def results(tmp_path) -> Path:
     return tmp_path / "results"
 
 
+def dict_runner(**kwargs):
+    """A pipeline Runner whose run() returns the artifact's JSON form (``to_dict()``): what the tests check
+    is the stored and printed interface."""
+    from acrobotctl.pipeline import Runner
+
+    class DictRunner(Runner):
+        def run(self, name, options=None, *, force=None):
+            return super().run(name, options, force=force).to_dict()
+
+    return DictRunner(**kwargs)
+
+
 @pytest.fixture
 def runner_for(results):
-    """runner_for(params) -> a pipeline Runner writing into a fresh temporary results directory."""
-    from acrobotctl.pipeline import Runner, Store
+    """runner_for(params) -> a pipeline Runner writing into a fresh temporary results directory
+    (run() returns the artifact as a dict, as stored)."""
+    from acrobotctl.pipeline import Store
 
     def make(params, force=False, log=None):
-        return Runner(params=params, store=Store(results, params.name), force=force, log=log or (lambda m: None))
+        return dict_runner(params=params, store=Store(results, params.name), force=force, log=log or (lambda m: None))
 
     return make
 
@@ -70,18 +83,22 @@ def stage_artifact(pytestconfig, tmp_path_factory):
 
     One Runner per parameter set on the results directory the report tests use (pytest's cache folder,
     so CI's golden-table step reuses it too; keys carry the stage versions, so nothing stale is reused),
-    so upstream artifacts are shared across stages and test modules. The returned dicts are shared: do
-    not mutate them.
+    so upstream artifacts are shared across stages and test modules. The returned dicts (the artifact's
+    ``to_dict()``) are shared: do not mutate them.
     """
-    from acrobotctl.pipeline import Runner, Store
+    from acrobotctl.pipeline import Store
 
     cache = getattr(pytestconfig, "cache", None)
     root = Path(cache.mkdir("acrobotctl-report-results")) if cache is not None else tmp_path_factory.mktemp("results")
     runners = {}
+    cache_: dict = {}
 
     def get(name: str, stage: str, options: dict | None = None) -> dict:
         if name not in runners:
-            runners[name] = Runner(params=load_params(name), store=Store(root, name))
-        return runners[name].run(stage, options or {})
+            runners[name] = dict_runner(params=load_params(name), store=Store(root, name))
+        key = (name, stage, repr(sorted((options or {}).items())))
+        if key not in cache_:
+            cache_[key] = runners[name].run(stage, options or {})
+        return cache_[key]
 
     return get

@@ -31,6 +31,10 @@ ResultsOpt = typer.Option(Path("results"), "--results", parser=folder_arg, metav
 ForceOpt = typer.Option(False, "--force", help="Recompute this stage even if its cached artifact is fresh.")
 JsonOpt = typer.Option(False, "--json", help="Print the artifact as JSON on stdout instead of a summary.")
 QuietOpt = typer.Option(False, "--quiet", "-q", help="No progress or cache messages on stderr.")
+SetOpt = typer.Option(None, "--set", metavar="STAGE.KEY=VALUE",
+                      help="Set an option of any stage (repeatable; VALUE is YAML), e.g. --set roa.grid=41. "
+                           "Precedence: the command's own flags, then --set, then the parameter file's "
+                           "section, then the default.")
 
 
 def err(msg: str) -> None:
@@ -98,28 +102,36 @@ def _restore_sigterm(previous) -> None:
         pass
 
 
-def make_runner(params_spec: str, results: Path, force: bool, quiet: bool):
+def make_config(params_spec: str, sets: list[str] | None = None, flags: dict | None = None):
+    """The parameter set and every stage's options: flags > --set > the file's sections > defaults."""
     from acrobotctl.config import load_params
+    from acrobotctl.options import resolve
+
+    return resolve(load_params(params_spec), sets=sets or (), flags=flags or {})
+
+
+def make_runner(params_spec: str, results: Path, force: bool, quiet: bool, sets: list[str] | None = None,
+                flags: dict | None = None):
     from acrobotctl.pipeline import Runner, Store
 
-    params = load_params(params_spec)
+    config = make_config(params_spec, sets, flags)
     log = (lambda m: None) if quiet else err
-    return Runner(params=params, store=Store(Path(results), params.name), force=force, log=log)
+    return Runner(config=config, store=Store(Path(results), config.params.name), force=force, log=log)
 
 
-def print_artifact(artifact: dict, as_json: bool, summarize: Optional[Callable[[dict], str]]) -> None:
+def print_artifact(artifact, as_json: bool, summarize: Optional[Callable] = None) -> None:
     if as_json or summarize is None:
-        sys.stdout.write(json.dumps(artifact, indent=1, allow_nan=False) + "\n")
+        sys.stdout.write(json.dumps(artifact.to_dict(), indent=1, allow_nan=False) + "\n")
     else:
         sys.stdout.write(summarize(artifact).rstrip("\n") + "\n")
 
 
 def run_stage_command(stage: str, params_spec: str, results: Path, force: bool, as_json: bool, quiet: bool,
-                      options: dict | None = None) -> dict:
-    from acrobotctl.pipeline import stage_module
+                      sets: list[str] | None = None, flags: dict | None = None):
+    """Resolve the configuration, run one stage (and what it needs) and print its artifact."""
+    from acrobotctl.pipeline import stage as stage_row
 
-    runner = make_runner(params_spec, results, force, quiet)
-    artifact = runner.run(stage, options or {})
-    mod = stage_module(stage)
-    print_artifact(artifact, as_json, getattr(mod, "summarize", None))
+    runner = make_runner(params_spec, results, force, quiet, sets, {stage: flags or {}})
+    artifact = runner.run(stage)
+    print_artifact(artifact, as_json, stage_row(stage).summarize)
     return artifact

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Optional
+from typing import List, Optional
 
 import typer
 
-from acrobotctl.cli.common import (ForceOpt, JsonOpt, ParamsOpt, QuietOpt, ResultsOpt, handle_errors, make_runner,
-                                   print_artifact, run_stage_command)
+from acrobotctl.cli.common import (ForceOpt, JsonOpt, ParamsOpt, QuietOpt, ResultsOpt, SetOpt, handle_errors,
+                                   make_runner, print_artifact, run_stage_command)
 from acrobotctl.errors import ConfigError
 
 CSV_COLUMNS = ("t", "theta1", "theta2", "theta1dot", "theta2dot", "x1", "x2", "x3", "x4", "u", "y", "y_d", "error")
@@ -20,9 +20,9 @@ PolesOpt = typer.Option(
          "Four poles, all with negative real part, complex ones in conjugate pairs.")
 
 
-def time_series_csv(artifact: dict, controller: str) -> str:
+def time_series_csv(artifact, controller: str) -> str:
     """One controller's run as CSV (header row, one row per sample, full precision)."""
-    run = artifact["controllers"][controller]
+    run = artifact.controllers[controller]
     x, xb = run["x"], run["x_balancing"]
     lines = [",".join(CSV_COLUMNS)]
     for i, t in enumerate(run["t"]):
@@ -37,19 +37,20 @@ def register(app: typer.Typer) -> None:
     @app.command("synthesize")
     @handle_errors
     def synthesize(params: str = ParamsOpt, results: Path = ResultsOpt, force: bool = ForceOpt,
-                   json_: bool = JsonOpt, quiet: bool = QuietOpt, poles: Optional[str] = PolesOpt):
+                   json_: bool = JsonOpt, quiet: bool = QuietOpt, poles: Optional[str] = PolesOpt,
+                   set_: Optional[List[str]] = SetOpt):
         """Linear, gain-scheduled and approximate-linearization controllers (Section 5; linear.m, schedule.m,
         approximate.m), with generated closed-loop code and pole checks along the equilibrium manifold."""
-        run_stage_command("synthesize", params, results, force, json_, quiet,
-                          {} if poles is None else {"poles": poles})
+        run_stage_command("synthesize", params, results, force, json_, quiet, set_, {"poles": poles})
 
     @app.command("simulate")
     @handle_errors
     def simulate(
         params: str = ParamsOpt, results: Path = ResultsOpt, force: bool = ForceOpt, json_: bool = JsonOpt,
         quiet: bool = QuietOpt,
-        controller: str = typer.Option("all", "--controller", "-c",
-                                       help="linear, schedule, nonlinear, nonlinear-listing, a comma list, or all."),
+        controller: Optional[str] = typer.Option(None, "--controller", "-c",
+                                                 help="linear, schedule, nonlinear, nonlinear-listing, a comma list, "
+                                                      "or all (default)."),
         scenario: Optional[str] = typer.Option(None, "--scenario", "-s",
                                                help="A scenario of the parameter file (balanced: stability, tracking; "
                                                     "ucb also tracking-fast, tracking-slow)."),
@@ -61,6 +62,7 @@ def register(app: typer.Typer) -> None:
         dt: Optional[float] = typer.Option(None, "--dt", help="Output sample step [s]."),
         poles: Optional[str] = PolesOpt,
         csv: bool = typer.Option(False, "--csv", help="Print one controller's time series as CSV on stdout."),
+        set_: Optional[List[str]] = SetOpt,
     ):
         """Closed-loop stability and tracking runs (Figs. 9, 11-13; stability.m, tracking.m): status, t_end and
         the RMS and maximum output error per controller."""
@@ -68,16 +70,16 @@ def register(app: typer.Typer) -> None:
 
         if csv and json_:
             raise ConfigError("--csv and --json: choose one")
-        runner = make_runner(params, results, force, quiet)
-        x0_list = simulation.parse_x0(x0) if x0 is not None else None
-        opts = simulation.scenario_options(
-            runner.params, scenario, controllers=controller, poles=poles, x0=x0_list, amplitude=amplitude,
-            omega=omega, offset=offset, t_final=t_final, dt=dt)
-        if csv and len(opts["controllers"]) != 1:
+        flags = {"simulate": {"controllers": controller, "scenario": scenario, "x0": x0, "amplitude": amplitude,
+                              "omega": omega, "offset": offset, "t_final": t_final, "dt": dt},
+                 "synthesize": {"poles": poles}}  # --poles is shorthand for synthesize.poles
+        runner = make_runner(params, results, force, quiet, set_, flags)
+        opts = runner.config.resolved("simulate")  # an unknown scenario or a cap fails before anything runs
+        if csv and len(opts.controller_names) != 1:
             raise ConfigError("--csv prints one controller's time series: choose one with --controller NAME "
                               f"(one of {', '.join(simulation.CONTROLLERS)})")
-        artifact = runner.run("simulate", opts)
+        artifact = runner.run("simulate")
         if csv:
-            sys.stdout.write(time_series_csv(artifact, opts["controllers"][0]))
+            sys.stdout.write(time_series_csv(artifact, opts.controller_names[0]))
             return
         print_artifact(artifact, json_, simulation.summarize)

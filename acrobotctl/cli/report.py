@@ -15,7 +15,10 @@ from typing import Optional
 
 import typer
 
-from acrobotctl.cli.common import ForceOpt, ParamsOpt, QuietOpt, ResultsOpt, err, folder_arg, handle_errors
+from typing import List
+
+from acrobotctl.cli.common import (ForceOpt, ParamsOpt, QuietOpt, ResultsOpt, SetOpt, err, folder_arg, handle_errors,
+                                   make_config)
 from acrobotctl.errors import EXIT_OK, EXIT_STAGE
 
 
@@ -29,13 +32,14 @@ def register(app: typer.Typer) -> None:
                                                        "report (it holds .acrobotctl-report)."),
                formats: str = typer.Option("html,pdf", "--format",
                                            help="Comma-separated: html, pdf (figures/ and tables/ are always written)."),
-               results: Path = ResultsOpt, force: bool = ForceOpt, quiet: bool = QuietOpt):
+               results: Path = ResultsOpt, force: bool = ForceOpt, quiet: bool = QuietOpt,
+               set_: Optional[List[str]] = SetOpt):
         """HTML and PDF report with every figure and table of the memo, and its errata."""
-        from acrobotctl.config import load_params
         from acrobotctl.report.build import build_report, check_out
 
         fmt = tuple(f.strip() for f in formats.split(",") if f.strip())
-        p = load_params(params)
+        config = make_config(params, set_)
+        p = config.params
         check_out(out if out is not None else Path("reports") / p.name, results)  # refused: nothing runs
         log = (lambda m: None) if quiet else err
         log(f"report {p.name}: running stages (results in {results})")
@@ -43,7 +47,7 @@ def register(app: typer.Typer) -> None:
 
         notice_token = roa_stage.NOTICE.set(None if quiet else err)  # the time estimate before a long grid
         try:
-            result = build_report(p, out=out, results=results, formats=fmt, force=force, log=log)
+            result = build_report(p, out=out, results=results, formats=fmt, force=force, log=log, config=config)
         finally:
             roa_stage.NOTICE.reset(notice_token)
         computed = sum(o.state == "computed" for o in result.outcomes)

@@ -5,11 +5,11 @@ from __future__ import annotations
 import sys
 import time
 from pathlib import Path
-from typing import Optional
+from typing import List, Optional
 
 import typer
 
-from acrobotctl.cli.common import ForceOpt, JsonOpt, ParamsOpt, QuietOpt, ResultsOpt, handle_errors
+from acrobotctl.cli.common import ForceOpt, JsonOpt, ParamsOpt, QuietOpt, ResultsOpt, SetOpt, handle_errors
 from acrobotctl.errors import ConfigError
 
 
@@ -38,20 +38,6 @@ class ProgressBar:
         if self.shown:
             self.stream.write("\n")
             self.stream.flush()
-
-
-def _parse_grid(grid: str) -> int:
-    try:
-        return int(grid)
-    except ValueError:
-        raise ConfigError(f"--grid: must be an integer (points per axis); got {grid!r}") from None
-
-
-def _parse_float(name: str, value: str) -> float:
-    try:
-        return float(value)
-    except ValueError:
-        raise ConfigError(f"{name}: must be a number; got {value!r}") from None
 
 
 def _set_workers(workers_text: Optional[str]) -> None:
@@ -85,15 +71,17 @@ def register(app: typer.Typer) -> None:
     @handle_errors
     def roa(
         params: str = ParamsOpt,
-        controller: str = typer.Option("all", "--controller", "-c",
-                                       help="Controller(s): linear, schedule, nonlinear, nonlinear-listing "
-                                            "(comma-separated) or all."),
-        method: str = typer.Option("both", "--method", "-m", help="rays (attraction.m), grid, or both."),
-        grid: str = typer.Option("101", "--grid", "-n", help="Grid points per axis (2 to 1001)."),
-        window: str = typer.Option("-3,3,-3,3", "--window",
-                                   help="Grid window theta1min,theta1max,theta2min,theta2max (rad), within +-3."),
-        rtol: str = typer.Option("1e-8", "--rtol", help="Integrator relative tolerance."),
-        atol: str = typer.Option("1e-10", "--atol", help="Integrator absolute tolerance."),
+        controller: Optional[str] = typer.Option(None, "--controller", "-c",
+                                                 help="Controller(s): linear, schedule, nonlinear, nonlinear-listing "
+                                                      "(comma-separated) or all (default)."),
+        method: Optional[str] = typer.Option(None, "--method", "-m",
+                                             help="rays (attraction.m), grid, or both (default)."),
+        grid: Optional[str] = typer.Option(None, "--grid", "-n", metavar="N",
+                                           help="Grid points per axis (2 to 1001; default 101)."),
+        window: Optional[str] = typer.Option(None, "--window", metavar="T1MIN,T1MAX,T2MIN,T2MAX",
+                                             help="Grid window in rad, within +-3 (default -3,3,-3,3)."),
+        rtol: Optional[str] = typer.Option(None, "--rtol", help="Integrator relative tolerance (default 1e-8)."),
+        atol: Optional[str] = typer.Option(None, "--atol", help="Integrator absolute tolerance (default 1e-10)."),
         workers: Optional[str] = typer.Option(None, "--workers", "-j",
                                               help="Threads for the integrator (default: all cores). "
                                                    "Does not change results or the cache key."),
@@ -101,23 +89,23 @@ def register(app: typer.Typer) -> None:
         force: bool = ForceOpt,
         json_: bool = JsonOpt,
         quiet: bool = QuietOpt,
+        set_: Optional[List[str]] = SetOpt,
     ):
         """Region of attraction (theta-dot = 0 slice): attraction.m's 16-ray bisection and an N x N map
         (Sections 5.1, 5.4; Fig. 10). Ctrl-C stops cleanly without writing a partial artifact."""
         from acrobotctl.cli.common import make_runner, print_artifact
-        from acrobotctl.pipeline import normalize_options
         from acrobotctl.stages import roa as stage
 
-        options = {"controllers": controller, "method": method, "grid": _parse_grid(grid), "window": window,
-                   "rtol": _parse_float("--rtol", rtol), "atol": _parse_float("--atol", atol)}
-        normalize_options("roa", options)  # bad options fail before anything is computed or compiled
+        flags = {"controllers": controller, "method": method, "grid": grid, "window": window, "rtol": rtol,
+                 "atol": atol}
+        # Bad options fail here, before anything is computed or compiled.
+        runner = make_runner(params, results, force, quiet, set_, {"roa": flags})
         _set_workers(workers)
-        runner = make_runner(params, results, force, quiet)
         bar = ProgressBar() if (not quiet and sys.stderr.isatty()) else None
         token = stage.PROGRESS.set(bar)
         notice_token = stage.NOTICE.set(None if quiet else _notice_writer(bar))
         try:
-            artifact = runner.run("roa", options)
+            artifact = runner.run("roa")
         finally:
             stage.PROGRESS.reset(token)
             stage.NOTICE.reset(notice_token)

@@ -135,23 +135,27 @@ class ReportResult:
 class Collector:
     """Runs stages for one parameter set through its own Runner and records each outcome."""
 
-    def __init__(self, params: Params, results: Path, force: bool, log: Callable[[str], None]):
+    def __init__(self, params: Params, results: Path, force: bool, log: Callable[[str], None], config=None):
+        from acrobotctl.options import resolve
         from acrobotctl.pipeline import Runner, Store
 
-        self.params = params
+        self.config = config if config is not None else resolve(params)
+        self.params = self.config.params
         self.log = log
-        self.runner = Runner(params=params, store=Store(Path(results), params.name), force=force,
-                             log=lambda m: log(f"  {params.name}/{m}"))
+        self.runner = Runner(config=self.config, store=Store(Path(results), self.params.name), force=force,
+                             log=lambda m: log(f"  {self.params.name}/{m}"))
         self.outcomes: dict[tuple[str, str], Outcome] = {}
 
     def get(self, stage: str, options: dict | None = None) -> Outcome:
-        from acrobotctl.pipeline import artifact_name, normalize_options
+        from acrobotctl import pipeline
 
         options = options or {}
         normalized = None
         try:
-            normalized = normalize_options(stage, options)
-            art_name = artifact_name(stage, normalized)
+            cfg = self.runner.configured(stage, options)
+            resolved = cfg.resolved(stage)
+            normalized = resolved.to_dict()
+            art_name = pipeline.stage(stage).label(resolved)
         except Exception:  # options rejected: reported below by run()
             art_name = stage
         key = (stage, art_name)
@@ -159,7 +163,7 @@ class Collector:
             return self.outcomes[key]
         n_computed, n_reused = len(self.runner.computed), len(self.runner.reused)
         try:
-            artifact = self.runner.run(stage, options)
+            artifact = self.runner.run(stage, options).to_dict()
         except CacheError:
             raise  # the results folder cannot be written: no report at all (exit 4), not one of failure boxes
         except NotImplementedStage as exc:
@@ -174,22 +178,13 @@ class Collector:
             self.log(f"  {self.params.name}/{art_name}: FAILED (internal error): {type(exc).__name__}: {exc}")
         else:
             state = "computed" if art_name in self.runner.computed[n_computed:] else "reused"
-            if state == "reused" and art_name not in self.runner.reused[n_reused:]:
-                state = "reused"  # served from the runner's in-process memo
             out = Outcome(stage, art_name, self.params.name, state, artifact=artifact, options=normalized)
         self.outcomes[key] = out
         return out
 
 
 def simulate_options(params: Params, scenario: str) -> dict:
-    """The simulate stage's options for a scenario of the parameter file (its ``status_entries``: all
-    controllers, the memo's poles), or just the name while the stage is a placeholder."""
-    from acrobotctl.pipeline import stage_module
-
-    mod = stage_module("simulate")
-    for entry in getattr(mod, "status_entries", lambda p: [])(params):
-        if entry.get("scenario") == scenario:
-            return entry
+    """The simulate stage's options for a scenario of the parameter file (all controllers)."""
     return {"scenario": scenario}
 
 
@@ -755,7 +750,8 @@ def _input_records(outcomes: list[Outcome], results: Path) -> list[dict] | None:
     for o in outcomes:
         if not o.ok or o.options is None:
             return None
-        path = Store(Path(results), o.params_name).path(o.artifact_name)
+        meta = o.artifact.get("meta", {})
+        path = Store(Path(results), o.params_name).path(o.stage, meta.get("key", ""))
         try:
             st = os.stat(path)
         except OSError:
@@ -797,8 +793,13 @@ def _quick_up_to_date(params: Params, out: Path, results: Path, formats: tuple[s
         if p is None:
             return None
         try:
-            key = stage_key(rec["stage"], p, rec["options"])
-            path = Store(Path(results), p.name).path(rec["artifact"])
+            from acrobotctl.options import SimulateOptions, resolve
+
+            cfg = resolve(p)
+            if rec["stage"] == "simulate":
+                cfg = cfg.with_options("simulate", scenario=rec["options"]["scenario"])
+            key = stage_key(rec["stage"], cfg)
+            path = Store(Path(results), p.name).path(rec["stage"], key)
             st = os.stat(path)
         except Exception:
             return None
@@ -817,7 +818,8 @@ def _quick_up_to_date(params: Params, out: Path, results: Path, formats: tuple[s
 
 def build_report(params: Params | str, *, out: Path | None = None, results: Path = Path("results"),
                  formats: tuple[str, ...] = FORMATS, force: bool = False,
-                 log: Callable[[str], None] = lambda m: None, template_dir: Path | None = None) -> ReportResult:
+                 log: Callable[[str], None] = lambda m: None, template_dir: Path | None = None,
+                 config=None) -> ReportResult:
     """Run the stages, write figures/, tables/, report.html and report.pdf into ``out`` atomically.
 
     When ``out`` already holds a report built from the same inputs (same artifact keys and contents,
@@ -838,7 +840,7 @@ def build_report(params: Params | str, *, out: Path | None = None, results: Path
         raise ConfigError(f"--format: unknown format '{bad[0]}' (choose from {', '.join(FORMATS)})")
     formats = tuple(f for f in FORMATS if f in formats)
     check_out(out, results)  # before any stage runs: a refused --out leaves everything untouched
-    own = Collector(params, results, force, log)
+    own = Collector(params, results, force, log, config=config)
     others: dict[str, Collector] = {}
 
     def get_other(p: Params, stage: str) -> Outcome:

@@ -47,7 +47,7 @@ import numpy as np
 
 from acrobotctl.artifacts import Claim, StageResult, stored_form
 from acrobotctl.config import Params
-from acrobotctl.errors import ConfigError, StageError
+from acrobotctl.errors import StageError
 
 STAGE_VERSION = 2  # 2: judge(), kind and basis on every claim, new diagnostics and claims
 
@@ -59,17 +59,6 @@ RANK_TOL = 1e-9  # sigma_min / sigma_max of DF below this: rank deficient
 LEMMA1_TOL = 1e-8  # sine of the largest principal angle between the two spans (round-off ~1e-13)
 ZD_TOL = 1e-6  # zero-dynamics eigenvalues vs transfer-function zeros (np.roots of an exact quadratic)
 SYMBOLIC_NOTE = "symbolic in l1, l2, m1, m2, g (sympy.simplify of the difference)"
-
-
-def normalize_options(options: dict) -> dict:
-    if options:
-        keys = ", ".join(sorted(options))
-        raise ConfigError(f"controllability: unknown option(s) {keys} (this stage takes none)")
-    return {}
-
-
-def upstream(options: dict) -> dict:
-    return {"equilibrium": ("equilibrium", dict(EQUILIBRIUM_OPTIONS))}
 
 
 # ------------------------------------------------------------------ memo's printed results
@@ -233,9 +222,9 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
 
     # Along the inverted equilibrium manifold (the equilibrium artifact's samples), with the trim term.
     eq = inputs["equilibrium"]
-    th2 = np.asarray(eq["inverted"]["theta2"], dtype=float)
-    th1 = np.asarray(eq["inverted"]["theta1"], dtype=float)
-    trim = np.asarray(eq["inverted"]["trim"], dtype=float)
+    th2 = np.asarray(eq.inverted["theta2"], dtype=float)
+    th1 = np.asarray(eq.inverted["theta1"], dtype=float)
+    trim = np.asarray(eq.inverted["trim"], dtype=float)
     fields = numeric_fields(system)
     e = float(memo_coefficients(params)["e"])
     from acrobotctl.stages.equilibrium import beta_function
@@ -262,8 +251,8 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
     det_upright_float = float(det_exact)
 
     # The hanging component (centre of mass below the bar), with its trim.
-    h1 = np.asarray(eq["hanging"]["theta1"], dtype=float)
-    h_trim = np.asarray(eq["hanging"]["trim"], dtype=float)
+    h1 = np.asarray(eq.hanging["theta1"], dtype=float)
+    h_trim = np.asarray(eq.hanging["trim"], dtype=float)
 
     def det_hanging(t2):
         t1 = math.pi - float(beta(t2))
@@ -275,7 +264,7 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
     zeros_hang = find_det_zeros(th2, det_hang, det_hanging)
 
     # The line theta2 = +-pi where it is made of equilibria (d = e), with its trim.
-    line = eq.get("theta2_pi_line") or {"theta1": [], "is_equilibrium": []}
+    line = eq.theta2_pi_line or {"theta1": [], "is_equilibrium": []}
     l1_line = np.asarray(line["theta1"], dtype=float)
     line_eq = np.asarray(line["is_equilibrium"], dtype=bool)
     det_line = np.array([ctrb_det(*fields.linearization(np.array([a1, math.pi, 0.0, 0.0]), -e * math.sin(a1 + math.pi)))
@@ -860,23 +849,23 @@ def _listing_claims(data: dict) -> list[Claim]:
     return out
 
 
-def summarize(artifact: dict) -> str:
+def summarize(artifact) -> str:
     """Readable summary for stdout."""
     from acrobotctl.stages.equilibrium import _claims_summary
 
-    tf = artifact["transfer_function"]
+    tf = artifact.transfer_function
     fmt_row = lambda row: "[" + ", ".join(f"{v:10.6g}" for v in row) + "]"
-    lines = [f"controllability ({artifact['meta']['params_name']}): linearization at theta = 0, thetadot = 0, u0 = 0",
+    lines = [f"controllability ({artifact.meta['params_name']}): linearization at theta = 0, thetadot = 0, u0 = 0",
              "  A ="]
-    lines += ["    " + fmt_row(r) for r in artifact["A"]]
-    lines.append("  b = " + fmt_row(artifact["b"]))
-    lines.append(f"  det [b, Ab, A^2b, A^3b] = {artifact['ctrb_det']:.10g}  ({artifact['ctrb_det_exact']})")
+    lines += ["    " + fmt_row(r) for r in artifact.A]
+    lines.append("  b = " + fmt_row(artifact.b))
+    lines.append(f"  det [b, Ab, A^2b, A^3b] = {artifact.ctrb_det:.10g}  ({artifact.ctrb_det_exact})")
     lines.append(f"  theta1/tau = {tf['string']}")
     zs = ", ".join(f"{z['re']:.6g}{z['im']:+.3g}j" if abs(z["im"]) > 1e-12 else f"{z['re']:.6g}" for z in tf["zeros"])
     ps = ", ".join(f"{p['re']:.6g}{p['im']:+.3g}j" if abs(p["im"]) > 1e-12 else f"{p['re']:.6g}" for p in tf["poles"])
     lines.append(f"    zeros: {zs}; poles: {ps}; gain {tf['gain']:.6g}")
-    dets = np.asarray(artifact["manifold"]["det"], dtype=float)
+    dets = np.asarray(artifact.manifold["det"], dtype=float)
     lines.append(f"  inverted manifold: det in [{dets.min():.6g}, {dets.max():.6g}], zeros at theta2 = "
-                 + (", ".join(f"{z:.6f}" for z in artifact["det_zeros_theta2"]) or "none"))
-    lines.append(_claims_summary(artifact["claims"]))
+                 + (", ".join(f"{z:.6f}" for z in artifact.det_zeros_theta2) or "none"))
+    lines.append(_claims_summary(artifact.claims))
     return "\n".join(lines)

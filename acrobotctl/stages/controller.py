@@ -83,7 +83,6 @@ from acrobotctl.model import codegen
 STAGE_VERSION = 9
 
 CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
-DEFAULT_POLES = (-3.5, -3.5, -3.5, -3.5)  # Section 5: "We placed all poles ... at -3.5"
 REF_FIELDS = ("amplitude", "omega", "offset", "K1", "K2", "K3", "K4")
 LG_MIN = 1e-9  # |L_g phi4| below this: the law (17) is undefined; rhs returns NaN (diverged)
 CHECK_X1 = (0.0, 0.5, 1.0)  # equilibria x_e(x1) at which the closed-loop poles are measured
@@ -101,66 +100,8 @@ ORIG = (ac.theta1, ac.theta2, ac.theta1dot, ac.theta2dot)
 BETA_SYMBOLS = tuple(sp.Symbol(f"beta_{k}", real=True) for k in range(6))
 
 
-# --------------------------------------------------------------------------- options
-
-def _parse_pole(value) -> complex:
-    if isinstance(value, dict) and set(value) == {"re", "im"}:
-        return complex(float(value["re"]), float(value["im"]))
-    if isinstance(value, (list, tuple)) and len(value) == 2:
-        return complex(float(value[0]), float(value[1]))
-    if isinstance(value, bool):
-        raise ValueError(value)
-    if isinstance(value, (int, float, complex)):
-        return complex(value)
-    if isinstance(value, str):
-        return complex(value.strip().replace(" ", "").replace("i", "j").replace("jj", "j"))
-    raise ValueError(value)
-
-
-def parse_poles(spec) -> list[complex]:
-    """Poles from a comma-separated string ("-2+1j,-2-1j,-3,-4") or a list; raise ConfigError if invalid.
-
-    Exactly four poles (n = 4), all finite with negative real part (Hurwitz), and
-    complex ones in conjugate pairs (the gains must be real).
-    """
-    items = [s for s in spec.split(",")] if isinstance(spec, str) else list(spec)
-    poles = []
-    for item in items:
-        try:
-            p = _parse_pole(item)
-        except (ValueError, TypeError):
-            raise ConfigError(f"--poles: cannot read {item!r} as a number (use e.g. -3.5 or -2+1j)") from None
-        if not (math.isfinite(p.real) and math.isfinite(p.imag)):
-            raise ConfigError(f"--poles: pole {item!r} is not finite")
-        poles.append(p)
-    if len(poles) != 4:
-        raise ConfigError(f"--poles: need exactly 4 poles (the relative degree n = 4); got {len(poles)}")
-    bad = [p for p in poles if not p.real < 0]
-    if bad:
-        raise ConfigError(f"--poles: pole {_fmt_complex(bad[0])} is not in the open left half plane "
-                          "(the closed-loop polynomial (18) must be Hurwitz)")
-    coeffs = np.poly(np.array(poles))
-    if np.max(np.abs(coeffs.imag)) > 1e-9 * max(1.0, float(np.max(np.abs(coeffs.real)))):
-        raise ConfigError("--poles: complex poles must come in conjugate pairs (e.g. -2+1j,-2-1j) so the gains are real")
-    return poles
-
-
 def _fmt_complex(p: complex) -> str:
     return f"{p.real:g}" if p.imag == 0 else f"{p.real:g}{p.imag:+g}j"
-
-
-def normalize_options(options: dict) -> dict:
-    unknown = set(options) - {"poles"}
-    if unknown:
-        raise ConfigError(f"synthesize: unknown option(s) {', '.join(sorted(unknown))} (allowed: poles)")
-    poles = parse_poles(options.get("poles", list(DEFAULT_POLES)))
-    # Canonical order so the key does not depend on how the list was written.
-    poles = sorted(poles, key=lambda p: (p.real, p.imag))
-    return {"poles": [[p.real + 0.0, p.imag + 0.0] for p in poles]}
-
-
-def upstream(options: dict) -> dict:
-    return {"output": ("output", {})}
 
 
 def characteristic_polynomial(poles: list) -> list[float]:
@@ -842,7 +783,7 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
     """Derive every controller, generate its closed-loop code, and check the closed-loop poles."""
     from acrobotctl.stages.output_function import output_expression
 
-    poles = options["poles"]
+    poles = options.poles
     charpoly = characteristic_polynomial(poles)
     gains = gains_from_poles(poles)
     h = output_expression(params)
@@ -986,7 +927,7 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
         memo="schedule.m \"ignores all second order and higher nonlinearities in the variables x2, x3, x4\"; "
              "approximate.m throws away higher order terms in the velocities, \"thus terms of the form x3 sin x2 are "
              "not thrown away\" (Section 5)",
-        computed=f"max |d^2 phi_i/dx2 dx_j| (i = 2..4, j = 3, 4) on x_e(x1), x1 = "
+        computed="max |d^2 phi_i/dx2 dx_j| (i = 2..4, j = 3, 4) on x_e(x1), x1 = "
                  + ", ".join(f"{x:g}" for x in data["check_x1"]) + f": schedule {vp['schedule']:.3g}, "
                  f"nonlinear {vp['nonlinear']:.3g}",
         agrees=bool(vp["schedule"] < 1e-12 and vp["nonlinear"] > 1e-6),
@@ -1101,12 +1042,12 @@ def _finite_or_inf(v) -> float:
     return math.inf if v is None or not math.isfinite(v) else float(v)
 
 
-def summarize(artifact: dict) -> str:
-    lines = [f"synthesize ({artifact['meta']['params_name']}): poles "
-             + ", ".join(_fmt_complex(complex(*p)) for p in artifact["poles"])
-             + "; gains " + ", ".join(f"{k} = {v:.10g}" for k, v in artifact["gains"].items())]
-    for name, c in artifact["controllers"].items():
+def summarize(artifact) -> str:
+    lines = [f"synthesize ({artifact.meta['params_name']}): poles "
+             + ", ".join(_fmt_complex(complex(*p)) for p in artifact.poles)
+             + "; gains " + ", ".join(f"{k} = {v:.10g}" for k, v in artifact.gains.items())]
+    for name, c in artifact.controllers.items():
         lines.append(f"  {name:<18} ({c['coordinates']} coordinates) drops: {c['drops']}")
-    for c in artifact["claims"]:
-        lines.append(f"  [{'ok' if c['agrees'] else 'DIFFERS'}] {c['id']}: {c['computed']}")
+    for c in artifact.claims:
+        lines.append(f"  [{'ok' if c.agrees else 'DIFFERS'}] {c.id}: {c.computed}")
     return "\n".join(lines)

@@ -52,11 +52,9 @@ import numpy as np
 
 from acrobotctl.artifacts import Claim, StageResult, stored_form
 from acrobotctl.config import Params
-from acrobotctl.errors import ConfigError
 
 STAGE_VERSION = 2  # 2: judge(), kind and basis on every claim, new diagnostics and claims
 
-DEFAULT_SAMPLES = 361
 # The odd quintic the listings approximate.m and schedule.m use for beta (UCB parameters).
 LISTING_BETA_FIT = (0.4397, 0.00108799, -0.0018839)
 FIT_QUADRATURE_NODES = 400  # Gauss-Legendre nodes: the continuous fit is exact to ~1e-15 with far fewer
@@ -65,28 +63,6 @@ SLOPE_TOL = 1e-9
 SYMMETRY_TOL = 1e-9
 GAP_MIN_WIDTH = 0.5  # rad: an uncovered theta1 interval wider than this is a gap (sampling leaves < 0.09)
 BETA_LINEAR_TOL = 0.05  # rad: 'well approximated by a linear function' (Fig. 15 spans about +-0.93 rad)
-
-
-def normalize_options(options: dict) -> dict:
-    """Validate ``samples`` (odd or even int >= 3) and ``fit_range`` (null: search; or R in (0, pi])."""
-    problems = []
-    unknown = sorted(set(options) - {"samples", "fit_range"})
-    for k in unknown:
-        problems.append(f"equilibrium: unknown option '{k}' (allowed: samples, fit_range)")
-    samples = options.get("samples", DEFAULT_SAMPLES)
-    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 3 or samples > 200001:
-        problems.append(f"equilibrium: option 'samples' = {samples!r} must be an integer in [3, 200001]")
-    fit_range = options.get("fit_range")
-    if fit_range is not None:
-        if isinstance(fit_range, bool) or not isinstance(fit_range, (int, float)) or not math.isfinite(fit_range) \
-                or not 0 < fit_range <= math.pi:
-            problems.append(f"equilibrium: option 'fit_range' = {fit_range!r} must be a number in (0, pi] or null")
-        else:
-            fit_range = float(fit_range)
-    if problems:
-        raise ConfigError(problems[0] if len(problems) == 1 else f"{len(problems)} problems in equilibrium options",
-                          problems)
-    return {"samples": int(samples), "fit_range": fit_range}
 
 
 # ------------------------------------------------------------------ building blocks
@@ -152,14 +128,13 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
 
     import sympy as sp
 
-    options = normalize_options(options)
     co_exact = memo_coefficients(params)
     d, e = float(co_exact["d"]), float(co_exact["e"])
     balanced = sp.simplify(co_exact["d"] - co_exact["e"]) == 0
     fields = numeric_fields(system_for(params))
     beta = beta_function(params)
 
-    th2 = np.linspace(-np.pi, np.pi, options["samples"])
+    th2 = np.linspace(-np.pi, np.pi, options.samples)
     b = np.asarray(beta(th2), dtype=float)
     components = {}
     residuals = {}
@@ -271,8 +246,8 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
     }
 
     search = search_fit_range(beta)
-    if options["fit_range"] is not None:
-        fit_range, range_source = options["fit_range"], "option fit_range"
+    if options.fit_range is not None:
+        fit_range, range_source = options.fit_range, "option fit_range"
     elif balanced:
         # beta = theta2/2 exactly: every range gives (1/2, 0, 0); the listing's values are not for this set.
         fit_range, range_source = math.pi, "whole circle (beta is linear for d = e)"
@@ -631,28 +606,28 @@ def _claims(params: Params, data: dict) -> list[Claim]:
     return claims
 
 
-def summarize(artifact: dict) -> str:
+def summarize(artifact) -> str:
     """Readable summary for stdout."""
-    meta = artifact["meta"]
-    fit = artifact["beta_fit"]
-    slope = artifact["beta_slope"]
-    lo, hi = artifact["theta1_range"]
+    meta = artifact.meta
+    fit = artifact.beta_fit
+    slope = artifact.beta_slope
+    lo, hi = artifact.theta1_range
     lines = [
-        f"equilibrium set ({meta['params_name']}): {len(artifact['inverted']['theta2'])} samples of theta2 in [-pi, pi]",
-        f"  d = {artifact['coefficients']['d']:.6g}, e = {artifact['coefficients']['e']:.6g}: "
-        + ("one connected component (d = e)" if artifact["connected"] else "two components (d != e)"),
-        f"  residual max |f + g u0| = {artifact['residual_max']:.3g}",
+        f"equilibrium set ({meta['params_name']}): {len(artifact.inverted['theta2'])} samples of theta2 in [-pi, pi]",
+        f"  d = {artifact.coefficients['d']:.6g}, e = {artifact.coefficients['e']:.6g}: "
+        + ("one connected component (d = e)" if artifact.connected else "two components (d != e)"),
+        f"  residual max |f + g u0| = {artifact.residual_max:.3g}",
         f"  inverted theta1 range [{lo:.6f}, {hi:.6f}] rad"
-        + (f"; gap |theta1| > {artifact['theta1_range_closed_form'][1]:.6f}" if artifact["theta1_gap"] else "; no gap"),
+        + (f"; gap |theta1| > {artifact.theta1_range_closed_form[1]:.6f}" if artifact.theta1_gap else "; no gap"),
         f"  beta'(0) = {slope['closed_form']:.10g} (memo formula {slope['memo']:.10g}, numeric {slope['numeric']:.10g})",
         f"  beta fit on [{fit['range'][0]:.6f}, {fit['range'][1]:.6f}]: alpha1 = {fit['alpha1']:.6g}, "
         f"alpha3 = {fit['alpha3']:.6g}, alpha5 = {fit['alpha5']:.6g}",
     ]
-    lines.append(_claims_summary(artifact["claims"]))
+    lines.append(_claims_summary(artifact.claims))
     return "\n".join(lines)
 
 
-def _claims_summary(claims: list[dict]) -> str:
-    bad = [c["id"] for c in claims if not c["agrees"]]
+def _claims_summary(claims) -> str:
+    bad = [c.id for c in claims if not c.agrees]
     head = f"  claims: {len(claims) - len(bad)} agree, {len(bad)} disagree"
     return head + ("".join(f"\n    differs: {i}" for i in bad) if bad else "")

@@ -36,47 +36,16 @@ import numpy as np
 
 from acrobotctl.artifacts import Claim, StageResult, stored_form
 from acrobotctl.config import Params
-from acrobotctl.errors import ConfigError, StageError
+from acrobotctl.options import EXACT_DPS, MAX_EXPR_CHARS
+from acrobotctl.errors import StageError
 
 STAGE_VERSION = 2  # 2: judge(), kind and basis on every claim, new diagnostics and claims
 
-DEFAULT_POINTS = [
-    [0.1, 0.2, 0.3, 0.4],
-    [0.3, -0.2, 0.1, 0.5],
-    [0.0, 0.0, 0.0, 0.0],
-    [1.0, -0.5, 0.7, -1.2],
-    [-0.4, 1.1, -2.0, 0.3],
-]
-DEFAULT_DPS = 50
 EXTRA_DPS = 30  # the second evaluation's extra digits
-MAX_EXPR_CHARS = 20000  # expressions longer than this are summarized, not stored (artifact size)
 # Equilibria where the ad-chain is compared with the linearization: theta2 on both components.
 MANIFOLD_THETA2 = (-2.5, -1.2, 0.0, 0.6, 2.2)
 AD_TOL = 1e-9  # relative difference of two float64 evaluations of the same vector (round-off ~1e-15)
 BRACKET_CONVENTION = "[a, b] = (db/dx) a - (da/dx) b;  ad_f g = [f, g],  ad_f^k g = [f, ad_f^(k-1) g]"
-
-
-def normalize_options(options: dict) -> dict:
-    """``points`` (list of n-vectors), ``dps`` (int in [20, 200]), ``max_expr_chars`` (int >= 0)."""
-    problems = []
-    for k in sorted(set(options) - {"points", "dps", "max_expr_chars"}):
-        problems.append(f"exact-check: unknown option '{k}' (allowed: points, dps, max_expr_chars)")
-    points = options.get("points", DEFAULT_POINTS)
-    ok_points = isinstance(points, (list, tuple)) and len(points) > 0 and all(
-        isinstance(p, (list, tuple)) and len(p) == 4 and all(
-            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in p) for p in points)
-    if not ok_points:
-        problems.append(f"exact-check: option 'points' = {points!r} must be a non-empty list of 4 finite numbers each")
-    dps = options.get("dps", DEFAULT_DPS)
-    if isinstance(dps, bool) or not isinstance(dps, int) or not 20 <= dps <= 200:
-        problems.append(f"exact-check: option 'dps' = {dps!r} must be an integer in [20, 200]")
-    max_chars = options.get("max_expr_chars", MAX_EXPR_CHARS)
-    if isinstance(max_chars, bool) or not isinstance(max_chars, int) or max_chars < 0:
-        problems.append(f"exact-check: option 'max_expr_chars' = {max_chars!r} must be a non-negative integer")
-    if problems:
-        raise ConfigError(problems[0] if len(problems) == 1 else f"{len(problems)} problems in exact-check options",
-                          problems)
-    return {"points": [[float(v) for v in p] for p in points], "dps": int(dps), "max_expr_chars": int(max_chars)}
 
 
 def bracket_fields(system):
@@ -123,10 +92,9 @@ def check_involutivity(params: Params, *, options: dict, inputs: dict | None = N
     """Evaluate d1, d2, d3 (and the rank condition) at the points, in high precision; the ad-chain at equilibria."""
     from acrobotctl.stages.linearization import system_for
 
-    options = normalize_options(options)
     system = system_for(params)
-    data = involutivity_of(system, points=options["points"], dps=options["dps"],
-                           max_expr_chars=options["max_expr_chars"])
+    data = involutivity_of(system, points=options.points, dps=options.dps,
+                           max_expr_chars=options.max_expr_chars)
     data["ad_chain_at_equilibria"] = ad_chain_at_equilibria(params, system)
     data = stored_form(data)
     return StageResult(data=data, claims=judge(params, options, data))
@@ -135,7 +103,7 @@ def check_involutivity(params: Params, *, options: dict, inputs: dict | None = N
 compute = check_involutivity
 
 
-def involutivity_of(system, *, points, dps: int = DEFAULT_DPS, max_expr_chars: int = MAX_EXPR_CHARS) -> dict:
+def involutivity_of(system, *, points, dps: int = EXACT_DPS, max_expr_chars: int = MAX_EXPR_CHARS) -> dict:
     """The exact-check data for any single-input ControlAffineSystem (n >= 3): see the module docstring."""
     import mpmath
     import sympy as sp
@@ -473,18 +441,18 @@ def _ad_chain_claims(data: dict) -> list[Claim]:
     ]
 
 
-def summarize(artifact: dict) -> str:
+def summarize(artifact) -> str:
     """Readable summary for stdout."""
     from acrobotctl.stages.equilibrium import _claims_summary
 
-    labels = sorted(artifact["determinants"])
-    lines = [f"exact-check ({artifact['meta']['params_name']}): involutivity of Delta = span{{g, ad_f g, ad_f^2 g}}",
-             f"  convention: {artifact['bracket_convention']}"]
+    labels = sorted(artifact.determinants)
+    lines = [f"exact-check ({artifact.meta['params_name']}): involutivity of Delta = span{{g, ad_f g, ad_f^2 g}}",
+             f"  convention: {artifact.bracket_convention}"]
     for lab in labels:
-        lines.append(f"  {lab} = {artifact['determinants'][lab]}")
-    for p in artifact["points"]:
+        lines.append(f"  {lab} = {artifact.determinants[lab]}")
+    for p in artifact.points:
         vals = "  ".join(f"{lab} = {p[lab]:+.6e} ({p['verdict'][lab]})" for lab in labels)
         lines.append(f"  x = {tuple(p['x'])}: {vals}")
-    lines.append(f"  input/state linearizable: {'yes' if artifact['linearizable'] else 'no'}")
-    lines.append(_claims_summary(artifact["claims"]))
+    lines.append(f"  input/state linearizable: {'yes' if artifact.linearizable else 'no'}")
+    lines.append(_claims_summary(artifact.claims))
     return "\n".join(lines)

@@ -45,11 +45,6 @@ RANK_TOL = 1e-9  # sigma_min / sigma_max below this: W is rank deficient (uncont
 AGREE_TOL = 1e-9  # symbolic vs SVD coefficients
 
 
-def normalize_options(options: dict) -> dict:
-    samples = int(options.get("samples", 361))
-    return {"samples": samples}
-
-
 def _key(params: Params) -> tuple:
     return tuple(sorted(params.physical().items()))
 
@@ -132,7 +127,7 @@ def _numeric_null_vectors(params: Params, x1_grid: np.ndarray):
 
 def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
     """The output function h along the inverted equilibrium manifold."""
-    x1_grid = np.linspace(-np.pi, np.pi, options["samples"])
+    x1_grid = np.linspace(-np.pi, np.pi, options.samples)
     h_abstract = output_expression(params)
     h_closed = output_closed_form(params)
     coeffs_closed = [sp.simplify(ac.substitute_beta(c, params)) for c in _coefficients(_key(params))]
@@ -262,13 +257,13 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
     return claims
 
 
-def summarize(artifact: dict) -> str:
-    lines = [f"output function ({artifact['meta']['params_name']}), Section 4.3:",
-             f"  h(x) = {artifact['h']}",
-             f"  with beta kept abstract: h(x) = {artifact['h_abstract_beta']}",
-             f"  coordinates: {artifact['coordinates']}"]
-    if artifact["singular_x1"]:
-        lines.append(f"  not defined (uncontrollable) at x1 = {', '.join(f'{v:.6g}' for v in artifact['singular_x1'])}")
-    for c in artifact["claims"]:
-        lines.append(f"  [{'ok' if c['agrees'] else 'DIFFERS'}] {c['id']}: {c['computed']}")
+def summarize(artifact) -> str:
+    lines = [f"output function ({artifact.meta['params_name']}), Section 4.3:",
+             f"  h(x) = {artifact.h}",
+             f"  with beta kept abstract: h(x) = {artifact.h_abstract_beta}",
+             f"  coordinates: {artifact.coordinates}"]
+    if artifact.singular_x1:
+        lines.append(f"  not defined (uncontrollable) at x1 = {', '.join(f'{v:.6g}' for v in artifact.singular_x1)}")
+    for c in artifact.claims:
+        lines.append(f"  [{'ok' if c.agrees else 'DIFFERS'}] {c.id}: {c.computed}")
     return "\n".join(lines)

@@ -58,7 +58,10 @@ from typing import Callable, Sequence
 import numpy as np
 
 from acrobotctl.artifacts import Claim, StageResult, to_jsonable
-from acrobotctl.config import Params, short_repr
+from acrobotctl.config import Params
+from acrobotctl.options import RoaOptions
+
+_DEFAULTS = RoaOptions()  # the defaults are written once, in acrobotctl/options.py
 from acrobotctl.errors import ConfigError, StageError
 
 STAGE_VERSION = 4
@@ -81,14 +84,9 @@ ESTIMATE_NOTICE_SECONDS = 20.0  # say how long a controller's grid will take whe
 
 KNOWN_CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 METHODS = ("rays", "grid", "both")
-DEFAULT_GRID = 101
-MAX_GRID = 1001  # 1e6 runs per controller: minutes; beyond that, use several windows
 # The slice is long and thin along the equilibrium manifold theta1 = -beta(theta2) (for the
 # balanced parameters theta1 = -theta2/2), which runs corner to corner; the guard bounds it by
 # |theta| < 3. This window holds the whole slice for the shipped parameter sets (see the claims).
-DEFAULT_WINDOW = (-3.0, 3.0, -3.0, 3.0)
-DEFAULT_RTOL = 1e-8
-DEFAULT_ATOL = 1e-10
 GRID_CHUNK = 4096  # trajectories per integrator call: progress and Ctrl-C in between
 
 STATUS_CONVERGED = 1
@@ -129,90 +127,10 @@ def _report(done: float, label: str) -> None:
 
 # ------------------------------------------------------------------------------- options
 
-def _as_float(name: str, value, problems: list[str]):
-    try:
-        out = float(value)
-    except (TypeError, ValueError):
-        problems.append(f"roa option '{name}' = {value!r} must be a number")
-        return None
-    if not math.isfinite(out):
-        problems.append(f"roa option '{name}' = {value!r} must be finite")
-        return None
-    return out
-
-
-def normalize_options(options: dict) -> dict:
-    """Validate and fill in defaults; every problem is reported at once (ConfigError, exit 2)."""
-    allowed = {"controllers", "method", "grid", "window", "rtol", "atol"}
-    problems = [f"unknown roa option '{k}' (allowed: {', '.join(sorted(allowed))})" for k in sorted(set(options) - allowed)]
-    controllers = options.get("controllers", "all")
-    given = controllers
-    if isinstance(controllers, str):
-        controllers = [c.strip() for c in controllers.split(",") if c.strip()]
-    controllers = [str(c) for c in controllers] if isinstance(controllers, (list, tuple)) else []
-    if not controllers:  # '' or ',' names no controller: an error, not a silent 'all'
-        problems.append(f"--controller: {short_repr(given)} names no controller (use one or more of "
-                        f"{', '.join(KNOWN_CONTROLLERS)}, comma-separated, or all)")
-        controllers = ["all"]
-    elif "all" in controllers:
-        controllers = ["all"]
-    else:
-        for c in controllers:
-            if c not in KNOWN_CONTROLLERS:
-                problems.append(f"--controller: unknown controller '{c}' (known: {', '.join(KNOWN_CONTROLLERS)}, or all)")
-        controllers = [c for c in KNOWN_CONTROLLERS if c in controllers]  # canonical order, no duplicates
-    method = options.get("method", "both")
-    if method not in METHODS:
-        problems.append(f"--method: must be one of {', '.join(METHODS)}; got {method!r}")
-    grid = options.get("grid", DEFAULT_GRID)
-    if isinstance(grid, bool) or not isinstance(grid, (int, np.integer)) and not (isinstance(grid, float) and grid.is_integer()):
-        problems.append(f"--grid: must be an integer in [2, {MAX_GRID}]; got {grid!r}")
-        grid = DEFAULT_GRID
-    grid = int(grid)
-    if not 2 <= grid <= MAX_GRID:
-        problems.append(f"--grid: must be an integer in [2, {MAX_GRID}] (points per axis); got {grid}")
-    window = options.get("window", DEFAULT_WINDOW)
-    if isinstance(window, str):
-        window = [w for w in window.replace(" ", "").split(",") if w != ""]
-    window = list(window) if isinstance(window, (list, tuple)) else [window]
-    if len(window) != 4:
-        problems.append(f"--window: needs 4 numbers theta1min,theta1max,theta2min,theta2max; got {len(window)}")
-        window = list(DEFAULT_WINDOW)
-    else:
-        vals = [_as_float("window", w, problems) for w in window]
-        if all(v is not None for v in vals):
-            t1a, t1b, t2a, t2b = vals
-            for v in vals:
-                if abs(v) > GUARD:
-                    problems.append(f"--window: {v:g} is outside [-{GUARD:g}, {GUARD:g}] rad "
-                                    "(beyond the guard every run is diverged)")
-                    break
-            if not t1a < t1b:
-                problems.append(f"--window: theta1min {t1a:g} must be < theta1max {t1b:g}")
-            if not t2a < t2b:
-                problems.append(f"--window: theta2min {t2a:g} must be < theta2max {t2b:g}")
-            window = vals
-        else:
-            window = list(DEFAULT_WINDOW)
-    tols = {}
-    for name, default in (("rtol", DEFAULT_RTOL), ("atol", DEFAULT_ATOL)):
-        v = _as_float(name, options.get(name, default), problems)
-        if v is not None and not (0 < v < 1e-2):
-            problems.append(f"--{name}: must be in (0, 1e-2); got {v:g}")
-        tols[name] = v if v is not None else default
-    if tols["rtol"] < 1e-13:
-        problems.append(f"--rtol: {tols['rtol']:g} is below what double precision can deliver (>= 1e-13)")
-    if problems:
-        raise ConfigError(problems[0] if len(problems) == 1 else f"{len(problems)} problems in the roa options", problems)
-    out = {"controllers": controllers, "method": method, "rtol": tols["rtol"], "atol": tols["atol"]}
-    if method in ("grid", "both"):  # grid settings enter the key only when a grid is computed
-        out["grid"] = grid
-        out["window"] = [float(v) for v in window]
-    return out
-
-
-def upstream(options: dict) -> dict:
-    return {"synth": ("synthesize", {})}
+def label(options) -> str:
+    """The variant's name in ``status`` and the index: roa, the method unless both, the controllers unless all."""
+    name = "roa" if options.method == "both" else f"roa-{options.method}"
+    return name if options.controllers == ["all"] else name + "-" + "+".join(options.controllers)
 
 
 # ------------------------------------------------------------------------------- procedures
@@ -411,21 +329,21 @@ def grid_map(runner: ClosedLoopRunner, theta1: np.ndarray, theta2: np.ndarray, *
 
 # ------------------------------------------------------------------------------- the stage
 
-def _controller_names(synth: dict) -> list[str]:
+def _controller_names(synth) -> list[str]:
     """The controllers a synthesize artifact holds (its ``controller_names``, else its ``controllers``)."""
-    listed = synth.get("controller_names")
+    listed = synth.controller_names
     if isinstance(listed, list) and all(isinstance(c, str) for c in listed):
         return list(listed)
-    ctrls = synth.get("controllers")
+    ctrls = synth.controllers
     if isinstance(ctrls, dict):
         return [c for c in KNOWN_CONTROLLERS if c in ctrls] + [c for c in ctrls if c not in KNOWN_CONTROLLERS]
     return []
 
 
-def _gains(synth: dict, controller: str) -> list[float]:
+def _gains(synth, controller: str) -> list[float]:
     """K1..K4 of the tracking law (one set for every controller: all poles at -3.5 in Brunovsky form)."""
-    entry = (synth.get("controllers") or {}).get(controller) or {}
-    gains = entry.get("gains", synth.get("gains")) if isinstance(entry, dict) else synth.get("gains")
+    entry = (synth.controllers or {}).get(controller) or {}
+    gains = entry.get("gains", synth.gains) if isinstance(entry, dict) else synth.gains
     if isinstance(gains, dict):
         gains = [gains.get(k) for k in ("K1", "K2", "K3", "K4")]
     if not (isinstance(gains, (list, tuple)) and len(gains) == 4 and all(isinstance(g, (int, float)) for g in gains)):
@@ -439,8 +357,8 @@ def regulation_ref(gains: Sequence[float]) -> list[float]:
 
 
 def estimate_region_of_attraction(sources: dict[str, str], refs: dict[str, Sequence[float]], *, method: str,
-                                  grid: int = DEFAULT_GRID, window: Sequence[float] = DEFAULT_WINDOW,
-                                  rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL) -> dict:
+                                  grid: int = _DEFAULTS.grid, window: Sequence[float] = tuple(_DEFAULTS.window),
+                                  rtol: float = _DEFAULTS.rtol, atol: float = _DEFAULTS.atol) -> dict:
     """Rays and/or grid for every closed loop in ``sources`` (name -> closed-loop source)."""
     runners = {name: ClosedLoopRunner(src, refs[name], rtol=rtol, atol=atol) for name, src in sources.items()}
     do_rays = method in ("rays", "both")
@@ -618,19 +536,19 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
     from acrobotctl.integrate import KERNEL_VERSION
     from acrobotctl.stages.controller import closed_loop_source
 
-    synth = inputs["synth"]
+    synth = inputs["synthesize"]
     available = _controller_names(synth)
-    wanted = available if options["controllers"] == ["all"] else options["controllers"]
+    wanted = available if options.controllers == ["all"] else options.controllers
     missing = [c for c in wanted if c not in available]
     if missing:
         raise ConfigError(f"--controller: '{missing[0]}' is not in the synthesize artifact "
                           f"(available: {', '.join(available)}, or all)")
     sources = {c: closed_loop_source(params, c) for c in wanted}  # from the derivation, not the artifact
     refs = {c: regulation_ref(_gains(synth, c)) for c in wanted}
-    data = estimate_region_of_attraction(sources, refs, method=options["method"],
-                                         grid=options.get("grid", DEFAULT_GRID),
-                                         window=options.get("window", DEFAULT_WINDOW),
-                                         rtol=options["rtol"], atol=options["atol"])
+    data = estimate_region_of_attraction(sources, refs, method=options.method,
+                                         grid=options.grid,
+                                         window=options.window,
+                                         rtol=options.rtol, atol=options.atol)
     data["criterion"] = {
         "horizon": HORIZON,
         "guard": GUARD,
@@ -655,28 +573,28 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
         "implementation": ("numba-compiled batch (acrobotctl.integrate)" if data.pop("backend") == ["numba"]
                            else "Python loop over scipy RK45 (acrobotctl.integrate fallback: numba not importable)"),
         "kernel_version": KERNEL_VERSION,
-        "rtol": options["rtol"],
-        "atol": options["atol"],
+        "rtol": options.rtol,
+        "atol": options.atol,
         "max_step": None,
     }
-    data["tolerances"] = {"rtol": options["rtol"], "atol": options["atol"], "converged_tol": CONVERGED_TOL,
+    data["tolerances"] = {"rtol": options.rtol, "atol": options.atol, "converged_tol": CONVERGED_TOL,
                           "bisection_eps": BISECTION_EPS}
     return StageResult(data=data, claims=judge(params, options, to_jsonable(data)))
 
 
-def summarize(artifact: dict) -> str:
-    lines = [f"region of attraction ({artifact['meta']['params_name']}), theta-dot = 0 slice, "
-             f"{artifact['criterion']['horizon']:g} s runs, guard |theta| >= {artifact['criterion']['guard']:g}"]
-    names = artifact["controllers"]
-    if "rays" in artifact:
-        rays = artifact["rays"]
+def summarize(artifact) -> str:
+    lines = [f"region of attraction ({artifact.meta['params_name']}), theta-dot = 0 slice, "
+             f"{artifact.criterion['horizon']:g} s runs, guard |theta| >= {artifact.criterion['guard']:g}"]
+    names = artifact.controllers
+    if artifact.rays:
+        rays = artifact.rays
         lines.append("rays (attraction.m, 16 directions, bisection eps 0.01):")
         lines.append("  phi[deg] " + "".join(f"{c:>19}" for c in names))
         for i, a in enumerate(rays["angles"]):
             lines.append(f"  {math.degrees(a):7.1f}  " + "".join(f"{rays['radius'][c][i]:19.4f}" for c in names))
         lines.append("  polygon  " + "".join(f"{rays['polygon_area'][c]:19.4f}" for c in names))
-    if "grid" in artifact:
-        g = artifact["grid"]
+    if artifact.grid:
+        g = artifact.grid
         w = g["window"]
         lines.append(f"grid {g['n']} x {g['n']} on theta1 [{w[0]:g}, {w[1]:g}] x theta2 [{w[2]:g}, {w[3]:g}]:")
         for c in names:
@@ -684,6 +602,6 @@ def summarize(artifact: dict) -> str:
             edge = "  (converged points on the window edge: widen --window)" if g["touches_window_edge"][c] else ""
             lines.append(f"  {c:<18} area {g['area'][c]:.4f} rad^2   converged {k['converged']}, "
                          f"undecided {k['undecided']}, diverged {k['diverged']}{edge}")
-    for cl in artifact.get("claims", []):
-        lines.append(f"claim {cl['id']}: {'agrees' if cl['agrees'] else 'DISAGREES'} ({cl['where']})")
+    for cl in artifact.claims:
+        lines.append(f"claim {cl.id}: {'agrees' if cl.agrees else 'DISAGREES'} ({cl.where})")
     return "\n".join(lines)

@@ -37,25 +37,19 @@ parameters, not the scenario table).
 from __future__ import annotations
 
 import math
-import re
-
 import numpy as np
 
 from acrobotctl.artifacts import Claim, StageResult, sha256_of, to_jsonable
-from acrobotctl.config import (MAX_ANGLE0, MAX_RATE0, MAX_REFERENCE, MAX_SAMPLES, MAX_T_FINAL, MIN_DT, Params,
-                               short_repr)
-from acrobotctl.errors import ConfigError, StageError
+from acrobotctl.config import Params
+from acrobotctl.options import CONTROLLERS, GUARD, SIM_ATOL as ATOL, SIM_RTOL as RTOL
+from acrobotctl.errors import StageError
 
 STAGE_VERSION = 10
 
-CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 NONLINEAR = ("schedule", "nonlinear", "nonlinear-listing")
 MEMO_CONTROLLERS = ("linear", "schedule", "nonlinear")  # the three the memo compares (Section 5)
 MEMO_NONLINEAR = ("schedule", "nonlinear")  # "the nonlinear controllers" of Sections 5.1-5.3
 METHOD = "DOP853"
-RTOL = 1e-10
-ATOL = 1e-12
-GUARD = 3.0  # |theta1| or |theta2| at or beyond this: diverged (the listings' exit(3))
 MAX_STEPS = 50_000  # 25x the ~2000 steps of the longest memo run (80 s); reaching it: status "step-cap"
 STEP_CAP_CONVERGED = 1e-6  # max |x_i| below this at the step cap: the run had converged (said in the reason)
 SETTLE_FRACTION = 0.02  # settling time: last time |x_i| exceeds 2 % of its largest excursion
@@ -68,174 +62,20 @@ COROLLARY_T = 20.0  # s
 COROLLARY_TOL = 1e-6  # |y - y1| and |velocities| at the end: "converges to the operating point"
 FIG9_LABEL_TOL = 1e-3  # rad: Fig. 9's x2 axis label theta1 + theta2/2 vs the set's centre-of-mass angle
 FIELDS = ("x0", "amplitude", "omega", "offset", "t_final", "dt")
-_LABEL = re.compile(r"^[A-Za-z0-9_.+-]+$")
 
 
 # --------------------------------------------------------------------------- options
 
-def _finite(key: str, value, prefix: str = "simulate") -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError, OverflowError):
-        raise ConfigError(f"{prefix}: {key} = {short_repr(value)} must be a number") from None
-    if isinstance(value, bool) or not math.isfinite(v):
-        raise ConfigError(f"{prefix}: {key} = {short_repr(value)} must be a finite number")
-    return v
-
-
-def parse_controllers(spec) -> list[str]:
-    """'all', one name, a comma list, or a list -> names in the canonical order."""
-    items = spec.split(",") if isinstance(spec, str) else list(spec)
-    items = [str(s).strip() for s in items if str(s).strip()]
-    if not items:
-        raise ConfigError("--controller: no controller given (use one of " + ", ".join(CONTROLLERS) + ", or all)")
-    if "all" in items:
-        return list(CONTROLLERS)
-    unknown = [s for s in items if s not in CONTROLLERS]
-    if unknown:
-        raise ConfigError(f"--controller: unknown controller {short_repr(unknown[0])} "
-                          f"(known: {', '.join(CONTROLLERS)}, all)")
-    return [c for c in CONTROLLERS if c in items]
-
-
-def parse_x0(spec) -> list[float]:
-    """'a,b,c,d' or a list of 4 numbers -> (theta1, theta2, theta1dot, theta2dot)."""
-    items = spec.split(",") if isinstance(spec, str) else spec
-    try:
-        items = list(items)
-    except TypeError:
-        raise ConfigError(f"--x0: {short_repr(spec)} must be 4 comma-separated numbers theta1,theta2,theta1dot,"
-                          "theta2dot") from None
-    if len(items) != 4:
-        raise ConfigError(f"--x0: {short_repr(spec)} must be 4 comma-separated numbers theta1,theta2,theta1dot,theta2dot "
-                          f"(got {len(items)})")
-    return [_finite(f"x0[{i}]", v, "--x0") for i, v in enumerate(items)]
-
-
-def scenario_options(params: Params, scenario: str | None = None, *, controllers="all", poles=None,
-                     **overrides) -> dict:
-    """Options for the stage from a named scenario of ``params`` and/or explicit values.
-
-    ``overrides`` may set x0, amplitude, omega, offset, t_final, dt (None = keep).
-    Without a scenario every field must be given (then the run is labelled
-    ``custom-<hash>``); a scenario with changed fields is labelled
-    ``<scenario>-<hash>`` so it never overwrites the memo's run.
-    """
-    overrides = {k: v for k, v in overrides.items() if v is not None}
-    unknown = set(overrides) - set(FIELDS)
-    if unknown:
-        raise ConfigError(f"simulate: unknown option(s) {', '.join(sorted(unknown))}")
-    if scenario is not None:
-        if scenario not in params.scenarios:
-            known = ", ".join(params.scenarios) or "none"
-            raise ConfigError(f"--scenario: unknown scenario {short_repr(scenario)} for parameter set '{params.name}' "
-                              f"(known: {known})")
-        base = params.scenarios[scenario].canonical()
-        fields = {k: base[k] for k in FIELDS}
-    else:
-        if "x0" not in overrides:
-            raise ConfigError("simulate: give --scenario NAME, or at least --x0 theta1,theta2,theta1dot,theta2dot "
-                              "(--amplitude, --omega, --offset, --t-final, --dt default to 0, 1, 0, 10, 0.02)")
-        from acrobotctl.config import SCENARIO_DEFAULTS
-
-        fields = {k: SCENARIO_DEFAULTS[k] for k in FIELDS}
-    opts = {**fields, **overrides, "controllers": controllers}
-    if poles is not None:
-        opts["poles"] = poles
-    opts = normalize_options({**opts, "scenario": scenario or "custom"})
-    modified = scenario is None or any(opts[k] != normalize_options(
-        {**fields, "controllers": "all", "scenario": scenario})[k] for k in FIELDS)
-    from acrobotctl.stages.controller import normalize_options as synth_options
-
-    modified = modified or opts["poles"] != synth_options({})["poles"]
-    opts["modified"] = bool(modified)
-    return opts
-
-
-def normalize_options(options: dict) -> dict:
-    from acrobotctl.stages.controller import normalize_options as synth_options
-
-    allowed = set(FIELDS) | {"scenario", "controllers", "poles", "modified", "window", "rtol", "atol"}
-    unknown = set(options) - allowed
-    if unknown:
-        raise ConfigError(f"simulate: unknown option(s) {', '.join(sorted(unknown))} (allowed: {', '.join(sorted(allowed))})")
-    missing = [k for k in FIELDS if k not in options]
-    if missing:
-        raise ConfigError("simulate: options need explicit " + ", ".join(missing)
-                          + " (resolve a scenario with acrobotctl.stages.simulation.scenario_options)")
-    scenario = str(options.get("scenario", "custom"))
-    if not _LABEL.match(scenario):
-        raise ConfigError(f"simulate: scenario name {scenario!r} may only use letters, digits, '_', '-', '.', '+'")
-    out = {
-        "scenario": scenario,
-        "modified": bool(options.get("modified", scenario == "custom")),
-        "x0": parse_x0(options["x0"]),
-        "amplitude": _finite("amplitude", options["amplitude"]),
-        "omega": _finite("omega", options["omega"]),
-        "offset": _finite("offset", options["offset"]),
-        "t_final": _finite("t_final", options["t_final"]),
-        "dt": _finite("dt", options["dt"]),
-        "controllers": parse_controllers(options.get("controllers", "all")),
-        "poles": synth_options({"poles": options["poles"]} if "poles" in options else {})["poles"],
-        "rtol": _finite("rtol", options.get("rtol", RTOL)),
-        "atol": _finite("atol", options.get("atol", ATOL)),
-    }
-    for key, flag in (("t_final", "--t-final"), ("dt", "--dt")):
-        if not out[key] > 0:
-            raise ConfigError(f"{flag}: must be positive (got {out[key]:g})")
-    if out["t_final"] > MAX_T_FINAL:
-        raise ConfigError(f"--t-final: {out['t_final']:g} s is longer than the cap of {MAX_T_FINAL:g} s "
-                          "(see README, Limits)")
-    if out["dt"] < MIN_DT:
-        raise ConfigError(f"--dt: {out['dt']:g} s is below the minimum of {MIN_DT:g} s")
-    if out["dt"] > out["t_final"]:
-        raise ConfigError(f"--dt: {out['dt']:g} s is longer than --t-final {out['t_final']:g} s")
-    n_samples = out["t_final"] / out["dt"] + 1
-    if n_samples * len(out["controllers"]) > MAX_SAMPLES:
-        raise ConfigError(
-            f"--dt, --t-final: {n_samples:.3g} samples ({out['t_final']:g} s every {out['dt']:g} s) x "
-            f"{len(out['controllers'])} controller(s) exceeds the cap of {MAX_SAMPLES} samples in one artifact "
-            f"(~{MAX_SAMPLES * 230 / 1e6:.0f} MB); use a larger --dt, a shorter --t-final or fewer --controller "
-            "(see README, Limits)")
-    for i, v in enumerate(out["x0"]):
-        limit, unit = (MAX_ANGLE0, "rad") if i < 2 else (MAX_RATE0, "rad/s")
-        if (abs(v) >= limit) if i < 2 else (abs(v) > limit):
-            raise ConfigError(f"--x0: x0[{i}] = {v:g} {unit} is outside the allowed range "
-                              f"({'below' if i < 2 else 'at most'} {limit:g} {unit} in magnitude)")
-    for key in ("amplitude", "omega", "offset"):
-        if abs(out[key]) > MAX_REFERENCE:
-            raise ConfigError(f"--{key}: {out[key]:g} must be in [-{MAX_REFERENCE:g}, {MAX_REFERENCE:g}]")
-    if not (0 < out["rtol"] < 1 and 0 < out["atol"] < 1):
-        raise ConfigError("simulate: rtol and atol must be in (0, 1)")
-    window = options.get("window")
-    if window is None:
-        window = [out["t_final"] / 2, out["t_final"]]
-    if not (isinstance(window, (list, tuple)) and len(window) == 2):
-        raise ConfigError(f"simulate: window = {window!r} must be [t_start, t_end]")
-    window = [_finite("window[0]", window[0]), _finite("window[1]", window[1])]
-    if not 0 <= window[0] < window[1] <= out["t_final"]:
-        raise ConfigError(f"simulate: window {window} must satisfy 0 <= start < end <= t_final")
-    out["window"] = window
-    return out
-
-
-def artifact_name(options: dict) -> str:
-    label = options["scenario"]
-    if options.get("modified"):
-        fields = {k: options[k] for k in (*FIELDS, "window", "rtol", "atol", "poles")}
-        label = f"{label}-{sha256_of(fields)[:8]}"
-    if list(options["controllers"]) != list(CONTROLLERS):
-        label += "-" + "+".join(options["controllers"])
-    return f"simulate-{label}"
-
-
-def upstream(options: dict) -> dict:
-    return {"synthesize": ("synthesize", {"poles": options["poles"]})}
-
-
-def status_entries(params: Params) -> list[dict]:
-    """The memo's scenarios of this parameter set, all controllers (for `acrobotctl status`)."""
-    return [scenario_options(params, name) for name in params.scenarios]
+def label(options) -> str:
+    """The variant's name in ``status`` and the index: the scenario, a hash of its fields when they
+    differ from the parameter file's (or the poles from the memo's), the controllers when not all."""
+    name = options.scenario
+    if options.modified:
+        fields = {k: getattr(options, k) for k in (*FIELDS, "window", "rtol", "atol", "poles")}
+        name = f"{name}-{sha256_of(fields)[:8]}"
+    if list(options.controller_names) != list(CONTROLLERS):
+        name += "-" + "+".join(options.controller_names)
+    return f"simulate-{name}"
 
 
 # --------------------------------------------------------------------------- integration
@@ -375,21 +215,21 @@ def _lg_at(ns: dict, x) -> float:
         return math.nan
 
 
-def run_controller(params: Params, synth: dict, controller: str, options: dict) -> dict:
+def run_controller(params: Params, synth, controller: str, options) -> dict:
     """One controller's closed-loop run with its time series and metrics."""
     from acrobotctl.model.acrobot import to_balancing_numeric
     from acrobotctl.stages.controller import load_closed_loop
 
     ns = load_closed_loop(params, controller)  # regenerated from the parameters, never the artifact's text
-    g = synth["gains"]
-    ref = (options["amplitude"], options["omega"], options["offset"], g["K1"], g["K2"], g["K3"], g["K4"])
-    run = simulate_closed_loop(ns, x0=options["x0"], ref=ref, t_final=options["t_final"], dt=options["dt"],
-                               rtol=options["rtol"], atol=options["atol"])
+    g = synth.gains
+    ref = (options.amplitude, options.omega, options.offset, g["K1"], g["K2"], g["K3"], g["K4"])
+    run = simulate_closed_loop(ns, x0=options.x0, ref=ref, t_final=options.t_final, dt=options.dt,
+                               rtol=options.rtol, atol=options.atol)
     t, x = run["t"], run["x"]
     cols = [x[:, i].tolist() for i in range(x.shape[1])]
     u = np.array([ns["control"](float(ti), c, ref) for ti, c in zip(t, cols)])
     y = np.array([ns["output"](c) for c in cols])
-    y_d = reference(t, options["amplitude"], options["omega"], options["offset"])
+    y_d = reference(t, options.amplitude, options.omega, options.offset)
     xb = to_balancing_numeric(params)(x)
     lg = np.array([ns["coordinates"](c)[5] for c in cols]) if "coordinates" in ns else np.full(len(cols), np.nan)
     e = y - y_d
@@ -397,7 +237,7 @@ def run_controller(params: Params, synth: dict, controller: str, options: dict) 
         "status": run["status"], "diverged": run["status"] != "ok",
         "t_end": run["t_end"], "x_end": run["x_end"], "reason": run["reason"],
         "t": t, "x": x, "x_balancing": xb, "u": u, "y": y, "y_d": y_d,
-        "metrics": tracking_metrics(t, e, options["window"], run["status"]),
+        "metrics": tracking_metrics(t, e, options.window, run["status"]),
         "settling_time": {"x1": settling_time(t, xb[0]) if run["status"] == "ok" else math.nan,
                           "x2": settling_time(t, xb[1]) if run["status"] == "ok" else math.nan},
         "integral_square_state": float(np.trapezoid(xb[0] ** 2 + xb[1] ** 2, t)) if run["status"] == "ok" else math.nan,
@@ -410,7 +250,7 @@ def run_controller(params: Params, synth: dict, controller: str, options: dict) 
 
 # --------------------------------------------------------------------------- the stage
 
-def _batch_runs(params: Params, synth: dict, controllers, cases: list[dict]) -> dict:
+def _batch_runs(params: Params, synth, controllers, cases: list[dict]) -> dict:
     """Compiled batch runs (acrobotctl.integrate): for each controller and case, y - y_d at the case's samples.
 
     A case is {"ref": (amplitude, omega, offset), "x0", "t_final", "samples"}; the gains are the
@@ -419,7 +259,7 @@ def _batch_runs(params: Params, synth: dict, controllers, cases: list[dict]) -> 
     from acrobotctl.integrate import STATUS_FINISHED, batch_integrator, integrate_many, python_closed_loop
     from acrobotctl.stages.controller import closed_loop_source  # from the derivation, never the artifact
 
-    g = synth["gains"]
+    g = synth.gains
     gains = (g["K1"], g["K2"], g["K3"], g["K4"])
     jobs, where = [], []
     for c in controllers:
@@ -442,7 +282,7 @@ def _batch_runs(params: Params, synth: dict, controllers, cases: list[dict]) -> 
     return out
 
 
-def omega_study(params: Params, synth: dict, options: dict) -> dict:
+def omega_study(params: Params, synth, options) -> dict:
     """RMS tracking error of the memo's controllers at OMEGA_STUDY, the run length omega * t_final kept.
 
     Same x0, amplitude and offset as the scenario; t_final = omega0 t_final0 / omega; the window is
@@ -451,14 +291,14 @@ def omega_study(params: Params, synth: dict, options: dict) -> dict:
     predicts a log-log slope of about 2 for the approximate-linearization controllers; the linear
     controller's error, dominated by the missing trim, should not shrink.
     """
-    w0, T0 = options["omega"], options["t_final"]
-    lo, hi = options["window"][0] / T0, options["window"][1] / T0
+    w0, T0 = options.omega, options.t_final
+    lo, hi = options.window[0] / T0, options.window[1] / T0
     cases = []
     for om in OMEGA_STUDY:
         T = T0 * w0 / om
-        cases.append({"ref": (options["amplitude"], om, options["offset"]), "x0": options["x0"], "t_final": T,
+        cases.append({"ref": (options.amplitude, om, options.offset), "x0": options.x0, "t_final": T,
                       "samples": np.linspace(lo * T, hi * T, 1001)})
-    ctrls = [c for c in MEMO_CONTROLLERS if c in options["controllers"]]
+    ctrls = [c for c in MEMO_CONTROLLERS if c in options.controller_names]
     runs = _batch_runs(params, synth, ctrls, cases)
     rms = {c: [float(np.sqrt(np.mean(r["e"] ** 2))) if r["status"] == "ok" else math.nan for r in runs[c]]
            for c in ctrls}
@@ -473,9 +313,9 @@ def omega_study(params: Params, synth: dict, options: dict) -> dict:
             "window_fraction": [lo, hi]}
 
 
-def constant_reference(params: Params, synth: dict, options: dict) -> dict:
+def constant_reference(params: Params, synth, options) -> dict:
     """Corollary 3.1: y_d = y1 != 0 from rest at the upright point; does the loop settle at xi = (y1, 0, 0, 0)?"""
-    ctrls = [c for c in MEMO_CONTROLLERS if c in options["controllers"]]
+    ctrls = [c for c in MEMO_CONTROLLERS if c in options.controller_names]
     case = {"ref": (0.0, 1.0, COROLLARY_OFFSET), "x0": [0.0, 0.0, 0.0, 0.0], "t_final": COROLLARY_T,
             "samples": np.array([COROLLARY_T])}
     runs = _batch_runs(params, synth, ctrls, [case])
@@ -503,37 +343,37 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
     """Simulate every requested controller on one scenario."""
     synth = inputs["synthesize"]
     runs = {}
-    for name in options["controllers"]:
-        if name not in synth.get("controllers", {}):
+    for name in options.controller_names:
+        if name not in synth.controllers:
             raise StageError(f"simulate: the synthesize artifact has no controller '{name}'")
         runs[name] = run_controller(params, synth, name, options)
     data = {
-        "scenario": options["scenario"],
-        "scenario_modified": options["modified"],
-        "description": (params.scenarios[options["scenario"]].description
-                        if options["scenario"] in params.scenarios and not options["modified"] else ""),
-        "figure": (params.scenarios[options["scenario"]].figure
-                   if options["scenario"] in params.scenarios and not options["modified"] else ""),
-        "x0": options["x0"], "amplitude": options["amplitude"], "omega": options["omega"],
-        "offset": options["offset"], "t_final": options["t_final"], "dt": options["dt"],
+        "scenario": options.scenario,
+        "scenario_modified": options.modified,
+        "description": (params.scenarios[options.scenario].description
+                        if options.scenario in params.scenarios and not options.modified else ""),
+        "figure": (params.scenarios[options.scenario].figure
+                   if options.scenario in params.scenarios and not options.modified else ""),
+        "x0": options.x0, "amplitude": options.amplitude, "omega": options.omega,
+        "offset": options.offset, "t_final": options.t_final, "dt": options.dt,
         "reference": "y_d = amplitude sin(omega t) + offset",
-        "output": "y = h(x), the Section 4.3 output: " + synth.get("output", ""),
-        "integrator": {"method": METHOD, "rtol": options["rtol"], "atol": options["atol"],
-                       "sampling": f"dense output every dt = {options['dt']:g} s",
+        "output": "y = h(x), the Section 4.3 output: " + synth.output,
+        "integrator": {"method": METHOD, "rtol": options.rtol, "atol": options.atol,
+                       "sampling": f"dense output every dt = {options.dt:g} s",
                        "guard": f"|theta1| >= {GUARD:g} or |theta2| >= {GUARD:g} (terminal)",
                        "max_steps": MAX_STEPS},
-        "window": options["window"],
-        "gains": synth["gains"],
-        "poles": synth["poles"],
+        "window": options.window,
+        "gains": synth.gains,
+        "poles": synth.poles,
         "controllers": runs,
         "state": ["theta1", "theta2", "theta1dot", "theta2dot"],
         "state_balancing": ["x1", "x2", "x3", "x4"],
     }
-    memo_run = not options["modified"] and all(c in runs for c in MEMO_CONTROLLERS)
-    if memo_run and options["scenario"] == "stability":
+    memo_run = not options.modified and all(c in runs for c in MEMO_CONTROLLERS)
+    if memo_run and options.scenario == "stability":
         data["constant_reference"] = constant_reference(params, synth, options)
         data["fig9_label"] = fig9_label_check(runs)
-    if memo_run and options["scenario"].startswith("tracking"):
+    if memo_run and options.scenario.startswith("tracking"):
         data["omega_study"] = omega_study(params, synth, options)
     return StageResult(data=data, claims=judge(params, options, to_jsonable(data)))
 
@@ -703,7 +543,7 @@ def _tracking_claims(data: dict) -> list[Claim]:
 
 def summary_rows(artifact: dict) -> list[dict]:
     rows = []
-    ctrls = artifact["controllers"]
+    ctrls = artifact["controllers"] if isinstance(artifact, dict) else artifact.controllers
     for name in sorted(ctrls, key=lambda n: CONTROLLERS.index(n) if n in CONTROLLERS else len(CONTROLLERS)):
         r = ctrls[name]
         m = r["metrics"]
@@ -712,18 +552,18 @@ def summary_rows(artifact: dict) -> list[dict]:
     return rows
 
 
-def summarize(artifact: dict) -> str:
-    w = artifact["window"]
-    integ = artifact["integrator"]
-    lines = [f"simulate {artifact['scenario']} ({artifact['meta']['params_name']}): x0 = "
-             f"({', '.join(f'{v:g}' for v in artifact['x0'])}), y_d = {artifact['amplitude']:g} sin({artifact['omega']:g} t)"
-             f" + {artifact['offset']:g}, t_final = {artifact['t_final']:g} s",
+def summarize(artifact) -> str:
+    w = artifact.window
+    integ = artifact.integrator
+    lines = [f"simulate {artifact.scenario} ({artifact.meta['params_name']}): x0 = "
+             f"({', '.join(f'{v:g}' for v in artifact.x0)}), y_d = {artifact.amplitude:g} sin({artifact.omega:g} t)"
+             f" + {artifact.offset:g}, t_final = {artifact.t_final:g} s",
              f"  {integ['method']} rtol {integ['rtol']:g} atol {integ['atol']:g}; errors y - y_d over t in "
              f"[{w[0]:g}, {w[1]:g}] s",
              f"  {'controller':<18} {'status':<9} {'t_end':>8} {'rms_error':>11} {'max_error':>11}"]
-    for r in summary_rows(artifact):
+    for r in summary_rows({"controllers": artifact.controllers}):
         lines.append(f"  {r['controller']:<18} {r['status']:<9} {r['t_end']:>8.4g} {_fmt(r['rms_error']):>11} "
                      f"{_fmt(r['max_error']):>11}" + (f"  ({r['reason']})" if r["reason"] else ""))
-    for c in artifact["claims"]:
-        lines.append(f"  [{'ok' if c['agrees'] else 'DIFFERS'}] {c['id']}: {c['computed']}")
+    for c in artifact.claims:
+        lines.append(f"  [{'ok' if c.agrees else 'DIFFERS'}] {c.id}: {c.computed}")
     return "\n".join(lines)

@@ -23,7 +23,8 @@ import pytest
 
 from acrobotctl.artifacts import CLAIM_KINDS, get_path
 from acrobotctl.config import load_params
-from acrobotctl.pipeline import stage_module
+from acrobotctl import pipeline
+from acrobotctl.options import OPTIONS
 
 STAGES = ["equilibrium", "controllability", "exact-check", "output", "synthesize", "simulate", "roa"]
 # stage -> option sets to check (default [{}]); a callable takes the parameter set and returns the options,
@@ -37,9 +38,7 @@ SHORT = 8  # lists and dicts up to this size are also perturbed item by item
 
 
 def _scenario(params, name):
-    from acrobotctl.stages.simulation import scenario_options
-
-    return scenario_options(params, name) if name in params.scenarios else None
+    return {"scenario": name} if name in params.scenarios else None
 
 
 CASES = [pytest.param(stage, name, options, id=f"{stage}-{name}" + (f"-{i}" if i else ""))
@@ -60,7 +59,8 @@ def _data(artifact: dict) -> dict:
 
 
 def _judge(stage: str, name: str, artifact: dict, data: dict) -> list:
-    return stage_module(stage).judge(load_params(name), artifact["meta"]["options"], data)
+    options = OPTIONS[stage].from_stored(artifact["meta"]["options"])
+    return pipeline.stage(stage).load().judge(load_params(name), options, data)
 
 
 # ------------------------------------------------------------------ generic perturbations

@@ -1,0 +1,103 @@
+"""The Python interface, for notebooks and scripts: the same configuration, stages and cache as the CLI.
+
+Examples
+--------
+>>> from acrobotctl import api
+>>> p = api.load("ucb", overrides={"roa.grid": 41})      # doctest: +SKIP
+>>> lin = api.run("controllability", p, results="results")  # doctest: +SKIP
+>>> lin.A == lin.to_dict()["A"]                          # doctest: +SKIP
+True
+
+``api.run`` returns the typed artifact the CLI would write (``acrobotctl controllability --params ucb
+--set roa.grid=41``), from the same results folder: a fresh artifact is read, not recomputed.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Callable, Mapping
+
+from acrobotctl.artifacts import Artifact
+from acrobotctl.options import Config
+
+__all__ = ["load", "run", "stages", "Config", "Artifact"]
+
+
+def load(params: str = "balanced", overrides: Mapping[str, Any] | None = None, **flags: Any) -> Config:
+    """A parameter set with the options of every stage resolved.
+
+    Parameters
+    ----------
+    params : str
+        A shipped set (``"balanced"``, ``"ucb"``) or the path of a YAML parameter file.
+    overrides : mapping of str to value, optional
+        ``{"STAGE.KEY": value}``, as ``--set STAGE.KEY=VALUE`` on the command line (the value as a
+        Python object, not YAML text). They take precedence over the file's stage sections.
+
+    Returns
+    -------
+    Config
+        The parameter set and every stage's options; invalid options raise
+        :class:`~acrobotctl.errors.ConfigError` listing every problem.
+    """
+    from acrobotctl.config import load_params
+    from acrobotctl.errors import ConfigError
+    from acrobotctl.options import OPTIONS, resolve
+
+    config = resolve(load_params(params), flags={})
+    problems = []
+    by_stage: dict[str, dict[str, Any]] = {}
+    for name, value in (overrides or {}).items():
+        stage, dot, key = str(name).partition(".")
+        if not dot or stage not in OPTIONS:
+            problems.append(f"override {name!r}: must be 'STAGE.KEY' with STAGE one of {', '.join(OPTIONS)}")
+            continue
+        by_stage.setdefault(stage, {})[key] = value
+    if problems:
+        raise ConfigError(problems[0] if len(problems) == 1 else f"{len(problems)} problems in overrides", problems)
+    for stage, changes in by_stage.items():
+        config = config.with_options(stage, **changes)
+    return config
+
+
+def run(stage: str, config: Config | str, *, results: str | Path = "results", force: bool = False,
+        log: Callable[[str], None] | None = None, **options: Any) -> Artifact:
+    """Run one stage (and what it needs) with caching, exactly as the command line does.
+
+    Parameters
+    ----------
+    stage : str
+        A stage name: ``equilibrium``, ``controllability``, ``exact-check``, ``output``,
+        ``synthesize``, ``simulate``, ``roa``.
+    config : Config or str
+        From :func:`load`, or a parameter-set name or path (then every option has its default or
+        the file's value).
+    results : str or Path, optional
+        The results folder (default ``results``, as the CLI).
+    force : bool, optional
+        Recompute this stage even when a fresh artifact is stored.
+    log : callable, optional
+        Receives the cache and progress messages (the CLI prints them on stderr).
+    **options
+        Options of this stage for this run only (e.g. ``scenario="tracking"`` for ``simulate``).
+
+    Returns
+    -------
+    Artifact
+        The stage's typed artifact (for example :class:`~acrobotctl.artifact_types.Linearization`);
+        ``to_dict()`` is what ``--json`` prints.
+    """
+    from acrobotctl.pipeline import Runner, Store
+
+    if isinstance(config, str):
+        config = load(config)
+    runner = Runner(config=config, store=Store(Path(results), config.params.name), force=force,
+                    log=log or (lambda message: None))
+    return runner.run(stage, options or None)
+
+
+def stages() -> list[tuple[str, str]]:
+    """(name, summary) of every stage, in pipeline order."""
+    from acrobotctl.pipeline import STAGES
+
+    return [(s.name, s.summary) for s in STAGES.values()]

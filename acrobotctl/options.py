@@ -1,0 +1,528 @@
+"""Stage options: one typed, frozen options object per stage, and the resolved configuration.
+
+Every option has its default written once, here, next to its constraint. Values come from four
+places, in this order of precedence (the first that gives a key wins):
+
+1. the command's own flag (``acrobotctl roa --grid 41``), a shorthand for the key ``roa.grid``;
+2. ``--set STAGE.KEY=VALUE`` (repeatable; VALUE is read as YAML: ``--set synthesize.poles=[-3,-3,-4,-4]``);
+3. the parameter file's section named as the command (``roa: {grid: 41}``);
+4. the default below.
+
+:func:`resolve` validates all of them at once: every problem becomes one line naming where the
+value came from (the flag, ``--set``, or the file and key), the value and the constraint, and one
+:class:`ConfigError` (exit 2) carries them all. The result is a :class:`Config`: the parameter set
+and the options of every stage, so a stage's upstream runs with the options the same configuration
+gives it (``roa`` with ``synthesize.poles`` set uses those poles).
+
+This module is light (no numpy, no sympy): the command line validates options before anything is
+computed or compiled.
+"""
+
+from __future__ import annotations
+
+import cmath
+import math
+from dataclasses import MISSING, dataclass, field, fields, replace
+from typing import Any, Callable, ClassVar
+
+from acrobotctl.config import (MAX_ANGLE0, MAX_RATE0, MAX_REFERENCE, MAX_SAMPLES, MAX_T_FINAL, MIN_DT,
+                               SCENARIO_DEFAULTS, Params, short_repr)
+from acrobotctl.errors import ConfigError
+
+CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
+GUARD = 3.0  # rad: |theta1| or |theta2| at or beyond this, a run is over (the listings' exit(3))
+
+
+class Invalid(ValueError):
+    """A value breaks its option's constraint; the text is the constraint."""
+
+
+def option(default, check: Callable[[Any], Any], doc: str, *, flag: str = "") -> Any:
+    """A field of an options class: its default, the check that normalizes a value (or raises
+    :class:`Invalid` with the constraint), and one line of documentation."""
+    kwargs = {"default_factory": lambda: default} if isinstance(default, (list, dict)) else {"default": default}
+    return field(metadata={"check": check, "doc": doc, "flag": flag}, **kwargs)
+
+
+# ------------------------------------------------------------------------------------- checks
+
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def integer(lo: int, hi: int) -> Callable[[Any], int]:
+    def check(v):
+        if isinstance(v, str) and v.strip().lstrip("+-").isdigit():  # a flag's text
+            v = int(v)
+        if not (_is_number(v) and math.isfinite(v) and float(v).is_integer()) or not lo <= v <= hi:
+            raise Invalid(f"must be an integer in [{lo}, {hi}]")
+        return int(v)
+    return check
+
+
+def number(lo: float, hi: float, *, open_lo: bool = False, open_hi: bool = False) -> Callable[[Any], float]:
+    text = f"{'(' if open_lo else '['}{lo:g}, {hi:g}{')' if open_hi else ']'}"
+
+    def check(v):
+        if isinstance(v, str):  # a flag's text
+            try:
+                v = float(v)
+            except ValueError:
+                raise Invalid(f"must be a number in {text}") from None
+        if not _is_number(v) or not math.isfinite(v):
+            raise Invalid(f"must be a number in {text}")
+        v = float(v)
+        if (v <= lo if open_lo else v < lo) or (v >= hi if open_hi else v > hi):
+            raise Invalid(f"must be a number in {text}")
+        return v
+    return check
+
+
+def optional(check: Callable[[Any], Any]) -> Callable[[Any], Any]:
+    def wrapped(v):
+        return None if v is None else check(v)
+    return wrapped
+
+
+def one_of(*choices: str) -> Callable[[Any], str]:
+    def check(v):
+        if v not in choices:
+            raise Invalid(f"must be one of {', '.join(choices)}")
+        return v
+    return check
+
+
+def controllers(v) -> list[str]:
+    """'all', one name, a comma list or a list -> names in the canonical order, or ["all"]."""
+    items = v.split(",") if isinstance(v, str) else v
+    if not isinstance(items, (list, tuple)):
+        raise Invalid(f"must name controllers: {', '.join(CONTROLLERS)} (comma-separated) or all")
+    items = [str(s).strip() for s in items if str(s).strip()]
+    if not items:
+        raise Invalid(f"names no controller (use one or more of {', '.join(CONTROLLERS)}, comma-separated, or all)")
+    if "all" in items:
+        return ["all"]
+    unknown = [s for s in items if s not in CONTROLLERS]
+    if unknown:
+        raise Invalid(f"unknown controller {short_repr(unknown[0])} (known: {', '.join(CONTROLLERS)}, or all)")
+    return [c for c in CONTROLLERS if c in items]
+
+
+def vector(n: int, what: str) -> Callable[[Any], list[float]]:
+    def check(v):
+        items = v.split(",") if isinstance(v, str) else v
+        if not isinstance(items, (list, tuple)) or len(items) != n:
+            raise Invalid(f"must be {n} numbers {what}")
+        out = []
+        for x in items:
+            try:
+                x = float(x) if isinstance(x, str) else x
+            except ValueError:
+                raise Invalid(f"must be {n} numbers {what}") from None
+            if not _is_number(x) or not math.isfinite(x):
+                raise Invalid(f"must be {n} finite numbers {what}")
+            out.append(float(x))
+        return out
+    return check
+
+
+def _pole(value) -> complex:
+    if isinstance(value, dict) and set(value) == {"re", "im"}:
+        value = [value["re"], value["im"]]
+    if isinstance(value, (list, tuple)) and len(value) == 2 and all(_is_number(v) for v in value):
+        return complex(float(value[0]), float(value[1]))
+    if _is_number(value):
+        return complex(float(value))
+    if isinstance(value, str):
+        try:
+            return complex(value.strip().replace(" ", "").replace("i", "j").replace("jj", "j"))
+        except ValueError:
+            pass
+    raise Invalid(f"cannot read {short_repr(value)} as a number (use e.g. -3.5 or -2+1j)")
+
+
+def _fmt_complex(p: complex) -> str:
+    return f"{p.real:g}" if p.imag == 0 else f"{p.real:g}{p.imag:+g}j"
+
+
+def poles(v) -> list[list[float]]:
+    """Exactly four poles (n = 4), finite with negative real part (Hurwitz), complex ones in conjugate
+    pairs (the gains must be real); canonical order (by real, then imaginary part) as [re, im] pairs,
+    so the key does not depend on how the list was written."""
+    items = v.split(",") if isinstance(v, str) else v
+    if not isinstance(items, (list, tuple)):
+        raise Invalid("must be four poles, e.g. -3.5,-3.5,-3.5,-3.5 or -2+1j,-2-1j,-3,-4")
+    ps = [_pole(p) for p in items]
+    if any(not cmath.isfinite(p) for p in ps):
+        raise Invalid("has a pole that is not finite")
+    if len(ps) != 4:
+        raise Invalid(f"needs exactly 4 poles (the relative degree n = 4); got {len(ps)}")
+    bad = [p for p in ps if not p.real < 0]
+    if bad:
+        raise Invalid(f"has pole {_fmt_complex(bad[0])}, not in the open left half plane "
+                      "(the closed-loop polynomial (18) must be Hurwitz)")
+    for p in ps:
+        if p.imag != 0 and sum(abs(q - p.conjugate()) <= 1e-9 * max(1.0, abs(p)) for q in ps) < \
+                sum(abs(q - p) <= 1e-9 * max(1.0, abs(p)) for q in ps):
+            raise Invalid("needs complex poles in conjugate pairs (e.g. -2+1j,-2-1j) so the gains are real")
+    ps.sort(key=lambda p: (p.real, p.imag))
+    return [[p.real + 0.0, p.imag + 0.0] for p in ps]
+
+
+def state_points(v) -> list[list[float]]:
+    ok = isinstance(v, (list, tuple)) and len(v) > 0 and all(
+        isinstance(p, (list, tuple)) and len(p) == 4 and all(_is_number(x) and math.isfinite(x) for x in p) for p in v)
+    if not ok:
+        raise Invalid("must be a non-empty list of states, 4 finite numbers each")
+    return [[float(x) for x in p] for p in v]
+
+
+def window4(v) -> list[float]:
+    vals = vector(4, "theta1min,theta1max,theta2min,theta2max")(v)
+    if any(abs(x) > GUARD for x in vals):
+        raise Invalid(f"must lie within [-{GUARD:g}, {GUARD:g}] rad (beyond the guard every run is diverged)")
+    if not (vals[0] < vals[1] and vals[2] < vals[3]):
+        raise Invalid("needs theta1min < theta1max and theta2min < theta2max")
+    return vals
+
+
+def scenario_name(v):
+    from acrobotctl.config import SCENARIO_NAME
+
+    if not isinstance(v, str) or not SCENARIO_NAME.fullmatch(v):
+        raise Invalid("must be a scenario name (letters, digits, '_', '-', '.', '+')")
+    return v
+
+
+def time_window(v):
+    vals = vector(2, "t_start,t_end [s]")(v)
+    return vals
+
+
+# ------------------------------------------------------------------------------ options classes
+
+@dataclass(frozen=True)
+class StageOptions:
+    """Base of the options classes: parse from raw values, the dict that enters the key."""
+
+    STAGE: ClassVar[str] = ""
+
+    @classmethod
+    def keys(cls) -> list[str]:
+        return [f.name for f in fields(cls)]
+
+    @classmethod
+    def parse(cls, raw: dict[str, tuple[Any, str]], problems: list[str]) -> "StageOptions":
+        """Options from ``{key: (value, where)}``; each problem is appended as one line."""
+        known = {f.name: f for f in fields(cls)}
+        values = {}
+        for key, (value, where) in raw.items():
+            if key not in known:
+                allowed = ", ".join(known) or "none"
+                problems.append(f"{where}: unknown option '{cls.STAGE}.{key}' (allowed: {allowed})")
+                continue
+            try:
+                values[key] = known[key].metadata["check"](value)
+            except Invalid as exc:
+                problems.append(f"{where}: {short_repr(value)} {exc}")
+        out = cls(**values)
+        for line in out.relations():
+            problems.append(line)
+        return out
+
+    @classmethod
+    def from_stored(cls, data: dict) -> "StageOptions":
+        """Back from an artifact's ``meta.options`` (already valid: written by this code)."""
+        known = {f.name for f in fields(cls)}
+        return cls(**{k: v for k, v in data.items() if k in known})
+
+    def relations(self) -> list[str]:
+        """Constraints between fields (one line each); none by default."""
+        return []
+
+    def to_dict(self) -> dict:
+        """What enters the stage key and ``meta.options``."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+@dataclass(frozen=True)
+class EquilibriumOptions(StageOptions):
+    """equilibrium: the sampling of the manifold and the range of the listing's beta fit."""
+
+    STAGE: ClassVar[str] = "equilibrium"
+    samples: int = option(361, integer(3, 200001), "theta2 samples on [-pi, pi]", flag="--samples")
+    fit_range: float | None = option(None, optional(number(0.0, math.pi, open_lo=True)),
+                                     "fit beta on [-R, R]; null: the range closest to the listing's alphas",
+                                     flag="--fit-range")
+
+
+@dataclass(frozen=True)
+class ControllabilityOptions(StageOptions):
+    """controllability: no options (it linearizes at every equilibrium sample)."""
+
+    STAGE: ClassVar[str] = "controllability"
+
+
+EXACT_DPS = 50  # decimal digits of the first evaluation; the second adds 30
+MAX_EXPR_CHARS = 20000  # expressions longer than this are summarized, not stored (artifact size)
+DEFAULT_POINTS = [[0.1, 0.2, 0.3, 0.4], [0.3, -0.2, 0.1, 0.5], [0.0, 0.0, 0.0, 0.0], [1.0, -0.5, 0.7, -1.2],
+                  [-0.4, 1.1, -2.0, 0.3]]
+
+
+@dataclass(frozen=True)
+class ExactCheckOptions(StageOptions):
+    """exact-check: the states where the brackets are evaluated, and the working precision."""
+
+    STAGE: ClassVar[str] = "exact-check"
+    points: list = option(DEFAULT_POINTS, state_points, "states (theta1, theta2, theta1dot, theta2dot) to test")
+    dps: int = option(EXACT_DPS, integer(20, 200), "decimal digits of the first evaluation (the second adds 30)")
+    max_expr_chars: int = option(MAX_EXPR_CHARS, integer(0, 10**9), "expressions longer than this are summarized")
+
+
+@dataclass(frozen=True)
+class OutputOptions(StageOptions):
+    """output: the sampling of x1 for the output-function coefficients."""
+
+    STAGE: ClassVar[str] = "output"
+    samples: int = option(361, integer(3, 200001), "x1 samples on [-pi, pi]")
+
+
+DEFAULT_POLES = [[-3.5, 0.0]] * 4  # Section 5: "We placed all poles ... at -3.5"
+
+
+@dataclass(frozen=True)
+class SynthesizeOptions(StageOptions):
+    """synthesize: the closed-loop poles of every controller."""
+
+    STAGE: ClassVar[str] = "synthesize"
+    poles: list = option(DEFAULT_POLES, poles, "four closed-loop poles (negative real parts, conjugate pairs)",
+                         flag="--poles")
+
+
+SIM_RTOL, SIM_ATOL = 1e-10, 1e-12  # DOP853 for the memo's runs: 100x tighter than the region-of-attraction grid
+SCENARIO_FIELDS = ("x0", "amplitude", "omega", "offset", "t_final", "dt")
+
+
+@dataclass(frozen=True)
+class SimulateOptions(StageOptions):
+    """simulate: a scenario of the parameter file, any of its fields changed, and the integrator.
+
+    Unset scenario fields (null) come from the scenario (:meth:`resolve`); without a scenario the
+    run is ``custom`` and needs at least ``x0``.
+    """
+
+    STAGE: ClassVar[str] = "simulate"
+    scenario: str | None = option(None, optional(scenario_name), "a scenario of the parameter file", flag="--scenario")
+    controllers: list = option(["all"], controllers, "linear, schedule, nonlinear, nonlinear-listing, or all",
+                               flag="--controller")
+    x0: list | None = option(None, optional(vector(4, "theta1,theta2,theta1dot,theta2dot")),
+                             "initial state [rad, rad/s]", flag="--x0")
+    amplitude: float | None = option(None, optional(number(-MAX_REFERENCE, MAX_REFERENCE)), "reference amplitude [rad]",
+                                     flag="--amplitude")
+    omega: float | None = option(None, optional(number(-MAX_REFERENCE, MAX_REFERENCE)), "reference frequency [rad/s]",
+                                 flag="--omega")
+    offset: float | None = option(None, optional(number(-MAX_REFERENCE, MAX_REFERENCE)), "reference offset [rad]",
+                                  flag="--offset")
+    t_final: float | None = option(None, optional(number(0.0, MAX_T_FINAL, open_lo=True)), "length of the run [s]",
+                                   flag="--t-final")
+    dt: float | None = option(None, optional(number(MIN_DT, MAX_T_FINAL)), "output sample step [s]", flag="--dt")
+    window: list | None = option(None, optional(time_window), "error window [t_start, t_end]; null: second half")
+    rtol: float = option(SIM_RTOL, number(0.0, 1.0, open_lo=True, open_hi=True), "integrator relative tolerance")
+    atol: float = option(SIM_ATOL, number(0.0, 1.0, open_lo=True, open_hi=True), "integrator absolute tolerance")
+    # Filled by resolve(): whether the run differs from the memo's (a changed field or other poles).
+    modified: bool = field(default=True, metadata={"resolved": True})
+    poles: list | None = field(default=None, metadata={"resolved": True})
+
+    @classmethod
+    def keys(cls) -> list[str]:
+        return [f.name for f in fields(cls) if not f.metadata.get("resolved")]
+
+    def resolve(self, params: Params, synthesize: SynthesizeOptions, where: str = "simulate") -> "SimulateOptions":
+        """Concrete values from the scenario (or the defaults of a custom run); the caps of README, Limits."""
+        name = self.scenario
+        if name is not None:
+            if name not in params.scenarios:
+                known = ", ".join(params.scenarios) or "none"
+                raise ConfigError(f"--scenario: unknown scenario {short_repr(name)} for parameter set "
+                                  f"'{params.name}' (known: {known})")
+            base = params.scenarios[name].canonical()
+        else:
+            if self.x0 is None:
+                raise ConfigError("simulate: give --scenario NAME, or at least --x0 theta1,theta2,theta1dot,theta2dot "
+                                  "(--amplitude, --omega, --offset, --t-final, --dt default to 0, 1, 0, 10, 0.02)")
+            base = dict(SCENARIO_DEFAULTS)
+        given = {k: getattr(self, k) for k in SCENARIO_FIELDS if getattr(self, k) is not None}
+        values = {k: (list(map(float, base[k])) if k == "x0" else float(base[k])) for k in SCENARIO_FIELDS}
+        changed = name is None or any(given[k] != values[k] for k in given)
+        values.update(given)
+        window = self.window if self.window is not None else [values["t_final"] / 2, values["t_final"]]
+        out = replace(self, scenario=name or "custom", **values, window=window, poles=synthesize.poles,
+                      modified=bool(changed or synthesize.poles != SynthesizeOptions().poles))
+        problems = out._limits()
+        if problems:
+            raise ConfigError(problems[0] if len(problems) == 1 else f"{len(problems)} problems in the simulate options",
+                              problems)
+        return out
+
+    def _limits(self) -> list[str]:
+        out = []
+        if self.dt > self.t_final:
+            out.append(f"--dt: {self.dt:g} s is longer than --t-final {self.t_final:g} s")
+        n = len(CONTROLLERS) if self.controllers == ["all"] else len(self.controllers)
+        n_samples = self.t_final / self.dt + 1
+        if n_samples * n > MAX_SAMPLES:
+            out.append(f"--dt, --t-final: {n_samples:.3g} samples ({self.t_final:g} s every {self.dt:g} s) x {n} "
+                       f"controller(s) exceeds the cap of {MAX_SAMPLES} samples in one artifact "
+                       f"(~{MAX_SAMPLES * 230 / 1e6:.0f} MB); use a larger --dt, a shorter --t-final or fewer "
+                       "--controller (see README, Limits)")
+        for i, v in enumerate(self.x0):
+            limit, unit = (MAX_ANGLE0, "rad") if i < 2 else (MAX_RATE0, "rad/s")
+            if (abs(v) >= limit) if i < 2 else (abs(v) > limit):
+                out.append(f"--x0: x0[{i}] = {v:g} {unit} is outside the allowed range "
+                           f"({'below' if i < 2 else 'at most'} {limit:g} {unit} in magnitude)")
+        if not 0 <= self.window[0] < self.window[1] <= self.t_final:
+            out.append(f"simulate: window {self.window} must satisfy 0 <= start < end <= t_final")
+        return out
+
+    def to_dict(self) -> dict:
+        d = super().to_dict()
+        if d["controllers"] == ["all"]:
+            d["controllers"] = list(CONTROLLERS)
+        return d
+
+    @property
+    def controller_names(self) -> list[str]:
+        return list(CONTROLLERS) if self.controllers == ["all"] else list(self.controllers)
+
+
+@dataclass(frozen=True)
+class RoaOptions(StageOptions):
+    """roa: which controllers, which method (attraction.m's rays, a grid, both), grid and tolerances."""
+
+    STAGE: ClassVar[str] = "roa"
+    controllers: list = option(["all"], controllers, "linear, schedule, nonlinear, nonlinear-listing, or all",
+                               flag="--controller")
+    method: str = option("both", one_of("rays", "grid", "both"), "rays (attraction.m), grid, or both", flag="--method")
+    grid: int = option(101, integer(2, 1001), "grid points per axis", flag="--grid")
+    window: list = option([-3.0, 3.0, -3.0, 3.0], window4, "grid window theta1min,theta1max,theta2min,theta2max [rad]",
+                          flag="--window")
+    rtol: float = option(1e-8, number(1e-13, 1e-2, open_hi=True), "integrator relative tolerance", flag="--rtol")
+    atol: float = option(1e-10, number(0.0, 1e-2, open_lo=True, open_hi=True), "integrator absolute tolerance",
+                         flag="--atol")
+
+    def to_dict(self) -> dict:
+        d = {"controllers": self.controllers, "method": self.method, "rtol": self.rtol, "atol": self.atol}
+        if self.method in ("grid", "both"):  # grid settings enter the key only when a grid is computed
+            d["grid"], d["window"] = self.grid, self.window
+        return d
+
+    @property
+    def controller_names(self) -> list[str]:
+        return list(CONTROLLERS) if self.controllers == ["all"] else list(self.controllers)
+
+
+OPTIONS: dict[str, type[StageOptions]] = {cls.STAGE: cls for cls in (
+    EquilibriumOptions, ControllabilityOptions, ExactCheckOptions, OutputOptions, SynthesizeOptions,
+    SimulateOptions, RoaOptions)}
+
+
+# ----------------------------------------------------------------------------------- resolution
+
+@dataclass(frozen=True)
+class Config:
+    """A parameter set and the resolved options of every stage."""
+
+    params: Params
+    options: dict[str, StageOptions]
+
+    def of(self, stage: str) -> StageOptions:
+        return self.options[stage]
+
+    def with_options(self, stage: str, **changes) -> "Config":
+        """This configuration with some options of one stage changed (validated like ``--set``)."""
+        raw = {k: (v, f"{stage}.{k}") for k, v in changes.items()}
+        current = self.options[stage]
+        merged = {f.name: (getattr(current, f.name), f"{stage}.{f.name}") for f in fields(current)
+                  if f.name in current.keys()}
+        merged.update(raw)
+        problems: list[str] = []
+        opts = type(current).parse(merged, problems)
+        if problems:
+            raise ConfigError(problems[0] if len(problems) == 1 else f"{len(problems)} problems in options", problems)
+        return Config(self.params, {**self.options, stage: opts})
+
+    def resolved(self, stage: str) -> StageOptions:
+        """The options a stage runs with (simulate's scenario fields filled in)."""
+        opts = self.options[stage]
+        if isinstance(opts, SimulateOptions):
+            return opts.resolve(self.params, self.options["synthesize"])
+        return opts
+
+
+def parse_set(items: list[str] | tuple[str, ...]) -> dict[str, dict[str, tuple[Any, str]]]:
+    """``--set STAGE.KEY=VALUE`` items -> ``{stage: {key: (value, where)}}`` (VALUE read as YAML)."""
+    from acrobotctl.config import yaml_load
+
+    out: dict[str, dict[str, tuple[Any, str]]] = {}
+    problems = []
+    for item in items or ():
+        where = f"--set {short_repr(item)}"
+        name, sep, text = item.partition("=")
+        stage, dot, key = name.strip().partition(".")
+        if not sep or not dot or not key:
+            problems.append(f"{where}: must be STAGE.KEY=VALUE (e.g. --set roa.grid=41)")
+            continue
+        if stage not in OPTIONS:
+            problems.append(f"{where}: unknown stage '{short_repr(stage)}' (known: {', '.join(OPTIONS)})")
+            continue
+        try:
+            value = yaml_load(text) if text.strip() else None
+        except ConfigError as exc:
+            problems.append(f"{where}: VALUE is not YAML ({exc})")
+            continue
+        out.setdefault(stage, {})[key.strip()] = (value, where)
+    if problems:
+        raise ConfigError(problems[0] if len(problems) == 1 else f"{len(problems)} problems in --set", problems)
+    return out
+
+
+def resolve(params: Params, *, sets: list[str] | tuple[str, ...] = (),
+            flags: dict[str, dict[str, Any]] | None = None) -> Config:
+    """The configuration: flags > ``--set`` > the parameter file's sections > defaults; every problem
+    at once (exit 2).
+
+    ``flags`` maps a stage to ``{key: value}`` of the flags actually given (None = not given).
+    """
+    raw: dict[str, dict[str, tuple[Any, str]]] = {s: {} for s in OPTIONS}
+    problems: list[str] = []
+    where_file = params.source or params.name
+    for stage, section in (params.sections or {}).items():
+        for key, value in section.items():
+            raw[stage][key] = (value, f"{where_file}: {stage}.{key}")
+    try:
+        for stage, items in parse_set(sets).items():
+            raw[stage].update(items)
+    except ConfigError as exc:
+        problems.extend(getattr(exc, "problems", None) or [str(exc)])
+    for stage, given in (flags or {}).items():
+        cls = OPTIONS[stage]
+        flag_of = {f.name: f.metadata.get("flag") or f"--{f.name}" for f in fields(cls)}
+        for key, value in given.items():
+            if value is not None:
+                raw[stage][key] = (value, flag_of.get(key, f"--{key}"))
+    options = {stage: cls.parse(raw[stage], problems) for stage, cls in OPTIONS.items()}
+    if problems:
+        raise ConfigError(problems[0] if len(problems) == 1 else f"{len(problems)} problems in the options", problems)
+    return Config(params, options)
+
+
+def defaults_table() -> list[tuple[str, str, Any, str, str]]:
+    """(stage, key, default, flag, doc) for every option: the README's and docs' table."""
+    out = []
+    for stage, cls in OPTIONS.items():
+        for f in fields(cls):
+            if f.metadata.get("resolved"):
+                continue
+            default = f.default if f.default is not MISSING else f.default_factory()
+            out.append((stage, f.name, default, f.metadata.get("flag", ""), f.metadata.get("doc", "")))
+    return out
