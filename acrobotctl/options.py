@@ -180,7 +180,7 @@ def state_points(v) -> list[list[float]]:
 def window4(v) -> list[float]:
     vals = vector(4, "theta1min,theta1max,theta2min,theta2max")(v)
     if any(abs(x) > GUARD for x in vals):
-        raise Invalid(f"must lie within [-{GUARD:g}, {GUARD:g}] rad (beyond the guard every run is diverged)")
+        raise Invalid(f"is outside [-{GUARD:g}, {GUARD:g}] rad (beyond the guard every run is diverged)")
     if not (vals[0] < vals[1] and vals[2] < vals[3]):
         raise Invalid("needs theta1min < theta1max and theta2min < theta2max")
     return vals
@@ -457,6 +457,20 @@ class Config:
         if isinstance(opts, SimulateOptions):
             return opts.resolve(self.params, self.options["synthesize"])
         return opts
+
+
+def parse(stage: str, raw: dict[str, Any]) -> StageOptions:
+    """One stage's options from plain values, each labelled by its flag in messages (ConfigError, exit 2)."""
+    if stage not in OPTIONS:
+        raise ConfigError(f"unknown stage '{stage}' (known: {', '.join(OPTIONS)})")
+    cls = OPTIONS[stage]
+    flag_of = {f.name: f.metadata.get("flag") or f"{stage}.{f.name}" for f in fields(cls)}
+    problems: list[str] = []
+    opts = cls.parse({k: (v, flag_of.get(k, f"{stage}.{k}")) for k, v in raw.items()}, problems)
+    if problems:
+        raise ConfigError(problems[0] if len(problems) == 1 else f"{len(problems)} problems in the {stage} options",
+                          problems)
+    return opts
 
 
 def parse_set(items: list[str] | tuple[str, ...]) -> dict[str, dict[str, tuple[Any, str]]]:

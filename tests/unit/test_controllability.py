@@ -12,6 +12,8 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+
+from acrobotctl.artifact_types import Linearization
 import sympy as sp
 
 import reference_acrobot as ref
@@ -199,7 +201,7 @@ def test_ucb_det_does_not_vanish_on_its_own_manifold(art):
 @pytest.mark.parametrize("name", ["balanced", "ucb"])
 def test_strict_json_and_summary(art, name):
     json.dumps(art[name], allow_nan=False)
-    text = controllability.summarize(art[name])
+    text = controllability.summarize(Linearization.from_dict(art[name]))
     assert "theta1/tau" in text and "det" in text
 
 

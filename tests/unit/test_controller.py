@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 import pytest
+
+from acrobotctl.options import parse
 import sympy as sp
 
 from acrobotctl.errors import ConfigError
@@ -35,7 +37,7 @@ class _LazySynth(dict):
         from acrobotctl.pipeline import Runner, Store
 
         p = load_params(name)
-        self[name] = (p, Runner(params=p, store=Store(self.root, p.name)).run("synthesize", {}))
+        self[name] = (p, Runner(params=p, store=Store(self.root, p.name)).run("synthesize", {}).to_dict())
         return self[name]
 
 
@@ -77,15 +79,15 @@ def test_default_gains_are_the_memos(synth):
 def test_complex_poles_give_real_gains():
     # ((s + 2)^2 + 1)(s + 3)(s + 4) = (s^2 + 4 s + 5)(s^2 + 7 s + 12)
     #   = s^4 + 11 s^3 + 45 s^2 + 83 s + 60, expanded by hand.
-    opts = C.normalize_options({"poles": "-2+1j,-2-1j,-3,-4"})
-    g = C.gains_from_poles(opts["poles"])
+    opts = parse("synthesize", {"poles": "-2+1j,-2-1j,-3,-4"})
+    g = C.gains_from_poles(opts.poles)
     np.testing.assert_allclose([g["K1"], g["K2"], g["K3"], g["K4"]], [60, 83, 45, 11], rtol=1e-12)
 
 
 def test_poles_order_does_not_change_the_options():
-    assert C.normalize_options({"poles": "-3,-4,-2-1j,-2+1j"}) == C.normalize_options({"poles": "-2+1j,-2-1j,-3,-4"})
-    again = C.normalize_options(C.normalize_options({"poles": "-2+1j,-2-1j,-3,-4"}))
-    assert again == C.normalize_options({"poles": "-2+1j,-2-1j,-3,-4"})
+    assert parse("synthesize", {"poles": "-3,-4,-2-1j,-2+1j"}) == parse("synthesize", {"poles": "-2+1j,-2-1j,-3,-4"})
+    again = parse("synthesize", parse("synthesize", {"poles": "-2+1j,-2-1j,-3,-4"}).to_dict())
+    assert again == parse("synthesize", {"poles": "-2+1j,-2-1j,-3,-4"})
 
 
 @pytest.mark.parametrize("spec, words", [
@@ -98,7 +100,7 @@ def test_poles_order_does_not_change_the_options():
 ])
 def test_bad_poles_are_config_errors(spec, words):
     with pytest.raises(ConfigError, match=words):
-        C.normalize_options({"poles": spec})
+        parse("synthesize", {"poles": spec})
 
 
 @pytest.mark.parametrize("params_name", BOTH)
@@ -386,8 +388,8 @@ def test_any_hurwitz_poles_are_placed(synth):
     def check(a, b, c, imag, pair):
         poles = [complex(a, imag), complex(a, -imag), complex(b), complex(c)] if pair else \
             [complex(a), complex(b), complex(c), complex((a + b) / 2)]
-        opts = C.normalize_options({"poles": [[p.real, p.imag] for p in poles]})
-        g = C.gains_from_poles(opts["poles"])
+        opts = parse("synthesize", {"poles": [[p.real, p.imag] for p in poles]})
+        g = C.gains_from_poles(opts.poles)
         wanted = np.real(np.poly(np.array(poles, dtype=complex)))
         ref = (0.0, 1.0, 0.5, g["K1"], g["K2"], g["K3"], g["K4"])
         for name, ns in namespaces.items():

@@ -12,6 +12,10 @@ import math
 import numpy as np
 import pytest
 
+from acrobotctl.artifact_types import EquilibriumManifold
+
+from acrobotctl.options import parse
+
 import reference_acrobot as ref
 from acrobotctl.config import load_params
 from acrobotctl.errors import ConfigError
@@ -213,14 +217,14 @@ def test_artifact_is_strict_json_and_claims_are_complete(art, name):
         assert isinstance(c["agrees"], bool)
         if not c["agrees"]:
             assert c["note"], c["id"]
-    assert "equilibrium" in equilibrium.summarize(art[name])
+    assert "equilibrium" in equilibrium.summarize(EquilibriumManifold.from_dict(art[name]))
 
 
 @pytest.mark.parametrize("bad", [{"samples": 2}, {"samples": "x"}, {"fit_range": 4.0}, {"fit_range": -1},
                                  {"sample": 3}])
 def test_bad_options(bad):
     with pytest.raises(ConfigError):
-        equilibrium.normalize_options(bad)
+        parse("equilibrium", bad)
 
 
 def test_bad_samples_through_cli(cli, results):

@@ -11,6 +11,8 @@ import math
 
 import numpy as np
 import pytest
+
+from acrobotctl.options import RoaOptions
 from scipy.integrate import RK45
 
 import roa_support as sup
@@ -197,7 +199,7 @@ def _agreement(synth: dict, controller: str, n: int, seed: int, horizon_classify
     bi = I.batch_integrator(src)
     x0 = _sample_initial_conditions(n, seed, band)
     t_final = roa.HORIZON if horizon_classify else 1.0
-    res = bi.integrate(x0, ref=ref, t_final=t_final, rtol=roa.DEFAULT_RTOL, atol=roa.DEFAULT_ATOL,
+    res = bi.integrate(x0, ref=ref, t_final=t_final, rtol=RoaOptions().rtol, atol=RoaOptions().atol,
                        guard=roa.GUARD, sample_times=[1.0])
     ours = roa.classify(res.status, res.x_final)
     # Reference: scipy DOP853 at rtol 1e-11 on the compiled rhs (the rhs itself is checked against

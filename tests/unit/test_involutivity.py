@@ -12,6 +12,10 @@ import json
 
 import mpmath
 import pytest
+
+from acrobotctl.artifact_types import InvolutivityCheck
+
+from acrobotctl.options import parse
 import sympy as sp
 
 from acrobotctl.config import load_params
@@ -129,7 +133,7 @@ def test_artifact_small_and_strict_json(art, name):
     for i in range(4):
         assert float(g[i].subs({sp.Symbol(str(k)): v for k, v in at.items()})) == pytest.approx(
             float(g_model[i].subs(at_model)), rel=1e-12)
-    assert "exact-check" in involutivity.summarize(art[name])
+    assert "exact-check" in involutivity.summarize(InvolutivityCheck.from_dict(art[name]))
 
 
 def test_convention_on_a_linear_system():
@@ -173,7 +177,7 @@ def test_bad_options(bad):
     from acrobotctl.errors import ConfigError
 
     with pytest.raises(ConfigError):
-        involutivity.normalize_options(bad)
+        parse("exact-check", bad)
 
 
 @pytest.mark.parametrize("name", ["balanced", "ucb"])

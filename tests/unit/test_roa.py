@@ -12,6 +12,8 @@ import math
 import numpy as np
 import pytest
 
+from acrobotctl.options import parse
+
 import roa_support as sup
 from acrobotctl.errors import ConfigError
 from acrobotctl.stages import roa
@@ -136,22 +138,22 @@ def test_toy_closed_form_solution_is_what_the_integrator_computes():
     ({"controllers": "linear,bogus"}, "unknown controller 'bogus'"),
     ({"method": "circles"}, "--method"),
     ({"rtol": 0.5}, "--rtol"),
-    ({"workers": 2}, "unknown roa option 'workers'"),
+    ({"workers": 2}, "unknown option 'roa.workers'"),
 ])
 def test_bad_options(options, message):
     with pytest.raises(ConfigError) as exc:
-        roa.normalize_options(options)
+        parse("roa", options)
     assert any(message in p for p in exc.value.problems), exc.value.problems
 
 
 def test_options_defaults_and_grid_only_keys():
-    opts = roa.normalize_options({})
+    opts = parse("roa", {}).to_dict()
     assert opts == {"controllers": ["all"], "method": "both", "rtol": 1e-8, "atol": 1e-10, "grid": 101,
                     "window": [-3.0, 3.0, -3.0, 3.0]}
     # rays do not depend on the grid settings, so they stay out of the key
-    assert roa.normalize_options({"method": "rays", "grid": 51}) == {
+    assert parse("roa", {"method": "rays", "grid": 51}).to_dict() == {
         "controllers": ["all"], "method": "rays", "rtol": 1e-8, "atol": 1e-10}
-    assert roa.normalize_options({"controllers": "nonlinear,linear"})["controllers"] == ["linear", "nonlinear"]
+    assert parse("roa", {"controllers": "nonlinear,linear"}).controllers == ["linear", "nonlinear"]
 
 
 # ------------------------------------------------------------------ the acrobot (stage through the pipeline)
@@ -163,7 +165,8 @@ def roa_artifact(request, tmp_path_factory):
 
     sup.balanced_synth(sup.results_dir_for(request))
     runner = Runner(params=load_params("balanced"), store=Store(sup.synth_results_folder(), "balanced"))
-    return runner.run("roa", {"method": "both", "grid": 21, "controllers": "linear,schedule,nonlinear"}, force=True)
+    return runner.run("roa", {"method": "both", "grid": 21, "controllers": "linear,schedule,nonlinear"},
+                      force=True).to_dict()
 
 
 def test_artifact_keys(roa_artifact):

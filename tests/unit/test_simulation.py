@@ -23,7 +23,7 @@ def sims(tmp_path_factory):
 
     p = load_params("balanced")
     runner = Runner(params=p, store=Store(tmp_path_factory.mktemp("sim"), p.name))
-    return p, runner, {s: runner.run("simulate", S.scenario_options(p, s)) for s in ("stability", "tracking")}
+    return p, runner, {s: runner.run("simulate", {"scenario": s}).to_dict() for s in ("stability", "tracking")}
 
 
 def test_stability_linear_trajectory_matches_an_independent_integration(sims):
@@ -74,7 +74,7 @@ def test_stability_linear_converges_more_slowly(sims):
 def test_a_diverged_run_is_recorded_not_raised(sims):
     """From theta2 = 1 at rest every controller leaves |theta| < 3: a diverged run is data, not an exception."""
     params, runner, _ = sims
-    art = runner.run("simulate", S.scenario_options(params, None, x0=[0.0, 1.0, 0.0, 0.0], t_final=5.0))
+    art = runner.run("simulate", {"x0": [0.0, 1.0, 0.0, 0.0], "t_final": 5.0}).to_dict()
     assert art["claims"] == []  # not a memo scenario: nothing is judged
     for name in ("linear", "nonlinear"):
         run = art["controllers"][name]
@@ -135,7 +135,7 @@ def test_the_guard_stops_a_run_at_three_radians(sims):
 
     params, runner, _ = sims
     synth = runner.run("synthesize", {})
-    g = synth["gains"]
+    g = synth.gains
     run = S.simulate_closed_loop(load_closed_loop(params, "linear"), x0=[0.0, 0.8, 0.0, 0.0],
                                  ref=(0.0, 1.0, 0.0, g["K1"], g["K2"], g["K3"], g["K4"]), t_final=5.0, dt=0.02)
     assert run["status"] == "diverged" and "guard" in run["reason"]
@@ -164,40 +164,47 @@ def test_metrics_are_the_window_rms_and_max(sims):
 
 def test_printed_metric_digits_are_stable_under_tighter_tolerances(sims):
     params, runner, arts = sims
-    tight = runner.run("simulate", {**S.scenario_options(params, "tracking"), "rtol": 1e-12, "atol": 1e-14,
-                                    "modified": True})
+    tight = runner.run("simulate", {"scenario": "tracking", "rtol": 1e-12, "atol": 1e-14}).to_dict()
     for name, run in arts["tracking"]["controllers"].items():
         for key in ("rms_error", "max_error"):
             assert run["metrics"][key] == pytest.approx(tight["controllers"][name]["metrics"][key],
                                                         rel=METRIC_RTOL), (name, key)
 
 
+def _resolved(params, **options):
+    from acrobotctl.options import resolve
+
+    return resolve(params).with_options("simulate", **options).resolved("simulate")
+
+
 def test_scenario_options_and_names(balanced):
-    opts = S.scenario_options(balanced, "tracking")
-    assert opts["x0"] == [0.0, 0.0, 0.0, 0.0] and opts["amplitude"] == 1.0 and opts["t_final"] == 20.0
-    assert S.artifact_name(opts) == "simulate-tracking" and opts["window"] == [10.0, 20.0]
-    changed = S.scenario_options(balanced, "tracking", t_final=4.0)
-    assert S.artifact_name(changed).startswith("simulate-tracking-") and changed["modified"]
-    one = S.scenario_options(balanced, "tracking", controllers="linear")
-    assert S.artifact_name(one) == "simulate-tracking-linear"
-    custom = S.scenario_options(balanced, None, x0=[0, 0.1, 0, 0], amplitude=0, omega=1, offset=0, t_final=1, dt=0.1)
-    assert S.artifact_name(custom).startswith("simulate-custom-")
+    """Scenario fields come from the parameter file (configs/balanced.yaml: tracking is y_d = sin t for
+    20 s from rest); a changed field, other controllers or no scenario give other labels."""
+    opts = _resolved(balanced, scenario="tracking")
+    assert opts.x0 == [0.0, 0.0, 0.0, 0.0] and opts.amplitude == 1.0 and opts.t_final == 20.0
+    assert S.label(opts) == "simulate-tracking" and opts.window == [10.0, 20.0] and not opts.modified
+    changed = _resolved(balanced, scenario="tracking", t_final=4.0)
+    assert S.label(changed).startswith("simulate-tracking-") and changed.modified
+    one = _resolved(balanced, scenario="tracking", controllers="linear")
+    assert S.label(one) == "simulate-tracking-linear"
+    custom = _resolved(balanced, x0=[0, 0.1, 0, 0], amplitude=0, omega=1, offset=0, t_final=1, dt=0.1)
+    assert S.label(custom).startswith("simulate-custom-")
     with pytest.raises(ConfigError, match="unknown scenario 'nope'"):
-        S.scenario_options(balanced, "nope")
+        _resolved(balanced, scenario="nope")
     with pytest.raises(ConfigError, match="at least --x0"):
-        S.scenario_options(balanced, None)
+        _resolved(balanced)
     # Without a scenario, everything but x0 takes the documented defaults (config.SCENARIO_DEFAULTS).
-    defaulted = S.scenario_options(balanced, None, x0=[0, 0, 0, 0])
-    assert (defaulted["amplitude"], defaulted["omega"], defaulted["offset"], defaulted["t_final"], defaulted["dt"]) \
+    defaulted = _resolved(balanced, x0=[0, 0, 0, 0])
+    assert (defaulted.amplitude, defaulted.omega, defaulted.offset, defaulted.t_final, defaulted.dt) \
         == (0.0, 1.0, 0.0, 10.0, 0.02)
     with pytest.raises(ConfigError, match="unknown controller"):
-        S.scenario_options(balanced, "tracking", controllers="pid")
-    with pytest.raises(ConfigError, match="positive"):
-        S.scenario_options(balanced, "tracking", dt=0.0)
-    with pytest.raises(ConfigError, match="finite"):
-        S.scenario_options(balanced, "tracking", omega=float("nan"))
-    with pytest.raises(ConfigError, match="4 comma-separated"):
-        S.parse_x0("1,2")
+        _resolved(balanced, scenario="tracking", controllers="pid")
+    with pytest.raises(ConfigError, match=r"must be a number in \(0"):
+        _resolved(balanced, scenario="tracking", t_final=0.0)
+    with pytest.raises(ConfigError, match="must be a number"):
+        _resolved(balanced, scenario="tracking", omega=float("nan"))
+    with pytest.raises(ConfigError, match="must be 4 numbers"):
+        _resolved(balanced, scenario="tracking", x0="1,2")
 
 
 @pytest.mark.slow
@@ -208,9 +215,8 @@ def test_ucb_scenarios_claims_and_digit_stability(tmp_path, ucb, scenario):
     from acrobotctl.pipeline import Runner, Store
 
     runner = Runner(params=ucb, store=Store(tmp_path, ucb.name))
-    art = runner.run("simulate", S.scenario_options(ucb, scenario))
-    tight = runner.run("simulate", {**S.scenario_options(ucb, scenario), "rtol": 1e-12, "atol": 1e-14,
-                                    "modified": True})
+    art = runner.run("simulate", {"scenario": scenario}).to_dict()
+    tight = runner.run("simulate", {"scenario": scenario, "rtol": 1e-12, "atol": 1e-14}).to_dict()
     assert art["claims"] and all(c["computed"] for c in art["claims"])
     for name, run in art["controllers"].items():
         assert run["status"] == tight["controllers"][name]["status"], name
