@@ -60,22 +60,52 @@ def integer(lo: int, hi: int) -> Callable[[Any], int]:
     return check
 
 
-def number(lo: float, hi: float, *, open_lo: bool = False, open_hi: bool = False) -> Callable[[Any], float]:
-    text = f"{'(' if open_lo else '['}{lo:g}, {hi:g}{')' if open_hi else ']'}"
+def _as_float(v) -> float:
+    """A finite float from a number or a flag's text; Invalid otherwise."""
+    if isinstance(v, str):
+        try:
+            v = float(v)
+        except ValueError:
+            raise Invalid("must be a number") from None
+    if not _is_number(v):
+        raise Invalid("must be a number")
+    v = float(v)
+    if not math.isfinite(v):
+        raise Invalid("must be a finite number")
+    return v
+
+
+def number(lo: float, hi: float, *, open_lo: bool = False, open_hi: bool = False, text: str = "") -> Callable[[Any], float]:
+    text = text or f"{'(' if open_lo else '['}{lo:g}, {hi:g}{')' if open_hi else ']'}"
 
     def check(v):
-        if isinstance(v, str):  # a flag's text
-            try:
-                v = float(v)
-            except ValueError:
-                raise Invalid(f"must be a number in {text}") from None
-        if not _is_number(v) or not math.isfinite(v):
-            raise Invalid(f"must be a number in {text}")
-        v = float(v)
+        try:
+            v = _as_float(v)
+        except Invalid as exc:
+            raise Invalid(f"{exc} in {text}") from None
         if (v <= lo if open_lo else v < lo) or (v >= hi if open_hi else v > hi):
             raise Invalid(f"must be a number in {text}")
         return v
     return check
+
+
+def duration(v) -> float:
+    """t_final: positive, at most the cap of README, Limits."""
+    v = _as_float(v)
+    if not v > 0:
+        raise Invalid(f"must be positive (got {v:g} s)")
+    if v > MAX_T_FINAL:
+        raise Invalid(f"{v:g} s is longer than the cap of {MAX_T_FINAL:g} s (see README, Limits)")
+    return v
+
+
+def sample_step(v) -> float:
+    v = _as_float(v)
+    if not v > 0:
+        raise Invalid(f"must be positive (got {v:g} s)")
+    if v < MIN_DT:
+        raise Invalid(f"{v:g} s is below the minimum of {MIN_DT:g} s")
+    return v
 
 
 def optional(check: Callable[[Any], Any]) -> Callable[[Any], Any]:
@@ -108,20 +138,19 @@ def controllers(v) -> list[str]:
     return [c for c in CONTROLLERS if c in items]
 
 
-def vector(n: int, what: str) -> Callable[[Any], list[float]]:
+def vector(n: int, what: str, name: str = "") -> Callable[[Any], list[float]]:
     def check(v):
         items = v.split(",") if isinstance(v, str) else v
-        if not isinstance(items, (list, tuple)) or len(items) != n:
-            raise Invalid(f"must be {n} numbers {what}")
+        if not isinstance(items, (list, tuple)):
+            raise Invalid(f"must be {n} comma-separated numbers {what}")
+        if len(items) != n:
+            raise Invalid(f"must be {n} comma-separated numbers {what}; got {len(items)}")
         out = []
-        for x in items:
+        for i, x in enumerate(items):
             try:
-                x = float(x) if isinstance(x, str) else x
-            except ValueError:
-                raise Invalid(f"must be {n} numbers {what}") from None
-            if not _is_number(x) or not math.isfinite(x):
-                raise Invalid(f"must be {n} finite numbers {what}")
-            out.append(float(x))
+                out.append(_as_float(x.strip() if isinstance(x, str) else x))
+            except Invalid as exc:
+                raise Invalid(f"has {name or 'item'}[{i}] = {short_repr(x)}, which {exc}") from None
         return out
     return check
 
@@ -178,11 +207,14 @@ def state_points(v) -> list[list[float]]:
 
 
 def window4(v) -> list[float]:
-    vals = vector(4, "theta1min,theta1max,theta2min,theta2max")(v)
-    if any(abs(x) > GUARD for x in vals):
-        raise Invalid(f"is outside [-{GUARD:g}, {GUARD:g}] rad (beyond the guard every run is diverged)")
-    if not (vals[0] < vals[1] and vals[2] < vals[3]):
-        raise Invalid("needs theta1min < theta1max and theta2min < theta2max")
+    vals = vector(4, "theta1min,theta1max,theta2min,theta2max", "window")(v)
+    for x in vals:
+        if abs(x) > GUARD:
+            raise Invalid(f"has {x:g}, outside [-{GUARD:g}, {GUARD:g}] rad (beyond the guard every run is diverged)")
+    if not vals[0] < vals[1]:
+        raise Invalid(f"needs theta1min {vals[0]:g} < theta1max {vals[1]:g}")
+    if not vals[2] < vals[3]:
+        raise Invalid(f"needs theta2min {vals[2]:g} < theta2max {vals[3]:g}")
     return vals
 
 
@@ -195,8 +227,7 @@ def scenario_name(v):
 
 
 def time_window(v):
-    vals = vector(2, "t_start,t_end [s]")(v)
-    return vals
+    return vector(2, "t_start,t_end [s]", "window")(v)
 
 
 # ------------------------------------------------------------------------------ options classes
@@ -224,7 +255,11 @@ class StageOptions:
             try:
                 values[key] = known[key].metadata["check"](value)
             except Invalid as exc:
-                problems.append(f"{where}: {short_repr(value)} {exc}")
+                shown = f"{value:g}" if isinstance(value, float) else short_repr(value)
+                if where.startswith("--") and not where.startswith("--set"):  # a flag: name the key too
+                    problems.append(f"{where}: option '{key}' = {shown} {exc}")
+                else:  # 'FILE: stage.key' or '--set stage.key'
+                    problems.append(f"{where} = {shown} {exc}")
         out = cls(**values)
         for line in out.relations():
             problems.append(line)
@@ -251,7 +286,7 @@ class EquilibriumOptions(StageOptions):
 
     STAGE: ClassVar[str] = "equilibrium"
     samples: int = option(361, integer(3, 200001), "theta2 samples on [-pi, pi]", flag="--samples")
-    fit_range: float | None = option(None, optional(number(0.0, math.pi, open_lo=True)),
+    fit_range: float | None = option(None, optional(number(0.0, math.pi, open_lo=True, text="(0, pi]")),
                                      "fit beta on [-R, R]; null: the range closest to the listing's alphas",
                                      flag="--fit-range")
 
@@ -315,7 +350,7 @@ class SimulateOptions(StageOptions):
     scenario: str | None = option(None, optional(scenario_name), "a scenario of the parameter file", flag="--scenario")
     controllers: list = option(["all"], controllers, "linear, schedule, nonlinear, nonlinear-listing, or all",
                                flag="--controller")
-    x0: list | None = option(None, optional(vector(4, "theta1,theta2,theta1dot,theta2dot")),
+    x0: list | None = option(None, optional(vector(4, "theta1,theta2,theta1dot,theta2dot", "x0")),
                              "initial state [rad, rad/s]", flag="--x0")
     amplitude: float | None = option(None, optional(number(-MAX_REFERENCE, MAX_REFERENCE)), "reference amplitude [rad]",
                                      flag="--amplitude")
@@ -323,9 +358,9 @@ class SimulateOptions(StageOptions):
                                  flag="--omega")
     offset: float | None = option(None, optional(number(-MAX_REFERENCE, MAX_REFERENCE)), "reference offset [rad]",
                                   flag="--offset")
-    t_final: float | None = option(None, optional(number(0.0, MAX_T_FINAL, open_lo=True)), "length of the run [s]",
+    t_final: float | None = option(None, optional(duration), "length of the run [s]",
                                    flag="--t-final")
-    dt: float | None = option(None, optional(number(MIN_DT, MAX_T_FINAL)), "output sample step [s]", flag="--dt")
+    dt: float | None = option(None, optional(sample_step), "output sample step [s]", flag="--dt")
     window: list | None = option(None, optional(time_window), "error window [t_start, t_end]; null: second half")
     rtol: float = option(SIM_RTOL, number(0.0, 1.0, open_lo=True, open_hi=True), "integrator relative tolerance")
     atol: float = option(SIM_ATOL, number(0.0, 1.0, open_lo=True, open_hi=True), "integrator absolute tolerance")
@@ -480,8 +515,8 @@ def parse_set(items: list[str] | tuple[str, ...]) -> dict[str, dict[str, tuple[A
     out: dict[str, dict[str, tuple[Any, str]]] = {}
     problems = []
     for item in items or ():
-        where = f"--set {short_repr(item)}"
         name, sep, text = item.partition("=")
+        where = f"--set {name.strip()[:60]}" if sep else f"--set {short_repr(item)}"
         stage, dot, key = name.strip().partition(".")
         if not sep or not dot or not key:
             problems.append(f"{where}: must be STAGE.KEY=VALUE (e.g. --set roa.grid=41)")

@@ -111,7 +111,7 @@ def test_every_command_refuses_a_bad_file(path, command, tmp_path, seeded_result
 # (command line, fragments the one error line must contain)
 OPTION_CASES = [
     (["simulate", "--controller", "bogus", "--scenario", "stability"], ["--controller", "'bogus'"]),
-    (["simulate", "--controller", ",", "--scenario", "stability"], ["--controller", "no controller given"]),
+    (["simulate", "--controller", ",", "--scenario", "stability"], ["--controller", "names no controller"]),
     (["simulate", "--x0", "0,0.2,0"], ["--x0", "'0,0.2,0'", "4 comma-separated"]),
     (["simulate", "--x0", "a,b,c,d"], ["--x0", "x0[0] = 'a'", "must be a number"]),
     (["simulate", "--x0", "0,3.5,0,0"], ["--x0", "3.5"]),

@@ -24,6 +24,7 @@ import roa_support as sup  # noqa: E402
 from acrobotctl.artifacts import content_hash
 from acrobotctl.config import load_params
 from acrobotctl.model import codegen
+from acrobotctl.options import resolve
 from acrobotctl.pipeline import Runner, Store, stage_key
 
 
@@ -43,14 +44,16 @@ def clean(request):
 
 def copy(clean_results: Path, dest: Path) -> Path:
     """An untampered copy (only the synthesize artifact and its upstream ones)."""
-    shutil.copytree(clean_results, dest, ignore=shutil.ignore_patterns("roa*.json", "simulate*.json", ".*"))
+    shutil.copytree(clean_results, dest, ignore=shutil.ignore_patterns("roa", "simulate", ".*"))
     return dest
 
 
 def tampered_copy(clean_results: Path, dest: Path, marker: Path) -> Path:
     """A copy of the results folder whose synthesize.json runs `touch MARKER` if its source is executed."""
     copy(clean_results, dest)
-    path = dest / "balanced" / "synthesize.json"
+    p = load_params("balanced")
+    key = stage_key("synthesize", resolve(p))
+    path = Store(dest, "balanced").path("synthesize", key)
     art = json.loads(path.read_text(encoding="utf-8"))
     payload = f"import os\nos.system({f'touch {marker}'!r})\n"
     for ctrl in art["controllers"].values():
@@ -59,9 +62,8 @@ def tampered_copy(clean_results: Path, dest: Path, marker: Path) -> Path:
     art["meta"]["content_sha256"] = content_hash(art)  # the meta key is untouched, so it stays valid
     path.write_text(json.dumps(art), encoding="utf-8")
     # The pipeline cannot tell: the artifact reads as intact and fresh.
-    p = load_params("balanced")
-    read, problem = Store(dest, "balanced").read("synthesize")
-    assert problem == "" and read["meta"]["key"] == stage_key("synthesize", p, {})
+    read, problem = Store(dest, "balanced").read("synthesize", key)
+    assert problem == "" and read["meta"]["key"] == key
     assert all(c["source"].startswith("import os") for c in read["controllers"].values())
     return dest
 
@@ -108,7 +110,7 @@ def test_the_executable_source_cannot_be_taken_from_an_artifact(clean):
     from acrobotctl.stages import controller as C
 
     p, results = clean
-    art, _ = Store(results, p.name).read("synthesize")
+    art, _ = Store(results, p.name).read("synthesize", stage_key("synthesize", resolve(p)))
     with pytest.raises(TypeError, match="never taken from an artifact"):
         C.closed_loop_source(art, "linear")
     assert C.closed_loop_source(p, "linear") == art["controllers"]["linear"]["source"]  # same text, derived

@@ -65,7 +65,7 @@ def test_the_results_path_stays_inside_the_results_folder(tmp_path, monkeypatch)
     shutil.copy(BALANCED, tmp_path / "x...yaml")
     res = invoke("status", "--params", "./x...yaml", "--results", "results", "--json")
     assert res.exit_code == 0, res.stderr
-    assert '"params": "x"' in res.stdout and "results/x/equilibrium.json" in res.stdout
+    assert '"params": "x"' in res.stdout and "results/x/equilibrium/" in res.stdout
 
 
 @pytest.mark.parametrize("bad", ["..", ".", "", "a/b", "../x", "a\\b"])

@@ -63,12 +63,13 @@ def test_artifact_temporaries_of_dead_processes_are_removed(tmp_path, pids):
     for name in planted:
         (folder / name).write_bytes(b"")
     (folder / f".dir.{dead}.abcdefgh.tmp").mkdir()  # a folder of that name is not ours either: kept
-    Store(tmp_path / "results", "balanced").write("output", {"meta": {}, "x": 1})
+    Store(tmp_path / "results", "balanced").write("output", "a" * 64, {"meta": {}, "x": 1})
     for name, kept in planted.items():
         assert (folder / name).exists() == kept, name
     assert (folder / f".dir.{dead}.abcdefgh.tmp").is_dir()
-    assert json.loads((folder / "output.json").read_text()) == {"meta": {}, "x": 1}
-    assert not list(folder.glob(f".output.{os.getpid()}.*"))  # our own temporary was renamed into place
+    assert json.loads((folder / "output" / f"{'a' * 16}.json").read_text()) == {"meta": {}, "x": 1}
+    assert not list(folder.rglob(f".output.{os.getpid()}.*"))  # our own temporary was renamed into place
+    assert not list(folder.glob(f".index.{os.getpid()}.*"))
 
 
 def test_report_temporaries_of_dead_processes_are_removed(pytestconfig, tmp_path, pids):

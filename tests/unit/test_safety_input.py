@@ -250,11 +250,15 @@ def test_shipped_scenarios_still_load(balanced, ucb):
 # ----------------------------------------------------------------------------- item 7: deeply nested artifacts
 
 
-def test_status_reports_a_deeply_nested_artifact_as_damaged(cli, results):
-    folder = results / "balanced"
-    folder.mkdir(parents=True)
-    (folder / "output.json").write_text("[" * 200000)
-    (folder / "equilibrium.json").write_text('{"meta": ' + "[" * 200000 + "]" * 200000 + "}")
+def test_status_reports_a_deeply_nested_artifact_as_damaged(cli, results, balanced):
+    from acrobotctl.options import resolve
+    from acrobotctl.pipeline import Store, stage_key
+
+    store, config = Store(results, "balanced"), resolve(balanced)
+    for stage, text in (("output", "[" * 200000), ("equilibrium", '{"meta": ' + "[" * 200000 + "]" * 200000 + "}")):
+        path = store.path(stage, stage_key(stage, config))
+        path.parent.mkdir(parents=True)
+        path.write_text(text)
     res = cli("status", "--params", "balanced")
     assert res.exit_code == 0, res.output
     rows = {line.split()[0]: line for line in res.stdout.splitlines()}
@@ -263,23 +267,35 @@ def test_status_reports_a_deeply_nested_artifact_as_damaged(cli, results):
 
 
 def test_a_deeply_nested_artifact_is_recomputed(tmp_path, balanced, monkeypatch):
+    from dataclasses import dataclass
+    from typing import Any
+
     from acrobotctl import pipeline
-    from acrobotctl.artifacts import StageResult
+    from acrobotctl.artifacts import Artifact, StageResult
+    from acrobotctl.options import ControllabilityOptions, resolve
+
+    @dataclass(frozen=True)
+    class Toy(Artifact):
+        answer: Any
+
+    Toy.STAGE = "toy"
 
     toy = types.ModuleType("acrobotctl_toy_stage")
     toy.STAGE_VERSION = 1
     toy.compute = lambda params, *, options, inputs: StageResult(data={"answer": 42})
     monkeypatch.setitem(sys.modules, toy.__name__, toy)
-    monkeypatch.setitem(pipeline.STAGE_MODULES, "toy", toy.__name__)
+    monkeypatch.setitem(pipeline.STAGES, "toy", pipeline.Stage("toy", toy.__name__, "compute", {}, "a toy",
+                                                                ControllabilityOptions, Toy))
     store = pipeline.Store(tmp_path, balanced.name)
-    store.folder.mkdir(parents=True)
+    path = store.path("toy", pipeline.stage_key("toy", resolve(balanced), ControllabilityOptions()))
+    path.parent.mkdir(parents=True)
     for damaged in ("[" * 200000, '{"meta": {}, "x": ' + "[" * 100000 + "]" * 100000 + "}"):
-        store.path("toy").write_text(damaged)
+        path.write_text(damaged)
         log: list[str] = []
-        art = pipeline.Runner(params=balanced, store=store, log=log.append).run("toy")
-        assert art["answer"] == 42
+        art = pipeline.Runner(params=balanced, store=store, log=log.append).run("toy", ControllabilityOptions())
+        assert art.answer == 42
         assert any(m.startswith("warning:") and "recomputing" in m for m in log), log
-        assert json.loads(store.path("toy").read_text())["answer"] == 42
+        assert json.loads(path.read_text())["answer"] == 42
 
 
 # ----------------------------------------------------------------------------- item 10: roa --controller ,
@@ -287,10 +303,10 @@ def test_a_deeply_nested_artifact_is_recomputed(tmp_path, balanced, monkeypatch)
 
 @pytest.mark.parametrize("spec", [",", "", " , ,", []])
 def test_roa_controller_list_naming_nothing_is_an_error(spec):
-    from acrobotctl.stages import roa
+    from acrobotctl.options import parse
 
     with pytest.raises(ConfigError, match="names no controller"):
-        roa.normalize_options({"controllers": spec})
+        parse("roa", {"controllers": spec})
 
 
 def test_roa_cli_controller_comma_is_exit_2(cli, results):
@@ -342,20 +358,23 @@ def _sim_opts(**kw):
     ({"x0": [0.0, 3.0, 0.0, 0.0]}, "--x0"),
     ({"omega": 1e6}, "--omega"),
 ])
-def test_simulate_option_caps(kw, fragment):
-    from acrobotctl.stages.simulation import normalize_options
-
+def test_simulate_option_caps(kw, fragment, balanced):
     with pytest.raises(ConfigError) as info:
-        normalize_options(_sim_opts(**kw))
-    assert fragment in str(info.value), str(info.value)
+        _sim_resolved(balanced, _sim_opts(**kw))
+    text = " ".join(getattr(info.value, "problems", None) or [str(info.value)])
+    assert fragment in text, text
+
+
+def _sim_resolved(params, raw):
+    from acrobotctl.options import SynthesizeOptions, parse
+
+    return parse("simulate", raw).resolve(params, SynthesizeOptions())
 
 
 def test_simulate_cap_allows_the_memo_runs(ucb):
-    from acrobotctl.stages.simulation import scenario_options
-
     for name in ucb.scenarios:
-        assert scenario_options(ucb, name)["t_final"] <= 80.0
-    assert scenario_options(ucb, None, x0=[0, 0.2, 0, 0], t_final=1e6, dt=100.0)["t_final"] == 1e6
+        assert _sim_resolved(ucb, {"scenario": name}).t_final <= 80.0
+    assert _sim_resolved(ucb, {"x0": [0, 0.2, 0, 0], "t_final": 1e6, "dt": 100.0}).t_final == 1e6
 
 
 # ----------------------------------------------------------------------------- item 12: the roa step cap
@@ -410,11 +429,9 @@ def test_roa_says_how_long_a_long_grid_will_take(monkeypatch):
 
 def test_a_scenario_the_file_accepts_simulate_accepts(tmp_path):
     """The file's per-scenario sample limit and simulate's artifact cap agree at the boundary."""
-    from acrobotctl.stages.simulation import scenario_options
-
     n = config.MAX_SAMPLES // config.N_CONTROLLERS  # samples per controller, t = 0 included
     ok = _write(tmp_path, GOOD + f"scenarios:\n  s:\n    t_final: {float(n - 1)}\n    dt: 1.0\n", "ok.yaml")
-    assert len(scenario_options(load_params(str(ok)), "s")["controllers"]) == config.N_CONTROLLERS
+    assert len(_sim_resolved(load_params(str(ok)), {"scenario": "s"}).controller_names) == config.N_CONTROLLERS
     over = _write(tmp_path, GOOD + f"scenarios:\n  s:\n    t_final: {float(n)}\n    dt: 1.0\n", "over.yaml")
     with pytest.raises(ConfigError, match="per controller"):
         load_params(str(over))
