@@ -508,12 +508,12 @@ def parse(stage: str, raw: dict[str, Any]) -> StageOptions:
     return opts
 
 
-def parse_set(items: list[str] | tuple[str, ...]) -> dict[str, dict[str, tuple[Any, str]]]:
-    """``--set STAGE.KEY=VALUE`` items -> ``{stage: {key: (value, where)}}`` (VALUE read as YAML)."""
+def parse_set(items: list[str] | tuple[str, ...], problems: list[str]) -> dict[str, dict[str, tuple[Any, str]]]:
+    """``--set STAGE.KEY=VALUE`` items -> ``{stage: {key: (value, where)}}`` (VALUE read as YAML); each
+    malformed item is appended to ``problems``."""
     from acrobotctl.config import yaml_load
 
     out: dict[str, dict[str, tuple[Any, str]]] = {}
-    problems = []
     for item in items or ():
         name, sep, text = item.partition("=")
         where = f"--set {name.strip()[:60]}" if sep else f"--set {short_repr(item)}"
@@ -522,16 +522,14 @@ def parse_set(items: list[str] | tuple[str, ...]) -> dict[str, dict[str, tuple[A
             problems.append(f"{where}: must be STAGE.KEY=VALUE (e.g. --set roa.grid=41)")
             continue
         if stage not in OPTIONS:
-            problems.append(f"{where}: unknown stage '{short_repr(stage)}' (known: {', '.join(OPTIONS)})")
+            problems.append(f"{where}: unknown stage {short_repr(stage)} (known: {', '.join(OPTIONS)})")
             continue
         try:
             value = yaml_load(text) if text.strip() else None
-        except ConfigError as exc:
-            problems.append(f"{where}: VALUE is not YAML ({exc})")
+        except Exception as exc:  # PyYAML's errors, refused aliases: the text is not a value
+            problems.append(f"{where}: VALUE is not valid YAML ({str(exc).splitlines()[0][:100]})")
             continue
         out.setdefault(stage, {})[key.strip()] = (value, where)
-    if problems:
-        raise ConfigError(problems[0] if len(problems) == 1 else f"{len(problems)} problems in --set", problems)
     return out
 
 
@@ -548,11 +546,8 @@ def resolve(params: Params, *, sets: list[str] | tuple[str, ...] = (),
     for stage, section in (params.sections or {}).items():
         for key, value in section.items():
             raw[stage][key] = (value, f"{where_file}: {stage}.{key}")
-    try:
-        for stage, items in parse_set(sets).items():
-            raw[stage].update(items)
-    except ConfigError as exc:
-        problems.extend(getattr(exc, "problems", None) or [str(exc)])
+    for stage, items in parse_set(sets, problems).items():
+        raw[stage].update(items)
     for stage, given in (flags or {}).items():
         cls = OPTIONS[stage]
         flag_of = {f.name: f.metadata.get("flag") or f"--{f.name}" for f in fields(cls)}

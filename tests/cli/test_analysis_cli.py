@@ -111,7 +111,7 @@ def test_exact_check_command(cli):
 
 def test_damaged_artifact_through_cli(cli, results):
     assert cli("equilibrium", "--params", "balanced", "-q").exit_code == 0
-    path = results / "balanced" / "equilibrium.json"
+    (path,) = (results / "balanced" / "equilibrium").glob("*.json")
     path.write_text(path.read_text()[:100])
     st = cli.json("status", "--params", "balanced")
     assert _state(st, "equilibrium") == "damaged"

@@ -23,7 +23,7 @@ import roa_support as sup  # noqa: E402
     (["--grid", "100000"], "--grid"),
     (["--grid", "ten"], "--grid"),
     (["--window", "-3.5,3,-3,3"], "outside [-3, 3]"),
-    (["--window", "0,1"], "4 numbers"),
+    (["--window", "0,1"], "4 comma-separated numbers"),
     (["--window", "1,-1,-1,1"], "theta1min"),
     (["--controller", "pid"], "unknown controller 'pid'"),
     (["--method", "spiral"], "--method"),
@@ -39,15 +39,14 @@ def test_bad_inputs_exit_2_with_one_line(cli, results, args, message):
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: ") and message in lines[0], res.stderr
     assert "Traceback" not in res.stderr
-    assert not (results / "balanced" / "roa.json").exists()
+    assert not (results / "balanced" / "roa").exists()
 
 
 @pytest.fixture
 def seeded_results(request, results):
     """A results folder that already holds a fresh synthesize artifact (so the test does not redo it)."""
     sup.balanced_synth(sup.results_dir_for(request))
-    (results / "balanced").mkdir(parents=True)
-    shutil.copy(sup.synth_results_folder() / "balanced" / "synthesize.json", results / "balanced" / "synthesize.json")
+    shutil.copytree(sup.synth_results_folder() / "balanced" / "synthesize", results / "balanced" / "synthesize")
     return results
 
 
@@ -61,7 +60,7 @@ def test_small_run_json_and_reuse(cli, seeded_results):
     assert "synthesize: reused" in res.stderr and "\r" not in res.stderr  # not a terminal: no bar
     # --workers does not enter the key: the same artifact is reused
     again = cli("roa", "--method", "both", "--grid", "11", "--controller", "linear,nonlinear", "--workers", "1")
-    assert again.exit_code == 0 and "roa: reused" in again.stderr
+    assert again.exit_code == 0 and "roa-linear+nonlinear: reused" in again.stderr
     assert "area" in again.stdout and "claim roa.small_decrease" in again.stdout
     # --quiet: nothing on stderr
     quiet = cli("roa", "--method", "both", "--grid", "11", "--controller", "linear,nonlinear", "--quiet")
@@ -78,8 +77,8 @@ def test_ctrl_c_stops_cleanly(cli, seeded_results, monkeypatch):
     res = cli("roa", "--method", "grid", "--grid", "5", "--controller", "linear")
     assert res.exit_code == 130
     assert "interrupted" in res.stderr and "no partial artifact" in res.stderr
-    assert not (seeded_results / "balanced" / "roa.json").exists()
-    assert not [p for p in (seeded_results / "balanced").iterdir() if p.name.startswith(".roa")]
+    assert not list((seeded_results / "balanced").rglob("roa*/*.json"))
+    assert not [p for p in (seeded_results / "balanced").rglob(".roa*")]
 
 
 def test_progress_bar_text():

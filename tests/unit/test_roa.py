@@ -133,7 +133,7 @@ def test_toy_closed_form_solution_is_what_the_integrator_computes():
     ({"grid": "many"}, "--grid"),
     ({"window": [-3.5, 3, -3, 3]}, "outside"),
     ({"window": [1, -1, -3, 3]}, "theta1min"),
-    ({"window": [1, 2, 3]}, "4 numbers"),
+    ({"window": [1, 2, 3]}, "4 comma-separated numbers"),
     ({"window": "a,b,c,d"}, "window"),
     ({"controllers": "linear,bogus"}, "unknown controller 'bogus'"),
     ({"method": "circles"}, "--method"),
