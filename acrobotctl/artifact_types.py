@@ -18,9 +18,10 @@ from acrobotctl.artifacts import ABSENT, Artifact
 
 @dataclass(frozen=True)
 class EquilibriumManifold(Artifact):
-    r"""`equilibrium.json` (stage `equilibrium`, memo §2 Figs. 3–4, §4.2, Appendix A)
+    r"""Artifact of stage `equilibrium` (memo §2 Figs. 3–4, §4.2, Appendix A)
 
-    Every artifact also has `meta` (stage, key, inputs, options, package version, seconds,
+    Every artifact is stored as `RESULTS/<set>/<stage>/<key16>.json` (one file per variant; `acrobotctl
+    <stage> --json` prints it) and also has `meta` (stage, key, inputs, options, package version, seconds,
     content_sha256) and `claims` (list of `{id, memo, computed, agrees, note, where, tolerance, affects, kind, basis}`).
 
     Claim fields common to every stage: `kind` is `"memo"` (a result the memo prints or states, judged against
@@ -79,7 +80,7 @@ class EquilibriumManifold(Artifact):
     `beta_slope`, `beta_linear_fig15` (Fig. 15: max \|β − β′(0)θ2\| on \|θ2\| ≤ π/2 within 0.05 rad: UCB
     0.0234, balanced 0), and `balanced_set` + `beta_linear_balanced` (d = e) or `beta_fit_listing` (d ≠ e).
 
-    Example: `jq '.theta1_range' results/ucb/equilibrium.json`.
+    Example: `acrobotctl equilibrium --params ucb --json | jq '.theta1_range'`.
     """
 
     STAGE: ClassVar[str] = "equilibrium"
@@ -114,10 +115,10 @@ class EquilibriumManifold(Artifact):
 
 @dataclass(frozen=True)
 class Linearization(Artifact):
-    r"""`controllability.json` (stage `controllability`, memo §3.1, eq. (5), Fig. 6)
+    r"""Artifact of stage `controllability` (memo §3.1, eq. (5), Fig. 6)
 
-    Every artifact also has `meta` and `claims` (see `equilibrium.md`). Upstream: `equilibrium` with its
-    default options (the inverted manifold samples). No options.
+    Every artifact also has `meta` and `claims` (see `equilibrium.md`). Upstream: `equilibrium` with the
+    configuration's `equilibrium` options (the inverted manifold samples). No options.
 
     | key | type | meaning |
     |---|---|---|
@@ -163,7 +164,7 @@ class Linearization(Artifact):
     except where it crosses the curves), `theorem2_DF_full_rank`, `lemma1_equal_spans`, `listing_parameters`
     (acrobot.m's real[] has g = 0.98 for Table 1's 9.8), `det_scales_as_g_squared` (check).
 
-    Example: `jq -c '.A[]' results/balanced/controllability.json`, `jq '.transfer_function.zeros' ...`.
+    Example: `acrobotctl controllability --params balanced --json | jq -c '.A[]'`, `jq '.transfer_function.zeros' ...`.
     """
 
     STAGE: ClassVar[str] = "controllability"
@@ -201,7 +202,7 @@ class Linearization(Artifact):
 
 @dataclass(frozen=True)
 class InvolutivityCheck(Artifact):
-    r"""`exact-check.json` (stage `exact-check`, memo §3.2, Theorem 1, eq. (8), exact.m)
+    r"""Artifact of stage `exact-check` (memo §3.2, Theorem 1, eq. (8), exact.m)
 
     Every artifact also has `meta` and `claims` (see `equilibrium.md`). No upstream.
 
@@ -238,7 +239,7 @@ class InvolutivityCheck(Artifact):
     those of W; agrees, although the columns equal (−A)^j b only for j ≤ 1 without the trim),
     `untrimmed_ad_chain_formula` (check: ad_f² g(x0) = A²b − u0 [g, ad_f g](x0), [g, ad_f g] ∥ g).
 
-    Example: `jq '.points[] | {x, d2}' results/ucb/exact-check.json`.
+    Example: `acrobotctl exact-check --params ucb --json | jq '.points[] | {x, d2}'`.
     """
 
     STAGE: ClassVar[str] = "exact-check"
@@ -261,7 +262,7 @@ class InvolutivityCheck(Artifact):
 
 @dataclass(frozen=True)
 class OutputFunction(Artifact):
-    r"""`output.json` (stage `output`, memo §4.3, output.m)
+    r"""Artifact of stage `output` (memo §4.3, output.m)
 
     Every artifact also has `meta` (stage, key, inputs, options, package version, seconds,
     content_sha256) and `claims` (list of `{id, memo, computed, agrees, note, where, tolerance, affects, kind, basis}`).
@@ -316,7 +317,7 @@ class OutputFunction(Artifact):
 
 @dataclass(frozen=True)
 class ControllerSet(Artifact):
-    r"""`synthesize.json` (stage `synthesize`, memo §4.4 and §5; linear.m, schedule.m, approximate.m)
+    r"""Artifact of stage `synthesize` (memo §4.4 and §5; linear.m, schedule.m, approximate.m)
 
     Every artifact also has `meta` (stage, key, inputs, options, package version, seconds,
     content_sha256) and `claims` (list of `{id, memo, computed, agrees, note, where, tolerance, affects, kind,
@@ -398,8 +399,8 @@ class ControllerSet(Artifact):
     `synthesize.poles.<controller>`, `synthesize.Lg_phi4_upright`.
 
     ```sh
-    jq .gains results/ucb/synthesize.json
-    jq -r '.controllers.schedule.source' results/ucb/synthesize.json > schedule_closed_loop.py
+    acrobotctl synthesize --params ucb --json | jq .gains
+    acrobotctl synthesize --params ucb --json | jq -r '.controllers.schedule.source' > schedule_closed_loop.py
     ```
     """
 
@@ -425,16 +426,17 @@ class ControllerSet(Artifact):
 
 @dataclass(frozen=True)
 class Simulation(Artifact):
-    r"""`simulate-<label>.json` (stage `simulate`, memo §5.1–5.3; stability.m, tracking.m; Figs. 9, 11–13)
+    r"""Artifact of stage `simulate` (memo §5.1–5.3; stability.m, tracking.m; Figs. 9, 11–13)
 
     Every artifact also has `meta` and `claims` (see `output.md`). Upstream: `synthesize` (with the same `poles`).
 
-    `<label>` is the scenario name (`stability`, `tracking`; for ucb also `tracking-fast`, `tracking-slow`),
-    `<scenario>-<hash8>` when fields of a scenario were changed on the command line or the poles/tolerances
-    differ from the defaults, `custom-<hash8>` for a run given only by `--x0 --amplitude --omega --offset
-    --t-final --dt`; `-<controller>[+<controller>...]` is appended when not all controllers were run.
-    Options are resolved from the parameter file by `acrobotctl.stages.simulation.scenario_options(params,
-    name, controllers=..., poles=..., **overrides)` (the cache key hashes the resolved numbers).
+    The variant's label (shown by `status`, recorded in `RESULTS/<set>/index.json`) is `simulate-<scenario>`
+    (`stability`, `tracking`; for ucb also `tracking-fast`, `tracking-slow`), `simulate-<scenario>-<hash8>` when
+    fields of the scenario were changed or the poles differ from the memo's, `simulate-custom-<hash8>` for a run
+    given only by `--x0 --amplitude --omega --offset --t-final --dt`; `-<controller>[+<controller>...]` is
+    appended when not all controllers were run. Options (`acrobotctl.options.SimulateOptions`): unset scenario
+    fields come from the scenario of the parameter file; `poles` is the configuration's `synthesize.poles`
+    and `modified` says whether anything differs from the memo's run (the key hashes the resolved numbers).
 
     | key | type | meaning |
     |---|---|---|
@@ -442,6 +444,7 @@ class Simulation(Artifact):
     | `description`, `figure` | string | from the parameter file (empty for modified runs) |
     | `x0` | list of 4 float | initial (theta1, theta2, theta1dot, theta2dot) [rad, rad/s] |
     | `amplitude`, `omega`, `offset` | float | reference y_d = amplitude sin(omega t) + offset [rad, rad/s, rad] |
+    | `reference`, `output` | string | the reference's formula, and the output h(x) the error is measured on |
     | `t_final`, `dt` | float | run length and output sample step [s] |
     | `integrator` | object | `method` (DOP853), `rtol` (1e-10), `atol` (1e-12), `sampling`, `guard`, `max_steps` |
     | `window` | `[t0, t1]` | metric window [s] (default: second half of the run) |
@@ -487,7 +490,7 @@ class Simulation(Artifact):
 
     ```sh
     acrobotctl simulate --params balanced --scenario tracking --controller all
-    jq '.controllers | map_values(.metrics.rms_error)' results/balanced/simulate-tracking.json
+    acrobotctl simulate --params balanced --scenario tracking --json | jq '.controllers | map_values(.metrics.rms_error)'
     acrobotctl simulate --params ucb --scenario tracking-slow --controller nonlinear --csv > slow.csv
     ```
     """
@@ -520,10 +523,10 @@ class Simulation(Artifact):
 
 @dataclass(frozen=True)
 class RegionOfAttraction(Artifact):
-    r"""`roa.json` (stage `roa`, memo §5.1, §5.4, Fig. 10, attraction.m)
+    r"""Artifact of stage `roa` (memo §5.1, §5.4, Fig. 10, attraction.m)
 
-    Every artifact also has `meta` and `claims` (see `equilibrium.md`). Upstream: `synthesize` with its
-    default options. The region of attraction of the upright point x = 0 (reference y_d = 0), slice
+    Every artifact also has `meta` and `claims` (see `equilibrium.md`). Upstream: `synthesize` with the
+    configuration's `synthesize` options (its poles). The region of attraction of the upright point x = 0 (reference y_d = 0), slice
     θ̇1 = θ̇2 = 0, for each controller.
 
     Options (they enter the key): `controllers` (`["all"]` or a list from `linear`, `schedule`,
@@ -580,9 +583,9 @@ class RegionOfAttraction(Artifact):
     Examples:
 
     ```sh
-    jq -c '.rays.radius.linear' results/balanced/roa.json
-    jq '.grid.area' results/balanced/roa.json
-    jq '.claims[] | {id, agrees, rel: .computed["ray polygon area"].relative_to_linear}' results/balanced/roa.json
+    acrobotctl roa --params balanced --json | jq -c '.rays.radius.linear'
+    acrobotctl roa --params balanced --json | jq '.grid.area'
+    acrobotctl roa --params balanced --json | jq '.claims[] | {id, agrees, rel: .computed["ray polygon area"].relative_to_linear}'
     ```
     """
 
