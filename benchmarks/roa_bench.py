@@ -34,6 +34,7 @@ sys.path.insert(0, str(REPO))
 
 from acrobotctl import integrate as I  # noqa: E402
 from acrobotctl.stages import roa  # noqa: E402
+from acrobotctl.options import RoaOptions  # noqa: E402
 
 
 def synth_artifact(params: str, results: Path) -> dict:
@@ -47,7 +48,7 @@ def synth_artifact(params: str, results: Path) -> dict:
 
 def initial_conditions(n: int) -> np.ndarray:
     side = int(round(math.sqrt(n)))
-    t1, t2 = roa.grid_axes(roa.DEFAULT_WINDOW, side)
+    t1, t2 = roa.grid_axes(tuple(RoaOptions().window), side)
     T1, T2 = np.meshgrid(t1, t2, indexing="ij")
     x0 = np.zeros((T1.size, 4))
     x0[:, 0] = T1.ravel()
@@ -160,8 +161,8 @@ def main(argv=None) -> int:
     ap.add_argument("--n", type=int, default=10000, help="trajectories for the batch integrator (a square grid)")
     ap.add_argument("--subset", type=int, default=100, help="trajectories for the solve_ivp loop")
     ap.add_argument("--controllers", default="linear,schedule,nonlinear")
-    ap.add_argument("--rtol", type=float, default=roa.DEFAULT_RTOL)
-    ap.add_argument("--atol", type=float, default=roa.DEFAULT_ATOL)
+    ap.add_argument("--rtol", type=float, default=RoaOptions().rtol)
+    ap.add_argument("--atol", type=float, default=RoaOptions().atol)
     ap.add_argument("--no-grid", action="store_true", help="skip the 101 x 101 cold/warm subprocess runs")
     ap.add_argument("--json", action="store_true", help="print the figures as JSON too")
     args = ap.parse_args(argv)
@@ -174,7 +175,7 @@ def main(argv=None) -> int:
           f"load average {os.getloadavg()[0]:.2f}" if hasattr(os, "getloadavg") else "")
     synth = synth_artifact(args.params, args.results)
     x0s = initial_conditions(args.n)
-    print(f"{len(x0s)} initial conditions (grid over theta1 x theta2 = {roa.DEFAULT_WINDOW}, zero velocity), "
+    print(f"{len(x0s)} initial conditions (grid over theta1 x theta2 = {tuple(RoaOptions().window)}, zero velocity), "
           f"10 s, RK45 rtol {args.rtol:g} atol {args.atol:g}")
     print("solve_ivp loop: measured on an evenly spaced subset of "
           f"{args.subset} and extrapolated per trajectory to {len(x0s)}")

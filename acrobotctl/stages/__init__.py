@@ -1,1 +1,1 @@
-"""One module per stage; the registry (name -> module) is ``acrobotctl.pipeline.STAGE_MODULES``."""
+"""One module per stage; the stage table (name, inputs, options, artifact, module) is ``acrobotctl.pipeline.STAGES``."""

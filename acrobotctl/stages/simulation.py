@@ -28,7 +28,7 @@ same function for every controller, so the errors are comparable): RMS and
 maximum over a window, by default the second half of the run (after the start-up
 transient). A diverged run has no metrics (null).
 
-Scenarios come from the parameter file; :func:`scenario_options` resolves one
+Scenarios come from the parameter file; :meth:`acrobotctl.options.SimulateOptions.resolve` resolves one
 into explicit numbers before the stage runs, so that the cache key changes when
 a scenario's definition changes (the key hashes the options and the physical
 parameters, not the scenario table).
