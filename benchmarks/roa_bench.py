@@ -37,7 +37,7 @@ from acrobotctl.stages import roa  # noqa: E402
 from acrobotctl.options import RoaOptions  # noqa: E402
 
 
-def synth_artifact(params: str, results: Path) -> dict:
+def synth_artifact(params: str, results: Path):
     from acrobotctl.config import load_params
     from acrobotctl.pipeline import Runner, Store
 
@@ -84,11 +84,11 @@ def solve_ivp_loop(rhs, x0s: np.ndarray, ref, rtol: float, atol: float):
     return np.array(classes), np.array(at1)
 
 
-def bench_controller(name: str, synth: dict, x0s: np.ndarray, subset: int, rtol: float, atol: float) -> dict:
+def bench_controller(name: str, synth, x0s: np.ndarray, subset: int, rtol: float, atol: float) -> dict:
     from acrobotctl.config import load_params
     from acrobotctl.stages.controller import closed_loop_source
 
-    src = closed_loop_source(load_params(synth["meta"]["params_name"]), name)  # derived, never the artifact's text
+    src = closed_loop_source(load_params(synth.meta["params_name"]), name)  # derived, never the artifact's text
     ref = roa.regulation_ref(roa._gains(synth, name))
     bi = I.batch_integrator(src)
     compile_s = bi.compile()
@@ -131,9 +131,10 @@ t0 = time.perf_counter()
 from acrobotctl.stages import roa
 from acrobotctl.config import load_params
 from acrobotctl.stages.controller import closed_loop_source
-synth = json.load(open(sys.argv[1]))
+from acrobotctl.artifact_types import ControllerSet
+synth = ControllerSet.from_dict(json.load(open(sys.argv[1])))
 names = sys.argv[2].split(",")
-params = load_params(synth["meta"]["params_name"])
+params = load_params(synth.meta["params_name"])
 t1 = time.perf_counter()
 data = roa.estimate_region_of_attraction({c: closed_loop_source(params, c) for c in names},
                                          {c: roa.regulation_ref(roa._gains(synth, c)) for c in names},
@@ -194,7 +195,7 @@ def main(argv=None) -> int:
         with tempfile.TemporaryDirectory(prefix="roa-bench-") as tmp:
             tmp = Path(tmp)
             synth_path = tmp / "synthesize.json"
-            synth_path.write_text(json.dumps(synth))
+            synth_path.write_text(json.dumps(synth.to_dict()))
             cold = grid_subprocess(synth_path, names, tmp / "numba", tmp / "jit")
             warm = grid_subprocess(synth_path, names, tmp / "numba", tmp / "jit")
         grid = {"cold": cold, "warm": warm}
