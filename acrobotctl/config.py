@@ -317,7 +317,27 @@ def load_params(spec: str = "balanced") -> Params:
         problem = problem if len(problem) <= 200 else problem[:200] + "..."
         what = "not allowed" if isinstance(exc, yaml.constructor.ConstructorError) else "YAML syntax error"
         raise ConfigError(f"{where}: {what}{at}: {problem}") from None
-    return validate_params(raw, name=params_name_for(path), where=where)
+    return validate_params(raw, name=_folder_name(path), where=where)
+
+
+def is_shipped(path: Path) -> bool:
+    """A parameter file shipped with the tool (configs/)."""
+    try:
+        return path.resolve().parent in {d.resolve() for d in shipped_config_dirs()}
+    except OSError:
+        return False
+
+
+def _folder_name(path: Path) -> str:
+    """The set's name; a user's file named like a shipped set (``./ucb.yaml``) gets the file's identity
+    appended (``ucb-<8 hex of its absolute path>``), so it never shares the shipped set's results and
+    report folders."""
+    import hashlib
+
+    name = params_name_for(path)
+    if name in available_params() and not is_shipped(path):
+        name = f"{name}-{hashlib.sha256(str(path.resolve()).encode()).hexdigest()[:8]}"
+    return name
 
 
 def _fmt_range(lo: float, hi: float) -> str:

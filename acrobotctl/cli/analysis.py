@@ -19,10 +19,10 @@ def register(app: typer.Typer) -> None:
     @handle_errors
     def equilibrium(params: str = ParamsOpt, results: Path = ResultsOpt, force: bool = ForceOpt,
                     json_: bool = JsonOpt, quiet: bool = QuietOpt, set_: Optional[List[str]] = SetOpt,
-                    samples: Optional[int] = typer.Option(None, "--samples",
+                    samples: Optional[int] = typer.Option(None, "--samples", metavar="N",
                                                           help="Number of theta2 samples on [-pi, pi] (default 361)."),
                     fit_range: Optional[float] = typer.Option(
-                        None, "--fit-range", help="Fit beta on [-R, R] (default: the range closest to the listing's alphas).")):
+                        None, "--fit-range", metavar="RAD", help="Fit beta on [-R, R] (default: the range closest to the listing's alphas).")):
         """Equilibrium set (Section 2, Figs. 3-4) and balancing coordinates (Section 4.2, Appendix A)."""
         run_stage_command("equilibrium", params, results, force, json_, quiet, set_,
                           {"samples": samples, "fit_range": fit_range})

@@ -25,10 +25,11 @@ def folder_arg(value) -> "Path | str":
     return Path(value) if str(value).strip() else ""
 
 
-ParamsOpt = typer.Option("balanced", "--params", "-p", help="Parameter set: balanced, ucb, or a path to a YAML file.")
+ParamsOpt = typer.Option("balanced", "--params", "-p", metavar="NAME|FILE", help="Parameter set: balanced, ucb, or a path to a YAML file.")
 ResultsOpt = typer.Option(Path("results"), "--results", parser=folder_arg, metavar="DIR",
                           help="Results directory (artifacts go to RESULTS/<params-name>/).")
-ForceOpt = typer.Option(False, "--force", help="Recompute this stage even if its cached artifact is fresh.")
+ForceOpt = typer.Option(False, "--force", help="Recompute this command's stage even if its stored artifact is fresh "
+                                               "(its upstream stages are still reused when fresh).")
 JsonOpt = typer.Option(False, "--json", help="Print the artifact as JSON on stdout instead of a summary.")
 QuietOpt = typer.Option(False, "--quiet", "-q", help="No progress or cache messages on stderr.")
 SetOpt = typer.Option(None, "--set", metavar="STAGE.KEY=VALUE",
@@ -102,19 +103,24 @@ def _restore_sigterm(previous) -> None:
         pass
 
 
-def make_config(params_spec: str, sets: list[str] | None = None, flags: dict | None = None):
+def make_config(params_spec: str, sets: list[str] | None = None, flags: dict | None = None, quiet: bool = False):
     """The parameter set and every stage's options: flags > --set > the file's sections > defaults."""
-    from acrobotctl.config import load_params
+    from acrobotctl.config import load_params, params_name_for
     from acrobotctl.options import resolve
 
-    return resolve(load_params(params_spec), sets=sets or (), flags=flags or {})
+    config = resolve(load_params(params_spec), sets=sets or (), flags=flags or {})
+    p = config.params
+    if not quiet and p.name != params_name_for(Path(p.source)):
+        err(f"note: {p.source} is not the shipped set '{params_name_for(Path(p.source))}'; its results and report "
+            f"folders are named '{p.name}'")
+    return config
 
 
 def make_runner(params_spec: str, results: Path, force: bool, quiet: bool, sets: list[str] | None = None,
                 flags: dict | None = None):
     from acrobotctl.pipeline import Runner, Store
 
-    config = make_config(params_spec, sets, flags)
+    config = make_config(params_spec, sets, flags, quiet)
     log = (lambda m: None) if quiet else err
     return Runner(config=config, store=Store(Path(results), config.params.name), force=force, log=log)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 from typing import List, Optional
@@ -15,7 +16,7 @@ from acrobotctl.errors import ConfigError
 CSV_COLUMNS = ("t", "theta1", "theta2", "theta1dot", "theta2dot", "x1", "x2", "x3", "x4", "u", "y", "y_d", "error")
 
 PolesOpt = typer.Option(
-    None, "--poles",
+    None, "--poles", metavar="P1,P2,P3,P4",
     help="Closed-loop poles, comma-separated, e.g. '-3.5,-3.5,-3.5,-3.5' (default) or '-2+1j,-2-1j,-3,-4'. "
          "Four poles, all with negative real part, complex ones in conjugate pairs.")
 
@@ -48,32 +49,52 @@ def register(app: typer.Typer) -> None:
     def simulate(
         params: str = ParamsOpt, results: Path = ResultsOpt, force: bool = ForceOpt, json_: bool = JsonOpt,
         quiet: bool = QuietOpt,
-        controller: Optional[str] = typer.Option(None, "--controller", "-c",
+        controller: Optional[str] = typer.Option(None, "--controller", "-c", metavar="NAMES",
                                                  help="linear, schedule, nonlinear, nonlinear-listing, a comma list, "
                                                       "or all (default)."),
-        scenario: Optional[str] = typer.Option(None, "--scenario", "-s",
+        scenario: Optional[str] = typer.Option(None, "--scenario", "-s", metavar="NAME",
                                                help="A scenario of the parameter file (balanced: stability, tracking; "
                                                     "ucb also tracking-fast, tracking-slow)."),
-        x0: Optional[str] = typer.Option(None, "--x0", help="Initial state theta1,theta2,theta1dot,theta2dot [rad, rad/s]."),
-        amplitude: Optional[float] = typer.Option(None, "--amplitude", help="Reference amplitude [rad]."),
-        omega: Optional[float] = typer.Option(None, "--omega", help="Reference frequency [rad/s]."),
-        offset: Optional[float] = typer.Option(None, "--offset", help="Reference offset [rad]."),
-        t_final: Optional[float] = typer.Option(None, "--t-final", help="Length of the run [s]."),
-        dt: Optional[float] = typer.Option(None, "--dt", help="Output sample step [s]."),
+        x0: Optional[str] = typer.Option(None, "--x0", metavar="T1,T2,T1DOT,T2DOT", help="Initial state theta1,theta2,theta1dot,theta2dot [rad, rad/s]."),
+        amplitude: Optional[float] = typer.Option(None, "--amplitude", metavar="RAD", help="Reference amplitude [rad]."),
+        omega: Optional[float] = typer.Option(None, "--omega", metavar="RAD/S", help="Reference frequency [rad/s]."),
+        offset: Optional[float] = typer.Option(None, "--offset", metavar="RAD", help="Reference offset [rad]."),
+        t_final: Optional[float] = typer.Option(None, "--t-final", metavar="S", help="Length of the run [s]."),
+        dt: Optional[float] = typer.Option(None, "--dt", metavar="S", help="Output sample step [s]."),
         poles: Optional[str] = PolesOpt,
         csv: bool = typer.Option(False, "--csv", help="Print one controller's time series as CSV on stdout."),
         set_: Optional[List[str]] = SetOpt,
     ):
         """Closed-loop stability and tracking runs (Figs. 9, 11-13; stability.m, tracking.m): status, t_end and
-        the RMS and maximum output error per controller."""
+        the RMS and maximum output error per controller. Without --scenario or --x0, every scenario of the
+        parameter file is run, with any other field given changed in each (--json then prints
+        {scenario: artifact})."""
         from acrobotctl.stages import simulation
 
         if csv and json_:
             raise ConfigError("--csv and --json: choose one")
-        flags = {"simulate": {"controllers": controller, "scenario": scenario, "x0": x0, "amplitude": amplitude,
-                              "omega": omega, "offset": offset, "t_final": t_final, "dt": dt},
+        fields = {"x0": x0, "amplitude": amplitude, "omega": omega, "offset": offset, "t_final": t_final, "dt": dt}
+        flags = {"simulate": {"controllers": controller, "scenario": scenario, **fields},
                  "synthesize": {"poles": poles}}  # --poles is shorthand for synthesize.poles
         runner = make_runner(params, results, force, quiet, set_, flags)
+        base = runner.config.of("simulate")
+        if base.scenario is None and base.x0 is None:  # every scenario (other fields changed in each)
+            if csv:
+                raise ConfigError("--csv prints one run: choose it with --scenario NAME (and --controller NAME)")
+            names = list(runner.params.scenarios)
+            if not names:
+                raise ConfigError(f"simulate: parameter set '{runner.params.name}' has no scenarios; give --x0 "
+                                  "theta1,theta2,theta1dot,theta2dot for a run of your own")
+            configs = {n: runner.config.with_options("simulate", scenario=n) for n in names}
+            for cfg in configs.values():
+                cfg.resolved("simulate")  # every scenario is checked before the first one runs
+            arts = {n: runner.run("simulate", cfg.of("simulate")) for n, cfg in configs.items()}
+            if json_:
+                sys.stdout.write(json.dumps({n: a.to_dict() for n, a in arts.items()}, indent=1, allow_nan=False)
+                                 + "\n")
+            else:
+                sys.stdout.write("\n\n".join(simulation.summarize(a).rstrip("\n") for a in arts.values()) + "\n")
+            return
         opts = runner.config.resolved("simulate")  # an unknown scenario or a cap fails before anything runs
         if csv and len(opts.controller_names) != 1:
             raise ConfigError("--csv prints one controller's time series: choose one with --controller NAME "

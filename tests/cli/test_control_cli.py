@@ -107,3 +107,24 @@ def test_control_cli_import_is_light():
             "print(','.join(m for m in ('sympy', 'scipy', 'matplotlib', 'numpy') if m in sys.modules))")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert res.returncode == 0 and res.stdout.strip() == "", res.stdout + res.stderr
+
+
+def test_simulate_without_a_scenario_runs_every_scenario(cli, tmp_path):
+    """configs/balanced.yaml's two scenarios, shortened (t_final 0.5 s in every scenario through --set)."""
+    res = cli("simulate", "--params", "balanced", "--set", "simulate.t_final=0.5", "--controller", "linear",
+              "--json")
+    assert res.exit_code == 0, res.stderr
+    arts = __import__("json").loads(res.stdout)
+    assert sorted(arts) == ["stability", "tracking"]
+    assert all(a["t_final"] == 0.5 and list(a["controllers"]) == ["linear"] for a in arts.values())
+    text = cli("simulate", "--params", "balanced", "--set", "simulate.t_final=0.5", "--controller", "linear")
+    assert text.exit_code == 0 and "simulate stability" in text.stdout and "simulate tracking" in text.stdout
+
+
+def test_version_and_plain_help(cli):
+    from acrobotctl import __version__
+
+    res = cli("--version", results=False)
+    assert res.exit_code == 0 and res.stdout.strip() == f"acrobotctl {__version__}"
+    helptext = cli("roa", "--help", results=False).stdout
+    assert "<bool>" not in helptext and "<str>" not in helptext and "--grid N" in helptext

@@ -130,7 +130,6 @@ OPTION_CASES = [
     (["simulate", "--scenario", "stability", "--amplitude", "inf"], ["amplitude", "inf", "finite"]),
     (["simulate", "--scenario", "stability", "--csv", "--json"], ["--csv and --json"]),
     (["simulate", "--scenario", "stability", "--csv"], ["--csv", "--controller"]),
-    (["simulate"], ["--scenario", "--x0"]),
     (["simulate", "--scenario", "stability", "--poles", "1,2,3,4"], ["--poles", "pole 1", "left half plane"]),
     (["simulate", "--scenario", "stability", "--poles", "abc"], ["poles", "'abc'"]),
     (["synthesize", "--poles", "-1,-2"], ["--poles", "exactly 4 poles", "got 2"]),

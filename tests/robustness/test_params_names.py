@@ -72,3 +72,15 @@ def test_the_results_path_stays_inside_the_results_folder(tmp_path, monkeypatch)
 def test_the_store_refuses_a_name_that_is_not_one_folder(tmp_path, bad):
     with pytest.raises(ConfigError, match="cannot name a folder"):
         Store(tmp_path, bad)
+
+
+def test_a_file_named_like_a_shipped_set_keeps_its_own_folders(tmp_path, monkeypatch):
+    """./ucb.yaml is not the shipped ucb: its folder name carries the file's identity (and says so)."""
+    monkeypatch.chdir(tmp_path)
+    shutil.copy(BALANCED, tmp_path / "ucb.yaml")
+    p = load_params("./ucb.yaml")
+    assert p.name.startswith("ucb-") and len(p.name) == len("ucb-") + 8
+    assert load_params(str(tmp_path / "ucb.yaml")).name == p.name  # the same file: the same folder
+    assert load_params("ucb").name == "ucb"
+    res = invoke("status", "--params", "./ucb.yaml", "--results", "results")
+    assert res.exit_code == 0 and "is not the shipped set 'ucb'" in res.stderr and p.name in res.stderr
