@@ -43,8 +43,10 @@ not the printed +e sin(th1 + th2).
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
+import numpy as np
 import sympy as sp
 
 from acrobotctl.config import Params
@@ -122,17 +124,58 @@ def mcg(params: Params | None = None) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
     return M.subs(subs), C.subs(subs), G.subs(subs)
 
 
-def acrobot_system(params: Params) -> ControlAffineSystem:
-    """f and g of eq. (4) in the original coordinates x = (theta1, theta2, theta1dot, theta2dot)."""
-    M, C, G = mcg(params)
+def vector_fields(M: sp.Matrix, C: sp.Matrix, G: sp.Matrix, *, simplify: bool = True) -> ControlAffineSystem:
+    """f and g of eq. (4), x' = f(x) + g(x) tau, from M, C, G (the one place M^{-1} is formed).
+
+    Parameters
+    ----------
+    M, C, G : sympy.Matrix
+        Inertia (2 x 2), Coriolis (2 x 2) and gravity (2 x 1) terms of eq. (1), symbolic or with the
+        parameters substituted.
+    simplify : bool
+        Simplify det M and the accelerations (worth it with numeric parameters; with symbolic ones it
+        costs minutes and the callers simplify what they keep).
+
+    Returns
+    -------
+    ControlAffineSystem
+        In the original coordinates x = (theta1, theta2, theta1dot, theta2dot), input tau.
+
+    Notes
+    -----
+    M thetaddot + C thetadot + G = (0, tau) gives thetaddot = -M^{-1} (C thetadot + G) + M^{-1} (0, 1) tau.
+    """
     qd = sp.Matrix([theta1dot, theta2dot])
-    Minv = M.adjugate() / sp.simplify(M.det())
-    accel = sp.simplify(-Minv * (C * qd + G))
-    accel_u = sp.simplify(Minv * sp.Matrix([0, 1]))
+    Minv = M.adjugate() / (sp.simplify(M.det()) if simplify else M.det())
+    accel = -Minv * (C * qd + G)
+    accel_u = Minv * sp.Matrix([0, 1])
+    if simplify:
+        accel, accel_u = sp.simplify(accel), sp.simplify(accel_u)
     f = sp.Matrix([theta1dot, theta2dot, accel[0], accel[1]])
     g = sp.Matrix([0, 0, accel_u[0], accel_u[1]])
     return ControlAffineSystem(states=(theta1, theta2, theta1dot, theta2dot), f=f, g=g, u=tau,
                                state_names=STATE_NAMES)
+
+
+def acrobot_system(params: Params) -> ControlAffineSystem:
+    """f and g of eq. (4) in the original coordinates x = (theta1, theta2, theta1dot, theta2dot)."""
+    return vector_fields(*mcg(params), simplify=True)
+
+
+def symbolic_upright_linearization() -> tuple[sp.Matrix, sp.Matrix]:
+    """A, b at theta = thetadot = 0, u0 = 0 with symbolic l1, l2, m1, m2, g (from the Lagrangian M, C, G).
+
+    Returns
+    -------
+    A : sympy.Matrix, shape (4, 4)
+        d(f + g u)/dx at the upright point (u0 = 0 there, so the trim term u0 dg/dx vanishes).
+    b : sympy.Matrix, shape (4, 1)
+        g at the upright point.
+    """
+    system = vector_fields(*lagrangian_terms(), simplify=False)
+    origin = {theta1: 0, theta2: 0, theta1dot: 0, theta2dot: 0}
+    A, b = system.jacobian_linearization(origin, 0)
+    return sp.simplify(A), sp.simplify(b)
 
 
 def trim(params: Params, th1, th2):
@@ -169,6 +212,75 @@ def beta_derivatives(params: Params, order: int = 4) -> list[sp.Expr]:
     return out
 
 
+def beta_numeric(theta2, d: float, e: float, *, backend: str = "numpy"):
+    """beta(theta2) = atan2(e sin th2, d + e cos th2) in floating point (the numeric twin of ``beta_closed_form``).
+
+    Parameters
+    ----------
+    theta2 : float or ndarray
+        Relative angle of link 2 [rad] (broadcasts with the numpy backend).
+    d, e : float
+        The memo's coefficients d = g (m1 + m2) l1 and e = g m2 l2 [N m].
+    backend : "numpy" or "math"
+        "math" for scalars where the result must match, bit for bit, the generated closed-loop code
+        (which evaluates beta with the math module).
+
+    Returns
+    -------
+    float or ndarray
+        beta [rad].
+    """
+    sin, cos, atan2 = _BACKENDS[backend]
+    return atan2(e * sin(theta2), d + e * cos(theta2))
+
+
+def beta_prime_numeric(theta2, d: float, e: float, *, backend: str = "numpy"):
+    """beta'(theta2) = e (e + d cos th2) / (d^2 + e^2 + 2 d e cos th2) in floating point (see ``beta_numeric``)."""
+    cos = _BACKENDS[backend][1]
+    return e * (e + d * cos(theta2)) / (d * d + e * e + 2 * d * e * cos(theta2))
+
+
+_BACKENDS = {"numpy": (np.sin, np.cos, np.arctan2), "math": (math.sin, math.cos, math.atan2)}
+
+
+def coefficients_d_e(params: Params) -> tuple[float, float]:
+    """The memo's d and e for ``params`` as floats [N m]."""
+    co = memo_coefficients(params)
+    return float(co["d"]), float(co["e"])
+
+
+def beta_function(params: Params, *, backend: str = "numpy"):
+    """beta(theta2) of ``params`` as a function of theta2 alone (``beta_numeric`` with its d, e)."""
+    d, e = coefficients_d_e(params)
+    return lambda th2: beta_numeric(th2, d, e, backend=backend)
+
+
+def inverted_equilibrium(params: Params, x1: float) -> list[float]:
+    """x_e(x1) in the original coordinates: theta2 = x1, theta1 = -beta(x1), at rest.
+
+    beta is evaluated with the math module, as the generated closed-loop code does, so the
+    closed loop is checked exactly at the point its own coordinates call x_e(x1).
+    """
+    d, e = coefficients_d_e(params)
+    return [-beta_numeric(x1, d, e, backend="math"), x1, 0.0, 0.0]
+
+
+def to_balancing(theta1, theta2, theta1dot, theta2dot, beta0, beta1) -> tuple:
+    """The balancing coordinates of Section 4.2 from the original ones (sympy, numpy or floats alike):
+
+        x1 = theta2,  x2 = theta1 + beta(theta2),  x3 = theta2dot,  x4 = theta1dot + beta'(theta2) theta2dot
+
+    with ``beta0`` = beta(theta2) and ``beta1`` = beta'(theta2) given (closed form, abstract or numeric).
+    x2 is the angle of the centre of mass from the upright vertical; x4 is its rate.
+    """
+    return (theta2, theta1 + beta0, theta2dot, theta1dot + beta1 * theta2dot)
+
+
+def from_balancing(x1_, x2_, x3_, x4_, beta0, beta1) -> tuple:
+    """The inverse of ``to_balancing``: (theta1, theta2, theta1dot, theta2dot), beta0 = beta(x1), beta1 = beta'(x1)."""
+    return (x2_ - beta0, x1_, x4_ - beta1 * x3_, x3_)
+
+
 def balancing_system(params: Params) -> ControlAffineSystem:
     """The acrobot in the balancing coordinates of Section 4.2 / Appendix A:
 
@@ -181,7 +293,7 @@ def balancing_system(params: Params) -> ControlAffineSystem:
     sys0 = acrobot_system(params)
     B = beta(x1)
     dB = sp.diff(B, x1)
-    to_original = {theta1: x2 - B, theta2: x1, theta1dot: x4 - dB * x3, theta2dot: x3}
+    to_original = dict(zip((theta1, theta2, theta1dot, theta2dot), from_balancing(x1, x2, x3, x4, B, dB)))
     F = sys0.f.subs(to_original)
     Gv = sys0.g.subs(to_original)
     a1, a2 = F[2], F[3]
@@ -203,16 +315,10 @@ def substitute_beta(expr, params: Params, symbolic_x1=x1):
 
 def to_balancing_numeric(params: Params):
     """A numpy function x (4, ...) -> y (4, ...) mapping original to balancing coordinates."""
-    import numpy as np
-
-    co = {k: float(v) for k, v in memo_coefficients(params).items()}
-    d, e = co["d"], co["e"]
+    d, e = coefficients_d_e(params)
 
     def phiB(x):
-        x = np.asarray(x, dtype=float)
-        th1, th2, th1d, th2d = x
-        b0 = np.arctan2(e * np.sin(th2), d + e * np.cos(th2))
-        b1 = e * (e + d * np.cos(th2)) / (d * d + e * e + 2 * d * e * np.cos(th2))
-        return np.array([th2, th1 + b0, th2d, th1d + b1 * th2d])
+        th1, th2, th1d, th2d = np.asarray(x, dtype=float)
+        return np.array(to_balancing(th1, th2, th1d, th2d, beta_numeric(th2, d, e), beta_prime_numeric(th2, d, e)))
 
     return phiB

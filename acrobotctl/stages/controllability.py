@@ -48,12 +48,12 @@ import numpy as np
 from acrobotctl.artifacts import Claim, StageResult, stored_form
 from acrobotctl.config import Params
 from acrobotctl.errors import ConfigError, StageError
+from acrobotctl.model.memo import (LISTING_OF_COLUMN, LISTING_SUBSTITUTIONS, TABLE1_COLUMNS, is_table1_balanced,
+                                   table1_column)
 
 STAGE_VERSION = 2  # 2: judge(), kind and basis on every claim, new diagnostics and claims
 
 EQUILIBRIUM_OPTIONS = {"samples": 361}  # the equilibrium stage's defaults: one shared artifact
-# Table 1, balanced column: the printed transfer function is for these values only.
-TABLE1_BALANCED = {"l1": 0.5, "l2": 1.0, "m1": 8.0, "m2": 8.0, "g": 10.0}
 DET_ZERO_REL = 1e-9  # |det| below this fraction of max |det| on the manifold counts as a zero
 RANK_TOL = 1e-9  # sigma_min / sigma_max of DF below this: rank deficient
 LEMMA1_TOL = 1e-8  # sine of the largest principal angle between the two spans (round-off ~1e-13)
@@ -100,26 +100,6 @@ def printed_transfer_function():
 
 
 # ------------------------------------------------------------------ computations
-
-def symbolic_upright_linearization():
-    """A, b at theta = thetadot = 0, u0 = 0 with symbolic parameters (from the Lagrangian M, C, G)."""
-    import sympy as sp
-
-    from acrobotctl.model.acrobot import lagrangian_terms, tau, theta1, theta1dot, theta2, theta2dot
-    from acrobotctl.model.system import ControlAffineSystem
-
-    M, C, G = lagrangian_terms()
-    qd = sp.Matrix([theta1dot, theta2dot])
-    Minv = M.adjugate() / M.det()
-    accel = -Minv * (C * qd + G)
-    accel_u = Minv * sp.Matrix([0, 1])
-    system = ControlAffineSystem(states=(theta1, theta2, theta1dot, theta2dot),
-                                 f=sp.Matrix([theta1dot, theta2dot, accel[0], accel[1]]),
-                                 g=sp.Matrix([0, 0, accel_u[0], accel_u[1]]), u=tau, state_names=())
-    origin = {theta1: 0, theta2: 0, theta1dot: 0, theta2dot: 0}
-    A, b = system.jacobian_linearization(origin, 0)
-    return sp.simplify(A), sp.simplify(b)
-
 
 def transfer_function(A, b, c):
     """c (sI - A)^{-1} b for exact sympy A, b, c: (num coeffs, den coeffs), den monic, highest power first."""
@@ -174,9 +154,10 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
     """A, b, ctrb det and theta1/tau at the upright point; ctrb det along the inverted manifold (Fig. 6)."""
     import sympy as sp
 
-    from acrobotctl.model.acrobot import grav, memo_coefficients, param_subs, theta1, theta1dot, theta2, theta2dot
+    from acrobotctl.model.acrobot import (grav, memo_coefficients, param_subs, symbolic_upright_linearization, theta1,
+                                          theta1dot, theta2, theta2dot)
     from acrobotctl.model.system import controllability_matrix
-    from acrobotctl.stages.linearization import count_components, ctrb_det, numeric_fields, system_for
+    from acrobotctl.model.linearization import count_components, ctrb_det, numeric_fields, system_for
 
     system = system_for(params)
     origin = {theta1: 0, theta2: 0, theta1dot: 0, theta2dot: 0}
@@ -238,7 +219,7 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
     trim = np.asarray(eq["inverted"]["trim"], dtype=float)
     fields = numeric_fields(system)
     e = float(memo_coefficients(params)["e"])
-    from acrobotctl.stages.equilibrium import beta_function
+    from acrobotctl.model.acrobot import beta_function
 
     beta = beta_function(params)
 
@@ -395,7 +376,7 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
     A_printed_eq3 = np.array(A_num)
     A_printed_eq3[2:, :2] = -np.linalg.solve(M0, dG_printed)
     data["A_with_printed_eq3"] = A_printed_eq3
-    if params.physical() == TABLE1_BALANCED:
+    if is_table1_balanced(params):  # the printed transfer function is for these values only
         s_, tf_memo = printed_transfer_function()
         num_m, den_m = sp.fraction(sp.cancel(tf_memo))
         lead = sp.Poly(den_m, s_).LC()
@@ -473,22 +454,13 @@ def _lemma1(fields, e, components, th2) -> dict:
             "method": "scipy.linalg.subspace_angles of the first j - 1 columns of W and Wbar, both components"}
 
 
-# acrobot.m: balance[] and real[] (the listing's parameter substitutions), beside Table 1's two columns.
-LISTING_SUBSTITUTIONS = {
-    "balance[]": {"l1": 0.5, "l2": 1.0, "m1": 8.0, "m2": 8.0, "g": 10.0},
-    "real[]": {"l1": 0.5, "l2": 0.75, "m1": 7.0, "m2": 8.0, "g": 98 / 100},
-}
-TABLE1_ACTUAL = {"l1": 0.5, "l2": 0.75, "m1": 7.0, "m2": 8.0, "g": 9.8}
-
-
 def _listing_parameters(params: Params) -> dict | None:
-    phys = params.physical()
-    for column, table, listing in (("Balanced Value", TABLE1_BALANCED, "balance[]"),
-                                   ("Actual Value", TABLE1_ACTUAL, "real[]")):
-        if phys == table:
-            return {"table1_column": column, "listing_function": listing, "table1": dict(table),
-                    "listing": dict(LISTING_SUBSTITUTIONS[listing])}
-    return None
+    column = table1_column(params)
+    if column is None:
+        return None
+    listing = LISTING_OF_COLUMN[column]
+    return {"table1_column": column, "listing_function": listing, "table1": dict(TABLE1_COLUMNS[column]),
+            "listing": dict(LISTING_SUBSTITUTIONS[listing])}
 
 
 def judge(params: Params, options: dict, data: dict) -> list[Claim]:
@@ -862,7 +834,7 @@ def _listing_claims(data: dict) -> list[Claim]:
 
 def summarize(artifact: dict) -> str:
     """Readable summary for stdout."""
-    from acrobotctl.stages.equilibrium import _claims_summary
+    from acrobotctl.summary import claims_summary
 
     tf = artifact["transfer_function"]
     fmt_row = lambda row: "[" + ", ".join(f"{v:10.6g}" for v in row) + "]"
@@ -878,5 +850,5 @@ def summarize(artifact: dict) -> str:
     dets = np.asarray(artifact["manifold"]["det"], dtype=float)
     lines.append(f"  inverted manifold: det in [{dets.min():.6g}, {dets.max():.6g}], zeros at theta2 = "
                  + (", ".join(f"{z:.6f}" for z in artifact["det_zeros_theta2"]) or "none"))
-    lines.append(_claims_summary(artifact["claims"]))
+    lines.append(claims_summary(artifact["claims"]))
     return "\n".join(lines)

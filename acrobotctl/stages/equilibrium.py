@@ -53,12 +53,12 @@ import numpy as np
 from acrobotctl.artifacts import Claim, StageResult, stored_form
 from acrobotctl.config import Params
 from acrobotctl.errors import ConfigError
+from acrobotctl.model.memo import LISTING_BETA_FIT  # the odd quintic of approximate.m and schedule.m (UCB)
+from acrobotctl.summary import claims_summary
 
 STAGE_VERSION = 2  # 2: judge(), kind and basis on every claim, new diagnostics and claims
 
 DEFAULT_SAMPLES = 361
-# The odd quintic the listings approximate.m and schedule.m use for beta (UCB parameters).
-LISTING_BETA_FIT = (0.4397, 0.00108799, -0.0018839)
 FIT_QUADRATURE_NODES = 400  # Gauss-Legendre nodes: the continuous fit is exact to ~1e-15 with far fewer
 RESIDUAL_TOL = 1e-9  # equilibrium residual max |f + g u0| that counts as zero (f is O(100))
 SLOPE_TOL = 1e-9
@@ -90,15 +90,6 @@ def normalize_options(options: dict) -> dict:
 
 
 # ------------------------------------------------------------------ building blocks
-
-def beta_function(params: Params):
-    """beta(theta2) as a numpy function, lambdified from ``beta_closed_form`` (eq. (20), atan2 branch)."""
-    import sympy as sp
-
-    from acrobotctl.model.acrobot import beta_closed_form, theta2
-
-    return sp.lambdify(theta2, beta_closed_form(params), modules="numpy")
-
 
 def beta_printed_eq20(params: Params, th2: np.ndarray) -> np.ndarray:
     """Eq. (20) exactly as printed: arcsin(m2 l2 sin th2 / sqrt(...)); NaN where the root vanishes."""
@@ -147,8 +138,8 @@ def search_fit_range(beta, target=LISTING_BETA_FIT) -> dict[str, Any]:
 
 def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | None = None) -> StageResult:
     """The inverted and hanging equilibrium components over theta2 in [-pi, pi], beta, its slope and fit."""
-    from acrobotctl.model.acrobot import beta_derivatives, memo_coefficients, theta2
-    from acrobotctl.stages.linearization import count_components, numeric_fields, system_for, wrap_angle
+    from acrobotctl.model.acrobot import beta_derivatives, beta_function, memo_coefficients, theta2
+    from acrobotctl.model.linearization import count_components, numeric_fields, system_for, wrap_angle
 
     import sympy as sp
 
@@ -648,11 +639,5 @@ def summarize(artifact: dict) -> str:
         f"  beta fit on [{fit['range'][0]:.6f}, {fit['range'][1]:.6f}]: alpha1 = {fit['alpha1']:.6g}, "
         f"alpha3 = {fit['alpha3']:.6g}, alpha5 = {fit['alpha5']:.6g}",
     ]
-    lines.append(_claims_summary(artifact["claims"]))
+    lines.append(claims_summary(artifact["claims"]))
     return "\n".join(lines)
-
-
-def _claims_summary(claims: list[dict]) -> str:
-    bad = [c["id"] for c in claims if not c["agrees"]]
-    head = f"  claims: {len(claims) - len(bad)} agree, {len(bad)} disagree"
-    return head + ("".join(f"\n    differs: {i}" for i in bad) if bad else "")

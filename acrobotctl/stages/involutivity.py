@@ -121,7 +121,7 @@ def _expr_record(expr, max_chars: int) -> dict:
 
 def check_involutivity(params: Params, *, options: dict, inputs: dict | None = None) -> StageResult:
     """Evaluate d1, d2, d3 (and the rank condition) at the points, in high precision; the ad-chain at equilibria."""
-    from acrobotctl.stages.linearization import system_for
+    from acrobotctl.model.linearization import system_for
 
     options = normalize_options(options)
     system = system_for(params)
@@ -267,8 +267,8 @@ def ad_chain_at_equilibria(params: Params, system) -> dict:
 
     from acrobotctl.model.acrobot import memo_coefficients
     from acrobotctl.model.system import lie_bracket
-    from acrobotctl.stages.equilibrium import beta_function
-    from acrobotctl.stages.linearization import numeric_fields
+    from acrobotctl.model.acrobot import beta_function
+    from acrobotctl.model.linearization import numeric_fields
 
     x, xs = system.x, list(system.states)
     e = memo_coefficients(params)["e"]
@@ -475,7 +475,7 @@ def _ad_chain_claims(data: dict) -> list[Claim]:
 
 def summarize(artifact: dict) -> str:
     """Readable summary for stdout."""
-    from acrobotctl.stages.equilibrium import _claims_summary
+    from acrobotctl.summary import claims_summary
 
     labels = sorted(artifact["determinants"])
     lines = [f"exact-check ({artifact['meta']['params_name']}): involutivity of Delta = span{{g, ad_f g, ad_f^2 g}}",
@@ -486,5 +486,5 @@ def summarize(artifact: dict) -> str:
         vals = "  ".join(f"{lab} = {p[lab]:+.6e} ({p['verdict'][lab]})" for lab in labels)
         lines.append(f"  x = {tuple(p['x'])}: {vals}")
     lines.append(f"  input/state linearizable: {'yes' if artifact['linearizable'] else 'no'}")
-    lines.append(_claims_summary(artifact["claims"]))
+    lines.append(claims_summary(artifact["claims"]))
     return "\n".join(lines)

@@ -38,6 +38,7 @@ import sympy as sp
 from acrobotctl.artifacts import Claim, StageResult, stored_form
 from acrobotctl.config import Params
 from acrobotctl.model import acrobot as ac
+from acrobotctl.model.memo import is_table1_balanced
 from acrobotctl.model.system import controllability_matrix
 
 STAGE_VERSION = 2  # 2: judge(), kind and basis on every claim, new diagnostics and claims
@@ -175,7 +176,7 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
                       "cAb_rel = c_printed A(x1) b(x1) / (c A^3 b)",
         },
     }
-    if params.physical() == {"l1": 0.5, "l2": 1.0, "m1": 8.0, "m2": 8.0, "g": 10.0}:
+    if is_table1_balanced(params):  # the memo prints h for the balanced values
         memo_h = ac.x1 + (6 + 4 * sp.cos(ac.x1)) * ac.x2
         data["h_memo"] = "x1 + (6 + 4 cos x1) x2"
         data["h_equals_memo"] = bool(sp.simplify(h_closed - memo_h) == 0)

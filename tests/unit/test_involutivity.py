@@ -18,7 +18,7 @@ from acrobotctl.config import load_params
 from acrobotctl.model.system import ControlAffineSystem
 from acrobotctl.pipeline import Runner, Store
 from acrobotctl.stages import involutivity
-from acrobotctl.stages.linearization import system_for
+from acrobotctl.model.linearization import system_for
 
 REQUIRED_POINTS = ([0.1, 0.2, 0.3, 0.4], [0.3, -0.2, 0.1, 0.5])  # from the issue
 

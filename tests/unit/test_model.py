@@ -16,7 +16,7 @@ import sympy as sp
 
 from acrobotctl.model import acrobot as ac
 from acrobotctl.model.acrobot import memo_coefficients, theta1, theta1dot, theta2, theta2dot
-from acrobotctl.stages.linearization import numeric_fields, system_for
+from acrobotctl.model.linearization import numeric_fields, system_for
 
 DATA = Path(__file__).resolve().parent.parent / "data"
 

@@ -1,4 +1,4 @@
-"""Numeric helpers shared by the analysis stages (not a stage itself).
+"""Numeric linearization of a control-affine system, shared by the analysis stages.
 
 Everything here is generic over a :class:`~acrobotctl.model.system.ControlAffineSystem`:
 lambdified f, g and their Jacobians, the Jacobian linearization at an operating point
