@@ -33,7 +33,7 @@ What is added
 
 How the controller gets inside the loop
 ---------------------------------------
-``closed_loop_source`` (acrobotctl.stages.controller) is plain Python using ``math`` and scalar
+``closed_loop_source`` (acrobotctl.model.controllers) is plain Python using ``math`` and scalar
 arithmetic. A short footer is appended that compiles its ``control``, ``output`` and ``rhs`` with
 ``numba.njit(cache=True)``, ``rhs`` with the fixed signature ``RHS_SIG``; the text is written to a
 content-addressed module file in the JIT cache folder (:func:`jit_cache_dir`) and imported, so

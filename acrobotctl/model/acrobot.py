@@ -74,6 +74,16 @@ def param_subs(params: Params) -> dict:
             m2: exact(params.m2), grav: exact(params.g)}
 
 
+def physical_key(params: Params) -> tuple:
+    """The five physical parameters as a hashable, order-independent key (for per-parameter-set caches)."""
+    return tuple(sorted(params.physical().items()))
+
+
+def params_from_key(key: tuple) -> Params:
+    """A parameter set back from ``physical_key`` (unnamed: only the physical values matter to the model)."""
+    return Params(name="_", **dict(key))
+
+
 def memo_coefficients(params: Params | None = None) -> dict[str, sp.Expr]:
     """The memo's a, b, c, d, e (Section 2), symbolic or for a parameter set."""
     coeffs = {

@@ -6,7 +6,7 @@ The generated code uses only the ``math`` module and scalar float arithmetic
 which for the approximate-linearization controllers removes most of the work
 (the Lie derivatives repeat the same trigonometric terms many times).
 
-The module knows nothing about the acrobot; ``acrobotctl.stages.controller``
+The module knows nothing about the acrobot; ``acrobotctl.model.controllers``
 assembles the closed-loop functions from the pieces made here.
 """
 

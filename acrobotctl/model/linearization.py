@@ -41,9 +41,9 @@ _SYSTEMS: dict = {}
 
 def system_for(params) -> ControlAffineSystem:
     """``acrobot_system(params)``, built once per physical parameter set (it takes ~1.5 s of sympy)."""
-    from acrobotctl.model.acrobot import acrobot_system
+    from acrobotctl.model.acrobot import acrobot_system, physical_key
 
-    key = tuple(sorted(params.physical().items()))
+    key = physical_key(params)
     if key not in _SYSTEMS:
         _SYSTEMS[key] = acrobot_system(params)
     return _SYSTEMS[key]

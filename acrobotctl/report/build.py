@@ -35,6 +35,7 @@ from typing import Any, Callable
 from acrobotctl import leftovers
 from acrobotctl.config import Params, load_params
 from acrobotctl.errors import AcrobotctlError, CacheError, NotImplementedStage
+from acrobotctl.model.memo import LISTING_BETA_FIT, is_table1_actual
 from acrobotctl.report import tables as T
 
 MEMO_SETS = ("balanced", "ucb")  # the two columns of Table 1, in the memo's order (left, right)
@@ -474,9 +475,10 @@ def plan_sections(params: Params, get: Callable[..., Outcome], get_other: Callab
     s.items.append(figure(FigureItem(
         "fig15_beta", "15", f"β versus θ2 ({params.name})",
         "The centre-of-mass offset β(θ2) of eq. (20) (σ = θ1 + β), its slope at 0, our odd quintic least-squares "
-        "fit" + (" and the polynomial of the listings (0.4397 θ2 + 0.00108799 θ2³ − 0.0018839 θ2⁵)"
-                 if params.name == "ucb" else "") + "; right: polynomial minus β.",
-        "The memo plots β for ucb only; the fit-error panel is added." if params.name == "ucb" else
+        "fit" + (" and the polynomial of the listings ({:g} θ2 + {:g} θ2³ − {:g} θ2⁵)".format(
+            LISTING_BETA_FIT[0], LISTING_BETA_FIT[1], -LISTING_BETA_FIT[2])
+                 if is_table1_actual(params) else "") + "; right: polynomial minus β.",
+        "The memo plots β for ucb only; the fit-error panel is added." if is_table1_actual(params) else
         "The memo's Fig. 15 is for ucb; this is the same plot for this parameter set."),
         [eq], lambda: F.fig_beta(params, eq.artifact), out_dir))
     sections.append(s)

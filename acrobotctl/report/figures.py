@@ -29,6 +29,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from acrobotctl.model.acrobot import beta_numeric  # noqa: E402
+from acrobotctl.model.memo import LISTING_BETA_FIT, is_table1_actual  # noqa: E402
 from acrobotctl.report.tables import MissingData, need, polygon_area  # noqa: E402
 
 WIDTH_IN = 6.5  # text width of A4 with 2 cm margins (170 mm)
@@ -299,11 +301,9 @@ def sim_runs(sim: dict) -> dict[str, dict]:
 
 
 def balancing_x2(theta1: np.ndarray, theta2: np.ndarray, equilibrium: dict | None) -> np.ndarray:
-    """Centre-of-mass angle x2 = theta1 + beta(theta2), beta interpolated from the equilibrium artifact's table."""
-    beta = need(equilibrium, "beta")
-    bt2, bb = arr(beta["theta2"]), arr(beta["beta"])
-    ok = np.isfinite(bt2) & np.isfinite(bb)
-    return theta1 + np.interp(theta2, bt2[ok], bb[ok])
+    """Centre-of-mass angle x2 = theta1 + beta(theta2), beta from the model with the equilibrium artifact's d, e."""
+    co = need(equilibrium, "coefficients")
+    return theta1 + beta_numeric(theta2, float(co["d"]), float(co["e"]))
 
 
 def _diverged_marks(ax, run: dict, t: np.ndarray, yv: np.ndarray, style: dict) -> None:
@@ -540,9 +540,6 @@ def beta_slope(equilibrium: dict) -> float | None:
     return s if isinstance(s, (int, float)) else None
 
 
-LISTING_BETA_UCB = (0.4397, 0.00108799, -0.0018839)  # approximate.m: alpha1, alpha3, alpha5 (ucb)
-
-
 def fig_beta(params, equilibrium: dict) -> Figure:
     """Fig. 15: beta versus theta2, with the slope at 0, our odd quintic fit and (ucb) the listing's polynomial."""
     beta = need(equilibrium, "beta")
@@ -557,8 +554,8 @@ def fig_beta(params, equilibrium: dict) -> Figure:
     polys = []
     if all(fit.get(k) is not None for k in ("alpha1", "alpha3", "alpha5")):
         polys.append(("our odd quintic fit", (fit["alpha1"], fit["alpha3"], fit["alpha5"]), "#2ca02c", "-."))
-    if params.name == "ucb":
-        polys.append(("listing (approximate.m)", LISTING_BETA_UCB, "#d62728", ":"))
+    if is_table1_actual(params):
+        polys.append(("listing (approximate.m)", LISTING_BETA_FIT, "#d62728", ":"))
     for label, (a1, a3, a5), colour, ls in polys:
         p = a1 * t2 + a3 * t2 ** 3 + a5 * t2 ** 5
         ax.plot(t2, p, color=colour, ls=ls, label=label)

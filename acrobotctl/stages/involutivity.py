@@ -265,10 +265,9 @@ def ad_chain_at_equilibria(params: Params, system) -> dict:
     import sympy as sp
     from scipy.linalg import subspace_angles
 
-    from acrobotctl.model.acrobot import memo_coefficients
-    from acrobotctl.model.system import lie_bracket
-    from acrobotctl.model.acrobot import beta_function
+    from acrobotctl.model.acrobot import beta_function, memo_coefficients
     from acrobotctl.model.linearization import numeric_fields
+    from acrobotctl.model.system import lie_bracket
 
     x, xs = system.x, list(system.states)
     e = memo_coefficients(params)["e"]

@@ -30,15 +30,17 @@ from b(x1), and output.m's ``W = Join[W, {Ae.Last[W]}]``) uses A(x1) b(x1). The 
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 import sympy as sp
 
 from acrobotctl.artifacts import Claim, StageResult, stored_form
 from acrobotctl.config import Params
 from acrobotctl.model import acrobot as ac
+from acrobotctl.model.acrobot import physical_key as _key
 from acrobotctl.model.memo import is_table1_balanced
+from acrobotctl.model.output import coefficients as _coefficients
+from acrobotctl.model.output import linearization_along_manifold as _linearization_along_manifold
+from acrobotctl.model.output import output_closed_form, output_expression
 from acrobotctl.model.system import controllability_matrix
 
 STAGE_VERSION = 2  # 2: judge(), kind and basis on every claim, new diagnostics and claims
@@ -49,45 +51,6 @@ AGREE_TOL = 1e-9  # symbolic vs SVD coefficients
 def normalize_options(options: dict) -> dict:
     samples = int(options.get("samples", 361))
     return {"samples": samples}
-
-
-def _key(params: Params) -> tuple:
-    return tuple(sorted(params.physical().items()))
-
-
-@lru_cache(maxsize=8)
-def _linearization_along_manifold(key: tuple):
-    params = Params(name="_", **dict(key))
-    system = ac.balancing_system(params)
-    on_manifold = {s: 0 for s in system.states[1:]}
-    x1 = system.states[0]
-    u_e = ac.trim(params, -ac.beta(x1), x1)  # theta1 = x2 - beta(x1) = -beta(x1) on the manifold
-    A = system.rhs().jacobian(system.x).subs(system.u, u_e).subs(on_manifold)
-    b = system.g.subs(on_manifold)
-    return system, A, b
-
-
-@lru_cache(maxsize=8)
-def _coefficients(key: tuple) -> tuple:
-    """(c2/c1, ..., cn/c1) with beta abstract, via the signed minors of W."""
-    system, A, b = _linearization_along_manifold(key)
-    n = system.n
-    W = controllability_matrix(A, b)[:, : n - 1]
-    minors = [(-1) ** i * W.extract([r for r in range(n) if r != i], list(range(n - 1))).det(method="berkowitz")
-              for i in range(n)]
-    return tuple(sp.simplify(sp.cancel(sp.together(m / minors[0]))) for m in minors[1:])
-
-
-def output_expression(params: Params) -> sp.Expr:
-    """h(x) = x1 + c2(x1) x2 + ... in balancing coordinates, beta(x1) kept abstract."""
-    coeffs = _coefficients(_key(params))
-    return ac.x1 + sum(c * xi for c, xi in zip(coeffs, (ac.x2, ac.x3, ac.x4)))
-
-
-def output_closed_form(params: Params) -> sp.Expr:
-    """h with beta's closed form substituted and each coefficient simplified."""
-    coeffs = [sp.simplify(ac.substitute_beta(c, params)) for c in _coefficients(_key(params))]
-    return ac.x1 + sum(c * xi for c, xi in zip(coeffs, (ac.x2, ac.x3, ac.x4)))
 
 
 def _numeric_null_vectors(params: Params, x1_grid: np.ndarray):

@@ -616,7 +616,7 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
 def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
     """Rays (attraction.m) and/or an N x N grid for the chosen controllers."""
     from acrobotctl.integrate import KERNEL_VERSION
-    from acrobotctl.stages.controller import closed_loop_source
+    from acrobotctl.model.controllers import closed_loop_source
 
     synth = inputs["synth"]
     available = _controller_names(synth)

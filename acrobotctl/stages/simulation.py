@@ -145,7 +145,7 @@ def scenario_options(params: Params, scenario: str | None = None, *, controllers
     opts = normalize_options({**opts, "scenario": scenario or "custom"})
     modified = scenario is None or any(opts[k] != normalize_options(
         {**fields, "controllers": "all", "scenario": scenario})[k] for k in FIELDS)
-    from acrobotctl.stages.controller import normalize_options as synth_options
+    from acrobotctl.model.controllers import pole_options as synth_options
 
     modified = modified or opts["poles"] != synth_options({})["poles"]
     opts["modified"] = bool(modified)
@@ -153,7 +153,7 @@ def scenario_options(params: Params, scenario: str | None = None, *, controllers
 
 
 def normalize_options(options: dict) -> dict:
-    from acrobotctl.stages.controller import normalize_options as synth_options
+    from acrobotctl.model.controllers import pole_options as synth_options
 
     allowed = set(FIELDS) | {"scenario", "controllers", "poles", "modified", "window", "rtol", "atol"}
     unknown = set(options) - allowed
@@ -378,7 +378,7 @@ def _lg_at(ns: dict, x) -> float:
 def run_controller(params: Params, synth: dict, controller: str, options: dict) -> dict:
     """One controller's closed-loop run with its time series and metrics."""
     from acrobotctl.model.acrobot import to_balancing_numeric
-    from acrobotctl.stages.controller import load_closed_loop
+    from acrobotctl.model.controllers import load_closed_loop
 
     ns = load_closed_loop(params, controller)  # regenerated from the parameters, never the artifact's text
     g = synth["gains"]
@@ -417,7 +417,7 @@ def _batch_runs(params: Params, synth: dict, controllers, cases: list[dict]) -> 
     synthesize artifact's. Returns {controller: [{"status", "t", "e", "x_end"}, ...]}.
     """
     from acrobotctl.integrate import STATUS_FINISHED, batch_integrator, integrate_many, python_closed_loop
-    from acrobotctl.stages.controller import closed_loop_source  # from the derivation, never the artifact
+    from acrobotctl.model.controllers import closed_loop_source  # from the derivation, never the artifact
 
     g = synth["gains"]
     gains = (g["K1"], g["K2"], g["K3"], g["K4"])

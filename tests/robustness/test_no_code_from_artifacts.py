@@ -105,7 +105,7 @@ def test_roa_never_executes_the_artifacts_source(clean, tmp_path):
 
 
 def test_the_executable_source_cannot_be_taken_from_an_artifact(clean):
-    from acrobotctl.stages import controller as C
+    from acrobotctl.model import controllers as C
 
     p, results = clean
     art, _ = Store(results, p.name).read("synthesize")
@@ -117,7 +117,7 @@ def test_the_executable_source_cannot_be_taken_from_an_artifact(clean):
 def test_the_code_cache_is_private_and_ignored_when_others_can_write_it(tmp_path, monkeypatch):
     """Between processes the derived text is cached in a folder of our own (never a results folder), 0600 in a
     0700 folder; an entry anyone else could have written, or whose text does not match its hash, is not used."""
-    from acrobotctl.stages import controller as C
+    from acrobotctl.model import controllers as C
 
     p = load_params("balanced")
     derived = []

@@ -12,6 +12,7 @@ import sympy as sp
 from acrobotctl.errors import ConfigError
 from acrobotctl.model import acrobot as ac
 from acrobotctl.model import codegen
+from acrobotctl.model import controllers as MC
 from acrobotctl.stages import controller as C
 
 # Memo, Section 5 and the listings: Params[{K1=150.0625, K2=171.5, K3=73.5, K4=14}] for poles at -3.5.
@@ -78,7 +79,7 @@ def test_complex_poles_give_real_gains():
     # ((s + 2)^2 + 1)(s + 3)(s + 4) = (s^2 + 4 s + 5)(s^2 + 7 s + 12)
     #   = s^4 + 11 s^3 + 45 s^2 + 83 s + 60, expanded by hand.
     opts = C.normalize_options({"poles": "-2+1j,-2-1j,-3,-4"})
-    g = C.gains_from_poles(opts["poles"])
+    g = MC.gains_from_poles(opts["poles"])
     np.testing.assert_allclose([g["K1"], g["K2"], g["K3"], g["K4"]], [60, 83, 45, 11], rtol=1e-12)
 
 
@@ -107,7 +108,7 @@ def test_bad_poles_are_config_errors(spec, words):
 def test_closed_loop_poles_along_the_manifold(synth, params_name, controller, x1):
     """Section 5: all poles of the approximating closed loop at -3.5, at every equilibrium of the manifold."""
     params, art = synth[params_name]
-    ns = C.load_closed_loop(params, controller)
+    ns = MC.load_closed_loop(params, controller)
     x_e = _equilibrium(params, x1)
     ref = (0.0, 1.0, x1, *MEMO_GAINS.values())  # reference at rest at y = h(x_e) = x1 (x2 = 0 on the manifold)
     assert ns["output"](x_e) == pytest.approx(x1, abs=1e-12)
@@ -123,7 +124,7 @@ def test_linear_controller_poles_at_the_upright_point_only(synth, params_name):
     """linear.m places the poles at theta = 0; elsewhere it has no trim, so x_e(x1) is not even an
     equilibrium of its closed loop (Section 5.2: a linear controller cannot hold more than one point)."""
     params, art = synth[params_name]
-    ns = C.load_closed_loop(params, "linear")
+    ns = MC.load_closed_loop(params, "linear")
     ref0 = (0.0, 1.0, 0.0, *MEMO_GAINS.values())
     np.testing.assert_allclose(np.real(np.poly(_jacobian(ns["rhs"], [0.0] * 4, ref0))), WANTED, rtol=CHARPOLY_RTOL)
     for x1 in (0.5, 1.0):
@@ -181,7 +182,7 @@ def _independent_linear_law(params, parts=False):
 @pytest.mark.parametrize("params_name", BOTH)
 def test_linear_controller_matches_an_independent_derivation(synth, params_name):
     params, art = synth[params_name]
-    ns = C.load_closed_loop(params, "linear")
+    ns = MC.load_closed_loop(params, "linear")
     u_ref, _ = _independent_linear_law(params)
     rng = np.random.default_rng(11)
     K = list(MEMO_GAINS.values())
@@ -239,7 +240,7 @@ def _balanced_fields(balanced):
 def test_nonlinear_matches_an_independent_horule_derivation(balanced):
     """'nonlinear' = approximate.m's phi (horule after Expand, term by term) with exact L_f phi4, L_g phi4,
     derived here from the balanced f, g with beta = x1/2 substituted from the start (Section 4.3: h)."""
-    d = C.derive_controllers(balanced)["nonlinear"]
+    d = MC.derive_controllers(balanced)["nonlinear"]
     F, G = _balanced_fields(balanced)
     X = [ac.x1, ac.x2, ac.x3, ac.x4]
 
@@ -276,9 +277,9 @@ def test_keeping_x2_x3_would_make_the_input_appear(balanced):
 def test_horule_keeps_trig_of_x2_and_drops_monomials():
     x1, x2, x3, x4 = ac.x1, ac.x2, ac.x3, ac.x4
     expr = 3 + x2 + x3 * sp.sin(x2) + x2 * x3 + x3**2 * sp.cos(x1) + x4 * x2**2 + sp.sin(x2 - x1) * x4 * x3
-    assert sp.simplify(C.horule(expr) - (3 + x2 + x3 * sp.sin(x2))) == 0
+    assert sp.simplify(MC.horule(expr) - (3 + x2 + x3 * sp.sin(x2))) == 0
     # The schedule truncation is the first-order Taylor polynomial (sin x2 -> x2).
-    assert sp.simplify(C.truncate_first_order(expr, (x2, x3, x4)) - (3 + x2)) == 0
+    assert sp.simplify(MC.truncate_first_order(expr, (x2, x3, x4)) - (3 + x2)) == 0
 
 
 def test_input_never_appears_claim(synth):
@@ -294,7 +295,7 @@ def test_nonlinear_readings_differ_at_second_order(synth):
     """Text vs listing: horule on L_f phi4, L_g phi4 drops only terms of degree >= 2 in (x2, x3, x4), so the two
     laws agree on the manifold and their difference shrinks like the square of the distance from it."""
     params, art = synth["balanced"]
-    a, b = C.load_closed_loop(params, "nonlinear"), C.load_closed_loop(params, "nonlinear-listing")
+    a, b = MC.load_closed_loop(params, "nonlinear"), MC.load_closed_loop(params, "nonlinear-listing")
     ref = (0.0, 1.0, 0.5, *MEMO_GAINS.values())
     x_e = _equilibrium(params, 0.5)
     d = np.array([0.3, 0.0, 0.4, -0.2])  # off the manifold in x2 (theta1) and the velocities
@@ -313,7 +314,7 @@ def test_lg_zero_gives_nan_not_an_exception(balanced, synth):
     from scipy.optimize import brentq
 
     params, art = synth["balanced"]
-    d = C.derive_controllers(params)["nonlinear"]
+    d = MC.derive_controllers(params)["nonlinear"]
     lg = sp.lambdify((ac.x1, ac.x2), ac.substitute_beta(d.Lg_phi4, params).subs({ac.x3: 0, ac.x4: 0}), "math")
     grid = np.linspace(-1.0, 1.0, 401)
     x1 = -1.0
@@ -321,7 +322,7 @@ def test_lg_zero_gives_nan_not_an_exception(balanced, synth):
     i = next(k for k in range(len(grid) - 1) if vals[k] * vals[k + 1] < 0)
     x2 = brentq(lambda v: lg(x1, v), grid[i], grid[i + 1], xtol=1e-16)
     x = [x2 - x1 / 2, x1, 0.0, 0.0]  # theta1 = x2 - beta(x1), beta = x1/2 (balanced)
-    ns = C.load_closed_loop(params, "nonlinear")
+    ns = MC.load_closed_loop(params, "nonlinear")
     out = [0.0] * 4
     ns["rhs"](0.0, x, (0.0, 1.0, 0.0, *MEMO_GAINS.values()), out)
     assert all(math.isnan(v) for v in out[2:])
@@ -329,12 +330,12 @@ def test_lg_zero_gives_nan_not_an_exception(balanced, synth):
 
 def test_generated_code_is_math_only_and_runs_under_numba(synth):
     params, _ = synth["balanced"]
-    for name in C.CONTROLLERS:
-        src = C.closed_loop_source(params, name)
+    for name in MC.CONTROLLERS:
+        src = MC.closed_loop_source(params, name)
         assert "sympy" not in src and "numpy" not in src and "Derivative" not in src and "beta(" not in src
     numba = pytest.importorskip("numba")  # noqa: F841
-    ns_py = C.load_closed_loop(params, "nonlinear-listing")
-    ns_jit = C.load_closed_loop(params, "nonlinear-listing", jit=True)
+    ns_py = MC.load_closed_loop(params, "nonlinear-listing")
+    ns_jit = MC.load_closed_loop(params, "nonlinear-listing", jit=True)
     x, ref = np.array([0.1, 0.2, 0.3, -0.1]), (1.0, 1.0, 0.0, *MEMO_GAINS.values())
     out_py, out_jit = [0.0] * 4, np.zeros(4)
     ns_py["rhs"](0.3, list(x), ref, out_py)
@@ -345,7 +346,7 @@ def test_generated_code_is_math_only_and_runs_under_numba(synth):
 def test_unknown_controller_is_a_config_error(synth):
     params, _ = synth["balanced"]
     with pytest.raises(ConfigError, match="unknown controller"):
-        C.closed_loop_source(params, "pid")
+        MC.closed_loop_source(params, "pid")
 
 
 @pytest.mark.slow
@@ -360,11 +361,11 @@ def test_beta_fit_claim_for_ucb(synth):
 def test_the_printed_listing_by_does_not_stabilize(balanced, synth):
     """approximate.m prints by = LieD[gy, phi4] (= ay): u = v/ay - 1 holds no equilibrium at the upright
     point (u = -1 N m at rest) and its linearization there is unstable; the corrected by = L_f phi4 is not."""
-    from acrobotctl.stages.output_function import output_expression
+    from acrobotctl.model.output import output_expression
 
     params, _ = synth["balanced"]
-    d = C.derive_controllers(params)["nonlinear-listing-printed"]
-    ns = codegen.exec_source(C.closed_loop_module_source(params, d, output_expression(params)))
+    d = MC.derive_controllers(params)["nonlinear-listing-printed"]
+    ns = codegen.exec_source(MC.closed_loop_module_source(params, d, output_expression(params)))
     ref = (0.0, 1.0, 0.0, *MEMO_GAINS.values())
     assert ns["control"](0.0, [0.0] * 4, ref) == pytest.approx(-1.0, abs=1e-12)
     assert np.max(np.linalg.eigvals(_jacobian(ns["rhs"], [0.0] * 4, ref)).real) > 0
@@ -377,7 +378,7 @@ def test_any_hurwitz_poles_are_placed(synth):
     from hypothesis import strategies as st
 
     params, art = synth["balanced"]
-    namespaces = {n: C.load_closed_loop(params, n) for n in ("schedule", "nonlinear", "nonlinear-listing")}
+    namespaces = {n: MC.load_closed_loop(params, n) for n in ("schedule", "nonlinear", "nonlinear-listing")}
     x_e = _equilibrium(params, 0.5)
     re = st.floats(min_value=-6.0, max_value=-0.5)
 
@@ -387,7 +388,7 @@ def test_any_hurwitz_poles_are_placed(synth):
         poles = [complex(a, imag), complex(a, -imag), complex(b), complex(c)] if pair else \
             [complex(a), complex(b), complex(c), complex((a + b) / 2)]
         opts = C.normalize_options({"poles": [[p.real, p.imag] for p in poles]})
-        g = C.gains_from_poles(opts["poles"])
+        g = MC.gains_from_poles(opts["poles"])
         wanted = np.real(np.poly(np.array(poles, dtype=complex)))
         ref = (0.0, 1.0, 0.5, g["K1"], g["K2"], g["K3"], g["K4"])
         for name, ns in namespaces.items():

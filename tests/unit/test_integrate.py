@@ -190,7 +190,7 @@ def _sample_initial_conditions(n: int, seed: int, band: float = 0.4) -> np.ndarr
 
 def _agreement(synth: dict, controller: str, n: int, seed: int, horizon_classify: bool, band: float = 0.4):
     from acrobotctl.stages import roa
-    from acrobotctl.stages.controller import closed_loop_source
+    from acrobotctl.model.controllers import closed_loop_source
 
     src = closed_loop_source(_BALANCED, controller)
     ref = roa.regulation_ref(roa._gains(synth, controller))
@@ -253,7 +253,7 @@ def test_classification_agrees_with_solve_ivp_200(synth, controller):
 @pytest.mark.parametrize("controller", ["linear", "nonlinear"])
 def test_compiled_rhs_matches_python(synth, controller):
     from acrobotctl.stages import roa
-    from acrobotctl.stages.controller import closed_loop_source
+    from acrobotctl.model.controllers import closed_loop_source
 
     src = closed_loop_source(_BALANCED, controller)
     ref = np.array(roa.regulation_ref(roa._gains(synth, controller)))
@@ -270,7 +270,7 @@ def test_compiled_rhs_matches_python(synth, controller):
 def test_scipy_backend_is_the_same_contract(synth):
     """The fallback (a Python loop over scipy's RK45) gives the same exit codes, steps and states."""
     from acrobotctl.stages import roa
-    from acrobotctl.stages.controller import closed_loop_source
+    from acrobotctl.model.controllers import closed_loop_source
 
     src = closed_loop_source(_BALANCED, "nonlinear")
     ref = roa.regulation_ref(roa._gains(synth, "nonlinear"))

@@ -24,7 +24,8 @@ def _sim(names, n=50, diverge=()):
 
 EQ = {"beta": {"theta2": np.linspace(-math.pi, math.pi, 9).tolist(),
                "beta": (np.linspace(-math.pi, math.pi, 9) / 2).tolist()},   # balanced: beta = theta2/2
-      "inverted": {"theta2": [-1.0, 0.0, 1.0], "theta1": [0.5, 0.0, -0.5]}}
+      "inverted": {"theta2": [-1.0, 0.0, 1.0], "theta1": [0.5, 0.0, -0.5]},
+      "coefficients": {"d": 80.0, "e": 80.0}}  # balanced: d = e = 80 N m
 
 
 def _lines(fig):
@@ -51,7 +52,7 @@ def test_stability_plots_theta2_and_the_centre_of_mass_angle():
     (l1,) = [ln for ln in left.get_lines() if ln.get_label() == "linear"]
     (r1,) = [ln for ln in right.get_lines() if ln.get_label() == "linear"]
     np.testing.assert_allclose(l1.get_ydata(), 0.2 * np.exp(-t))
-    # x2 = theta1 + beta(theta2) = 0 + theta2/2 for the balanced beta (interpolation of a linear table is exact)
+    # x2 = theta1 + beta(theta2) = 0 + theta2/2: for d = e, atan2(e sin th2, d + e cos th2) = th2/2
     np.testing.assert_allclose(r1.get_ydata(), 0.1 * np.exp(-t), atol=1e-12)
     assert "x1 = θ2" in left.get_ylabel() and "[rad]" in right.get_ylabel()
     assert left.get_xlabel() == "time [s]"

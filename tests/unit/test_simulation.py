@@ -131,7 +131,7 @@ def test_corollary_3_1_constant_reference(sims):
 
 
 def test_the_guard_stops_a_run_at_three_radians(sims):
-    from acrobotctl.stages.controller import load_closed_loop
+    from acrobotctl.model.controllers import load_closed_loop
 
     params, runner, _ = sims
     synth = runner.run("synthesize", {})
