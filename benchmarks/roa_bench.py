@@ -85,7 +85,7 @@ def solve_ivp_loop(rhs, x0s: np.ndarray, ref, rtol: float, atol: float):
 
 def bench_controller(name: str, synth: dict, x0s: np.ndarray, subset: int, rtol: float, atol: float) -> dict:
     from acrobotctl.config import load_params
-    from acrobotctl.stages.controller import closed_loop_source
+    from acrobotctl.model.controllers import closed_loop_source
 
     src = closed_loop_source(load_params(synth["meta"]["params_name"]), name)  # derived, never the artifact's text
     ref = roa.regulation_ref(roa._gains(synth, name))
@@ -129,7 +129,7 @@ import json, sys, time
 t0 = time.perf_counter()
 from acrobotctl.stages import roa
 from acrobotctl.config import load_params
-from acrobotctl.stages.controller import closed_loop_source
+from acrobotctl.model.controllers import closed_loop_source
 synth = json.load(open(sys.argv[1]))
 names = sys.argv[2].split(",")
 params = load_params(synth["meta"]["params_name"])

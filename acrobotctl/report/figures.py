@@ -29,7 +29,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from acrobotctl.model.acrobot import beta_numeric  # noqa: E402
+from acrobotctl.model.acrobot import beta_function, beta_numeric  # noqa: E402
 from acrobotctl.model.memo import LISTING_BETA_FIT, is_table1_actual  # noqa: E402
 from acrobotctl.report.tables import MissingData, need, polygon_area  # noqa: E402
 
@@ -211,8 +211,9 @@ def fig_poses(params, equilibrium: dict, n: int = 7) -> Figure:
     xext, yext = (n - 1) * spacing + 1.6 * reach, 1.85 * reach
     fig, axes = new_figure(WIDTH_IN * yext / xext + 0.45)
     ax = axes[0, 0]
+    beta = beta_function(params)
     for k, th2 in enumerate(picks):
-        th1 = float(np.interp(th2, t2, t1))
+        th1 = -float(beta(th2))  # the inverted component: theta1 = -beta(theta2)
         off = k * spacing
         p0, p1, p2 = link_points(params, th1, th2)
         ax.plot([off + p0[0], off + p1[0], off + p2[0]], [p0[1], p1[1], p2[1]], color="k", lw=2)

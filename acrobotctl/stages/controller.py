@@ -522,8 +522,8 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
     fit = data["beta"]["memo_fit_comparison"]
     claims.append(Claim(
         id="synthesize.beta_exact_vs_fit",
-        memo="schedule.m/approximate.m evaluate beta by a quintic fit, alpha1 = 0.4397, alpha3 = 0.00108799, "
-             "alpha5 = -0.0018839",
+        memo="schedule.m/approximate.m evaluate beta by a quintic fit, alpha1 = {:g}, alpha3 = {:g}, "
+             "alpha5 = {:g}".format(*LISTING_BETA_FIT),
         computed=f"max |beta - fit| = {fit['max_abs_beta_minus_fit']:.3g} rad and max |beta' - fit'| = "
                  f"{fit['max_abs_dbeta_minus_dfit']:.3g} on |x1| <= pi/2 (exact slope at 0 {fit['slope_at_0_exact']:.6g}"
                  f" vs fit {fit['slope_at_0_fit']:.6g}); the output coefficient c2(0) is {fit['c2_at_0_exact']:.6g} "

@@ -593,8 +593,9 @@ def _claims(params: Params, data: dict) -> list[Claim]:
                       "fit_max_abs_error": fit["max_abs_error"]},
             agrees=bool(abs(fit["alpha1"] - 0.5) < 1e-9 and abs(fit["alpha3"]) < 1e-9 and abs(fit["alpha5"]) < 1e-9),
             note=("The odd quintic fit of beta returns (1/2, 0, 0) exactly because beta = th2/2 for d = e. The listing's "
-                  "alpha = (0.4397, 0.00108799, -0.0018839) are UCB values and are not compared for this set "
-                  f"(the closest any range gets is a relative error of {search['max_rel_error']:.3g})."),
+                  "alpha = ({:g}, {:g}, {:g}) are UCB values and are not compared for this set "
+                  .format(*LISTING_BETA_FIT)
+                  + f"(the closest any range gets is a relative error of {search['max_rel_error']:.3g})."),
             where="balance.m; approximate.m, schedule.m",
             tolerance=1e-9,
             kind="memo",

@@ -60,6 +60,7 @@ import numpy as np
 from acrobotctl.artifacts import Claim, StageResult, to_jsonable
 from acrobotctl.config import Params, short_repr
 from acrobotctl.errors import ConfigError, StageError
+from acrobotctl.model.controllers import CONTROLLERS as KNOWN_CONTROLLERS
 
 STAGE_VERSION = 4
 
@@ -79,7 +80,6 @@ MAX_STEPS = 5_000
 PILOT_RUNS = 256  # grid points (spread over the grid) run first for each controller, to time the rest
 ESTIMATE_NOTICE_SECONDS = 20.0  # say how long a controller's grid will take when it is longer than this
 
-KNOWN_CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 METHODS = ("rays", "grid", "both")
 DEFAULT_GRID = 101
 MAX_GRID = 1001  # 1e6 runs per controller: minutes; beyond that, use several windows

@@ -45,10 +45,10 @@ from acrobotctl.artifacts import Claim, StageResult, sha256_of, to_jsonable
 from acrobotctl.config import (MAX_ANGLE0, MAX_RATE0, MAX_REFERENCE, MAX_SAMPLES, MAX_T_FINAL, MIN_DT, Params,
                                short_repr)
 from acrobotctl.errors import ConfigError, StageError
+from acrobotctl.model.controllers import CONTROLLERS
 
 STAGE_VERSION = 10
 
-CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 NONLINEAR = ("schedule", "nonlinear", "nonlinear-listing")
 MEMO_CONTROLLERS = ("linear", "schedule", "nonlinear")  # the three the memo compares (Section 5)
 MEMO_NONLINEAR = ("schedule", "nonlinear")  # "the nonlinear controllers" of Sections 5.1-5.3

@@ -396,3 +396,18 @@ def test_any_hurwitz_poles_are_placed(synth):
             np.testing.assert_allclose(found, wanted, rtol=CHARPOLY_RTOL, atol=1e-6, err_msg=name)
 
     check()
+
+
+@pytest.mark.parametrize("spec", [None, "-1,-2,-3,-4", "-2+1j,-3,-2-1j,-4", [-3.5] * 4, ["-4", -1, -3.0, -2]])
+def test_synthesize_and_simulate_canonicalize_poles_alike(spec):
+    """One pole canonicalization: synthesize's options and the simulate stage's poles agree (order, -0.0)."""
+    opts = {} if spec is None else {"poles": spec}
+    want = C.normalize_options(opts)["poles"]
+    assert MC.pole_options(opts)["poles"] == want
+    assert want == sorted(want) and all(math.copysign(1.0, v) > 0 for p in want for v in p if v == 0)
+
+
+def test_generated_code_computes_the_balancing_coordinates_as_section_4_2():
+    """The generated prologue is x1 = theta2, x2 = theta1 + beta, x3 = theta2dot, x4 = theta1dot + beta' theta2dot."""
+    assert MC._balancing_lines() == ["    x1 = theta2", "    x2 = theta1 + beta_0", "    x3 = theta2dot",
+                                     "    x4 = theta1dot + beta_1*theta2dot"]
