@@ -28,7 +28,7 @@ LISTING_BETA_FIT = (0.4397, 0.00108799, -0.0018839)
 
 
 def table1_column(params) -> str | None:
-    """"Balanced Value" or "Actual Value" when ``params`` has exactly that Table 1 column's values, else None."""
+    """The Table 1 column ("Balanced Value" or "Actual Value") whose values ``params`` has exactly, else None."""
     physical = params.physical()
     for column, values in TABLE1_COLUMNS.items():
         if physical == values:
