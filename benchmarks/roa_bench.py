@@ -86,7 +86,7 @@ def solve_ivp_loop(rhs, x0s: np.ndarray, ref, rtol: float, atol: float):
 
 def bench_controller(name: str, synth, x0s: np.ndarray, subset: int, rtol: float, atol: float) -> dict:
     from acrobotctl.config import load_params
-    from acrobotctl.stages.controller import closed_loop_source
+    from acrobotctl.model.controllers import closed_loop_source
 
     src = closed_loop_source(load_params(synth.meta["params_name"]), name)  # derived, never the artifact's text
     ref = roa.regulation_ref(roa._gains(synth, name))
@@ -130,7 +130,7 @@ import json, sys, time
 t0 = time.perf_counter()
 from acrobotctl.stages import roa
 from acrobotctl.config import load_params
-from acrobotctl.stages.controller import closed_loop_source
+from acrobotctl.model.controllers import closed_loop_source
 from acrobotctl.artifact_types import ControllerSet
 synth = ControllerSet.from_dict(json.load(open(sys.argv[1])))
 names = sys.argv[2].split(",")

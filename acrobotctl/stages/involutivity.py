@@ -90,7 +90,7 @@ def _expr_record(expr, max_chars: int) -> dict:
 
 def check_involutivity(params: Params, *, options: dict, inputs: dict | None = None) -> StageResult:
     """Evaluate d1, d2, d3 (and the rank condition) at the points, in high precision; the ad-chain at equilibria."""
-    from acrobotctl.stages.linearization import system_for
+    from acrobotctl.model.linearization import system_for
 
     system = system_for(params)
     data = involutivity_of(system, points=options.points, dps=options.dps,
@@ -233,10 +233,9 @@ def ad_chain_at_equilibria(params: Params, system) -> dict:
     import sympy as sp
     from scipy.linalg import subspace_angles
 
-    from acrobotctl.model.acrobot import memo_coefficients
+    from acrobotctl.model.acrobot import beta_function, memo_coefficients
+    from acrobotctl.model.linearization import numeric_fields
     from acrobotctl.model.system import lie_bracket
-    from acrobotctl.stages.equilibrium import beta_function
-    from acrobotctl.stages.linearization import numeric_fields
 
     x, xs = system.x, list(system.states)
     e = memo_coefficients(params)["e"]
@@ -443,7 +442,7 @@ def _ad_chain_claims(data: dict) -> list[Claim]:
 
 def summarize(artifact) -> str:
     """Readable summary for stdout."""
-    from acrobotctl.stages.equilibrium import _claims_summary
+    from acrobotctl.summary import claims_summary
 
     labels = sorted(artifact.determinants)
     lines = [f"exact-check ({artifact.meta['params_name']}): involutivity of Delta = span{{g, ad_f g, ad_f^2 g}}",
@@ -454,5 +453,5 @@ def summarize(artifact) -> str:
         vals = "  ".join(f"{lab} = {p[lab]:+.6e} ({p['verdict'][lab]})" for lab in labels)
         lines.append(f"  x = {tuple(p['x'])}: {vals}")
     lines.append(f"  input/state linearizable: {'yes' if artifact.linearizable else 'no'}")
-    lines.append(_claims_summary(artifact.claims))
+    lines.append(claims_summary(artifact.claims))
     return "\n".join(lines)

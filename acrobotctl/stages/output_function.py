@@ -30,58 +30,22 @@ from b(x1), and output.m's ``W = Join[W, {Ae.Last[W]}]``) uses A(x1) b(x1). The 
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 import sympy as sp
 
 from acrobotctl.artifacts import Claim, StageResult, stored_form
 from acrobotctl.config import Params
 from acrobotctl.model import acrobot as ac
+from acrobotctl.model.acrobot import physical_key as _key
+from acrobotctl.model.memo import is_table1_balanced
+from acrobotctl.model.output import coefficients as _coefficients
+from acrobotctl.model.output import linearization_along_manifold as _linearization_along_manifold
+from acrobotctl.model.output import output_closed_form, output_expression
 from acrobotctl.model.system import controllability_matrix
 
 STAGE_VERSION = 2  # 2: judge(), kind and basis on every claim, new diagnostics and claims
 RANK_TOL = 1e-9  # sigma_min / sigma_max below this: W is rank deficient (uncontrollable point)
 AGREE_TOL = 1e-9  # symbolic vs SVD coefficients
-
-
-def _key(params: Params) -> tuple:
-    return tuple(sorted(params.physical().items()))
-
-
-@lru_cache(maxsize=8)
-def _linearization_along_manifold(key: tuple):
-    params = Params(name="_", **dict(key))
-    system = ac.balancing_system(params)
-    on_manifold = {s: 0 for s in system.states[1:]}
-    x1 = system.states[0]
-    u_e = ac.trim(params, -ac.beta(x1), x1)  # theta1 = x2 - beta(x1) = -beta(x1) on the manifold
-    A = system.rhs().jacobian(system.x).subs(system.u, u_e).subs(on_manifold)
-    b = system.g.subs(on_manifold)
-    return system, A, b
-
-
-@lru_cache(maxsize=8)
-def _coefficients(key: tuple) -> tuple:
-    """(c2/c1, ..., cn/c1) with beta abstract, via the signed minors of W."""
-    system, A, b = _linearization_along_manifold(key)
-    n = system.n
-    W = controllability_matrix(A, b)[:, : n - 1]
-    minors = [(-1) ** i * W.extract([r for r in range(n) if r != i], list(range(n - 1))).det(method="berkowitz")
-              for i in range(n)]
-    return tuple(sp.simplify(sp.cancel(sp.together(m / minors[0]))) for m in minors[1:])
-
-
-def output_expression(params: Params) -> sp.Expr:
-    """h(x) = x1 + c2(x1) x2 + ... in balancing coordinates, beta(x1) kept abstract."""
-    coeffs = _coefficients(_key(params))
-    return ac.x1 + sum(c * xi for c, xi in zip(coeffs, (ac.x2, ac.x3, ac.x4)))
-
-
-def output_closed_form(params: Params) -> sp.Expr:
-    """h with beta's closed form substituted and each coefficient simplified."""
-    coeffs = [sp.simplify(ac.substitute_beta(c, params)) for c in _coefficients(_key(params))]
-    return ac.x1 + sum(c * xi for c, xi in zip(coeffs, (ac.x2, ac.x3, ac.x4)))
 
 
 def _numeric_null_vectors(params: Params, x1_grid: np.ndarray):
@@ -170,7 +134,7 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
                       "cAb_rel = c_printed A(x1) b(x1) / (c A^3 b)",
         },
     }
-    if params.physical() == {"l1": 0.5, "l2": 1.0, "m1": 8.0, "m2": 8.0, "g": 10.0}:
+    if is_table1_balanced(params):  # the memo prints h for the balanced values
         memo_h = ac.x1 + (6 + 4 * sp.cos(ac.x1)) * ac.x2
         data["h_memo"] = "x1 + (6 + 4 cos x1) x2"
         data["h_equals_memo"] = bool(sp.simplify(h_closed - memo_h) == 0)

@@ -63,6 +63,7 @@ from acrobotctl.options import RoaOptions
 
 _DEFAULTS = RoaOptions()  # the defaults are written once, in acrobotctl/options.py
 from acrobotctl.errors import ConfigError, StageError
+from acrobotctl.model.controllers import CONTROLLERS as KNOWN_CONTROLLERS
 
 STAGE_VERSION = 4
 
@@ -82,7 +83,6 @@ MAX_STEPS = 5_000
 PILOT_RUNS = 256  # grid points (spread over the grid) run first for each controller, to time the rest
 ESTIMATE_NOTICE_SECONDS = 20.0  # say how long a controller's grid will take when it is longer than this
 
-KNOWN_CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
 METHODS = ("rays", "grid", "both")
 # The slice is long and thin along the equilibrium manifold theta1 = -beta(theta2) (for the
 # balanced parameters theta1 = -theta2/2), which runs corner to corner; the guard bounds it by
@@ -534,7 +534,7 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
 def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
     """Rays (attraction.m) and/or an N x N grid for the chosen controllers."""
     from acrobotctl.integrate import KERNEL_VERSION
-    from acrobotctl.stages.controller import closed_loop_source
+    from acrobotctl.model.controllers import closed_loop_source
 
     synth = inputs["synthesize"]
     available = _controller_names(synth)

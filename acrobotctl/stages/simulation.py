@@ -37,12 +37,13 @@ parameters, not the scenario table).
 from __future__ import annotations
 
 import math
+
 import numpy as np
 
 from acrobotctl.artifacts import Claim, StageResult, sha256_of, to_jsonable
 from acrobotctl.config import Params
-from acrobotctl.options import CONTROLLERS, GUARD, SIM_ATOL as ATOL, SIM_RTOL as RTOL
 from acrobotctl.errors import StageError
+from acrobotctl.options import CONTROLLERS, GUARD, SIM_ATOL as ATOL, SIM_RTOL as RTOL
 
 STAGE_VERSION = 10
 
@@ -218,7 +219,7 @@ def _lg_at(ns: dict, x) -> float:
 def run_controller(params: Params, synth, controller: str, options) -> dict:
     """One controller's closed-loop run with its time series and metrics."""
     from acrobotctl.model.acrobot import to_balancing_numeric
-    from acrobotctl.stages.controller import load_closed_loop
+    from acrobotctl.model.controllers import load_closed_loop
 
     ns = load_closed_loop(params, controller)  # regenerated from the parameters, never the artifact's text
     g = synth.gains
@@ -257,7 +258,7 @@ def _batch_runs(params: Params, synth, controllers, cases: list[dict]) -> dict:
     synthesize artifact's. Returns {controller: [{"status", "t", "e", "x_end"}, ...]}.
     """
     from acrobotctl.integrate import STATUS_FINISHED, batch_integrator, integrate_many, python_closed_loop
-    from acrobotctl.stages.controller import closed_loop_source  # from the derivation, never the artifact
+    from acrobotctl.model.controllers import closed_loop_source  # from the derivation, never the artifact
 
     g = synth.gains
     gains = (g["K1"], g["K2"], g["K3"], g["K4"])

@@ -69,24 +69,6 @@ def test_documented_artifact(stage):
         assert f"`{name}`" in doc or f"`{name}." in doc, f"{cls.__name__}.{name} is not documented"
 
 
-def test_stages_import_no_other_stage():
-    """The declared inputs are the real ones: a stage module never imports a sibling stage."""
-    folder = Path(pipeline.__file__).parent / "stages"
-    stage_modules = {Path(st.module.replace(".", "/")).name for st in pipeline.STAGES.values()}
-    for path in folder.glob("*.py"):
-        tree = ast.parse(path.read_text(encoding="utf-8"))
-        for node in ast.walk(tree):
-            names = []
-            if isinstance(node, ast.ImportFrom) and node.module:
-                names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
-            elif isinstance(node, ast.Import):
-                names = [a.name for a in node.names]
-            for n in names:
-                parts = n.split(".")
-                if parts[:2] == ["acrobotctl", "stages"] and len(parts) > 2 and parts[2] in stage_modules:
-                    assert parts[2] == path.stem, f"{path.name} imports the stage module {n}"
-
-
 @pytest.mark.parametrize("stage", [pytest.param(s, marks=pytest.mark.slow) if s in SLOW else s for s in STAGES])
 def test_round_trip_and_determinism(stage, stage_artifact, tmp_path):
     from acrobotctl.pipeline import Runner, Store

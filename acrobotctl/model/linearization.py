@@ -1,4 +1,4 @@
-"""Numeric helpers shared by the analysis stages (not a stage itself).
+"""Numeric linearization of a control-affine system, shared by the analysis stages.
 
 Everything here is generic over a :class:`~acrobotctl.model.system.ControlAffineSystem`:
 lambdified f, g and their Jacobians, the Jacobian linearization at an operating point
@@ -41,9 +41,9 @@ _SYSTEMS: dict = {}
 
 def system_for(params) -> ControlAffineSystem:
     """``acrobot_system(params)``, built once per physical parameter set (it takes ~1.5 s of sympy)."""
-    from acrobotctl.model.acrobot import acrobot_system
+    from acrobotctl.model.acrobot import acrobot_system, physical_key
 
-    key = tuple(sorted(params.physical().items()))
+    key = physical_key(params)
     if key not in _SYSTEMS:
         _SYSTEMS[key] = acrobot_system(params)
     return _SYSTEMS[key]
