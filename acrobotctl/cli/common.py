@@ -129,7 +129,22 @@ def print_artifact(artifact, as_json: bool, summarize: Optional[Callable] = None
     if as_json or summarize is None:
         sys.stdout.write(json.dumps(artifact.to_dict(), indent=1, allow_nan=False) + "\n")
     else:
-        sys.stdout.write(summarize(artifact).rstrip("\n") + "\n")
+        sys.stdout.write(wrap_lines(summarize(artifact).rstrip("\n")) + "\n")
+
+
+def wrap_lines(text: str, width: int = 100) -> str:
+    """Lines longer than ``width`` wrapped at spaces, continued with four more spaces of indent."""
+    import textwrap
+
+    out = []
+    for line in text.splitlines():
+        if len(line) <= width:
+            out.append(line)
+            continue
+        indent = line[: len(line) - len(line.lstrip())]
+        out += textwrap.wrap(line.strip(), width=width, initial_indent=indent, subsequent_indent=indent + "    ",
+                             break_on_hyphens=False)
+    return "\n".join(out)
 
 
 def run_stage_command(stage: str, params_spec: str, results: Path, force: bool, as_json: bool, quiet: bool,

@@ -10,7 +10,7 @@ from typing import List, Optional
 import typer
 
 from acrobotctl.cli.common import (ForceOpt, JsonOpt, ParamsOpt, QuietOpt, ResultsOpt, SetOpt, handle_errors,
-                                   make_runner, print_artifact, run_stage_command)
+                                   make_runner, print_artifact, run_stage_command, wrap_lines)
 from acrobotctl.errors import ConfigError
 
 CSV_COLUMNS = ("t", "theta1", "theta2", "theta1dot", "theta2dot", "x1", "x2", "x3", "x4", "u", "y", "y_d", "error")
@@ -93,7 +93,8 @@ def register(app: typer.Typer) -> None:
                 sys.stdout.write(json.dumps({n: a.to_dict() for n, a in arts.items()}, indent=1, allow_nan=False)
                                  + "\n")
             else:
-                sys.stdout.write("\n\n".join(simulation.summarize(a).rstrip("\n") for a in arts.values()) + "\n")
+                sys.stdout.write(wrap_lines("\n\n".join(simulation.summarize(a).rstrip("\n") for a in arts.values()))
+                                 + "\n")
             return
         opts = runner.config.resolved("simulate")  # an unknown scenario or a cap fails before anything runs
         if csv and len(opts.controller_names) != 1:

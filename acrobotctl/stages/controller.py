@@ -584,6 +584,7 @@ def summarize(artifact) -> str:
              + "; gains " + ", ".join(f"{k} = {v:.10g}" for k, v in artifact.gains.items())]
     for name, c in artifact.controllers.items():
         lines.append(f"  {name:<18} ({c['coordinates']} coordinates) drops: {c['drops']}")
-    for c in artifact.claims:
-        lines.append(f"  [{'ok' if c.agrees else 'DIFFERS'}] {c.id}: {c.computed}")
+    from acrobotctl.summary import claims_summary
+
+    lines.append(claims_summary(artifact.claims))
     return "\n".join(lines)

@@ -228,6 +228,7 @@ def summarize(artifact) -> str:
              f"  coordinates: {artifact.coordinates}"]
     if artifact.singular_x1:
         lines.append(f"  not defined (uncontrollable) at x1 = {', '.join(f'{v:.6g}' for v in artifact.singular_x1)}")
-    for c in artifact.claims:
-        lines.append(f"  [{'ok' if c.agrees else 'DIFFERS'}] {c.id}: {c.computed}")
+    from acrobotctl.summary import claims_summary
+
+    lines.append(claims_summary(artifact.claims))
     return "\n".join(lines)

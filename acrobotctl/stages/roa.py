@@ -602,6 +602,7 @@ def summarize(artifact) -> str:
             edge = "  (converged points on the window edge: widen --window)" if g["touches_window_edge"][c] else ""
             lines.append(f"  {c:<18} area {g['area'][c]:.4f} rad^2   converged {k['converged']}, "
                          f"undecided {k['undecided']}, diverged {k['diverged']}{edge}")
-    for cl in artifact.claims:
-        lines.append(f"claim {cl.id}: {'agrees' if cl.agrees else 'DISAGREES'} ({cl.where})")
+    from acrobotctl.summary import claims_summary
+
+    lines.append(claims_summary(artifact.claims))
     return "\n".join(lines)

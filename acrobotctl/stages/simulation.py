@@ -565,6 +565,7 @@ def summarize(artifact) -> str:
     for r in summary_rows({"controllers": artifact.controllers}):
         lines.append(f"  {r['controller']:<18} {r['status']:<9} {r['t_end']:>8.4g} {_fmt(r['rms_error']):>11} "
                      f"{_fmt(r['max_error']):>11}" + (f"  ({r['reason']})" if r["reason"] else ""))
-    for c in artifact.claims:
-        lines.append(f"  [{'ok' if c.agrees else 'DIFFERS'}] {c.id}: {c.computed}")
+    from acrobotctl.summary import claims_summary
+
+    lines.append(claims_summary(artifact.claims))
     return "\n".join(lines)

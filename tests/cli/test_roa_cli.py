@@ -61,7 +61,7 @@ def test_small_run_json_and_reuse(cli, seeded_results):
     # --workers does not enter the key: the same artifact is reused
     again = cli("roa", "--method", "both", "--grid", "11", "--controller", "linear,nonlinear", "--workers", "1")
     assert again.exit_code == 0 and "roa-linear+nonlinear: reused" in again.stderr
-    assert "area" in again.stdout and "claim roa.small_decrease" in again.stdout
+    assert "area" in again.stdout and "roa.small_decrease" in again.stdout
     # --quiet: nothing on stderr
     quiet = cli("roa", "--method", "both", "--grid", "11", "--controller", "linear,nonlinear", "--quiet")
     assert quiet.exit_code == 0 and quiet.stderr == ""

@@ -304,9 +304,16 @@ def test_table1_columns_are_recognised_by_their_values(balanced, ucb):
     assert memo.LISTING_BETA_FIT == (0.4397, 0.00108799, -0.0018839)  # approximate.m, schedule.m
 
 
-def test_claims_summary_lists_the_disagreements():
-    from acrobotctl.summary import claims_summary
+def test_claims_summary_lists_every_claim_in_one_style():
+    from acrobotctl.artifacts import Claim
+    from acrobotctl.summary import WIDTH, claims_summary
 
-    claims = [{"id": "a", "agrees": True}, {"id": "b", "agrees": False}, {"id": "c", "agrees": False}]
-    assert claims_summary(claims) == "  claims: 1 agree, 2 disagree\n    differs: b\n    differs: c"
-    assert claims_summary(claims[:1]) == "  claims: 1 agree, 0 disagree"
+    claims = [Claim("a", 1, 1, True), Claim("b", {"K1": 150.0625}, {"K1": 150.0}, False,
+                                              note="The memo prints 150.0625. It is a typo." + "x" * 200),
+              Claim("c", None, None, False), Claim("d", 1, 1, True, kind="check")]
+    text = claims_summary(claims)
+    assert text.splitlines()[0] == "  claims: 2 agree, 2 disagree"
+    assert "    ✓ a" in text and "    ✓ d" in text
+    assert "    ✗ b: The memo prints 150.0625" in text and "    ✗ c: computed none" in text
+    assert all(len(line) <= WIDTH for line in text.splitlines())
+    assert "{" not in text and "null" not in text and "None" not in text

@@ -199,7 +199,7 @@ def test_scenario_options_and_names(balanced):
         == (0.0, 1.0, 0.0, 10.0, 0.02)
     with pytest.raises(ConfigError, match="unknown controller"):
         _resolved(balanced, scenario="tracking", controllers="pid")
-    with pytest.raises(ConfigError, match=r"must be a number in \(0"):
+    with pytest.raises(ConfigError, match="must be positive"):
         _resolved(balanced, scenario="tracking", t_final=0.0)
     with pytest.raises(ConfigError, match="must be a number"):
         _resolved(balanced, scenario="tracking", omega=float("nan"))
