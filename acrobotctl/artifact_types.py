@@ -47,7 +47,7 @@ class EquilibriumManifold(Artifact):
     | `theta1_range_closed_form` | `[-w, w]` | w = asin(e/d) for d > e, π/2 for d = e (the θ2 = ±π line then adds every θ1), π for d < e |
     | `theta1_gap` | list of `[lo, hi]` | θ1 intervals where the inverted acrobot cannot balance (the "gap", from `theta1_coverage`); `[]` if none |
     | `theta1_coverage` | object | measured gap: the θ1 held with the centre of mass at or above the bar (inverted curve, and the equilibria of the line θ2 = π with V ≥ 0), sorted round the circle; `largest_uncovered_interval` `[lo, hi]` (hi may exceed π), `largest_uncovered_width` [rad], `gap_min_width` (0.5 rad: wider is a gap), `covered_by` |
-    | `coefficients` | `{d, e}` | the memo's d = g(m1+m2)l1, e = g m2 l2 |
+    | `coefficients` | `{a, b, c, d, e}` | the memo's a = (m1+m2) l1², b = m2 l2², c = m2 l1 l2 [kg m²], d = g(m1+m2)l1, e = g m2 l2 [N m] (Section 2) |
     | `d_equals_e` | bool | d = e exactly (sympy, rational parameters) |
     | `components` | object | components of the equilibrium set counted on the samples: `count`, `sizes`, `curves` (labels in each component: `inverted`, `hanging`, `theta2 = pi line`), `samples_kept`, `samples_total`, `coincide_tol`, `method` (union-find over neighbours along each curve and coincident torus points) |
     | `connected` | bool | `components.count == 1` |
@@ -65,6 +65,8 @@ class EquilibriumManifold(Artifact):
     | `beta_slope` | `{numeric, closed_form, memo}` | β′(0): central difference, e/(d+e), l2 m2/(l1 m1 + (l1+l2) m2) |
     | `beta_fit` | object | `alpha1`, `alpha3`, `alpha5`: odd quintic continuous least-squares fit of β on `range` = [−R, R]; `method`, `max_abs_error` on the range, `range_source`, and `search` |
     | `beta_fit.search` | object | `target` (the listing's 0.4397, 0.00108799, −0.0018839), `best_range` (R whose fit is closest, max relative error), `coefficients`, `rel_errors`, `max_rel_error`, `scan` |
+    | `beta_curves` | object | on the grid of `beta` (`theta2`): `tangent` = β′(0) θ2, `fit` = α1 θ2 + α3 θ2³ + α5 θ2⁵ of `beta_fit`, `fit_minus_beta`, `listing` = the same polynomial with `beta_fit.search.target`, `listing_minus_beta` [rad] (Fig. 15) |
+    | `poses` | object | Fig. 2: seven poses on the inverted component, `theta2` evenly spaced on [−2.4, 2.4], `theta1` = −β(θ2); `hip`, `tip`, `centre_of_mass`: 2 × 7 positions [m] (row 0 horizontal, toward +x; row 1 height above the bar), p1 = l1 (sin θ1, cos θ1), p2 = p1 + l2 (sin(θ1+θ2), cos(θ1+θ2)) |
 
     `beta_fit.range` is `fit_range` if given; else for d = e the whole circle (β = θ2/2 exactly, every range
     gives (1/2, 0, 0)); else `search.best_range`. For the UCB set R = 2.541382 (145.6°) reproduces the
@@ -86,6 +88,7 @@ class EquilibriumManifold(Artifact):
     SUMMARY: ClassVar[str] = "The equilibrium manifold and the balancing coordinates"
     balanced_lines: Any
     beta: Any
+    beta_curves: Any
     beta_eq20_max_diff: Any
     beta_fit: Any
     beta_linear: Any
@@ -99,6 +102,7 @@ class EquilibriumManifold(Artifact):
     hanging: Any
     inverted: Any
     model_equations: Any
+    poses: Any
     printed_equations: Any
     residual: Any
     residual_max: Any
@@ -465,6 +469,8 @@ class Simulation(Artifact):
     | `x_balancing` | 4 x N | (x1, x2, x3, x4) = (theta2, theta1 + beta(theta2), rates) (Fig. 9 plots x1, x2) |
     | `u` | N | hip torque [N m] |
     | `y`, `y_d` | N | y = h(x) (§4.3, the same output for every controller) and the reference [rad] |
+    | `error` | N | y − y_d [rad] |
+    | `positions` | object | `hip`, `tip`: 2 × N positions [m] of the point masses at the samples (row 0 horizontal, toward +x; row 1 height above the bar; the conventions of `poses` in `equilibrium.md`) |
     | `metrics` | object | `rms_error`, `max_error` of y - y_d over `window` (null when diverged), `window`, `samples` |
     | `settling_time` | object | `x1`, `x2`: last time \|x_i\| exceeds 2 % of its largest excursion [s] (null when diverged) |
     | `integral_square_state` | float | integral of x1^2 + x2^2 dt over the run |
@@ -540,6 +546,7 @@ class RegionOfAttraction(Artifact):
     | `rays.radius` | {controller: 16 floats} | attraction.m's bisection result `good` per ray: the largest multiple of 1/128 below the boundary (0.9921875 = 1 − 1/128 when the whole ray up to s = 1 is stable) |
     | `rays.boundary` | {controller: 16 × 2} | radius × direction: the (θ1, θ2) outline plotted in Fig. 10 |
     | `rays.polygon_area` | {controller: float} | area of that 16-gon [rad²] |
+    | `rays.capped` | {controller: 16 bools} | radius ≥ s_max − eps: no trial on the ray failed (the bisection never found an unstable scale), so the region reaches at least s_max along it and the radius is only a lower bound |
     | `rays.s_min`, `s_max`, `eps`, `trials_per_ray` | floats, int | 0, 1, 0.01, 8 (the listing's `VectorCheck[..., 0.0, 1.0, 0.01]`) |
     | `grid.theta1`, `grid.theta2` | N floats each | grid axes, end points included; point k and N−1−k are exact mirror images for a symmetric window |
     | `grid.window`, `grid.n` | 4 floats, int | the window and N |

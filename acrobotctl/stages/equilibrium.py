@@ -53,7 +53,7 @@ import numpy as np
 from acrobotctl.artifacts import Claim, StageResult, stored_form
 from acrobotctl.config import Params
 
-STAGE_VERSION = 2  # 2: judge(), kind and basis on every claim, new diagnostics and claims
+STAGE_VERSION = 3  # 2: judge(), kind and basis on every claim, new diagnostics and claims; 3: poses, beta_curves, coefficients a, b, c
 
 # The odd quintic the listings approximate.m and schedule.m use for beta (UCB parameters).
 LISTING_BETA_FIT = (0.4397, 0.00108799, -0.0018839)
@@ -63,6 +63,21 @@ SLOPE_TOL = 1e-9
 SYMMETRY_TOL = 1e-9
 GAP_MIN_WIDTH = 0.5  # rad: an uncovered theta1 interval wider than this is a gap (sampling leaves < 0.09)
 BETA_LINEAR_TOL = 0.05  # rad: 'well approximated by a linear function' (Fig. 15 spans about +-0.93 rad)
+POSE_THETA2 = np.linspace(-2.4, 2.4, 7)  # Fig. 2: seven poses, theta2 evenly spaced, short of the +-pi ends
+
+
+def link_positions(params: Params, theta1, theta2) -> dict[str, np.ndarray]:
+    """Hip, tip and centre of mass [m], x to the right and y up, for angles of any (equal) shape.
+
+    p1 = l1 (sin th1, cos th1), p2 = p1 + l2 (sin(th1 + th2), cos(th1 + th2)) (the conventions of
+    acrobotctl.model.acrobot); centre of mass (m1 p1 + m2 p2) / (m1 + m2). Each value has shape
+    (2,) + shape(theta1): row 0 is x, row 1 is y.
+    """
+    th1, th2 = np.asarray(theta1, dtype=float), np.asarray(theta2, dtype=float)
+    hip = params.l1 * np.array([np.sin(th1), np.cos(th1)])
+    tip = hip + params.l2 * np.array([np.sin(th1 + th2), np.cos(th1 + th2)])
+    com = (params.m1 * hip + params.m2 * tip) / (params.m1 + params.m2)
+    return {"hip": hip, "tip": tip, "centre_of_mass": com}
 
 
 # ------------------------------------------------------------------ building blocks
@@ -258,6 +273,11 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
     fit_err = np.abs(alpha[0] * xf + alpha[1] * xf**3 + alpha[2] * xf**5 - beta(xf))
 
     hang_wrapped = wrap_angle(hang["theta1"] + hang["theta2"] / 2 - np.pi)
+
+    # What Figs. 2 and 15 draw: poses on the inverted component, and the polynomials against beta on its grid.
+    pose_th1 = -np.asarray(beta(POSE_THETA2), dtype=float)
+    listing = LISTING_BETA_FIT[0] * th2 + LISTING_BETA_FIT[1] * th2**3 + LISTING_BETA_FIT[2] * th2**5
+    fit_values = alpha[0] * th2 + alpha[1] * th2**3 + alpha[2] * th2**5
     data = {
         "inverted": components["inverted"],
         "hanging": components["hanging"],
@@ -268,7 +288,7 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
         "theta1_range_closed_form": [-half_width, half_width],
         "theta1_gap": gap,
         "theta1_coverage": coverage,
-        "coefficients": {"d": d, "e": e},
+        "coefficients": {**{k: float(co_exact[k]) for k in ("a", "b", "c")}, "d": d, "e": e},
         "d_equals_e": bool(balanced),
         "connected": comp_count["count"] == 1,
         "components": comp_count,
@@ -293,6 +313,9 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
             "search": search,
         },
         "model_equations": _model_equations(),
+        "poses": {"theta2": POSE_THETA2, "theta1": pose_th1, **link_positions(params, pose_th1, POSE_THETA2)},
+        "beta_curves": {"theta2": th2, "tangent": slope_closed * th2, "fit": fit_values, "fit_minus_beta": fit_values - b,
+                        "listing": listing, "listing_minus_beta": listing - b},
     }
     data = stored_form(data)
     return StageResult(data=data, claims=judge(params, options, data))

@@ -64,7 +64,7 @@ from acrobotctl.options import RoaOptions
 _DEFAULTS = RoaOptions()  # the defaults are written once, in acrobotctl/options.py
 from acrobotctl.errors import ConfigError, StageError
 
-STAGE_VERSION = 4
+STAGE_VERSION = 5  # 5: rays.capped
 
 # attraction.m / the issue: fixed by the memo's procedure, not options.
 N_RAYS = 16
@@ -380,6 +380,8 @@ def estimate_region_of_attraction(sources: dict[str, str], refs: dict[str, Seque
             "radius": {c: radii[c] for c in names},
             "boundary": {c: radii[c][:, None] * dirs for c in names},
             "polygon_area": {c: polygon_area(radii[c], angles) for c in names},
+            # Trials sit on multiples of 1/128: radius >= s_max - eps only when no trial of the ray failed.
+            "capped": {c: radii[c] >= S_MAX - BISECTION_EPS for c in names},
             "s_min": S_MIN, "s_max": S_MAX, "eps": BISECTION_EPS,
             "trials_per_ray": trials_per_ray(),
         }

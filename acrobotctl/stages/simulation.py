@@ -44,7 +44,7 @@ from acrobotctl.config import Params
 from acrobotctl.options import CONTROLLERS, GUARD, SIM_ATOL as ATOL, SIM_RTOL as RTOL
 from acrobotctl.errors import StageError
 
-STAGE_VERSION = 10
+STAGE_VERSION = 11  # 11: error, positions per controller
 
 NONLINEAR = ("schedule", "nonlinear", "nonlinear-listing")
 MEMO_CONTROLLERS = ("linear", "schedule", "nonlinear")  # the three the memo compares (Section 5)
@@ -219,6 +219,7 @@ def run_controller(params: Params, synth, controller: str, options) -> dict:
     """One controller's closed-loop run with its time series and metrics."""
     from acrobotctl.model.acrobot import to_balancing_numeric
     from acrobotctl.stages.controller import load_closed_loop
+    from acrobotctl.stages.equilibrium import link_positions
 
     ns = load_closed_loop(params, controller)  # regenerated from the parameters, never the artifact's text
     g = synth.gains
@@ -236,7 +237,8 @@ def run_controller(params: Params, synth, controller: str, options) -> dict:
     return {
         "status": run["status"], "diverged": run["status"] != "ok",
         "t_end": run["t_end"], "x_end": run["x_end"], "reason": run["reason"],
-        "t": t, "x": x, "x_balancing": xb, "u": u, "y": y, "y_d": y_d,
+        "t": t, "x": x, "x_balancing": xb, "u": u, "y": y, "y_d": y_d, "error": e,
+        "positions": {k: v for k, v in link_positions(params, x[0], x[1]).items() if k != "centre_of_mass"},
         "metrics": tracking_metrics(t, e, options.window, run["status"]),
         "settling_time": {"x1": settling_time(t, xb[0]) if run["status"] == "ok" else math.nan,
                           "x2": settling_time(t, xb[1]) if run["status"] == "ok" else math.nan},
