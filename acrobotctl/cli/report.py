@@ -1,4 +1,4 @@
-"""The report command: run every stage the report needs (cached), write reports/<set>/.
+"""The report command: read every artifact the report needs (cached stages), write reports/<set>/.
 
 Import-light: matplotlib, jinja2 and WeasyPrint are imported inside the command only.
 
@@ -30,16 +30,17 @@ def register(app: typer.Typer) -> None:
                                                   help="Output folder (default reports/<params-name>/). An existing "
                                                        "folder is replaced only when it is empty or an earlier "
                                                        "report (it holds .acrobotctl-report)."),
-               formats: str = typer.Option("html,pdf", "--format",
-                                           help="Comma-separated: html, pdf (figures/ and tables/ are always written)."),
+               formats: Optional[str] = typer.Option(None, "--format", metavar="LIST",
+                                                     help="Comma-separated: html, pdf (default both; figures/ and "
+                                                          "tables/ are always written). Same as --set report.formats=..."),
                results: Path = ResultsOpt, force: bool = ForceOpt, quiet: bool = QuietOpt,
                set_: Optional[List[str]] = SetOpt):
         """HTML and PDF report with every figure and table of the memo, and its errata."""
         from acrobotctl.report.build import build_report, check_out
 
-        fmt = tuple(f.strip() for f in formats.split(",") if f.strip())
-        config = make_config(params, set_)
+        config = make_config(params, set_, flags={"report": {"formats": formats}})
         p = config.params
+        fmt = tuple(config.of("report").formats)
         check_out(out if out is not None else Path("reports") / p.name, results)  # refused: nothing runs
         log = (lambda m: None) if quiet else err
         log(f"report {p.name}: running stages (results in {results})")
@@ -47,7 +48,7 @@ def register(app: typer.Typer) -> None:
 
         notice_token = roa_stage.NOTICE.set(None if quiet else err)  # the time estimate before a long grid
         try:
-            result = build_report(p, out=out, results=results, formats=fmt, force=force, log=log, config=config)
+            result = build_report(out=out, results=results, force=force, log=log, config=config)
         finally:
             roa_stage.NOTICE.reset(notice_token)
         computed = sum(o.state == "computed" for o in result.outcomes)
@@ -59,8 +60,7 @@ def register(app: typer.Typer) -> None:
             for item_id, u in unavailable:
                 err(f"  missing: {item_id} ({'FAILED' if u.failed else 'not available'}: {u.what})")
             wrote = ", ".join(["report.html"] * ("html" in fmt) + ["report.pdf"] * ("pdf" in fmt))
-            verb = "up to date, nothing redrawn:" if result.up_to_date else "wrote"
-            err(f"{verb} {result.out}/ ({wrote + '; ' if wrote else ''}{len(result.figures)} figures, "
+            err(f"wrote {result.out}/ ({wrote + '; ' if wrote else ''}{len(result.figures)} figures, "
                 f"{len(result.tables)} tables)")
             err(f"{computed} stages computed, {reused} reused from cache, {len(not_impl)} not implemented, "
                 f"{len(failed)} failed; {len(unavailable)} figures/tables not available")

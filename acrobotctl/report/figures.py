@@ -10,9 +10,12 @@ Byte stability: SVG is written with ``svg.hashsalt`` fixed (clip-path and glyph
 ids), ``svg.fonttype = 'path'`` (text as outlines: no dependence on the viewer's
 fonts) and metadata ``Date = None``; the same data give the same bytes.
 
-Every figure function only reads artifacts (dicts) and Params (for the geometry
-of Fig. 1); it raises :class:`~acrobotctl.report.tables.MissingData` when a key is
-absent.
+Every figure function only reads typed artifacts (acrobotctl.artifact_types) and
+Params (names; the schematic of Fig. 1) and draws what they hold: positions, the
+balancing coordinate, polynomial values, areas, counts come from the stages. What
+stays here is drawing: unit and axis choices, wrapping an angle to the plotted
+range, breaking a line where it wraps, colours. A missing nested key raises
+:class:`~acrobotctl.report.tables.MissingData`.
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from acrobotctl.report.tables import MissingData, need, polygon_area  # noqa: E402
+from acrobotctl.report.tables import MissingData, need  # noqa: E402
 
 WIDTH_IN = 6.5  # text width of A4 with 2 cm margins (170 mm)
 
@@ -127,11 +130,14 @@ def pi_ticks(ax, axis: str = "x", span: float = np.pi) -> None:
     (ax.set_xticks if axis == "x" else ax.set_yticks)(ticks, labels)
 
 
-# --- geometry (Figs. 1, 2) -----------------------------------------------------------------------
+# --- Figs. 1, 2 ----------------------------------------------------------------------------------
 
-def link_points(params, theta1: float, theta2: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Pivot, hip and tip positions, y up: p1 = l1 (sin th1, cos th1), p2 = p1 + l2 (sin(th1+th2), cos(th1+th2))
-    (acrobotctl/model/acrobot.py)."""
+# Fig. 1 is a schematic of the conventions, drawn from the parameters alone (no stage output): one pose,
+# chosen to show both angles positive; its hip and tip follow the model's convention (x right, y up).
+SCHEMATIC_POSE = (0.35, 0.75)  # theta1, theta2 [rad]
+
+
+def _schematic_points(params, theta1: float, theta2: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     p0 = np.zeros(2)
     p1 = params.l1 * np.array([math.sin(theta1), math.cos(theta1)])
     p2 = p1 + params.l2 * np.array([math.sin(theta1 + theta2), math.cos(theta1 + theta2)])
@@ -139,7 +145,7 @@ def link_points(params, theta1: float, theta2: float) -> tuple[np.ndarray, np.nd
 
 
 def _draw_acrobot(ax, params, th1, th2, *, scale_mass=True, color="k", alpha=1.0, com=True):
-    p0, p1, p2 = link_points(params, th1, th2)
+    p0, p1, p2 = _schematic_points(params, th1, th2)
     mmax = max(params.m1, params.m2)
     ax.plot([p0[0], p1[0], p2[0]], [p0[1], p1[1], p2[1]], color=color, lw=2.2, alpha=alpha, solid_capstyle="round",
             zorder=2)
@@ -157,7 +163,7 @@ def fig_acrobot(params) -> Figure:
     """Fig. 1: the acrobot drawn to scale from the parameters, with the angle conventions."""
     fig, axes = new_figure(3.6)
     ax = axes[0, 0]
-    th1, th2 = 0.35, 0.75
+    th1, th2 = SCHEMATIC_POSE
     p0, p1, p2 = _draw_acrobot(ax, params, th1, th2)
     reach = params.l1 + params.l2
     # bar (passive joint) and the upright reference
@@ -194,30 +200,25 @@ def fig_acrobot(params) -> Figure:
     return fig
 
 
-def fig_poses(params, equilibrium: dict, n: int = 7) -> Figure:
-    """Fig. 2: poses along the inverted equilibrium manifold (centre of mass above the pivot)."""
-    inv = need(equilibrium, "inverted")
-    t2 = arr(inv["theta2"])
-    t1 = arr(inv["theta1"])
-    ok = np.isfinite(t1) & np.isfinite(t2)
-    t2, t1 = t2[ok], t1[ok]
-    lo, hi = max(t2.min(), -2.4), min(t2.max(), 2.4)
-    picks = np.linspace(lo, hi, n)
+def fig_poses(params, equilibrium) -> Figure:
+    """Fig. 2: the equilibrium artifact's poses on the inverted manifold (centre of mass above the pivot)."""
+    poses = need(equilibrium, "poses")
+    picks, th1s = arr(poses["theta2"]), arr(poses["theta1"])
+    hips, tips, coms = arr(poses["hip"]), arr(poses["tip"]), arr(poses["centre_of_mass"])
+    n = len(picks)
     reach = params.l1 + params.l2
     spacing = 1.35 * reach
     # Height from the data's aspect ratio, so the equal-aspect axes fill the width.
     xext, yext = (n - 1) * spacing + 1.6 * reach, 1.85 * reach
     fig, axes = new_figure(WIDTH_IN * yext / xext + 0.45)
     ax = axes[0, 0]
-    for k, th2 in enumerate(picks):
-        th1 = float(np.interp(th2, t2, t1))
+    for k, (th2, th1) in enumerate(zip(picks, th1s)):
         off = k * spacing
-        p0, p1, p2 = link_points(params, th1, th2)
-        ax.plot([off + p0[0], off + p1[0], off + p2[0]], [p0[1], p1[1], p2[1]], color="k", lw=2)
+        p1, p2, c = hips[:, k], tips[:, k], coms[:, k]
+        ax.plot([off, off + p1[0], off + p2[0]], [0.0, p1[1], p2[1]], color="k", lw=2)
         for p, m in ((p1, params.m1), (p2, params.m2)):
             ax.scatter([off + p[0]], [p[1]], s=25 + 45 * m / max(params.m1, params.m2), color="white",
                        edgecolor="k", zorder=3)
-        c = (params.m1 * p1 + params.m2 * p2) / (params.m1 + params.m2)
         ax.scatter([off + c[0]], [c[1]], marker="P", color="#d62728", s=30, zorder=4)
         ax.plot([off, off], [0, 1.05 * reach], color="0.6", lw=0.7, ls=":")
         ax.plot([off - 0.2, off + 0.2], [0, 0], color="0.3", lw=3)
@@ -235,7 +236,7 @@ def fig_poses(params, equilibrium: dict, n: int = 7) -> Figure:
 
 # --- Figs. 4, 6 (both parameter sets) ------------------------------------------------------------
 
-def fig_equilibria(sets: list[tuple[Any, dict]]) -> Figure:
+def fig_equilibria(sets: list[tuple[Any, Any]]) -> Figure:
     """Fig. 4: equilibrium sets in the (theta1, theta2) plane, one panel per parameter set."""
     fig, axes = new_figure(3.2, ncols=len(sets), sharey=True)
     for ax, (params, eq) in zip(axes[0], sets):
@@ -244,13 +245,12 @@ def fig_equilibria(sets: list[tuple[Any, dict]]) -> Figure:
             part = need(eq, comp)
             t1, t2 = break_jumps(wrap(arr(part["theta1"])), arr(part["theta2"]))
             ax.plot(t1, t2, color=colour, label=label)
-        d = params.g * (params.m1 + params.m2) * params.l1
-        e = params.g * params.m2 * params.l2
-        if math.isclose(d, e, rel_tol=1e-12):
+        d, e = need(eq, "coefficients", "d"), need(eq, "coefficients", "e")
+        if eq.d_equals_e:
             for s in (-1, 1):
                 ax.plot([-np.pi, np.pi], [s * np.pi, s * np.pi], color="#2ca02c", lw=2.2,
                         label="θ2 = ±π, d = e: centre of mass on the pivot, every θ1" if s == 1 else None)
-        rng = eq.get("theta1_range")
+        rng = eq.theta1_range
         if isinstance(rng, (list, tuple)) and len(rng) == 2 and None not in rng:
             ax.axvspan(rng[0], rng[1], color="#d62728", alpha=0.07, lw=0)
         ax.set_xlim(-np.pi, np.pi)
@@ -270,14 +270,14 @@ def fig_equilibria(sets: list[tuple[Any, dict]]) -> Figure:
     return fig
 
 
-def fig_ctrb_det(sets: list[tuple[Any, dict]]) -> Figure:
+def fig_ctrb_det(sets: list[tuple[Any, Any]]) -> Figure:
     """Fig. 6: determinant of the controllability matrix along the inverted manifold versus theta2."""
     fig, axes = new_figure(2.9, ncols=len(sets))
     for ax, (params, ctrb) in zip(axes[0], sets):
         man = need(ctrb, "manifold")
         t2, det = arr(man["theta2"]), arr(man["det"])
         ax.plot(t2, det, color=SET_COLOURS.get(params.name, "k"))
-        for z in ctrb.get("det_zeros_theta2") or []:
+        for z in ctrb.det_zeros_theta2 or []:
             if z is not None:
                 ax.axvline(z, color="#d62728", lw=0.8, ls="--")
         ax.axhline(0, color="0.4", lw=0.6)
@@ -291,19 +291,11 @@ def fig_ctrb_det(sets: list[tuple[Any, dict]]) -> Figure:
 
 # --- Section 5 -----------------------------------------------------------------------------------
 
-def sim_runs(sim: dict) -> dict[str, dict]:
+def sim_runs(sim) -> dict[str, dict]:
     ctrls = need(sim, "controllers")
     if not isinstance(ctrls, dict) or not ctrls:
-        raise MissingData(f"{sim.get('meta', {}).get('artifact', 'simulate')}.json: 'controllers' is empty")
+        raise MissingData(f"{sim.meta.get('artifact', 'simulate')}.json: 'controllers' is empty")
     return {n: ctrls[n] for n in ordered_controllers(ctrls)}
-
-
-def balancing_x2(theta1: np.ndarray, theta2: np.ndarray, equilibrium: dict | None) -> np.ndarray:
-    """Centre-of-mass angle x2 = theta1 + beta(theta2), beta interpolated from the equilibrium artifact's table."""
-    beta = need(equilibrium, "beta")
-    bt2, bb = arr(beta["theta2"]), arr(beta["beta"])
-    ok = np.isfinite(bt2) & np.isfinite(bb)
-    return theta1 + np.interp(theta2, bt2[ok], bb[ok])
 
 
 def _diverged_marks(ax, run: dict, t: np.ndarray, yv: np.ndarray, style: dict) -> None:
@@ -311,20 +303,26 @@ def _diverged_marks(ax, run: dict, t: np.ndarray, yv: np.ndarray, style: dict) -
         ax.plot([t[-1]], [yv[-1]], marker="x", color=style["color"], ms=7, mew=2)
 
 
-def fig_stability(sim: dict, equilibrium: dict | None, all_names: Iterable[str] = ()) -> Figure:
-    """Fig. 9: x1 = theta2 and the centre-of-mass angle x2 = theta1 + beta(theta2) under each controller."""
+def _series(run: dict, key: str) -> np.ndarray:
+    if not isinstance(run, dict) or key not in run:
+        raise MissingData(f"simulate.json: a run has no key '{key}'")
+    return arr(run[key])
+
+
+def fig_stability(sim, all_names: Iterable[str] = ()) -> Figure:
+    """Fig. 9: x1 = theta2 and the centre-of-mass angle x2 = theta1 + beta(theta2) under each controller
+    (the balancing coordinates the simulate stage records)."""
     runs = sim_runs(sim)
     fig, axes = new_figure(2.9, ncols=2)
     for name, run in runs.items():
         st = controller_style(name, all_names)
-        t = arr(need(run, "t"))
-        x = arr(need(run, "x"))
+        t = _series(run, "t")
+        xb = _series(run, "x_balancing")
         ax_style = {"color": st["color"], "linestyle": st["linestyle"], "label": st["label"]}
-        axes[0, 0].plot(t, x[1], **ax_style)
-        x2 = balancing_x2(x[0], x[1], equilibrium)
-        axes[0, 1].plot(t, x2, **ax_style)
-        _diverged_marks(axes[0, 0], run, t, x[1], st)
-        _diverged_marks(axes[0, 1], run, t, x2, st)
+        axes[0, 0].plot(t, xb[0], **ax_style)
+        axes[0, 1].plot(t, xb[1], **ax_style)
+        _diverged_marks(axes[0, 0], run, t, xb[0], st)
+        _diverged_marks(axes[0, 1], run, t, xb[1], st)
     axes[0, 0].set_ylabel("x1 = θ2 [rad]")
     axes[0, 1].set_ylabel("x2 = θ1 + β(θ2) [rad]")
     for ax in axes[0]:
@@ -334,16 +332,16 @@ def fig_stability(sim: dict, equilibrium: dict | None, all_names: Iterable[str] 
     return fig
 
 
-def fig_tracking(sim: dict, all_names: Iterable[str] = ()) -> Figure:
+def fig_tracking(sim, all_names: Iterable[str] = ()) -> Figure:
     """Figs. 11-13: output y = h(x) against y_d (upper) and the error y - y_d (lower)."""
     runs = sim_runs(sim)
     fig, axes = new_figure(4.2, nrows=2, sharex=True)
     ref_done = False
     for name, run in runs.items():
         st = controller_style(name, all_names)
-        t = arr(need(run, "t"))
-        y = arr(need(run, "y"))
-        yd = arr(need(run, "y_d"))
+        t = _series(run, "t")
+        y = _series(run, "y")
+        yd = _series(run, "y_d")
         if not ref_done:
             axes[0, 0].plot(t, yd, **REFERENCE_STYLE)
             ref_done = True
@@ -351,7 +349,7 @@ def fig_tracking(sim: dict, all_names: Iterable[str] = ()) -> Figure:
         if run.get("status") == "diverged":
             kw["label"] += f" (diverged at t = {run.get('t_end', t[-1] if len(t) else float('nan')):.3g} s)"
         axes[0, 0].plot(t, y, **kw)
-        axes[1, 0].plot(t, y - yd, **{k: v for k, v in kw.items() if k != "label"})
+        axes[1, 0].plot(t, _series(run, "error"), **{k: v for k, v in kw.items() if k != "label"})
         _diverged_marks(axes[0, 0], run, t, y, st)
     axes[0, 0].set_ylabel("y = h(x) [rad]")
     axes[1, 0].set_ylabel("error y − y_d [rad]")
@@ -361,7 +359,7 @@ def fig_tracking(sim: dict, all_names: Iterable[str] = ()) -> Figure:
     return fig
 
 
-def fig_linear_gain(sets: list[tuple[Any, dict]]) -> Figure:
+def fig_linear_gain(sets: list[tuple[Any, Any]]) -> Figure:
     """Section 5.1: the linear controller's input gain along the manifold relative to its design at x1 = 0."""
     fig, axes = new_figure(2.8)
     ax = axes[0, 0]
@@ -376,16 +374,16 @@ def fig_linear_gain(sets: list[tuple[Any, dict]]) -> Figure:
     return fig
 
 
-def fig_states_and_input(sim: dict, all_names: Iterable[str] = ()) -> Figure:
+def fig_states_and_input(sim, all_names: Iterable[str] = ()) -> Figure:
     """theta1(t), theta2(t) and the hip torque u(t) of every run; for tracking, |y - y_d| on a log scale too."""
     runs = sim_runs(sim)
-    tracking = bool(sim.get("amplitude"))
+    tracking = bool(sim.amplitude)
     fig, axes = new_figure(5.6 if tracking else 4.4, nrows=4 if tracking else 3, sharex=True)
     for name, run in runs.items():
         st = controller_style(name, all_names)
-        t = arr(need(run, "t"))
-        x = arr(need(run, "x"))
-        u = arr(need(run, "u"))
+        t = _series(run, "t")
+        x = _series(run, "x")
+        u = _series(run, "u")
         kw = {"color": st["color"], "linestyle": st["linestyle"], "label": st["label"]}
         axes[0, 0].plot(t, x[0], **kw)
         axes[1, 0].plot(t, x[1], **kw)
@@ -393,7 +391,7 @@ def fig_states_and_input(sim: dict, all_names: Iterable[str] = ()) -> Figure:
         for k, yv in ((0, x[0]), (1, x[1]), (2, u)):
             _diverged_marks(axes[k, 0], run, t, yv, st)
         if tracking:
-            err = np.abs(arr(need(run, "y")) - arr(need(run, "y_d")))
+            err = np.abs(_series(run, "error"))  # a log axis shows magnitudes; exact zeros are left out
             axes[3, 0].semilogy(t, np.where(err > 0, err, np.nan), **kw)
     axes[0, 0].set_ylabel("θ1 [rad]")
     axes[1, 0].set_ylabel("θ2 [rad]")
@@ -407,36 +405,42 @@ def fig_states_and_input(sim: dict, all_names: Iterable[str] = ()) -> Figure:
     return fig
 
 
-def _manifold_line(equilibrium: dict | None):
-    if equilibrium is None or "inverted" not in equilibrium:
+def _manifold_line(equilibrium):
+    if equilibrium is None or not equilibrium.inverted:
         return None
-    return break_jumps(wrap(arr(equilibrium["inverted"]["theta1"])), arr(equilibrium["inverted"]["theta2"]))
+    return break_jumps(wrap(arr(equilibrium.inverted["theta1"])), arr(equilibrium.inverted["theta2"]))
 
 
-def fig_roa_rays(roa: dict, equilibrium: dict | None, all_names: Iterable[str] = ()) -> Figure:
+def _closed(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """x and y of a polygon's vertices (n x 2), the first repeated at the end so the outline closes."""
+    return np.append(points[:, 0], points[0, 0]), np.append(points[:, 1], points[0, 1])
+
+
+def fig_roa_rays(roa, equilibrium, all_names: Iterable[str] = ()) -> Figure:
     """Fig. 10: the 16-ray polygons of attraction.m, one per controller, with the inverted manifold."""
     from acrobotctl.report.tables import roa_controllers
 
-    angles = arr(need(roa, "rays", "angles"))
-    radius = need(roa, "rays", "radius")
+    boundary = need(roa, "rays", "boundary")
+    areas = need(roa, "rays", "polygon_area")
+    capped_rays = need(roa, "rays", "capped")
     names = ordered_controllers(roa_controllers(roa))
     fig, axes = new_figure(3.9)
     ax = axes[0, 0]
     rmax = 0.0
+    cx, cy = [], []
     for name in names:
         st = controller_style(name, all_names)
-        r = arr(radius[name])
-        rmax = max(rmax, float(np.nanmax(r)))
-        px, py = r * np.cos(angles), r * np.sin(angles)
-        ax.plot(np.append(px, px[0]), np.append(py, py[0]), color=st["color"], linestyle=st["linestyle"],
-                label=f"{st['label']} (area {polygon_area(list(angles), list(r)):.3g} rad²)", marker=".", ms=5)
+        pts = arr(boundary[name])
+        rmax = max(rmax, float(np.nanmax(np.abs(pts))))
+        ax.plot(*_closed(pts), color=st["color"], linestyle=st["linestyle"],
+                label=f"{st['label']} (area {areas[name]:.3g} rad²)", marker=".", ms=5)
+        for i, capped in enumerate(capped_rays[name]):
+            if capped:
+                cx.append(pts[i, 0])
+                cy.append(pts[i, 1])
     # attraction.m searches s in [0, 1]: a ray stable all the way reports 1 - 1/128, a lower bound only.
-    s_max = float(roa["rays"].get("s_max", 1.0))
-    eps = float(roa["rays"].get("eps", 0.01))
-    capped = [(name, i) for name in names for i, r in enumerate(arr(radius[name])) if r >= s_max - eps]
-    if capped:
-        cx = [arr(radius[n])[i] * np.cos(angles[i]) for n, i in capped]
-        cy = [arr(radius[n])[i] * np.sin(angles[i]) for n, i in capped]
+    if cx:
+        s_max = float(need(roa, "rays", "s_max"))
         ax.scatter(cx, cy, s=70, facecolor="none", edgecolor="k", linewidth=1.0, zorder=5,
                    label=f"capped at s = {s_max:g}\n(stable further out)")
     manifold = _manifold_line(equilibrium)
@@ -452,7 +456,7 @@ def fig_roa_rays(roa: dict, equilibrium: dict | None, all_names: Iterable[str] =
     return fig
 
 
-def fig_roa_grid(roa: dict, equilibrium: dict | None, all_names: Iterable[str] = ()) -> Figure:
+def fig_roa_grid(roa, equilibrium, all_names: Iterable[str] = ()) -> Figure:
     """Fig. 10b: the dense map of the theta-dot = 0 slice per controller (converged / undecided / diverged)."""
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
@@ -467,8 +471,8 @@ def fig_roa_grid(roa: dict, equilibrium: dict | None, all_names: Iterable[str] =
         raise MissingData("roa.json: 'grid.status' has no controllers")
     th1 = arr(need(roa, "grid", "theta1"))
     th2 = arr(need(roa, "grid", "theta2"))
-    angles = arr(need(roa, "rays", "angles"))
-    radius = need(roa, "rays", "radius")
+    boundary = need(roa, "rays", "boundary")
+    counts = need(roa, "grid", "counts")
     ncols = min(len(names), 4)
     nrows = math.ceil(len(names) / ncols)
     fig, axes = new_figure(2.15 * nrows + 0.5, ncols=ncols, nrows=nrows, sharex=True, sharey=True)
@@ -483,15 +487,13 @@ def fig_roa_grid(roa: dict, equilibrium: dict | None, all_names: Iterable[str] =
         # SVG and takes WeasyPrint tens of seconds to lay out. status[i][j] is (theta1[i], theta2[j]).
         ax.imshow(code.T, origin="lower", cmap=cmap, vmin=-0.5, vmax=2.5, interpolation="nearest",
                   extent=(th1[0] - d1, th1[-1] + d1, th2[0] - d2, th2[-1] + d2), aspect="auto")
-        if name in radius:
-            r = arr(radius[name])
-            ax.plot(np.append(r * np.cos(angles), r[0]), np.append(r * np.sin(angles), 0.0),
-                    color="k", lw=0.8)
+        if name in boundary:
+            ax.plot(*_closed(arr(boundary[name])), color="k", lw=0.8)
         if manifold is not None:
             ax.plot(*manifold, color="0.3", lw=0.7, ls=":")
         ax.set_xlim(th1[0] - d1, th1[-1] + d1)
         ax.set_ylim(th2[0] - d2, th2[-1] + d2)
-        n_und = int(np.sum(code == STATUS_CODE["undecided"]))
+        n_und = int((counts.get(name) or {}).get("undecided", 0))
         ax.set_title(controller_style(name, all_names)["label"], color=controller_style(name, all_names)["color"])
         if n_und:
             ax.text(0.04, 0.04, f"{n_und} undecided", transform=ax.transAxes, fontsize=7, color="k")
@@ -532,44 +534,29 @@ def status_codes(status: Any, codes: dict | None = None) -> np.ndarray:
     return out
 
 
-def beta_slope(equilibrium: dict) -> float | None:
-    """beta'(0) from the equilibrium artifact (a number, or {closed_form, numeric, memo})."""
-    s = equilibrium.get("beta_slope")
-    if isinstance(s, dict):
-        s = s.get("closed_form", s.get("numeric"))
-    return s if isinstance(s, (int, float)) else None
-
-
-LISTING_BETA_UCB = (0.4397, 0.00108799, -0.0018839)  # approximate.m: alpha1, alpha3, alpha5 (ucb)
-
-
-def fig_beta(params, equilibrium: dict) -> Figure:
-    """Fig. 15: beta versus theta2, with the slope at 0, our odd quintic fit and (ucb) the listing's polynomial."""
+def fig_beta(params, equilibrium) -> Figure:
+    """Fig. 15: beta versus theta2, with the slope at 0, our odd quintic fit and (ucb) the listing's polynomial,
+    as the equilibrium artifact evaluates them on its beta grid."""
     beta = need(equilibrium, "beta")
+    curves = need(equilibrium, "beta_curves")
+    fit = need(equilibrium, "beta_fit")
     t2, b = arr(beta["theta2"]), arr(beta["beta"])
     fig, axes = new_figure(3.0, ncols=2, gridspec_kw={"width_ratios": [1.4, 1]})
     ax, axr = axes[0]
     ax.plot(t2, b, color="k", label="β(θ2), eq. (20)")
-    slope = beta_slope(equilibrium)
-    if slope is not None:
-        ax.plot(t2, slope * t2, color="0.55", lw=0.9, ls="--", label=f"slope at 0: {slope:.5g} θ2")
-    fit = equilibrium.get("beta_fit") or {}
-    polys = []
-    if all(fit.get(k) is not None for k in ("alpha1", "alpha3", "alpha5")):
-        polys.append(("our odd quintic fit", (fit["alpha1"], fit["alpha3"], fit["alpha5"]), "#2ca02c", "-."))
+    slope = need(equilibrium, "beta_slope", "closed_form")
+    ax.plot(arr(curves["theta2"]), arr(curves["tangent"]), color="0.55", lw=0.9, ls="--",
+            label=f"slope at 0: {slope:.5g} θ2")
+    polys = [("our odd quintic fit", "fit", "#2ca02c", "-.")]
     if params.name == "ucb":
-        polys.append(("listing (approximate.m)", LISTING_BETA_UCB, "#d62728", ":"))
-    for label, (a1, a3, a5), colour, ls in polys:
-        p = a1 * t2 + a3 * t2 ** 3 + a5 * t2 ** 5
-        ax.plot(t2, p, color=colour, ls=ls, label=label)
-        axr.plot(t2, p - b, color=colour, ls=ls, label=label)
+        polys.append(("listing (approximate.m)", "listing", "#d62728", ":"))
+    for label, key, colour, ls in polys:
+        ax.plot(arr(curves["theta2"]), arr(curves[key]), color=colour, ls=ls, label=label)
+        axr.plot(arr(curves["theta2"]), arr(curves[f"{key}_minus_beta"]), color=colour, ls=ls, label=label)
     rng = fit.get("range")
     if isinstance(rng, (list, tuple)) and len(rng) == 2:
         for axx in (ax, axr):
             axx.axvspan(rng[0], rng[1], color="#2ca02c", alpha=0.06, lw=0)
-    elif isinstance(rng, (int, float)):
-        for axx in (ax, axr):
-            axx.axvspan(-rng, rng, color="#2ca02c", alpha=0.06, lw=0)
     ax.set_xlim(-np.pi, np.pi)
     pi_ticks(ax, "x")
     ax.set_xlabel("θ2 [rad]")

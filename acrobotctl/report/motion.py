@@ -1,7 +1,8 @@
 """Pictures of the acrobot moving: a filmstrip (for the page and the PDF) and an animated GIF (for the HTML).
 
-Both are drawn from a ``simulate`` artifact's sampled joint angles, nothing is integrated here. The
-stick figure is the memo's Fig. 2 style (links, point masses, the centre of mass); a run that
+Both are drawn from a ``simulate`` artifact's samples: the joint angles, and the hip and tip positions
+the stage records for each sample (``controllers.<name>.positions``); nothing is integrated or
+re-derived here. The stick figure is the memo's Fig. 2 style (links, point masses, the centre of mass); a run that
 diverged is drawn up to where it stopped, and its last pose is marked in red with the time.
 """
 
@@ -14,6 +15,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from acrobotctl.report import figures as F
+from acrobotctl.report.tables import MissingData
 
 FILMSTRIP_POSES = 9  # poses per controller, at equal fractions of the motion
 GIF_FRAMES_MAX = 100  # frames per animation: longer runs are played faster (the speed-up is printed)
@@ -22,19 +24,37 @@ GIF_DPI = 90
 DIVERGED_COLOR = "#b00020"
 
 
-def _runs(sim: dict, names) -> list[tuple[str, dict]]:
+def _runs(sim, names) -> list[tuple[str, dict]]:
     runs = F.sim_runs(sim)
     return [(n, runs[n]) for n in F.ordered_controllers(runs) if not names or n in names]
 
 
-def _pose_at(run: dict, t_query: float) -> tuple[float, float, bool]:
-    """(theta1, theta2, past_the_end) at t_query from the run's samples (the last pose once the run stopped)."""
+def _sample_at(run: dict, t_query: float) -> tuple[int, bool]:
+    """(index of the sample shown at t_query, past_the_end): the first sample at or after t_query, the last
+    one once the run stopped."""
     t = F.arr(run["t"])
-    x = F.arr(run["x"])
     if t_query >= t[-1]:
-        return float(x[0, -1]), float(x[1, -1]), t_query > t[-1] + 1e-9
-    i = int(np.searchsorted(t, t_query))
-    return float(x[0, i]), float(x[1, i]), False
+        return len(t) - 1, t_query > t[-1] + 1e-9
+    return int(np.searchsorted(t, t_query)), False
+
+
+def _positions(run: dict) -> tuple[np.ndarray, np.ndarray]:
+    """The run's hip and tip positions, 2 x N each [m] (row 0 horizontal, row 1 height), as the stage stored them."""
+    pos = run.get("positions")
+    if not isinstance(pos, dict) or "hip" not in pos or "tip" not in pos:
+        raise MissingData("simulate.json: a run has no key 'positions'")
+    return F.arr(pos["hip"]), F.arr(pos["tip"])
+
+
+def _points(positions: tuple[np.ndarray, np.ndarray], i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pivot, hip and tip of sample i."""
+    hip, tip = positions
+    return np.zeros(2), hip[:, i], tip[:, i]
+
+
+def _lowest(positions: dict) -> float:
+    """Lowest height of a point mass over the runs [m] (the axes' lower limit)."""
+    return min(float(np.nanmin(p[1])) for pair in positions.values() for p in pair)
 
 
 def _stopped(run: dict) -> bool:
@@ -58,26 +78,25 @@ def filmstrip_times(runs: list[tuple[str, dict]], poses: int) -> np.ndarray:
     return times
 
 
-def fig_filmstrip(params, sim: dict, names=(), poses: int = FILMSTRIP_POSES) -> Figure:
+def fig_filmstrip(params, sim, names=(), poses: int = FILMSTRIP_POSES) -> Figure:
     """One row per controller: the acrobot at ``poses`` times, side by side (Fig. 2 style), the same times for all."""
     runs = _runs(sim, names)
     times = filmstrip_times(runs, poses)
     reach = params.l1 + params.l2
     step = 1.6 * reach
-    lowest = min(min(F.link_points(params, *_pose_at(r, float(tq))[:2])[k][1] for k in (1, 2))
-                 for _, r in runs for tq in times)
-    y_lo = min(-0.15 * reach, lowest - 0.12 * reach)
+    positions = {name: _positions(run) for name, run in runs}
+    y_lo = min(-0.15 * reach, _lowest(positions) - 0.12 * reach)
     fig, axes = F.new_figure(0.3 + 0.55 * len(runs) * (1.15 * reach - y_lo) / reach, nrows=len(runs))
     for (name, run), ax in zip(runs, axes[:, 0]):
         style = F.controller_style(name, [n for n, _ in runs])
         for k, tq in enumerate(times):
-            th1, th2, past = _pose_at(run, float(tq))
+            i, past = _sample_at(run, float(tq))
             ax.plot([k * step - 1.1 * reach, k * step + 1.1 * reach], [0, 0], color="0.8", lw=0.6, zorder=0)
             if past:
                 ax.text(k * step, 0.4 * reach, "stopped", ha="center", va="center", color=DIVERGED_COLOR,
                         fontsize=7)
                 continue
-            p0, p1, p2 = F.link_points(params, th1, th2)
+            p0, p1, p2 = _points(positions[name], i)
             off = np.array([k * step, 0.0])
             ax.plot([p0[0] + off[0], p1[0] + off[0], p2[0] + off[0]], [p0[1], p1[1], p2[1]],
                     color=style["color"], lw=1.8, solid_capstyle="round")
@@ -100,20 +119,19 @@ def fig_filmstrip(params, sim: dict, names=(), poses: int = FILMSTRIP_POSES) -> 
     return fig
 
 
-def write_gif(params, sim: dict, path: Path, names=()) -> dict:
+def write_gif(params, sim, path: Path, names=()) -> dict:
     """An animated GIF of every controller's run side by side; returns {frames, speedup, seconds}."""
     from matplotlib.animation import FuncAnimation, PillowWriter
 
     runs = _runs(sim, names)
-    t_final = float(sim.get("t_final") or max(F.arr(r["t"])[-1] for _, r in runs))
+    t_final = float(sim.t_final or max(F.arr(r["t"])[-1] for _, r in runs))
     natural = max(2, int(math.ceil(t_final * GIF_FPS)) + 1)
     frames = min(natural, GIF_FRAMES_MAX)
     times = np.linspace(0.0, t_final, frames)
     speedup = (t_final * GIF_FPS) / max(frames - 1, 1)
     reach = params.l1 + params.l2
-    lowest = min(min(F.link_points(params, *_pose_at(r, float(tq))[:2])[k][1] for k in (1, 2))
-                 for _, r in runs for tq in times)
-    y_lo = min(-0.15 * reach, lowest - 0.12 * reach)
+    positions = {name: _positions(run) for name, run in runs}
+    y_lo = min(-0.15 * reach, _lowest(positions) - 0.12 * reach)
     with F.plt.rc_context(F.RC):
         fig = Figure(figsize=(2.2 * len(runs), 0.45 + 2.2 * (1.15 * reach - y_lo) / (2.3 * reach)))
         axes = fig.subplots(1, len(runs), squeeze=False)[0]
@@ -132,14 +150,14 @@ def write_gif(params, sim: dict, path: Path, names=()) -> dict:
             ax.plot([-0.3 * reach, 0.3 * reach], [0, 0], color="0.4", lw=3)
             (line,) = ax.plot([], [], color=style["color"], lw=2.2, marker="o", ms=4, mfc="white")
             label = ax.text(0.02, 0.02, "", transform=ax.transAxes, fontsize=7)
-            artists.append((run, line, label))
+            artists.append((run, positions[name], line, label))
         clock = fig.text(0.5, 0.01, "", ha="center", fontsize=8)
 
         def draw(k):
             tq = float(times[k])
-            for run, line, label in artists:
-                th1, th2, past = _pose_at(run, tq)
-                p0, p1, p2 = F.link_points(params, th1, th2)
+            for run, pos, line, label in artists:
+                i, past = _sample_at(run, tq)
+                p0, p1, p2 = _points(pos, i)
                 line.set_data([p0[0], p1[0], p2[0]], [p0[1], p1[1], p2[1]])
                 if past or (_stopped(run) and tq >= F.arr(run["t"])[-1]):
                     line.set_color(DIVERGED_COLOR)

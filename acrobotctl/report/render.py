@@ -94,7 +94,7 @@ def environment(template_dir: Path | None = None):
 
 def context(result) -> dict[str, Any]:
     from acrobotctl import __version__
-    from acrobotctl.report.build import FigureItem, TableItem
+    from acrobotctl.report.document import FigureItem, TableItem
 
     figures = [it for s in result.sections for it in s.items if isinstance(it, FigureItem)]
     tables = [it for s in result.sections for it in s.items if isinstance(it, TableItem)]

@@ -7,9 +7,10 @@ HTML all show the same digits. Writers: a header row with units (``name [unit]``
 a fixed column order, rows in a fixed order (documented per table), ``\\n`` line
 endings and a final newline. No table contains a timing.
 
-Each ``*_table`` builder takes artifacts (the JSON dicts the pipeline returns) and
-raises :class:`MissingData` when an artifact lacks a key the report needs (the
-stage's interface changed: a real failure, shown in the report and in the exit code).
+Each ``*_table`` builder takes typed artifacts (acrobotctl.artifact_types, as the pipeline returns
+them) and only reads and arranges their values; it raises :class:`MissingData` when an artifact lacks
+a nested key the report needs (the stage's interface changed: a real failure, shown in the report and
+in the exit code).
 """
 
 from __future__ import annotations
@@ -113,12 +114,18 @@ def to_markdown(table: Table) -> str:
     return "\n".join(lines) + "\n"
 
 
-def need(artifact: dict, *keys: str) -> Any:
-    """artifact[k1][k2]...; MissingData naming the artifact and the key path when absent."""
-    obj = artifact
-    for i, k in enumerate(keys):
+def need(artifact, *keys: str) -> Any:
+    """artifact.k1[k2]...; MissingData naming the artifact and the key path when absent (a field the
+    stage did not write is ABSENT, which counts as absent)."""
+    from acrobotctl.artifacts import ABSENT
+
+    meta = getattr(artifact, "meta", None)
+    name = (meta.get("artifact") or meta.get("stage") or "artifact") if isinstance(meta, dict) else "artifact"
+    obj = getattr(artifact, keys[0], ABSENT) if keys else artifact
+    if obj is ABSENT:
+        raise MissingData(f"{name}.json has no key '{keys[0]}'")
+    for i, k in enumerate(keys[1:], start=1):
         if not isinstance(obj, dict) or k not in obj:
-            name = artifact.get("meta", {}).get("artifact", "artifact") if isinstance(artifact, dict) else "artifact"
             raise MissingData(f"{name}.json has no key '{'.'.join(keys[:i + 1])}'")
         obj = obj[k]
     return obj
@@ -142,21 +149,22 @@ PARAM_ROWS = (("l1", "m", "length of link 1 (pivot to hip)"),
               ("g", "m/s^2", "gravitational acceleration"))
 
 
-def parameters_table(params_list: list) -> Table:
-    """Table 1: one column per parameter set (this set first), plus the memo's derived a..e (Section 2)."""
-    cols = [Column("parameter"), Column("unit")] + [Column(p.name) for p in params_list] + [Column("meaning")]
+DERIVED_ROWS = (("a", "kg m^2", "(m1 + m2) l1^2"),
+                ("b", "kg m^2", "m2 l2^2"),
+                ("c", "kg m^2", "m2 l1 l2"),
+                ("d", "N m", "g (m1 + m2) l1"),
+                ("e", "N m", "g m2 l2 (d = e: connected equilibrium set)"))
+
+
+def parameters_table(sets: list) -> Table:
+    """Table 1: one column per parameter set (this set first), plus the memo's a..e (Section 2) from each
+    set's equilibrium artifact. ``sets`` is a list of (Params, EquilibriumManifold)."""
+    cols = [Column("parameter"), Column("unit")] + [Column(p.name) for p, _ in sets] + [Column("meaning")]
     rows = []
     for key, unit, meaning in PARAM_ROWS:
-        rows.append([key, unit] + [float(getattr(p, key)) for p in params_list] + [meaning])
-    derived = (
-        ("a", "kg m^2", lambda p: (p.m1 + p.m2) * p.l1 ** 2, "(m1 + m2) l1^2"),
-        ("b", "kg m^2", lambda p: p.m2 * p.l2 ** 2, "m2 l2^2"),
-        ("c", "kg m^2", lambda p: p.m2 * p.l1 * p.l2, "m2 l1 l2"),
-        ("d", "N m", lambda p: p.g * (p.m1 + p.m2) * p.l1, "g (m1 + m2) l1"),
-        ("e", "N m", lambda p: p.g * p.m2 * p.l2, "g m2 l2 (d = e: connected equilibrium set)"),
-    )
-    for key, unit, fn, meaning in derived:
-        rows.append([key, unit] + [float(fn(p)) for p in params_list] + [meaning])
+        rows.append([key, unit] + [float(getattr(p, key)) for p, _ in sets] + [meaning])
+    for key, unit, meaning in DERIVED_ROWS:
+        rows.append([key, unit] + [float(need(eq, "coefficients", key)) for _, eq in sets] + [meaning])
     return Table("table01_parameters", "Table 1: acrobot parameters", cols, rows,
                  caption="Point masses at the link ends, no link inertia, no friction. a..e are the memo's "
                          "coefficients of eqs. (1)-(3), computed from the five parameters.")
@@ -167,14 +175,14 @@ def parameters_table(params_list: list) -> Table:
 STATE_LABELS = ("theta1", "theta2", "theta1dot", "theta2dot")
 
 
-def linearization_table(ctrb: dict) -> Table:
+def linearization_table(ctrb) -> Table:
     """A and b of the Jacobian linearization at the upright point, one row per state (fixed state order)."""
     A = need(ctrb, "A")
     b = need(ctrb, "b")
     b = [v[0] if isinstance(v, list) else v for v in b]
     cols = [Column("row")] + [Column(f"A[:, {s}]") for s in STATE_LABELS] + [Column("b")]
     rows = [[f"d {STATE_LABELS[i]}/dt"] + list(A[i]) + [b[i]] for i in range(4)]
-    det = ctrb.get("ctrb_det")
+    det = ctrb.ctrb_det
     notes = [f"det [b, Ab, A^2 b, A^3 b] at the upright point = {format_value(det)}"] if det is not None else []
     return Table("linearization", "Linearization at the upright point (Section 3.1): A, b", cols, rows,
                  caption="z' = A z + b v about theta = 0, thetadot = 0, u0 = 0; units SI (1/s^2 and "
@@ -195,9 +203,8 @@ def _sorted_roots(roots: Iterable[Any]) -> list[tuple[float | None, float]]:
     return sorted(parts, key=lambda p: (math.inf if p[0] is None else p[0], p[1] or 0.0))
 
 
-def transfer_function_table(ctrb: dict) -> Table:
+def transfer_function_table(ctrb) -> Table:
     """theta1/tau: numerator and denominator coefficients (highest power first), zeros, poles, gain."""
-    tf = need(ctrb, "transfer_function")
     num = need(ctrb, "transfer_function", "num")
     den = need(ctrb, "transfer_function", "den")
     cols = [Column("quantity"), Column("index"), Column("real part", zero_floor=1e-9),
@@ -211,16 +218,13 @@ def transfer_function_table(ctrb: dict) -> Table:
         rows.append(["zero", i, re, im])
     for i, (re, im) in enumerate(_sorted_roots(need(ctrb, "transfer_function", "poles"))):
         rows.append(["pole", i, re, im])
-    gain = tf.get("gain")
-    if gain is None and num:
-        gain = num[0] / den[0] if den and den[0] else None
-    rows.append(["gain (leading num / leading den)", 0, gain, 0.0])
+    rows.append(["gain (leading num / leading den)", 0, need(ctrb, "transfer_function", "gain"), 0.0])
     return Table("transfer_function", "Transfer function from hip torque tau to theta1 (Section 3.1)", cols, rows,
                  caption="Coefficients from the highest power of s down; den monic. Zeros and poles sorted by "
                          "real part, then imaginary part.")
 
 
-def involutivity_table(exact: dict) -> Table:
+def involutivity_table(exact) -> Table:
     """d1, d2, d3 of eq. (8) at each state of the exact-check stage (stored order)."""
     points = need(exact, "points")
     cols = [Column(s, "rad" if i < 2 else "rad/s") for i, s in enumerate(STATE_LABELS)] + [
@@ -231,11 +235,11 @@ def involutivity_table(exact: dict) -> Table:
     for p in points:
         x = p["x"]
         rows.append(list(x) + [p.get("d1"), p.get("d2"), p.get("d3")])
-    lin = exact.get("linearizable")
+    lin = exact.linearizable
     notes = []
     if lin is not None:
         notes.append(f"input/state linearizable: {format_value(lin)}")
-    conv = exact.get("bracket_convention")
+    conv = exact.bracket_convention
     if conv:
         notes.append(f"bracket convention: {format_value(conv)}")
     return Table("involutivity", "Involutivity determinants of eq. (8) (Section 3.2, exact.m)", cols, rows,
@@ -244,7 +248,7 @@ def involutivity_table(exact: dict) -> Table:
                          "is not involutive there. Round-off below 1e-9 prints as 0.", notes=notes)
 
 
-def output_function_table(output: dict, rows_wanted: int = 13) -> Table:
+def output_function_table(output, rows_wanted: int = 13) -> Table:
     """c = (1, c2, c3, c4) along the manifold, at ``rows_wanted`` evenly spaced samples (including both ends)."""
     x1 = need(output, "x1")
     c = need(output, "c")
@@ -258,7 +262,7 @@ def output_function_table(output: dict, rows_wanted: int = 13) -> Table:
     cols = [Column("x1 = theta2", "rad"), Column("c1"), Column("c2", zero_floor=1e-9),
             Column("c3", zero_floor=1e-9), Column("c4", zero_floor=1e-9)]
     rows = [[x1[i]] + (list(c[i]) if c[i] is not None else [None] * 4) for i in idx]
-    h = output.get("h", "")
+    h = output.h or ""
     return Table("output_function", "Output function (Section 4.3, output.m)", cols, rows,
                  caption=f"h(x) = {h}. Row vector c, normalized so c1 = 1, with c [b, Ab, A^2 b] = 0 for "
                          f"the linearization in balancing coordinates at x1 (every {max(1, (n - 1) // (rows_wanted - 1))}"
@@ -267,20 +271,12 @@ def output_function_table(output: dict, rows_wanted: int = 13) -> Table:
 
 # --- Section 5 -----------------------------------------------------------------------------------
 
-def controller_names(synth: dict) -> list[str]:
-    """Controllers in the stage's order (``controller_names``), else the keys of ``controllers``."""
-    names = synth.get("controller_names")
-    if isinstance(names, list) and names:
-        return [str(n) for n in names]
-    ctrls = synth.get("controllers")
-    if isinstance(ctrls, dict):
-        return list(ctrls)
-    if isinstance(ctrls, list):
-        return [c["name"] if isinstance(c, dict) else str(c) for c in ctrls]
-    return []
+def controller_names(synth) -> list[str]:
+    """Controllers in the stage's order (``controller_names``)."""
+    return [str(n) for n in need(synth, "controller_names")]
 
 
-def controller_table(synth: dict) -> Table:
+def controller_table(synth) -> Table:
     """Gains K1..K4, then the requested closed-loop poles sorted by real, imaginary part."""
     poles = need(synth, "poles")
     gains = need(synth, "gains")
@@ -299,19 +295,17 @@ def controller_table(synth: dict) -> Table:
                          "the same gains for every controller: " + (", ".join(names) or "see synthesize.json") + ".")
 
 
-def closed_loop_table(synth: dict) -> Table | None:
+def closed_loop_table(synth) -> Table | None:
     """Characteristic polynomial of each controller's closed-loop Jacobian at the check points x1 on the manifold.
 
     The coefficients, not the eigenvalues: a fourfold pole at -3.5 moves by ~eps^(1/4) ~ 1e-4 under round-off,
     which would make the 6-digit golden table machine dependent; the coefficients are well conditioned.
     """
-    ctrls = synth.get("controllers")
-    if not isinstance(ctrls, dict):
-        return None
+    ctrls = need(synth, "controllers")
     cols = [Column("controller"), Column("x1", "rad"), Column("s^4"), Column("s^3"), Column("s^2"),
             Column("s^1"), Column("s^0")]
     rows = []
-    checks_x1 = synth.get("check_x1") or []
+    checks_x1 = synth.check_x1 or []
     for name in controller_names(synth):
         checks = (ctrls.get(name) or {}).get("closed_loop_checks") or []
         for i, chk in enumerate(checks):
@@ -322,7 +316,7 @@ def closed_loop_table(synth: dict) -> Table | None:
             rows.append([name, x1] + cp)
     if not rows:
         return None
-    want = synth.get("characteristic_polynomial")
+    want = synth.characteristic_polynomial
     notes = [f"requested: {format_value(want)}"] if want else []
     return Table("closed_loop", "Closed-loop characteristic polynomial at equilibria on the manifold (Section 5)",
                  cols, rows, notes=notes,
@@ -331,11 +325,9 @@ def closed_loop_table(synth: dict) -> Table | None:
                          "put them.")
 
 
-def controller_terms_table(synth: dict) -> Table | None:
+def controller_terms_table(synth) -> Table | None:
     """Which terms each controller drops (the synthesize artifact's plain statement)."""
-    ctrls = synth.get("controllers")
-    if not isinstance(ctrls, dict):
-        return None
+    ctrls = need(synth, "controllers")
     rows = []
     for name in controller_names(synth):
         c = ctrls.get(name)
@@ -349,19 +341,20 @@ def controller_terms_table(synth: dict) -> Table | None:
                  [Column("controller"), Column("reading"), Column("approximation")], rows)
 
 
-def metrics_table(sims: list[tuple[str, dict]]) -> Table:
-    """RMS and maximum error of y - y_d per (scenario, controller), scenarios in parameter-file order."""
+def metrics_table(sims: list[tuple[str, str, Any]]) -> Table:
+    """RMS and maximum error of y - y_d per (scenario, controller), scenarios in parameter-file order.
+    ``sims``: (scenario name, memo figure number from the parameter file, Simulation)."""
     cols = [Column("scenario"), Column("figure"), Column("controller"), Column("status"),
             Column("t_end", "s"), Column("rms_error", "rad"), Column("max_error", "rad"),
             Column("window", "s")]
     rows = []
-    for scen, art in sims:
+    for scen, figure, art in sims:
         ctrls = need(art, "controllers")
         for name in controller_order(ctrls):
             run = ctrls[name]
             m = run.get("metrics") or {}
             window = m.get("window")
-            rows.append([scen, art.get("figure", ""), name, run.get("status", ""), run.get("t_end"),
+            rows.append([scen, figure, name, run.get("status", ""), run.get("t_end"),
                          m.get("rms_error"), m.get("max_error"),
                          format_value(window) if window is not None else ""])
     return Table("metrics", "Stability and tracking metrics per controller and scenario (Section 5)", cols, rows,
@@ -370,14 +363,14 @@ def metrics_table(sims: list[tuple[str, dict]]) -> Table:
                          "the part that was run).")
 
 
-def roa_controllers(roa: dict) -> list[str]:
+def roa_controllers(roa) -> list[str]:
     radius = need(roa, "rays", "radius")
     if not isinstance(radius, dict) or not radius:
         raise MissingData("roa.json: 'rays.radius' has no controllers")
     return controller_order(radius)
 
 
-def roa_rays_table(roa: dict) -> Table:
+def roa_rays_table(roa) -> Table:
     """One row per ray (attraction.m's order, angle (i-1) 2 pi/16), one radius column per controller."""
     angles = need(roa, "rays", "angles")
     radius = need(roa, "rays", "radius")
@@ -389,20 +382,10 @@ def roa_rays_table(roa: dict) -> Table:
                          "found stable by bisection to 0.01 (attraction.m); 1 means the whole ray is stable.")
 
 
-def polygon_area(angles: list[float], radii: list[float]) -> float:
-    """Area of the star-shaped polygon through the ray end points (shoelace), rad^2."""
-    pts = [(r * math.cos(a), r * math.sin(a)) for a, r in zip(angles, radii) if r is not None]
-    area = 0.0
-    for (xa, ya), (xb, yb) in zip(pts, pts[1:] + pts[:1]):
-        area += xa * yb - xb * ya
-    return abs(area) / 2
-
-
-def roa_area_table(roa: dict) -> Table:
-    """Per controller: the polygon area (recomputed here by the shoelace formula), the grid area and counts."""
-    angles = need(roa, "rays", "angles")
-    radius = need(roa, "rays", "radius")
-    grid = roa.get("grid") or {}
+def roa_area_table(roa) -> Table:
+    """Per controller: the 16-ray polygon area, the grid area and the grid's point counts (the roa artifact's)."""
+    poly_area = need(roa, "rays", "polygon_area")
+    grid = roa.grid or {}
     grid_area = grid.get("area") or {}
     counts = grid.get("counts") or {}
     names = controller_order(dict.fromkeys(roa_controllers(roa) + list(grid_area)))
@@ -410,7 +393,7 @@ def roa_area_table(roa: dict) -> Table:
             Column("converged points"), Column("undecided points"), Column("diverged points")]
     rows = []
     for n in names:
-        poly = polygon_area(angles, radius[n]) if n in radius else None
+        poly = poly_area.get(n)
         c = counts.get(n) or {}
         rows.append([n, poly, grid_area.get(n), c.get("converged", ""), c.get("undecided", ""),
                      c.get("diverged", "")])
@@ -450,59 +433,58 @@ def claim_cell(obj: Any) -> str:
     return format_value(_untiny(obj))
 
 
-def collect_claims(artifacts: dict[str, dict]) -> list[tuple[str, dict]]:
-    """(artifact name, claim) for every claim of every artifact, in the given artifact order, then by id."""
+def collect_claims(artifacts: dict[str, Any]) -> list[tuple[str, Any]]:
+    """(artifact name, Claim) for every claim of every artifact, in the given artifact order, then by id."""
     out = []
     for name, art in artifacts.items():
-        for claim in sorted(art.get("claims") or [], key=lambda c: str(c.get("id", ""))):
+        for claim in sorted(art.claims, key=lambda c: str(c.id)):
             out.append((name, claim))
     return out
 
 
-def is_memo_claim(claim: dict) -> bool:
-    """A result the memo prints or states (counted as reproduced or erratum); claims without a kind are memo claims."""
-    return claim.get("kind", "memo") == "memo"
+def is_memo_claim(claim) -> bool:
+    """A result the memo prints or states (counted as reproduced or erratum), not an internal check."""
+    return claim.kind == "memo"
 
 
-def errata_table(artifacts: dict[str, dict]) -> Table:
+def errata_table(artifacts: dict[str, Any]) -> Table:
     """Memo claims with agrees = false. ``artifacts`` maps '<set>/<artifact>' to the artifact, in report order."""
     cols = [Column("claim"), Column("set"), Column("where in the memo"), Column("memo says"), Column("we find"),
             Column("why (derivation)"), Column("affects")]
     rows = []
     for name, c in collect_claims(artifacts):
-        if c.get("agrees") is False and is_memo_claim(c):
-            rows.append([c.get("id", ""), name.split("/")[0], c.get("where", ""), claim_cell(c.get("memo")),
-                         claim_cell(c.get("computed")), c.get("note", ""), c.get("affects", "")])
+        if c.agrees is False and is_memo_claim(c):
+            rows.append([c.id, name.split("/")[0], c.where, claim_cell(c.memo), claim_cell(c.computed), c.note,
+                         c.affects])
     return Table("errata", "Errata: where the memo and the computation disagree", cols, rows, layout="cards",
                  caption="Every memo claim of every stage with agrees = false, for this set's stages and the other "
                          "set's equilibrium and controllability (Figs. 4 and 6), by stage, then claim id. Internal "
                          "checks are in their own table.")
 
 
-def reproduced_table(artifacts: dict[str, dict]) -> Table:
+def reproduced_table(artifacts: dict[str, Any]) -> Table:
     """Memo claims with agrees = true, same order as the errata."""
     cols = [Column("claim"), Column("set"), Column("where in the memo"), Column("memo says"), Column("we find"),
             Column("tolerance"), Column("note")]
     rows = []
     for name, c in collect_claims(artifacts):
-        if c.get("agrees") is True and is_memo_claim(c):
-            rows.append([c.get("id", ""), name.split("/")[0], c.get("where", ""), claim_cell(c.get("memo")),
-                         claim_cell(c.get("computed")), format_value(c.get("tolerance")) if c.get("tolerance")
-                         is not None else "", c.get("note", "")])
+        if c.agrees is True and is_memo_claim(c):
+            rows.append([c.id, name.split("/")[0], c.where, claim_cell(c.memo), claim_cell(c.computed),
+                         format_value(c.tolerance) if c.tolerance is not None else "", c.note])
     return Table("reproduced", "Reproduced: claims of the memo that the computation confirms", cols, rows,
                  layout="cards", caption="Every memo claim of every stage with agrees = true, by stage, then claim id.")
 
 
-def checks_table(artifacts: dict[str, dict]) -> Table:
+def checks_table(artifacts: dict[str, Any]) -> Table:
     """Claims of kind "check" (internal consistency and design checks), passing or not, same order."""
     cols = [Column("check"), Column("set"), Column("where"), Column("expected"), Column("we find"),
             Column("passes"), Column("tolerance"), Column("note")]
     rows = []
     for name, c in collect_claims(artifacts):
         if not is_memo_claim(c):
-            rows.append([c.get("id", ""), name.split("/")[0], c.get("where", ""), claim_cell(c.get("memo")),
-                         claim_cell(c.get("computed")), "yes" if c.get("agrees") else "NO",
-                         format_value(c.get("tolerance")) if c.get("tolerance") is not None else "", c.get("note", "")])
+            rows.append([c.id, name.split("/")[0], c.where, claim_cell(c.memo), claim_cell(c.computed),
+                         "yes" if c.agrees else "NO", format_value(c.tolerance) if c.tolerance is not None else "",
+                         c.note])
     return Table("checks", "Internal checks: consistency and design checks of the computation", cols, rows,
                  layout="cards", caption="Claims of kind 'check' (symbolic against numeric routes, derivations "
                                          "re-checked numerically, fit ranges): not results of the memo, so not "
