@@ -421,9 +421,34 @@ class RoaOptions(StageOptions):
         return list(CONTROLLERS) if self.controllers == ["all"] else list(self.controllers)
 
 
+REPORT_FORMATS = ("html", "pdf")
+
+
+def report_formats(v) -> list[str]:
+    """'html,pdf', one name or a list -> the formats in the canonical order (none: figures and tables only)."""
+    items = v.split(",") if isinstance(v, str) else v
+    if not isinstance(items, (list, tuple)):
+        raise Invalid(f"must name formats: {', '.join(REPORT_FORMATS)} (comma-separated)")
+    items = [str(s).strip() for s in items if str(s).strip()]
+    unknown = [s for s in items if s not in REPORT_FORMATS]
+    if unknown:
+        choose = f"(choose from {', '.join(REPORT_FORMATS)}, comma-separated)"
+        raise Invalid(f"is not a format {choose}" if len(items) == 1 else
+                      f"names an unknown format {short_repr(unknown[0])} {choose}")
+    return [f for f in REPORT_FORMATS if f in items]
+
+
+@dataclass(frozen=True)
+class ReportOptions(StageOptions):
+    """report: which documents to render (figures/ and tables/ are always written)."""
+
+    STAGE: ClassVar[str] = "report"
+    formats: list = option(list(REPORT_FORMATS), report_formats, "html, pdf (comma-separated)", flag="--format")
+
+
 OPTIONS: dict[str, type[StageOptions]] = {cls.STAGE: cls for cls in (
     EquilibriumOptions, ControllabilityOptions, ExactCheckOptions, OutputOptions, SynthesizeOptions,
-    SimulateOptions, RoaOptions)}
+    SimulateOptions, RoaOptions, ReportOptions)}
 
 
 # ----------------------------------------------------------------------------------- resolution

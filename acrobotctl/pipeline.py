@@ -48,6 +48,7 @@ class Stage:
     summary: str
     options: type = None  # the options class
     artifact: type = None  # the artifact class
+    cached: bool = True  # False: not run by the Runner, nothing stored (the report: its own command)
 
     def load(self):
         return importlib.import_module(self.module)
@@ -84,7 +85,17 @@ STAGES: dict[str, Stage] = {s.name: s for s in (
     _stage("simulate", "simulation", "compute", {"synthesize": "synthesize"},
            "Closed-loop stability and tracking runs (§5.1-5.3, Figs. 9, 11-13)"),
     _stage("roa", "roa", "compute", {"synthesize": "synthesize"}, "Region of attraction (§5.1, §5.4, Fig. 10)"),
+    # Drawn from every artifact above (which figure needs which: acrobotctl/report/sections.py), never stored.
+    Stage("report", "acrobotctl.report.build", "build_report",
+          {s: s for s in ("equilibrium", "controllability", "exact-check", "output", "synthesize", "simulate", "roa")},
+          "The HTML/PDF report of every figure and table of the memo (acrobotctl report)",
+          OPTIONS.get("report"), None, cached=False),
 )}
+
+
+def cached_stages() -> list[str]:
+    """The stages the Runner runs and the store keeps (every row but the report)."""
+    return [name for name, st in STAGES.items() if st.cached]
 
 
 def stage(name: str) -> Stage:
@@ -263,6 +274,8 @@ class Runner:
 
     def _run(self, name: str, config: Config, *, force: bool) -> Artifact:
         st = stage(name)
+        if not st.cached:
+            raise StageError(f"'{name}' is not a cached stage: run `acrobotctl {name}`")
         options = config.resolved(name)
         key = stage_key(name, config, options)
         label = st.label(options)
@@ -337,7 +350,7 @@ def needed(config: Config) -> list[tuple[str, Config]]:
     """Every (stage, configuration) the full report of this configuration runs: each stage once,
     simulate once per scenario of the parameter file."""
     out = []
-    for name in STAGES:
+    for name in cached_stages():
         if name == "simulate":
             for scenario in config.params.scenarios:
                 out.append((name, config.with_options("simulate", scenario=scenario)))
@@ -371,7 +384,7 @@ def status(config: Config, store: Store, entries: list[tuple[str, Config]] | Non
             state, detail = "damaged", problem
         out.append({"stage": name, "artifact": label, "state": state, "key": key,
                     "path": str(store.path(name, key)), "detail": detail})
-    for name in STAGES:
+    for name in cached_stages():
         for p in store.variants(name):
             if p not in wanted:
                 out.append({"stage": name, "artifact": f"{name}/{p.stem}", "state": "other variant", "key": "",
@@ -395,7 +408,7 @@ def garbage(config: Config, store: Store) -> list[Path]:
         for up_name, up_cfg in _upstream_closure(name, cfg):
             keep.add(store.path(up_name, stage_key(up_name, up_cfg)))
     out = []
-    for name in STAGES:
+    for name in cached_stages():
         for p in store.variants(name):
             if p not in keep and _is_our_artifact(p, name):
                 out.append(p)
