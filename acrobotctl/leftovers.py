@@ -39,7 +39,8 @@ def pid_alive(pid: int) -> bool:
     return True
 
 
-# Results folder: ".<artifact>.<pid>.XXXXXXXX.tmp" (Store.write) and ".report-stamp.<pid>.XXXXXXXX.tmp".
+# Results folder: ".<artifact>.<pid>.XXXXXXXX.tmp" (Store.write; also ".report-stamp.<pid>.XXXXXXXX.tmp" of
+# earlier versions).
 RESULTS_TMP = re.compile(r"^\.[A-Za-z0-9_.-]+\.(?P<pid>[0-9]{1,10})\.[a-z0-9_]{8}\.tmp$")
 
 

@@ -1,9 +1,9 @@
-"""`acrobotctl report` through the real CLI: progress and tally on stderr, the up-to-date path,
-bad options (exit 2, one line, nothing written), and the exit code when a stage fails."""
+"""`acrobotctl report` through the real CLI: progress and tally on stderr, the formats as a report option,
+bad options (exit 2, one line, nothing written), and the exit code when a stage fails or a figure cannot
+be drawn."""
 
 from __future__ import annotations
 
-import os
 import sys
 from pathlib import Path
 
@@ -27,7 +27,7 @@ def test_help_lists_the_options():
         assert opt in res.stdout
 
 
-def test_report_progress_tally_and_up_to_date(pytestconfig, tmp_path):
+def test_report_progress_tally_and_quiet(pytestconfig, tmp_path):
     results = shared_results(pytestconfig)
     out = tmp_path / "rep"
     res = invoke("report", "--params", "ucb", "--results", str(results), "--out", str(out), "--format", "html")
@@ -37,29 +37,42 @@ def test_report_progress_tally_and_up_to_date(pytestconfig, tmp_path):
     assert "stages computed" in err and "reused from cache" in err           # the closing tally
     assert f"wrote {out}/" in err
     assert (out / "report.html").is_file() and not (out / "report.pdf").exists()
-    stamp = (out / "figures" / "fig01_acrobot.svg").stat().st_mtime_ns
     again = invoke("report", "--params", "ucb", "--results", str(results), "--out", str(out), "--format", "html")
     assert again.exit_code == 0
-    assert "up to date, nothing redrawn" in again.stderr
-    assert "12 reused from cache" in again.stderr
-    assert (out / "figures" / "fig01_acrobot.svg").stat().st_mtime_ns == stamp
-    assert "ucb/roa: reused (unchanged since the report was built)" in again.stderr  # the quick stat check
-    # Touch an artifact: the quick check no longer vouches for it, the Runner reads and verifies it again,
-    # finds the same content, and the report is still up to date.
-    roa = results / "ucb" / "roa.json"
-    os.utime(roa, ns=(roa.stat().st_atime_ns, roa.stat().st_mtime_ns + 1_000_000))
-    touched = invoke("report", "--params", "ucb", "--results", str(results), "--out", str(out), "--format", "html")
-    assert touched.exit_code == 0
-    assert "unchanged since the report was built" not in touched.stderr
-    assert f"ucb/roa: reused ({roa})" in touched.stderr
-    assert "up to date, nothing redrawn" in touched.stderr
+    assert "12 reused from cache" in again.stderr and f"wrote {out}/" in again.stderr  # drawn again from the cache
     quiet = invoke("report", "--params", "ucb", "--results", str(results), "--out", str(out), "--format", "html",
                    "--quiet")
     assert quiet.exit_code == 0 and quiet.stderr == ""  # --quiet: nothing on stderr
 
 
+def test_the_formats_are_a_report_option(pytestconfig, tmp_path):
+    """--set report.formats=... is the same option as --format (the report's row of the registry)."""
+    out = tmp_path / "rep"
+    res = invoke("report", "--params", "ucb", "--results", str(shared_results(pytestconfig)), "--out", str(out),
+                 "--set", "report.formats=[html]", "--quiet")
+    assert res.exit_code == 0, res.stderr
+    assert (out / "report.html").is_file() and not (out / "report.pdf").exists()
+
+
+def test_a_drawing_bug_is_one_line_and_exit_3(monkeypatch, pytestconfig, tmp_path):
+    from acrobotctl.report import figures as F
+
+    def broken(*a, **k):
+        raise ValueError("x and y must have same first dimension (test)")
+
+    monkeypatch.setattr(F, "fig_beta", broken)
+    out = tmp_path / "rep"
+    res = invoke("report", "--params", "ucb", "--results", str(shared_results(pytestconfig)), "--out", str(out),
+                 "--format", "html", "--quiet")
+    assert res.exit_code == 3
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: report: figure fig15_beta "), res.stderr
+    assert "ValueError: x and y must have same first dimension (test)" in lines[0]
+    assert "Traceback" not in res.stderr and not out.exists()
+
+
 @pytest.mark.parametrize("args, message", [
-    (["--format", "docx"], "--format: unknown format 'docx'"),
+    (["--format", "docx"], "--format: 'docx' is not a format"),
     (["--params", "nosuchset"], "unknown parameter set 'nosuchset'"),
 ])
 def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, args, message):

@@ -92,3 +92,25 @@ def parse_html(text: str) -> LinkParser:
     p.feed(text)
     p.close()
     return p
+
+
+def typed(cls, meta: dict | None = None, claims=(), **fields):
+    """A typed artifact of ``cls`` (acrobotctl.artifact_types) holding only ``fields``; every other field is
+    ABSENT, as for a key the stage did not write (the hand-made artifacts of the figure and table tests)."""
+    from acrobotctl.artifacts import ABSENT
+
+    unknown = set(fields) - set(cls.field_names())
+    assert not unknown, f"{cls.__name__} has no field {sorted(unknown)}"
+    return cls(meta=meta or {"artifact": cls.STAGE, "stage": cls.STAGE}, claims=tuple(claims),
+               **{name: fields.get(name, ABSENT) for name in cls.field_names()})
+
+
+def positions(theta1, theta2, l1: float, l2: float) -> dict:
+    """Hip and tip, 2 x N [m], written out here from the acrobot's geometry (x right, y up; angles from the
+    upright vertical, theta2 relative to link 1): the oracle of the motion and pose tests."""
+    import numpy as np
+
+    th1, th2 = np.asarray(theta1, dtype=float), np.asarray(theta2, dtype=float)
+    hip = np.array([l1 * np.sin(th1), l1 * np.cos(th1)])
+    tip = hip + np.array([l2 * np.sin(th1 + th2), l2 * np.cos(th1 + th2)])
+    return {"hip": hip.tolist(), "tip": tip.tolist()}

@@ -1,6 +1,7 @@
 """The built report: HTML parses and links only existing files, every figure and table is there, the
 PDF carries the table titles as text, tables are byte-identical across runs, SVG is byte-stable,
-hostile strings are escaped, missing/failed stages render as boxes, and output is swapped in atomically."""
+hostile strings are escaped, missing/failed stages render as boxes, a drawing bug stops the build,
+output is swapped in atomically; the section table and the module layout (no import cycle)."""
 
 from __future__ import annotations
 
@@ -205,8 +206,149 @@ def test_failed_render_leaves_previous_report_untouched(monkeypatch, pytestconfi
 
     monkeypatch.setattr(render, "write_pdf", boom)
     with pytest.raises(RuntimeError, match="disk full"):
-        # Only the PDF (a different stamp from the copied report), so the build really runs and fails.
         build_report("ucb", out=out, results=shared_results(pytestconfig), formats=("pdf",))
     after = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
     assert after == before
     assert [p.name for p in tmp_path.iterdir()] == ["ucb"], "temporary folder left behind"
+
+
+def test_a_drawing_bug_stops_the_build_and_names_the_figure(monkeypatch, pytestconfig, tmp_path, built):
+    """An exception while drawing from available artifacts is not boxed: the build raises (exit 3) naming
+    the figure, and the previous report stays."""
+    from acrobotctl.errors import EXIT_STAGE
+    from acrobotctl.report import figures as F
+    from acrobotctl.report.build import DrawError, build_report
+
+    _, good = built
+    out = tmp_path / "ucb"
+    shutil.copytree(good, out)
+    before = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+
+    def broken(*a, **k):
+        return 1 / 0
+
+    monkeypatch.setattr(F, "fig_roa_rays", broken)
+    with pytest.raises(DrawError, match=r"figure fig10_roa .*ZeroDivisionError") as info:
+        build_report("ucb", out=out, results=shared_results(pytestconfig), formats=("html",))
+    assert info.value.exit_code == EXIT_STAGE and "\n" not in str(info.value)
+    assert {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()} == before
+    assert [p.name for p in tmp_path.iterdir()] == ["ucb"], "temporary folder left behind"
+
+
+def test_an_artifact_without_a_key_a_figure_reads_is_boxed_as_failed(monkeypatch, pytestconfig, tmp_path, built):
+    """MissingData (the artifact is not shaped as documented) stays a failure box: the rest is drawn."""
+    from acrobotctl.report import figures as F
+    from acrobotctl.report.build import build_report
+    from acrobotctl.report.tables import MissingData
+
+    def missing(*a, **k):
+        raise MissingData("roa.json has no key 'rays.capped' (test)")
+
+    monkeypatch.setattr(F, "fig_roa_rays", missing)
+    result = build_report("ucb", out=tmp_path / "out", results=shared_results(pytestconfig), formats=("html",))
+    boxed = dict(result.unavailable_items())
+    assert set(boxed) == {"fig10_roa"} and boxed["fig10_roa"].failed and result.any_failure
+    assert "rays.capped' (test)" in (tmp_path / "out" / "report.html").read_text(encoding="utf-8")
+
+
+# --------------------------------------------------------------------------- the section table
+
+def test_the_section_table_declares_every_item_once():
+    from acrobotctl import pipeline
+    from acrobotctl.report import sections as S
+
+    known = set(pipeline.cached_stages())
+    static_ids = []
+    for sec in S.SECTIONS:
+        for it in sec.items:
+            assert it.kind in ("figure", "table"), it
+            assert callable(it.draw), it
+            if isinstance(it.id, str):
+                static_ids.append(it.id)
+            else:
+                assert it.scenarios, f"a computed id needs a scenario: {it}"
+            for name in (*it.inputs, *it.optional):
+                stage, _, pattern = name.partition("@")
+                assert stage in known and pattern in ("", "sets", "all", "stability", "tracking"), name
+                assert stage != "simulate" or pattern or it.scenarios, f"'simulate' needs a scenario: {it}"
+            if it.kind == "figure":
+                assert it.caption and it.differs, f"figure {it.id} needs a caption and what differs"
+    assert len(static_ids) == len(set(static_ids))
+    assert len({s.id for s in S.SECTIONS}) == len(S.SECTIONS)
+    # The registry's report row reads exactly the stages the table reads.
+    assert set(pipeline.STAGES["report"].inputs) == S.stage_inputs()
+    assert not pipeline.STAGES["report"].cached
+
+
+def test_the_table_gives_the_memos_figures_and_tables_in_order(built):
+    result, _ = built
+    ids = [it.id for s in result.sections for it in s.items]
+    assert [i for i in ids if i in UCB_FIGURES] == UCB_FIGURES
+    assert sorted(i for i in ids if i in UCB_TABLES) == sorted(UCB_TABLES)
+
+
+def test_a_section_table_of_ones_own_renders_with_the_same_loop(tmp_path, built):
+    """plan_sections renders any table of items: inputs decide availability, draw decides the content."""
+    from acrobotctl.artifact_types import EquilibriumManifold
+    from acrobotctl.config import load_params
+    from acrobotctl.report import sections as S
+    from acrobotctl.report import tables as T
+    from acrobotctl.report.build import Gathered, Outcome, plan_sections
+    from report_support import typed
+
+    p = load_params("balanced")
+    eq = typed(EquilibriumManifold, coefficients={"d": 80.0, "e": 80.0})
+    gathered = Gathered(p, [p], {("balanced", "equilibrium"): Outcome("equilibrium", "equilibrium", "balanced",
+                                                                      "reused", artifact=eq),
+                                 ("balanced", "roa"): Outcome("roa", "roa", "balanced", "failed", reason="boom")})
+    table = (S.SectionSpec("s", "S", "ref", items=(
+        S.table("d_and_e", "d and e", ["equilibrium"], lambda c: T.Table(
+            "d_and_e", "d and e", [T.Column("d"), T.Column("e")],
+            [[c.get("equilibrium").coefficients["d"], c.get("equilibrium").coefficients["e"]]])),
+        S.table("needs_roa", "needs roa", ["roa"], lambda c: 1 / 0),  # never drawn: its input failed
+    )),)
+    (sec,) = plan_sections(gathered, tmp_path, table)
+    assert sec.items[0].table.cells() == [["80", "80"]]
+    assert sec.items[1].table is None and sec.items[1].unavailable.failed
+    assert "balanced/roa: boom" in sec.items[1].unavailable.reason
+
+
+# --------------------------------------------------------------------------- module layout
+
+def _imports(path: Path) -> set[str]:
+    """Every module a file imports (top level or inside functions), as absolute names."""
+    import ast
+
+    names = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            names.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            names.add(node.module)
+            names.update(f"{node.module}.{a.name}" for a in node.names)
+    return names
+
+
+def test_no_import_cycle_in_the_report_package():
+    """render.py reads the built document (document.py) and never imports build.py (or what imports it);
+    the report's modules import each other without a cycle."""
+    import acrobotctl.report as package
+
+    folder = Path(package.__file__).parent
+    modules = {f"acrobotctl.report.{p.stem}": p for p in folder.glob("*.py") if p.stem != "__init__"}
+    graph = {m: {n for n in _imports(p) if n in modules and n != m} for m, p in modules.items()}
+    assert "acrobotctl.report.build" not in graph["acrobotctl.report.render"]
+    assert "acrobotctl.report.render" not in graph["acrobotctl.report.document"]
+
+    def reach(start):
+        seen, todo = set(), [start]
+        while todo:
+            for n in graph[todo.pop()]:
+                if n not in seen:
+                    seen.add(n)
+                    todo.append(n)
+        return seen
+
+    for m in modules:
+        assert m not in reach(m), f"import cycle through {m}"
+    assert "acrobotctl.report.build" not in reach("acrobotctl.report.render")

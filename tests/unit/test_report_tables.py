@@ -6,7 +6,11 @@ import math
 
 import pytest
 
+from acrobotctl.artifact_types import (ControllerSet, EquilibriumManifold, Linearization, OutputFunction,
+                                       RegionOfAttraction)
+from acrobotctl.artifacts import Claim
 from acrobotctl.report import tables as T
+from report_support import typed
 
 
 def test_csv_header_units_fixed_order_newlines():
@@ -31,7 +35,10 @@ def test_row_width_mismatch_is_an_error():
 
 def test_missing_key_names_artifact_and_path():
     with pytest.raises(T.MissingData, match=r"controllability.json has no key 'transfer_function'"):
-        T.transfer_function_table({"meta": {"artifact": "controllability"}, "A": [], "b": []})
+        T.transfer_function_table(typed(Linearization, meta={"artifact": "controllability"}, A=[], b=[]))
+    with pytest.raises(T.MissingData, match=r"controllability.json has no key 'transfer_function.gain'"):
+        T.transfer_function_table(typed(Linearization, meta={"artifact": "controllability"}, transfer_function={
+            "num": [1.0], "den": [1.0, 0.0], "zeros": [], "poles": [0.0]}))
 
 
 def test_transfer_function_rows_sorted_and_gain():
@@ -40,8 +47,9 @@ def test_transfer_function_rows_sorted_and_gain():
     z = math.sqrt(20 / 3)
     p2 = [30 - math.sqrt(500), 30 + math.sqrt(500)]
     poles = [math.sqrt(p2[1]), -math.sqrt(p2[0]), math.sqrt(p2[0]), -math.sqrt(p2[1])]
-    art = {"transfer_function": {"num": [-0.75, 0.0, 5.0], "den": [1.0, 0.0, -60.0, 0.0, 400.0],
-                                 "zeros": [z, -z], "poles": poles}}
+    # gain: the leading coefficient of num over that of den, -3/4 / 1
+    art = typed(Linearization, transfer_function={"num": [-0.75, 0.0, 5.0], "den": [1.0, 0.0, -60.0, 0.0, 400.0],
+                                                  "zeros": [z, -z], "poles": poles, "gain": -3 / 4})
     t = T.transfer_function_table(art)
     cells = t.cells()
     zeros = [r for r in cells if r[0] == "zero"]
@@ -51,26 +59,42 @@ def test_transfer_function_rows_sorted_and_gain():
     assert cells[-1][0].startswith("gain") and cells[-1][2] == "-0.75"
 
 
-def test_polygon_area_of_a_square_diamond():
-    # Four rays of radius 1 at 0, pi/2, pi, 3pi/2: the diamond |x| + |y| <= 1 has area 2.
-    assert T.polygon_area([0, math.pi / 2, math.pi, 3 * math.pi / 2], [1, 1, 1, 1]) == pytest.approx(2.0)
-    # 16 rays of radius r: a regular 16-gon, area (16/2) r^2 sin(2 pi/16).
-    angles = [i * 2 * math.pi / 16 for i in range(16)]
-    assert T.polygon_area(angles, [0.5] * 16) == pytest.approx(8 * 0.25 * math.sin(math.pi / 8))
+def test_areas_are_the_roa_artifacts_not_recomputed():
+    """The polygon column shows rays.polygon_area as stored (here deliberately not the area of the radii),
+    the grid columns grid.area and grid.counts."""
+    roa = typed(RegionOfAttraction, rays={"angles": [0.0, math.pi], "radius": {"linear": [0.1, 0.1]},
+                                          "polygon_area": {"linear": 1.25}},
+                grid={"area": {"linear": 2.5}, "counts": {"linear": {"converged": 3, "undecided": 1, "diverged": 5}},
+                      "n": 3, "window": [-3.0, 3.0, -3.0, 3.0]})
+    assert T.roa_area_table(roa).cells() == [["linear", "1.25", "2.5", "3", "1", "5"]]
+
+
+def test_table1_takes_a_to_e_from_the_equilibrium_artifacts(balanced, ucb):
+    # Section 2: a = (m1 + m2) l1^2, b = m2 l2^2, c = m2 l1 l2, d = g (m1 + m2) l1, e = g m2 l2; for ucb
+    # (l1, l2, m1, m2, g) = (0.5, 0.75, 7, 8, 9.8): a = 3.75, b = 4.5, c = 3, d = 73.5, e = 58.8.
+    eq_ucb = typed(EquilibriumManifold, coefficients={"a": 3.75, "b": 4.5, "c": 3.0, "d": 73.5, "e": 58.8})
+    eq_bal = typed(EquilibriumManifold, coefficients={"a": 4.0, "b": 8.0, "c": 4.0, "d": 80.0, "e": 80.0})
+    t = T.parameters_table([(ucb, eq_ucb), (balanced, eq_bal)])
+    assert t.headers[2:4] == ["ucb", "balanced"]
+    rows = {r[0]: r[2:4] for r in t.cells()}
+    assert rows["l2"] == ["0.75", "1"] and rows["a"] == ["3.75", "4"] and rows["e"] == ["58.8", "80"]
+
+
+def _claim(**kw):
+    return Claim(**{"note": "", "where": "", "affects": "", **kw})
 
 
 def _claims_artifacts():
     return {
-        "ucb/equilibrium": {"claims": [
-            {"id": "b.second", "memo": "x", "computed": "y", "agrees": True, "note": "", "where": "S2",
-             "tolerance": 1e-9, "affects": ""},
-            {"id": "a.first", "memo": {"u0": "e sin"}, "computed": {"u0": "-e sin"}, "agrees": False,
-             "note": "sign of G2", "where": "S2", "tolerance": None, "affects": "Fig. 4"},
-        ]},
-        "ucb/roa": {"claims": [
-            {"id": "roa.area", "memo": "small decrease", "computed": [0.3, 0.15], "agrees": False,
-             "note": "larger decrease", "where": "S5.4", "affects": "Fig. 10"},
-        ]},
+        "ucb/equilibrium": typed(EquilibriumManifold, claims=[
+            _claim(id="b.second", memo="x", computed="y", agrees=True, where="S2", tolerance=1e-9),
+            _claim(id="a.first", memo={"u0": "e sin"}, computed={"u0": "-e sin"}, agrees=False,
+                   note="sign of G2", where="S2", tolerance=None, affects="Fig. 4"),
+        ]),
+        "ucb/roa": typed(RegionOfAttraction, claims=[
+            _claim(id="roa.area", memo="small decrease", computed=[0.3, 0.15], agrees=False,
+                   note="larger decrease", where="S5.4", affects="Fig. 10"),
+        ]),
     }
 
 
@@ -91,14 +115,13 @@ def test_reproduced_has_exactly_the_agreeing_claims():
 
 def test_only_memo_claims_count_and_checks_get_their_own_table():
     arts = _claims_artifacts()
-    arts["ucb/output"] = {"claims": [
-        {"id": "output.svd", "memo": "(check) two routes", "computed": "2e-14", "agrees": True, "note": "",
-         "where": "S4.3", "tolerance": 1e-9, "kind": "check", "basis": ["d"]},
-        {"id": "output.broken", "memo": "(check) two routes", "computed": "3", "agrees": False, "note": "bug",
-         "where": "S4.3", "kind": "check", "basis": []},
-        {"id": "output.h", "memo": "h", "computed": "h", "agrees": True, "note": "", "where": "S4.3",
-         "kind": "memo", "basis": ["h"]},
-    ]}
+    arts["ucb/output"] = typed(OutputFunction, claims=[
+        _claim(id="output.svd", memo="(check) two routes", computed="2e-14", agrees=True, where="S4.3",
+               tolerance=1e-9, kind="check", basis=["d"]),
+        _claim(id="output.broken", memo="(check) two routes", computed="3", agrees=False, note="bug",
+               where="S4.3", kind="check"),
+        _claim(id="output.h", memo="h", computed="h", agrees=True, where="S4.3", kind="memo", basis=["h"]),
+    ])
     assert [r[0] for r in T.errata_table(arts).cells()] == ["a.first", "roa.area"]
     assert [r[0] for r in T.reproduced_table(arts).cells()] == ["b.second", "output.h"]
     checks = T.checks_table(arts)
@@ -111,7 +134,7 @@ def test_output_function_table_samples_include_both_ends_and_null_rows():
     x1 = [-math.pi + i * 2 * math.pi / 360 for i in range(361)]
     c = [[1.0, 6 + 4 * math.cos(v), 0.0, 0.0] for v in x1]
     c[0] = None  # the artifact stores null where the linearization is uncontrollable
-    t = T.output_function_table({"x1": x1, "c": c, "h": "x1 + (6 + 4 cos x1) x2"})
+    t = T.output_function_table(typed(OutputFunction, x1=x1, c=c, h="x1 + (6 + 4 cos x1) x2"))
     cells = t.cells()
     assert len(cells) == 13
     assert cells[0] == ["-3.14159", "nan", "nan", "nan", "nan"]
@@ -131,5 +154,12 @@ def test_claim_values_hide_round_off_digits_but_keep_real_numbers():
 def test_controllers_in_the_memo_order_then_by_name():
     assert T.controller_order(["nonlinear-listing", "nonlinear", "schedule", "linear", "aa"]) == [
         "linear", "schedule", "nonlinear", "aa", "nonlinear-listing"]
-    roa = {"rays": {"angles": [0.0, 3.14159], "radius": {"nonlinear": [0.1, 0.2], "linear": [0.3, 0.4]}}}
+    roa = typed(RegionOfAttraction, rays={"angles": [0.0, 3.14159],
+                                          "radius": {"nonlinear": [0.1, 0.2], "linear": [0.3, 0.4]}})
     assert T.roa_rays_table(roa).headers == ["ray", "angle [rad]", "radius linear [rad]", "radius nonlinear [rad]"]
+
+
+def test_controller_names_are_the_stages_order():
+    synth = typed(ControllerSet, controller_names=["linear", "schedule", "nonlinear", "nonlinear-listing"],
+                  controllers={"nonlinear": {}, "linear": {}})
+    assert T.controller_names(synth) == ["linear", "schedule", "nonlinear", "nonlinear-listing"]
