@@ -11,13 +11,13 @@ scenario's run, and ``"<stage>@sets"`` is that stage for each parameter set draw
 Figs. 4 and 6 (the memo's two, and this one). An item whose inputs are not all available shows a
 "not available" box with the reason; ``optional`` inputs are passed as ``None`` instead.
 
-Texts (``number``, ``title``, ``caption``, ``differs``) are strings or functions of the item's
-:class:`Context`; they are evaluated only when the inputs are available.
+Texts (``id``, ``number``, ``title``, ``caption``, ``differs``) are strings or functions of the item's
+:class:`Context`; captions are evaluated only when the inputs are available.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Callable
 
 from acrobotctl.report import tables as T
@@ -29,9 +29,6 @@ EXTRA_CONTROLLERS = ("Every controller of the synthesize stage is drawn: the mem
 # The parameter set each of the memo's Section 5 figures uses ("except as noted, ... the special set of
 # parameters": balanced; Figs. 12-13 and 15 are for the UC Berkeley acrobot).
 MEMO_FIGURE_SET = {"9": "balanced", "10": "balanced", "11": "balanced", "12": "ucb", "13": "ucb", "15": "ucb"}
-
-Text = "str | Callable[[Context], str]"
-
 
 @dataclass
 class Context:
@@ -76,13 +73,13 @@ class Item:
     """One figure or table of the report."""
 
     kind: str  # "figure" | "table"
-    id: Any  # Text: the file stem under figures/ or tables/
-    title: Any  # Text
+    id: Any  # text: the file stem under figures/ or tables/
+    title: Any  # text
     inputs: tuple[str, ...]
     draw: Callable[[Context], Any]  # -> matplotlib Figure (figure) | tables.Table or None (table: None = left out)
-    number: Any = ""  # Text: the memo's figure number ("" for a table)
-    caption: Any = ""  # Text
-    differs: Any = ""  # Text: what differs from the memo
+    number: Any = ""  # text: the memo's figure number ("" for a table)
+    caption: Any = ""  # text
+    differs: Any = ""  # text: what differs from the memo
     optional: tuple[str, ...] = ()  # inputs passed as None when they are not available
     scenarios: str = ""  # "": once; "stability" (amplitude 0), "tracking" (amplitude != 0), "all": once per scenario
     animate: Callable[..., Any] | None = None  # (Context, path) -> writes an animation beside the figure

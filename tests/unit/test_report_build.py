@@ -248,7 +248,7 @@ def test_an_artifact_without_a_key_a_figure_reads_is_boxed_as_failed(monkeypatch
     result = build_report("ucb", out=tmp_path / "out", results=shared_results(pytestconfig), formats=("html",))
     boxed = dict(result.unavailable_items())
     assert set(boxed) == {"fig10_roa"} and boxed["fig10_roa"].failed and result.any_failure
-    assert "rays.capped' (test)" in (tmp_path / "out" / "report.html").read_text(encoding="utf-8")
+    assert "has no key &#39;rays.capped&#39; (test)" in (tmp_path / "out" / "report.html").read_text(encoding="utf-8")
 
 
 # --------------------------------------------------------------------------- the section table
@@ -352,3 +352,20 @@ def test_no_import_cycle_in_the_report_package():
     for m in modules:
         assert m not in reach(m), f"import cycle through {m}"
     assert "acrobotctl.report.build" not in reach("acrobotctl.report.render")
+
+
+def test_the_report_row_has_typed_options_and_is_never_run_by_the_runner(tmp_path):
+    from acrobotctl import pipeline
+    from acrobotctl.config import load_params
+    from acrobotctl.errors import ConfigError, StageError
+    from acrobotctl.options import ReportOptions, resolve
+
+    config = resolve(load_params("ucb"), sets=["report.formats=pdf,html"])
+    assert config.of("report") == ReportOptions(formats=["html", "pdf"])  # canonical order
+    with pytest.raises(ConfigError, match="report.formats.*unknown format 'docx'"):
+        resolve(load_params("ucb"), sets=["report.formats=[html,docx]"])
+    assert pipeline.STAGES["report"].options is ReportOptions
+    with pytest.raises(StageError, match="not a cached stage"):
+        pipeline.Runner(config=config, store=pipeline.Store(tmp_path, "ucb")).run("report")
+    assert "report" not in [name for name, _ in pipeline.needed(config)]
+    assert list(tmp_path.iterdir()) == []
