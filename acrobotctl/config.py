@@ -29,7 +29,8 @@ from acrobotctl.errors import ConfigError
 PHYSICAL_KEYS = ("l1", "l2", "m1", "m2", "g")
 PHYSICAL_UNITS = {"l1": "m", "l2": "m", "m1": "kg", "m2": "kg", "g": "m/s^2"}
 # A section per stage, named as the command, holds that stage's options (acrobotctl/options.py).
-STAGE_SECTIONS = ("equilibrium", "controllability", "exact-check", "output", "synthesize", "simulate", "roa")
+STAGE_SECTIONS = ("equilibrium", "controllability", "exact-check", "output", "synthesize", "simulate", "roa",
+                  "report")
 TOP_LEVEL_KEYS = set(PHYSICAL_KEYS) | {"description", "scenarios"} | set(STAGE_SECTIONS)
 
 # The physically meaningful range of each parameter (README, "Limits"): 1 mm to 1 km, 1 g to 10 t,

@@ -332,3 +332,17 @@ def to_balancing_numeric(params: Params):
         return np.array(to_balancing(th1, th2, th1d, th2d, beta_numeric(th2, d, e), beta_prime_numeric(th2, d, e)))
 
     return phiB
+
+
+def link_positions(params, theta1, theta2) -> dict[str, np.ndarray]:
+    """Hip, tip and centre of mass [m], x to the right and y up, for angles of any (equal) shape.
+
+    p1 = l1 (sin th1, cos th1), p2 = p1 + l2 (sin(th1 + th2), cos(th1 + th2)) (the conventions of
+    acrobotctl.model.acrobot); centre of mass (m1 p1 + m2 p2) / (m1 + m2). Each value has shape
+    (2,) + shape(theta1): row 0 is x, row 1 is y.
+    """
+    th1, th2 = np.asarray(theta1, dtype=float), np.asarray(theta2, dtype=float)
+    hip = params.l1 * np.array([np.sin(th1), np.cos(th1)])
+    tip = hip + params.l2 * np.array([np.sin(th1 + th2), np.cos(th1 + th2)])
+    com = (params.m1 * hip + params.m2 * tip) / (params.m1 + params.m2)
+    return {"hip": hip, "tip": tip, "centre_of_mass": com}

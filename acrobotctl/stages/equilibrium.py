@@ -52,10 +52,11 @@ import numpy as np
 
 from acrobotctl.artifacts import Claim, StageResult, stored_form
 from acrobotctl.config import Params
+from acrobotctl.model.acrobot import link_positions
 from acrobotctl.model.memo import LISTING_BETA_FIT  # the odd quintic of approximate.m and schedule.m (UCB)
 from acrobotctl.summary import claims_summary
 
-STAGE_VERSION = 2  # 2: judge(), kind and basis on every claim, new diagnostics and claims
+STAGE_VERSION = 3  # 2: judge(), kind and basis on every claim, new diagnostics and claims; 3: poses, beta_curves, coefficients a, b, c
 
 FIT_QUADRATURE_NODES = 400  # Gauss-Legendre nodes: the continuous fit is exact to ~1e-15 with far fewer
 RESIDUAL_TOL = 1e-9  # equilibrium residual max |f + g u0| that counts as zero (f is O(100))
@@ -63,6 +64,7 @@ SLOPE_TOL = 1e-9
 SYMMETRY_TOL = 1e-9
 GAP_MIN_WIDTH = 0.5  # rad: an uncovered theta1 interval wider than this is a gap (sampling leaves < 0.09)
 BETA_LINEAR_TOL = 0.05  # rad: 'well approximated by a linear function' (Fig. 15 spans about +-0.93 rad)
+POSE_THETA2 = np.linspace(-2.4, 2.4, 7)  # Fig. 2: seven poses, theta2 evenly spaced, short of the +-pi ends
 
 
 # ------------------------------------------------------------------ building blocks
@@ -249,6 +251,11 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
     fit_err = np.abs(alpha[0] * xf + alpha[1] * xf**3 + alpha[2] * xf**5 - beta(xf))
 
     hang_wrapped = wrap_angle(hang["theta1"] + hang["theta2"] / 2 - np.pi)
+
+    # What Figs. 2 and 15 draw: poses on the inverted component, and the polynomials against beta on its grid.
+    pose_th1 = -np.asarray(beta(POSE_THETA2), dtype=float)
+    listing = LISTING_BETA_FIT[0] * th2 + LISTING_BETA_FIT[1] * th2**3 + LISTING_BETA_FIT[2] * th2**5
+    fit_values = alpha[0] * th2 + alpha[1] * th2**3 + alpha[2] * th2**5
     data = {
         "inverted": components["inverted"],
         "hanging": components["hanging"],
@@ -259,7 +266,7 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
         "theta1_range_closed_form": [-half_width, half_width],
         "theta1_gap": gap,
         "theta1_coverage": coverage,
-        "coefficients": {"d": d, "e": e},
+        "coefficients": {**{k: float(co_exact[k]) for k in ("a", "b", "c")}, "d": d, "e": e},
         "d_equals_e": bool(balanced),
         "connected": comp_count["count"] == 1,
         "components": comp_count,
@@ -284,6 +291,9 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
             "search": search,
         },
         "model_equations": _model_equations(),
+        "poses": {"theta2": POSE_THETA2, "theta1": pose_th1, **link_positions(params, pose_th1, POSE_THETA2)},
+        "beta_curves": {"theta2": th2, "tangent": slope_closed * th2, "fit": fit_values, "fit_minus_beta": fit_values - b,
+                        "listing": listing, "listing_minus_beta": listing - b},
     }
     data = stored_form(data)
     return StageResult(data=data, claims=judge(params, options, data))

@@ -25,7 +25,7 @@ from acrobotctl.artifacts import content_hash
 from acrobotctl.config import load_params
 from acrobotctl.model import codegen
 from acrobotctl.options import resolve
-from acrobotctl.pipeline import Runner, Store, stage_key
+from acrobotctl.pipeline import Store, stage_key
 
 
 def invoke(*args):

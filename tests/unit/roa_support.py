@@ -101,7 +101,7 @@ def balanced_synth(results_dir=None) -> dict:
     return _SYNTH["balanced"]
 
 
-def synth_results_folder() -> "Path":
+def synth_results_folder():
     """Where balanced_synth() stored its artifacts (results/<params> layout)."""
     return _SYNTH["folder"]
 

@@ -35,4 +35,4 @@ def test_load_validates_overrides():
 
 def test_stages_lists_the_registry():
     names = [name for name, _ in api.stages()]
-    assert names[0] == "equilibrium" and names[-1] == "roa" and len(names) == 7
+    assert names[0] == "equilibrium" and names[-2:] == ["roa", "report"] and len(names) == 8

@@ -18,7 +18,6 @@ import sympy as sp
 
 import reference_acrobot as ref
 from acrobotctl.config import load_params
-from acrobotctl.pipeline import Runner, Store
 from acrobotctl.stages import controllability
 
 FD_ATOL = 1e-6  # central differences, h = 1e-6, entries O(10)

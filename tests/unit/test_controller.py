@@ -15,7 +15,6 @@ from acrobotctl.errors import ConfigError
 from acrobotctl.model import acrobot as ac
 from acrobotctl.model import codegen
 from acrobotctl.model import controllers as MC
-from acrobotctl.stages import controller as C
 
 # Memo, Section 5 and the listings: Params[{K1=150.0625, K2=171.5, K3=73.5, K4=14}] for poles at -3.5.
 MEMO_GAINS = {"K1": 150.0625, "K2": 171.5, "K3": 73.5, "K4": 14.0}

@@ -19,7 +19,6 @@ from acrobotctl.options import parse
 import reference_acrobot as ref
 from acrobotctl.config import load_params
 from acrobotctl.errors import ConfigError
-from acrobotctl.pipeline import Runner, Store
 from acrobotctl.stages import equilibrium
 
 RESIDUAL_ATOL = 1e-10  # f is O(100); roundoff of the numpy reference

@@ -20,7 +20,6 @@ import sympy as sp
 
 from acrobotctl.config import load_params
 from acrobotctl.model.system import ControlAffineSystem
-from acrobotctl.pipeline import Runner, Store
 from acrobotctl.stages import involutivity
 from acrobotctl.model.linearization import system_for
 

@@ -9,7 +9,6 @@ recomputation of the slow stages is marked slow).
 
 from __future__ import annotations
 
-import ast
 import inspect
 from pathlib import Path
 
@@ -22,6 +21,7 @@ from acrobotctl.errors import ConfigError
 from acrobotctl.options import OPTIONS, resolve
 
 STAGES = list(pipeline.STAGES)
+CACHED = pipeline.cached_stages()  # every row but the report, which renders and stores nothing
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "artifacts"
 # Options for a quick determinism run (None: the stage's defaults).
 QUICK = {
@@ -35,9 +35,11 @@ SLOW = {"synthesize", "controllability"}  # tens of seconds per recomputation (f
 
 
 def test_the_registry_is_the_pipeline_order_and_complete():
-    assert STAGES == ["equilibrium", "controllability", "exact-check", "output", "synthesize", "simulate", "roa"]
+    assert STAGES == ["equilibrium", "controllability", "exact-check", "output", "synthesize", "simulate", "roa",
+                      "report"]
+    assert CACHED == STAGES[:-1]
     for name, st in pipeline.STAGES.items():
-        assert st.options is OPTIONS[name] and st.artifact is ARTIFACTS[name]
+        assert st.options is OPTIONS[name] and st.artifact is ARTIFACTS.get(name)
         for up in st.inputs.values():
             assert STAGES.index(up) < STAGES.index(name), (name, up)
 
@@ -54,11 +56,12 @@ def test_docstrings(stage):
     mod = st.load()
     assert (mod.__doc__ or "").strip(), f"{st.module} has no module docstring"
     assert (getattr(mod, st.function).__doc__ or "").strip(), f"{st.module}.{st.function} has no docstring"
-    assert (st.options.__doc__ or "").strip() and (st.artifact.__doc__ or "").strip()
+    assert (st.options.__doc__ or "").strip()
+    assert st.artifact is None or (st.artifact.__doc__ or "").strip()
     assert st.summary and isinstance(mod.STAGE_VERSION, int)
 
 
-@pytest.mark.parametrize("stage", STAGES)
+@pytest.mark.parametrize("stage", CACHED)
 def test_documented_artifact(stage):
     cls = ARTIFACTS[stage]
     page = DOCS / f"{stage}.md"
@@ -69,7 +72,7 @@ def test_documented_artifact(stage):
         assert f"`{name}`" in doc or f"`{name}." in doc, f"{cls.__name__}.{name} is not documented"
 
 
-@pytest.mark.parametrize("stage", [pytest.param(s, marks=pytest.mark.slow) if s in SLOW else s for s in STAGES])
+@pytest.mark.parametrize("stage", [pytest.param(s, marks=pytest.mark.slow) if s in SLOW else s for s in CACHED])
 def test_round_trip_and_determinism(stage, stage_artifact, tmp_path):
     from acrobotctl.pipeline import Runner, Store
 
