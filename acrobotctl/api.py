@@ -60,8 +60,15 @@ def load(params: str = "balanced", overrides: Mapping[str, Any] | None = None, *
     return config
 
 
-def run(stage: str, config: Config | str, *, results: str | Path = "results", force: bool = False,
-        log: Callable[[str], None] | None = None, **options: Any) -> Artifact:
+def run(
+    stage: str,
+    config: Config | str,
+    *,
+    results: str | Path = "results",
+    force: bool = False,
+    log: Callable[[str], None] | None = None,
+    **options: Any,
+) -> Artifact:
     """Run one stage (and what it needs) with caching, exactly as the command line does.
 
     Parameters
@@ -91,8 +98,9 @@ def run(stage: str, config: Config | str, *, results: str | Path = "results", fo
 
     if isinstance(config, str):
         config = load(config)
-    runner = Runner(config=config, store=Store(Path(results), config.params.name), force=force,
-                    log=log or (lambda message: None))
+    runner = Runner(
+        config=config, store=Store(Path(results), config.params.name), force=force, log=log or (lambda message: None)
+    )
     return runner.run(stage, options or None)
 
 

@@ -607,7 +607,18 @@ class RegionOfAttraction(Artifact):
     rays: Any = ABSENT
 
 
-ARTIFACTS: dict[str, type[Artifact]] = {cls.STAGE: cls for cls in (EquilibriumManifold, Linearization, InvolutivityCheck, OutputFunction, ControllerSet, Simulation, RegionOfAttraction)}
+ARTIFACTS: dict[str, type[Artifact]] = {
+    cls.STAGE: cls
+    for cls in (
+        EquilibriumManifold,
+        Linearization,
+        InvolutivityCheck,
+        OutputFunction,
+        ControllerSet,
+        Simulation,
+        RegionOfAttraction,
+    )
+}
 
 
 def document(cls: type[Artifact]) -> str:
@@ -615,9 +626,10 @@ def document(cls: type[Artifact]) -> str:
     import inspect
 
     title, _, body = (cls.__doc__ or "").partition("\n")
-    return (f"# {title.strip()}\n\n<!-- generated from acrobotctl.artifact_types.{cls.__name__}: edit the docstring, "
-            f"then run python -m acrobotctl.artifact_types docs/artifacts -->\n\n"
-            + inspect.cleandoc(body) + "\n")
+    return (
+        f"# {title.strip()}\n\n<!-- generated from acrobotctl.artifact_types.{cls.__name__}: edit the docstring, "
+        f"then run python -m acrobotctl.artifact_types docs/artifacts -->\n\n" + inspect.cleandoc(body) + "\n"
+    )
 
 
 def write_docs(folder: Path) -> list[Path]:

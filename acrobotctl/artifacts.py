@@ -23,7 +23,6 @@ from dataclasses import MISSING, asdict, dataclass, field
 from dataclasses import fields as dataclass_fields
 from typing import Any, ClassVar
 
-
 CLAIM_KINDS = ("memo", "check")
 
 
@@ -97,7 +96,7 @@ def to_jsonable(obj: Any) -> Any:
     tolist = getattr(obj, "tolist", None)
     if tolist is not None:
         return to_jsonable(tolist())
-    if hasattr(obj, "is_Number") and getattr(obj, "is_Number"):
+    if hasattr(obj, "is_Number") and obj.is_Number:
         return to_jsonable(float(obj))
     if isinstance(obj, complex):
         return {"re": to_jsonable(obj.real), "im": to_jsonable(obj.imag)}
@@ -150,6 +149,7 @@ def stored_form(data: Any) -> Any:
 
 # --------------------------------------------------------------------------------- typed artifacts
 
+
 class _Absent:
     """The value of an artifact field its stage did not write (omitted from ``to_dict``)."""
 
@@ -191,7 +191,9 @@ class Artifact:
         names = cls.field_names()
         unknown = sorted(set(data) - set(names) - {"meta", "claims"})
         if unknown or not isinstance(data.get("meta"), dict) or not isinstance(data.get("claims"), list):
-            raise ArtifactShapeError(f"not a {cls.STAGE} artifact (unexpected keys: {', '.join(unknown[:5]) or 'none'})")
+            raise ArtifactShapeError(
+                f"not a {cls.STAGE} artifact (unexpected keys: {', '.join(unknown[:5]) or 'none'})"
+            )
         required = [f.name for f in dataclass_fields(cls)[2:] if f.default is MISSING and f.default_factory is MISSING]
         missing = [k for k in required if k not in data]
         if missing:

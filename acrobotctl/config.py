@@ -29,8 +29,7 @@ from acrobotctl.errors import ConfigError
 PHYSICAL_KEYS = ("l1", "l2", "m1", "m2", "g")
 PHYSICAL_UNITS = {"l1": "m", "l2": "m", "m1": "kg", "m2": "kg", "g": "m/s^2"}
 # A section per stage, named as the command, holds that stage's options (acrobotctl/options.py).
-STAGE_SECTIONS = ("equilibrium", "controllability", "exact-check", "output", "synthesize", "simulate", "roa",
-                  "report")
+STAGE_SECTIONS = ("equilibrium", "controllability", "exact-check", "output", "synthesize", "simulate", "roa", "report")
 TOP_LEVEL_KEYS = set(PHYSICAL_KEYS) | {"description", "scenarios"} | set(STAGE_SECTIONS)
 
 # The physically meaningful range of each parameter (README, "Limits"): 1 mm to 1 km, 1 g to 10 t,
@@ -146,7 +145,7 @@ def short_repr(value: Any, limit: int = REPR_LIMIT) -> str:
 
     Containers are summarised by type and length; strings and numbers are cut.
     """
-    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 10 ** 40:
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 10**40:
         return f"<an integer of {len(str(abs(value))) if value.bit_length() < 20000 else 'many'} digits>"
     if isinstance(value, (dict, list, tuple)):
         try:
@@ -185,28 +184,48 @@ def _params_loader():
         def compose_node(self, parent, index):
             event = self.peek_event()
             if isinstance(event, AliasEvent):
-                raise ConstructorError(None, None, f"alias '*{event.anchor}' is not allowed in a parameter file "
-                                       "(anchors and aliases are refused: write the value out)", event.start_mark)
+                raise ConstructorError(
+                    None,
+                    None,
+                    f"alias '*{event.anchor}' is not allowed in a parameter file "
+                    "(anchors and aliases are refused: write the value out)",
+                    event.start_mark,
+                )
             if isinstance(event, (ScalarEvent, CollectionStartEvent)) and event.anchor is not None:
-                raise ConstructorError(None, None, f"anchor '&{event.anchor}' is not allowed in a parameter file "
-                                       "(anchors and aliases are refused: write the value out)", event.start_mark)
+                raise ConstructorError(
+                    None,
+                    None,
+                    f"anchor '&{event.anchor}' is not allowed in a parameter file "
+                    "(anchors and aliases are refused: write the value out)",
+                    event.start_mark,
+                )
             return super().compose_node(parent, index)
 
         def construct_mapping(self, node, deep=False):
             seen: dict = {}
             for key_node, _ in node.value:
                 if key_node.tag == "tag:yaml.org,2002:merge":
-                    raise ConstructorError(None, None, "merge keys ('<<') are not allowed in a parameter file",
-                                           key_node.start_mark)
+                    raise ConstructorError(
+                        None, None, "merge keys ('<<') are not allowed in a parameter file", key_node.start_mark
+                    )
                 key = self.construct_object(key_node, deep=True)
                 try:
                     hash(key)
                 except TypeError:
-                    raise ConstructorError(None, None, f"a mapping key must be a plain value, not "
-                                           f"{type(key).__name__}", key_node.start_mark) from None
+                    raise ConstructorError(
+                        None,
+                        None,
+                        f"a mapping key must be a plain value, not " f"{type(key).__name__}",
+                        key_node.start_mark,
+                    ) from None
                 if key in seen:
-                    raise ConstructorError(None, None, f"duplicate key {short_repr(key)} (first given at line "
-                                           f"{seen[key] + 1}); each key may appear once", key_node.start_mark)
+                    raise ConstructorError(
+                        None,
+                        None,
+                        f"duplicate key {short_repr(key)} (first given at line "
+                        f"{seen[key] + 1}); each key may appear once",
+                        key_node.start_mark,
+                    )
                 seen[key] = key_node.start_mark.line
             return super().construct_mapping(node, deep=deep)
 
@@ -214,7 +233,8 @@ def _params_loader():
     ParamsLoader.add_implicit_resolver(
         "tag:yaml.org,2002:float",
         re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
-        list("-+0123456789."))
+        list("-+0123456789."),
+    )
     return ParamsLoader
 
 
@@ -289,11 +309,15 @@ def params_name_for(path: Path) -> str:
             break
     name = re.sub(r"[^A-Za-z0-9._-]", "_", stem).strip(".")
     if not re.search(r"[A-Za-z0-9]", name):
-        raise ConfigError(f"{path}: the file name gives no usable parameter-set name (it names the results and "
-                          "report folders; use letters or digits, and '-', '_' or '.', e.g. myset.yaml)")
+        raise ConfigError(
+            f"{path}: the file name gives no usable parameter-set name (it names the results and "
+            "report folders; use letters or digits, and '-', '_' or '.', e.g. myset.yaml)"
+        )
     if len(name) > MAX_NAME:
-        raise ConfigError(f"{path}: the file name is too long for a parameter-set name ({len(name)} characters; "
-                          f"at most {MAX_NAME})")
+        raise ConfigError(
+            f"{path}: the file name is too long for a parameter-set name ({len(name)} characters; "
+            f"at most {MAX_NAME})"
+        )
     return name
 
 
@@ -369,23 +393,30 @@ def validate_params(raw: Any, *, name: str, where: str = "<params>") -> Params:
                 hint = " (it was read as text: remove the quotes)"
             problems.append(f"{where}: key '{key}' = {shown} must be a number in {unit}{hint}")
         elif isinstance(value, int) and value > hi:  # also a 400-digit integer (no float conversion)
-            problems.append(f"{where}: key '{key}' = {shown} is outside the supported range "
-                            f"{_fmt_range(lo, hi)} {unit} (see README, Limits)")
+            problems.append(
+                f"{where}: key '{key}' = {shown} is outside the supported range "
+                f"{_fmt_range(lo, hi)} {unit} (see README, Limits)"
+            )
         elif not _is_finite_number(value) or value <= 0:
-            problems.append(f"{where}: key '{key}' = {shown} must be positive and finite ({unit}), "
-                            f"in {_fmt_range(lo, hi)}")
+            problems.append(
+                f"{where}: key '{key}' = {shown} must be positive and finite ({unit}), " f"in {_fmt_range(lo, hi)}"
+            )
         elif not lo <= value <= hi:
-            problems.append(f"{where}: key '{key}' = {shown} is outside the supported range "
-                            f"{_fmt_range(lo, hi)} {unit} (see README, Limits)")
+            problems.append(
+                f"{where}: key '{key}' = {shown} is outside the supported range "
+                f"{_fmt_range(lo, hi)} {unit} (see README, Limits)"
+            )
         else:
             values[key] = float(value)
     for (num, den), (lo, hi) in RATIO_RANGES.items():
         if num in values and den in values:
             ratio = values[num] / values[den]
             if not lo <= ratio <= hi:
-                problems.append(f"{where}: keys '{num}' = {values[num]:g} and '{den}' = {values[den]:g}: the ratio "
-                                f"{num}/{den} = {ratio:.3g} is outside the supported range {_fmt_range(lo, hi)} "
-                                "(see README, Limits)")
+                problems.append(
+                    f"{where}: keys '{num}' = {values[num]:g} and '{den}' = {values[den]:g}: the ratio "
+                    f"{num}/{den} = {ratio:.3g} is outside the supported range {_fmt_range(lo, hi)} "
+                    "(see README, Limits)"
+                )
     description = raw.get("description", "")
     if not isinstance(description, str):
         problems.append(f"{where}: key 'description' = {short_repr(description)} must be a string")
@@ -397,8 +428,7 @@ def validate_params(raw: Any, *, name: str, where: str = "<params>") -> Params:
     sections = _validate_sections(raw, where, problems)
     if problems:
         raise ConfigError(problems[0] if len(problems) == 1 else f"{len(problems)} problems in {where}", problems)
-    return Params(name=name, description=description, source=where, scenarios=scenarios, sections=sections,
-                  **values)
+    return Params(name=name, description=description, source=where, scenarios=scenarios, sections=sections, **values)
 
 
 def _validate_sections(raw: dict, where: str, problems: list[str]) -> dict[str, dict]:
@@ -413,8 +443,10 @@ def _validate_sections(raw: dict, where: str, problems: list[str]) -> dict[str, 
         if section is None:
             continue
         if not isinstance(section, dict):
-            problems.append(f"{where}: key '{stage}' must be a mapping of {stage} options "
-                            f"(e.g. {stage}: {{...}}); got {short_repr(section)}")
+            problems.append(
+                f"{where}: key '{stage}' must be a mapping of {stage} options "
+                f"(e.g. {stage}: {{...}}); got {short_repr(section)}"
+            )
             continue
         OPTIONS[stage].parse({str(k): (v, f"{where}: {stage}.{k}") for k, v in section.items()}, problems)
         out[stage] = {str(k): v for k, v in section.items()}
@@ -438,15 +470,19 @@ def scenario_problems(fields: dict, key: str) -> list[str]:
     problems = []
     x0 = fields.get("x0")
     if not (isinstance(x0, (list, tuple)) and len(x0) == 4 and all(_is_finite_number(v) for v in x0)):
-        problems.append(f"{key}.x0' = {short_repr(x0)} must be a list of 4 finite numbers "
-                        "(theta1, theta2, theta1dot, theta2dot)")
+        problems.append(
+            f"{key}.x0' = {short_repr(x0)} must be a list of 4 finite numbers " "(theta1, theta2, theta1dot, theta2dot)"
+        )
     else:
         if max(abs(x0[0]), abs(x0[1])) >= MAX_ANGLE0:
-            problems.append(f"{key}.x0' = {short_repr(x0)}: |theta1| and |theta2| must be below {MAX_ANGLE0:g} rad "
-                            "(the simulations' guard)")
+            problems.append(
+                f"{key}.x0' = {short_repr(x0)}: |theta1| and |theta2| must be below {MAX_ANGLE0:g} rad "
+                "(the simulations' guard)"
+            )
         if max(abs(x0[2]), abs(x0[3])) > MAX_RATE0:
-            problems.append(f"{key}.x0' = {short_repr(x0)}: |theta1dot| and |theta2dot| must be at most "
-                            f"{MAX_RATE0:g} rad/s")
+            problems.append(
+                f"{key}.x0' = {short_repr(x0)}: |theta1dot| and |theta2dot| must be at most " f"{MAX_RATE0:g} rad/s"
+            )
     ok = {}
     for k in ("amplitude", "omega", "offset", "t_final", "dt"):
         v = fields.get(k)
@@ -464,9 +500,11 @@ def scenario_problems(fields: dict, key: str) -> list[str]:
         if ok["dt"] > ok["t_final"]:
             problems.append(f"{key}.dt' = {ok['dt']:g} s is longer than t_final = {ok['t_final']:g} s")
         elif ok["t_final"] / ok["dt"] + 1 > MAX_SAMPLES // N_CONTROLLERS:
-            problems.append(f"{key}.dt' = {ok['dt']:g} s gives {ok['t_final'] / ok['dt'] + 1:.6g} samples over t_final = "
-                            f"{ok['t_final']:g} s; at most {MAX_SAMPLES // N_CONTROLLERS} per controller "
-                            f"({MAX_SAMPLES} in one artifact; see README, Limits)")
+            problems.append(
+                f"{key}.dt' = {ok['dt']:g} s gives {ok['t_final'] / ok['dt'] + 1:.6g} samples over t_final = "
+                f"{ok['t_final']:g} s; at most {MAX_SAMPLES // N_CONTROLLERS} per controller "
+                f"({MAX_SAMPLES} in one artifact; see README, Limits)"
+            )
     return problems
 
 
@@ -481,35 +519,46 @@ def _validate_scenarios(raw: Any, where: str, problems: list[str]) -> dict[str, 
         key = f"scenarios.{sname}"
         shown_key = short_repr(key).strip("'\"") if isinstance(sname, str) else short_repr(key)
         if not (isinstance(sname, str) and SCENARIO_NAME.fullmatch(sname)):
-            problems.append(f"{where}: scenario name {short_repr(sname)} must be 1 to 64 ASCII letters, digits, '_', "
-                            "'-', '.', '+', starting with a letter or digit (it becomes part of a file name)")
+            problems.append(
+                f"{where}: scenario name {short_repr(sname)} must be 1 to 64 ASCII letters, digits, '_', "
+                "'-', '.', '+', starting with a letter or digit (it becomes part of a file name)"
+            )
             continue
         if not isinstance(spec, dict):
             problems.append(f"{where}: key '{shown_key}' = {short_repr(spec)} must be a mapping")
             continue
         for k in sorted(set(map(str, spec)) - set(SCENARIO_DEFAULTS)):
-            problems.append(f"{where}: unknown key '{shown_key}.{short_repr(k).strip(chr(39))}' "
-                            f"(allowed: {', '.join(sorted(SCENARIO_DEFAULTS))})")
+            problems.append(
+                f"{where}: unknown key '{shown_key}.{short_repr(k).strip(chr(39))}' "
+                f"(allowed: {', '.join(sorted(SCENARIO_DEFAULTS))})"
+            )
         fields = {**SCENARIO_DEFAULTS, **spec}
         found = scenario_problems(fields, f"{where}: key '{shown_key}")
         for k in ("description", "figure"):
             v = fields[k]
-            if k == "figure" and _is_number(v) and isinstance(v, int) and 0 <= v < 10 ** 8:
+            if k == "figure" and _is_number(v) and isinstance(v, int) and 0 <= v < 10**8:
                 v = fields[k] = str(v)  # figure: 9 means "9"
             if not isinstance(v, str):
                 found.append(f"{where}: key '{shown_key}.{k}' = {short_repr(v)} must be a string")
             elif k == "figure" and not FIGURE_LABEL.fullmatch(v):
-                found.append(f"{where}: key '{shown_key}.figure' = {short_repr(v)} must be a memo figure number: up to "
-                             "8 ASCII letters and digits (e.g. \"9\", \"11\") or empty")
+                found.append(
+                    f"{where}: key '{shown_key}.figure' = {short_repr(v)} must be a memo figure number: up to "
+                    '8 ASCII letters and digits (e.g. "9", "11") or empty'
+                )
             elif len(v) > MAX_TEXT:
                 found.append(f"{where}: key '{shown_key}.{k}' = {short_repr(v)} is longer than {MAX_TEXT} characters")
         problems.extend(found)
         if not found:
             x0 = fields["x0"]
             out[sname] = Scenario(
-                name=sname, x0=tuple(float(v) for v in x0),
-                amplitude=float(fields["amplitude"]), omega=float(fields["omega"]),
-                offset=float(fields["offset"]), t_final=float(fields["t_final"]), dt=float(fields["dt"]),
-                description=fields["description"], figure=fields["figure"],
+                name=sname,
+                x0=tuple(float(v) for v in x0),
+                amplitude=float(fields["amplitude"]),
+                omega=float(fields["omega"]),
+                offset=float(fields["offset"]),
+                t_final=float(fields["t_final"]),
+                dt=float(fields["dt"]),
+                description=fields["description"],
+                figure=fields["figure"],
             )
     return out

@@ -95,7 +95,7 @@ DEFAULT_MAX_STEPS = 1_000_000
 
 # Appended to the closed-loop source: compile its functions with numba, rhs with the kernel's
 # fixed signature (eagerly, so it can be passed as a function pointer; cached on disk).
-_FOOTER = '''
+_FOOTER = """
 
 # ---- acrobotctl.integrate footer v{version} (generated; do not edit) ----
 from numba import njit as _njit
@@ -104,7 +104,7 @@ from acrobotctl.integrate_kernel import RHS_SIG as _RHS_SIG
 control = _njit(cache=True, nogil=True, error_model="numpy")(control)
 output = _njit(cache=True, nogil=True, error_model="numpy")(output)
 rhs = _njit(_RHS_SIG, cache=True, nogil=True, error_model="numpy")(rhs)
-'''
+"""
 
 
 def _kernel_text(closed_loop_source: str) -> str:
@@ -123,7 +123,9 @@ def jit_cache_dir() -> Path:
     else:
         base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
         candidates = [Path(base) / "acrobotctl" / "jit"]
-    candidates.append(Path(tempfile.gettempdir()) / f"acrobotctl-jit-{os.getuid() if hasattr(os, 'getuid') else 'user'}")
+    candidates.append(
+        Path(tempfile.gettempdir()) / f"acrobotctl-jit-{os.getuid() if hasattr(os, 'getuid') else 'user'}"
+    )
     for folder in candidates:
         try:
             folder.mkdir(parents=True, exist_ok=True)
@@ -278,8 +280,9 @@ class BatchIntegrator:
             import acrobotctl.integrate_kernel  # noqa: F401  (compiled once per machine, then cached)
 
             self._load()
-            self._run(np.zeros((1, 4)), np.zeros(7), 0.0, 1e-3, DEFAULT_RTOL, DEFAULT_ATOL, DEFAULT_GUARD,
-                      np.zeros(0), 10)
+            self._run(
+                np.zeros((1, 4)), np.zeros(7), 0.0, 1e-3, DEFAULT_RTOL, DEFAULT_ATOL, DEFAULT_GUARD, np.zeros(0), 10
+            )
             self.compile_seconds = time.perf_counter() - started
         return self.compile_seconds
 
@@ -297,10 +300,26 @@ class BatchIntegrator:
 
         n = x0s.shape[0]
         m = sample_times.shape[0]
-        outs = (np.empty((n, 4)), np.empty(n, dtype=np.int64), np.empty(n), np.empty(n, dtype=np.int64),
-                np.empty(n, dtype=np.int64), np.empty((n, m, 4)))
-        args = (self.module.rhs, x0s, ref, float(t0), float(t_final), float(rtol), float(atol), float(guard),
-                sample_times, int(max_steps))
+        outs = (
+            np.empty((n, 4)),
+            np.empty(n, dtype=np.int64),
+            np.empty(n),
+            np.empty(n, dtype=np.int64),
+            np.empty(n, dtype=np.int64),
+            np.empty((n, m, 4)),
+        )
+        args = (
+            self.module.rhs,
+            x0s,
+            ref,
+            float(t0),
+            float(t_final),
+            float(rtol),
+            float(atol),
+            float(guard),
+            sample_times,
+            int(max_steps),
+        )
         # Interleaved row sets (a contiguous block of early exits does not all land on one thread),
         # several per thread, handed out as threads free up.
         if n_sets is None:
@@ -316,13 +335,33 @@ class BatchIntegrator:
         t_end = np.empty(n)
         for i in range(n):
             x_final[i], status[i], t_end[i], samples[i], n_acc[i], n_rej[i] = _scipy_trajectory(
-                self.module["rhs"], x0s[i], ref=ref, t_final=t_final, t0=t0, rtol=rtol, atol=atol, guard=guard,
-                method="RK45", sample_times=sample_times, max_steps=max_steps)
+                self.module["rhs"],
+                x0s[i],
+                ref=ref,
+                t_final=t_final,
+                t0=t0,
+                rtol=rtol,
+                atol=atol,
+                guard=guard,
+                method="RK45",
+                sample_times=sample_times,
+                max_steps=max_steps,
+            )
         return x_final, status, t_end, samples, n_acc, n_rej
 
-    def _validate(self, x0s, *, ref: Sequence[float], t_final: float, t0: float = 0.0,
-                  rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL, guard: float = DEFAULT_GUARD,
-                  sample_times: Sequence[float] = (), max_steps: int = DEFAULT_MAX_STEPS):
+    def _validate(
+        self,
+        x0s,
+        *,
+        ref: Sequence[float],
+        t_final: float,
+        t0: float = 0.0,
+        rtol: float = DEFAULT_RTOL,
+        atol: float = DEFAULT_ATOL,
+        guard: float = DEFAULT_GUARD,
+        sample_times: Sequence[float] = (),
+        max_steps: int = DEFAULT_MAX_STEPS,
+    ):
         x0s = np.ascontiguousarray(np.atleast_2d(np.asarray(x0s, dtype=float)))
         if x0s.ndim != 2 or x0s.shape[1] != 4:
             raise ValueError(f"x0s must have shape (n, 4); got {x0s.shape}")
@@ -332,21 +371,53 @@ class BatchIntegrator:
             raise ValueError(f"t_final must be > t0; got t0={t0}, t_final={t_final}")
         if not (rtol > 0 and atol > 0):
             raise ValueError(f"rtol and atol must be positive; got rtol={rtol}, atol={atol}")
-        return x0s, ref, st, {"t0": t0, "t_final": t_final, "rtol": rtol, "atol": atol, "guard": guard,
-                              "max_steps": max_steps}
+        return (
+            x0s,
+            ref,
+            st,
+            {"t0": t0, "t_final": t_final, "rtol": rtol, "atol": atol, "guard": guard, "max_steps": max_steps},
+        )
 
-    def integrate(self, x0s, *, ref: Sequence[float], t_final: float, t0: float = 0.0,
-                  rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL, guard: float = DEFAULT_GUARD,
-                  sample_times: Sequence[float] = (), max_steps: int = DEFAULT_MAX_STEPS) -> BatchResult:
+    def integrate(
+        self,
+        x0s,
+        *,
+        ref: Sequence[float],
+        t_final: float,
+        t0: float = 0.0,
+        rtol: float = DEFAULT_RTOL,
+        atol: float = DEFAULT_ATOL,
+        guard: float = DEFAULT_GUARD,
+        sample_times: Sequence[float] = (),
+        max_steps: int = DEFAULT_MAX_STEPS,
+    ) -> BatchResult:
         """Integrate every row of ``x0s`` (n, 4) from t0 to t_final with reference ``ref`` (7,)."""
-        x0s, ref, st, o = self._validate(x0s, ref=ref, t_final=t_final, t0=t0, rtol=rtol, atol=atol, guard=guard,
-                                         sample_times=sample_times, max_steps=max_steps)
+        x0s, ref, st, o = self._validate(
+            x0s,
+            ref=ref,
+            t_final=t_final,
+            t0=t0,
+            rtol=rtol,
+            atol=atol,
+            guard=guard,
+            sample_times=sample_times,
+            max_steps=max_steps,
+        )
         self.compile()
         started = time.perf_counter()
-        x_final, status, t_end, samples, n_acc, n_rej = self._run(x0s, ref, o["t0"], o["t_final"], o["rtol"],
-                                                                  o["atol"], o["guard"], st, o["max_steps"])
-        return BatchResult(x_final=x_final, status=status, t_end=t_end, samples=samples, sample_times=st,
-                           n_accepted=n_acc, n_rejected=n_rej, seconds=time.perf_counter() - started)
+        x_final, status, t_end, samples, n_acc, n_rej = self._run(
+            x0s, ref, o["t0"], o["t_final"], o["rtol"], o["atol"], o["guard"], st, o["max_steps"]
+        )
+        return BatchResult(
+            x_final=x_final,
+            status=status,
+            t_end=t_end,
+            samples=samples,
+            sample_times=st,
+            n_accepted=n_acc,
+            n_rejected=n_rej,
+            seconds=time.perf_counter() - started,
+        )
 
 
 def _execute(tasks) -> None:
@@ -379,8 +450,18 @@ def integrate_many(jobs: Sequence[tuple["BatchIntegrator", object, dict]]) -> li
             continue
         x0s, ref, st, opts = integ._validate(x0s, **kwargs)
         integ.compile()
-        outs, t = integ._tasks(x0s, ref, opts["t0"], opts["t_final"], opts["rtol"], opts["atol"], opts["guard"], st,
-                               opts["max_steps"], n_sets=max(1, 8 * get_workers() // max(1, len(jobs))))
+        outs, t = integ._tasks(
+            x0s,
+            ref,
+            opts["t0"],
+            opts["t_final"],
+            opts["rtol"],
+            opts["atol"],
+            opts["guard"],
+            st,
+            opts["max_steps"],
+            n_sets=max(1, 8 * get_workers() // max(1, len(jobs))),
+        )
         prepared.append(("run", (outs, st)))
         tasks.extend(t)
     started = time.perf_counter()
@@ -392,8 +473,18 @@ def integrate_many(jobs: Sequence[tuple["BatchIntegrator", object, dict]]) -> li
             results.append(item)
             continue
         (x_final, status, t_end, n_acc, n_rej, samples), st = item
-        results.append(BatchResult(x_final=x_final, status=status, t_end=t_end, samples=samples, sample_times=st,
-                                   n_accepted=n_acc, n_rejected=n_rej, seconds=seconds))
+        results.append(
+            BatchResult(
+                x_final=x_final,
+                status=status,
+                t_end=t_end,
+                samples=samples,
+                sample_times=st,
+                n_accepted=n_acc,
+                n_rejected=n_rej,
+                seconds=seconds,
+            )
+        )
     return results
 
 
@@ -409,6 +500,7 @@ def batch_integrator(closed_loop_source: str, backend: str | None = None) -> Bat
 
 
 # ------------------------------------------------------------------ the solve_ivp reference
+
 
 def python_closed_loop(closed_loop_source: str) -> dict[str, Callable]:
     """exec the source as plain Python: {'control', 'output', 'rhs'} (for reference runs)."""
@@ -436,20 +528,41 @@ def scipy_fun(rhs: Callable, ref) -> Callable:
     return fun
 
 
-def solve_ivp_trajectory(rhs: Callable, x0, *, ref, t_final: float, t0: float = 0.0, rtol: float = DEFAULT_RTOL,
-                         atol: float = DEFAULT_ATOL, guard: float = DEFAULT_GUARD, method: str = "RK45",
-                         sample_times: Sequence[float] = ()):
+def solve_ivp_trajectory(
+    rhs: Callable,
+    x0,
+    *,
+    ref,
+    t_final: float,
+    t0: float = 0.0,
+    rtol: float = DEFAULT_RTOL,
+    atol: float = DEFAULT_ATOL,
+    guard: float = DEFAULT_GUARD,
+    method: str = "RK45",
+    sample_times: Sequence[float] = (),
+):
     """One trajectory with scipy's solver and the same exit criterion as the batch integrator.
 
     Returns (x_final, status, t_end, samples (m, 4)). The guard is checked at accepted steps (as the
     batch integrator does) by stepping the solver object; samples come from its dense output.
     """
-    return _scipy_trajectory(rhs, x0, ref=ref, t_final=t_final, t0=t0, rtol=rtol, atol=atol, guard=guard,
-                             method=method, sample_times=sample_times)[:4]
+    return _scipy_trajectory(
+        rhs,
+        x0,
+        ref=ref,
+        t_final=t_final,
+        t0=t0,
+        rtol=rtol,
+        atol=atol,
+        guard=guard,
+        method=method,
+        sample_times=sample_times,
+    )[:4]
 
 
-def _scipy_trajectory(rhs, x0, *, ref, t_final, t0, rtol, atol, guard, method, sample_times,
-                      max_steps: int = DEFAULT_MAX_STEPS):
+def _scipy_trajectory(
+    rhs, x0, *, ref, t_final, t0, rtol, atol, guard, method, sample_times, max_steps: int = DEFAULT_MAX_STEPS
+):
     """(x_final, status, t_end, samples, n_accepted, n_rejected) of one run with scipy's RK45/DOP853."""
     from scipy.integrate import DOP853, RK45
 

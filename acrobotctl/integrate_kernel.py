@@ -65,15 +65,17 @@ _E4 = -71.0 / 1920.0
 _E5 = 17253.0 / 339200.0
 _E6 = -22.0 / 525.0
 _E7 = 1.0 / 40.0
-_P = np.array([
-    [1.0, -8048581381.0 / 2820520608.0, 8663915743.0 / 2820520608.0, -12715105075.0 / 11282082432.0],
-    [0.0, 0.0, 0.0, 0.0],
-    [0.0, 131558114200.0 / 32700410799.0, -68118460800.0 / 10900136933.0, 87487479700.0 / 32700410799.0],
-    [0.0, -1754552775.0 / 470086768.0, 14199869525.0 / 1410260304.0, -10690763975.0 / 1880347072.0],
-    [0.0, 127303824393.0 / 49829197408.0, -318862633887.0 / 49829197408.0, 701980252875.0 / 199316789632.0],
-    [0.0, -282668133.0 / 205662961.0, 2019193451.0 / 616988883.0, -1453857185.0 / 822651844.0],
-    [0.0, 40617522.0 / 29380423.0, -110615467.0 / 29380423.0, 69997945.0 / 29380423.0],
-])
+_P = np.array(
+    [
+        [1.0, -8048581381.0 / 2820520608.0, 8663915743.0 / 2820520608.0, -12715105075.0 / 11282082432.0],
+        [0.0, 0.0, 0.0, 0.0],
+        [0.0, 131558114200.0 / 32700410799.0, -68118460800.0 / 10900136933.0, 87487479700.0 / 32700410799.0],
+        [0.0, -1754552775.0 / 470086768.0, 14199869525.0 / 1410260304.0, -10690763975.0 / 1880347072.0],
+        [0.0, 127303824393.0 / 49829197408.0, -318862633887.0 / 49829197408.0, 701980252875.0 / 199316789632.0],
+        [0.0, -282668133.0 / 205662961.0, 2019193451.0 / 616988883.0, -1453857185.0 / 822651844.0],
+        [0.0, 40617522.0 / 29380423.0, -110615467.0 / 29380423.0, 69997945.0 / 29380423.0],
+    ]
+)
 
 
 @_njit(_F8(_A1, _A1), cache=True, nogil=True, error_model="numpy")
@@ -172,17 +174,16 @@ def _trajectory(rhs, x0, ref, t0, t_final, rtol, atol, guard, sample_times, max_
                 tmp[j] = y[j] + h * (_A51 * K[0, j] + _A52 * K[1, j] + _A53 * K[2, j] + _A54 * K[3, j])
             rhs(t + _C5 * h, tmp, ref, K[4])
             for j in range(4):
-                tmp[j] = y[j] + h * (_A61 * K[0, j] + _A62 * K[1, j] + _A63 * K[2, j] + _A64 * K[3, j]
-                                     + _A65 * K[4, j])
+                tmp[j] = y[j] + h * (_A61 * K[0, j] + _A62 * K[1, j] + _A63 * K[2, j] + _A64 * K[3, j] + _A65 * K[4, j])
             rhs(t + h, tmp, ref, K[5])
             for j in range(4):
-                y_new[j] = y[j] + h * (_B1 * K[0, j] + _B3 * K[2, j] + _B4 * K[3, j] + _B5 * K[4, j]
-                                       + _B6 * K[5, j])
+                y_new[j] = y[j] + h * (_B1 * K[0, j] + _B3 * K[2, j] + _B4 * K[3, j] + _B5 * K[4, j] + _B6 * K[5, j])
             rhs(t + h, y_new, ref, K[6])
             for j in range(4):
                 scale[j] = atol + max(abs(y[j]), abs(y_new[j])) * rtol
-                err[j] = h * (_E1 * K[0, j] + _E3 * K[2, j] + _E4 * K[3, j] + _E5 * K[4, j]
-                              + _E6 * K[5, j] + _E7 * K[6, j])
+                err[j] = h * (
+                    _E1 * K[0, j] + _E3 * K[2, j] + _E4 * K[3, j] + _E5 * K[4, j] + _E6 * K[5, j] + _E7 * K[6, j]
+                )
             error_norm = _rms_scaled(err, scale)
             if error_norm < 1.0:
                 if error_norm == 0.0:
@@ -226,14 +227,32 @@ def _trajectory(rhs, x0, ref, t0, t_final, rtol, atol, guard, sample_times, max_
 
 
 @_njit(_ROWS_SIG, cache=True, nogil=True, error_model="numpy")
-def integrate_rows(rhs, x0s, ref, t0, t_final, rtol, atol, guard, sample_times, max_steps, rows,
-                   x_final, status, t_end, n_accepted, n_rejected, samples):
+def integrate_rows(
+    rhs,
+    x0s,
+    ref,
+    t0,
+    t_final,
+    rtol,
+    atol,
+    guard,
+    sample_times,
+    max_steps,
+    rows,
+    x_final,
+    status,
+    t_end,
+    n_accepted,
+    n_rejected,
+    samples,
+):
     """The trajectories x0s[rows]; results written in place at the same rows. Releases the GIL, so
     several threads can run disjoint row sets at once (acrobotctl.integrate does that)."""
     for k in range(rows.shape[0]):
         i = rows[k]
-        st, te, na, nr = _trajectory(rhs, x0s[i], ref, t0, t_final, rtol, atol, guard, sample_times,
-                                     max_steps, x_final[i], samples[i])
+        st, te, na, nr = _trajectory(
+            rhs, x0s[i], ref, t0, t_final, rtol, atol, guard, sample_times, max_steps, x_final[i], samples[i]
+        )
         status[i] = st
         t_end[i] = te
         n_accepted[i] = na

@@ -49,8 +49,9 @@ def report_tmp_pattern(name: str) -> re.Pattern:
     return re.compile(rf"^\.{re.escape(name)}\.(?:tmp|old)-(?P<pid>[0-9]{{1,10}})-[a-z0-9_]{{8}}$")
 
 
-def remove_dead(folder: Path, pattern: re.Pattern, *, dirs: bool,
-                log: Callable[[str], None] = lambda m: None) -> list[Path]:
+def remove_dead(
+    folder: Path, pattern: re.Pattern, *, dirs: bool, log: Callable[[str], None] = lambda m: None
+) -> list[Path]:
     """Remove the entries of ``folder`` matching ``pattern`` (files, or folders when ``dirs``) whose pid is dead.
 
     Symbolic links are never followed nor removed. Errors (a folder we cannot list, an entry another run

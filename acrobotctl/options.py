@@ -25,8 +25,17 @@ import math
 from dataclasses import MISSING, dataclass, field, fields, replace
 from typing import Any, Callable, ClassVar
 
-from acrobotctl.config import (MAX_ANGLE0, MAX_RATE0, MAX_REFERENCE, MAX_SAMPLES, MAX_T_FINAL, MIN_DT,
-                               SCENARIO_DEFAULTS, Params, short_repr)
+from acrobotctl.config import (
+    MAX_ANGLE0,
+    MAX_RATE0,
+    MAX_REFERENCE,
+    MAX_SAMPLES,
+    MAX_T_FINAL,
+    MIN_DT,
+    SCENARIO_DEFAULTS,
+    Params,
+    short_repr,
+)
 from acrobotctl.errors import ConfigError
 
 CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
@@ -46,6 +55,7 @@ def option(default, check: Callable[[Any], Any], doc: str, *, flag: str = "") ->
 
 # ------------------------------------------------------------------------------------- checks
 
+
 def _is_number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
@@ -57,6 +67,7 @@ def integer(lo: int, hi: int) -> Callable[[Any], int]:
         if not (_is_number(v) and math.isfinite(v) and float(v).is_integer()) or not lo <= v <= hi:
             raise Invalid(f"must be an integer in [{lo}, {hi}]")
         return int(v)
+
     return check
 
 
@@ -75,7 +86,9 @@ def _as_float(v) -> float:
     return v
 
 
-def number(lo: float, hi: float, *, open_lo: bool = False, open_hi: bool = False, text: str = "") -> Callable[[Any], float]:
+def number(
+    lo: float, hi: float, *, open_lo: bool = False, open_hi: bool = False, text: str = ""
+) -> Callable[[Any], float]:
     text = text or f"{'(' if open_lo else '['}{lo:g}, {hi:g}{')' if open_hi else ']'}"
 
     def check(v):
@@ -86,6 +99,7 @@ def number(lo: float, hi: float, *, open_lo: bool = False, open_hi: bool = False
         if (v <= lo if open_lo else v < lo) or (v >= hi if open_hi else v > hi):
             raise Invalid(f"must be a number in {text}")
         return v
+
     return check
 
 
@@ -111,6 +125,7 @@ def sample_step(v) -> float:
 def optional(check: Callable[[Any], Any]) -> Callable[[Any], Any]:
     def wrapped(v):
         return None if v is None else check(v)
+
     return wrapped
 
 
@@ -119,6 +134,7 @@ def one_of(*choices: str) -> Callable[[Any], str]:
         if v not in choices:
             raise Invalid(f"must be one of {', '.join(choices)}")
         return v
+
     return check
 
 
@@ -152,6 +168,7 @@ def vector(n: int, what: str, name: str = "") -> Callable[[Any], list[float]]:
             except Invalid as exc:
                 raise Invalid(f"has {name or 'item'}[{i}] = {short_repr(x)}, which {exc}") from None
         return out
+
     return check
 
 
@@ -188,19 +205,28 @@ def poles(v) -> list[list[float]]:
         raise Invalid(f"needs exactly 4 poles (the relative degree n = 4); got {len(ps)}")
     bad = [p for p in ps if not p.real < 0]
     if bad:
-        raise Invalid(f"has pole {_fmt_complex(bad[0])}, not in the open left half plane "
-                      "(the closed-loop polynomial (18) must be Hurwitz)")
+        raise Invalid(
+            f"has pole {_fmt_complex(bad[0])}, not in the open left half plane "
+            "(the closed-loop polynomial (18) must be Hurwitz)"
+        )
     for p in ps:
-        if p.imag != 0 and sum(abs(q - p.conjugate()) <= 1e-9 * max(1.0, abs(p)) for q in ps) < \
-                sum(abs(q - p) <= 1e-9 * max(1.0, abs(p)) for q in ps):
+        if p.imag != 0 and sum(abs(q - p.conjugate()) <= 1e-9 * max(1.0, abs(p)) for q in ps) < sum(
+            abs(q - p) <= 1e-9 * max(1.0, abs(p)) for q in ps
+        ):
             raise Invalid("needs complex poles in conjugate pairs (e.g. -2+1j,-2-1j) so the gains are real")
     ps.sort(key=lambda p: (p.real, p.imag))
     return [[p.real + 0.0, p.imag + 0.0] for p in ps]
 
 
 def state_points(v) -> list[list[float]]:
-    ok = isinstance(v, (list, tuple)) and len(v) > 0 and all(
-        isinstance(p, (list, tuple)) and len(p) == 4 and all(_is_number(x) and math.isfinite(x) for x in p) for p in v)
+    ok = (
+        isinstance(v, (list, tuple))
+        and len(v) > 0
+        and all(
+            isinstance(p, (list, tuple)) and len(p) == 4 and all(_is_number(x) and math.isfinite(x) for x in p)
+            for p in v
+        )
+    )
     if not ok:
         raise Invalid("must be a non-empty list of states, 4 finite numbers each")
     return [[float(x) for x in p] for p in v]
@@ -231,6 +257,7 @@ def time_window(v):
 
 
 # ------------------------------------------------------------------------------ options classes
+
 
 @dataclass(frozen=True)
 class StageOptions:
@@ -286,9 +313,12 @@ class EquilibriumOptions(StageOptions):
 
     STAGE: ClassVar[str] = "equilibrium"
     samples: int = option(361, integer(3, 200001), "theta2 samples on [-pi, pi]", flag="--samples")
-    fit_range: float | None = option(None, optional(number(0.0, math.pi, open_lo=True, text="(0, pi]")),
-                                     "fit beta on [-R, R]; null: the range closest to the listing's alphas",
-                                     flag="--fit-range")
+    fit_range: float | None = option(
+        None,
+        optional(number(0.0, math.pi, open_lo=True, text="(0, pi]")),
+        "fit beta on [-R, R]; null: the range closest to the listing's alphas",
+        flag="--fit-range",
+    )
 
 
 @dataclass(frozen=True)
@@ -300,8 +330,13 @@ class ControllabilityOptions(StageOptions):
 
 EXACT_DPS = 50  # decimal digits of the first evaluation; the second adds 30
 MAX_EXPR_CHARS = 20000  # expressions longer than this are summarized, not stored (artifact size)
-DEFAULT_POINTS = [[0.1, 0.2, 0.3, 0.4], [0.3, -0.2, 0.1, 0.5], [0.0, 0.0, 0.0, 0.0], [1.0, -0.5, 0.7, -1.2],
-                  [-0.4, 1.1, -2.0, 0.3]]
+DEFAULT_POINTS = [
+    [0.1, 0.2, 0.3, 0.4],
+    [0.3, -0.2, 0.1, 0.5],
+    [0.0, 0.0, 0.0, 0.0],
+    [1.0, -0.5, 0.7, -1.2],
+    [-0.4, 1.1, -2.0, 0.3],
+]
 
 
 @dataclass(frozen=True)
@@ -330,8 +365,9 @@ class SynthesizeOptions(StageOptions):
     """synthesize: the closed-loop poles of every controller."""
 
     STAGE: ClassVar[str] = "synthesize"
-    poles: list = option(DEFAULT_POLES, poles, "four closed-loop poles (negative real parts, conjugate pairs)",
-                         flag="--poles")
+    poles: list = option(
+        DEFAULT_POLES, poles, "four closed-loop poles (negative real parts, conjugate pairs)", flag="--poles"
+    )
 
 
 SIM_RTOL, SIM_ATOL = 1e-10, 1e-12  # DOP853 for the memo's runs: 100x tighter than the region-of-attraction grid
@@ -348,18 +384,22 @@ class SimulateOptions(StageOptions):
 
     STAGE: ClassVar[str] = "simulate"
     scenario: str | None = option(None, optional(scenario_name), "a scenario of the parameter file", flag="--scenario")
-    controllers: list = option(["all"], controllers, "linear, schedule, nonlinear, nonlinear-listing, or all",
-                               flag="--controller")
-    x0: list | None = option(None, optional(vector(4, "theta1,theta2,theta1dot,theta2dot", "x0")),
-                             "initial state [rad, rad/s]", flag="--x0")
-    amplitude: float | None = option(None, optional(number(-MAX_REFERENCE, MAX_REFERENCE)), "reference amplitude [rad]",
-                                     flag="--amplitude")
-    omega: float | None = option(None, optional(number(-MAX_REFERENCE, MAX_REFERENCE)), "reference frequency [rad/s]",
-                                 flag="--omega")
-    offset: float | None = option(None, optional(number(-MAX_REFERENCE, MAX_REFERENCE)), "reference offset [rad]",
-                                  flag="--offset")
-    t_final: float | None = option(None, optional(duration), "length of the run [s]",
-                                   flag="--t-final")
+    controllers: list = option(
+        ["all"], controllers, "linear, schedule, nonlinear, nonlinear-listing, or all", flag="--controller"
+    )
+    x0: list | None = option(
+        None, optional(vector(4, "theta1,theta2,theta1dot,theta2dot", "x0")), "initial state [rad, rad/s]", flag="--x0"
+    )
+    amplitude: float | None = option(
+        None, optional(number(-MAX_REFERENCE, MAX_REFERENCE)), "reference amplitude [rad]", flag="--amplitude"
+    )
+    omega: float | None = option(
+        None, optional(number(-MAX_REFERENCE, MAX_REFERENCE)), "reference frequency [rad/s]", flag="--omega"
+    )
+    offset: float | None = option(
+        None, optional(number(-MAX_REFERENCE, MAX_REFERENCE)), "reference offset [rad]", flag="--offset"
+    )
+    t_final: float | None = option(None, optional(duration), "length of the run [s]", flag="--t-final")
     dt: float | None = option(None, optional(sample_step), "output sample step [s]", flag="--dt")
     window: list | None = option(None, optional(time_window), "error window [t_start, t_end]; null: second half")
     rtol: float = option(SIM_RTOL, number(0.0, 1.0, open_lo=True, open_hi=True), "integrator relative tolerance")
@@ -378,25 +418,36 @@ class SimulateOptions(StageOptions):
         if name is not None:
             if name not in params.scenarios:
                 known = ", ".join(params.scenarios) or "none"
-                raise ConfigError(f"--scenario: unknown scenario {short_repr(name)} for parameter set "
-                                  f"'{params.name}' (known: {known})")
+                raise ConfigError(
+                    f"--scenario: unknown scenario {short_repr(name)} for parameter set "
+                    f"'{params.name}' (known: {known})"
+                )
             base = params.scenarios[name].canonical()
         else:
             if self.x0 is None:
-                raise ConfigError("simulate: give --scenario NAME, or at least --x0 theta1,theta2,theta1dot,theta2dot "
-                                  "(--amplitude, --omega, --offset, --t-final, --dt default to 0, 1, 0, 10, 0.02)")
+                raise ConfigError(
+                    "simulate: give --scenario NAME, or at least --x0 theta1,theta2,theta1dot,theta2dot "
+                    "(--amplitude, --omega, --offset, --t-final, --dt default to 0, 1, 0, 10, 0.02)"
+                )
             base = dict(SCENARIO_DEFAULTS)
         given = {k: getattr(self, k) for k in SCENARIO_FIELDS if getattr(self, k) is not None}
         values = {k: (list(map(float, base[k])) if k == "x0" else float(base[k])) for k in SCENARIO_FIELDS}
         changed = name is None or any(given[k] != values[k] for k in given)
         values.update(given)
         window = self.window if self.window is not None else [values["t_final"] / 2, values["t_final"]]
-        out = replace(self, scenario=name or "custom", **values, window=window, poles=synthesize.poles,
-                      modified=bool(changed or synthesize.poles != SynthesizeOptions().poles))
+        out = replace(
+            self,
+            scenario=name or "custom",
+            **values,
+            window=window,
+            poles=synthesize.poles,
+            modified=bool(changed or synthesize.poles != SynthesizeOptions().poles),
+        )
         problems = out._limits()
         if problems:
-            raise ConfigError(problems[0] if len(problems) == 1 else f"{len(problems)} problems in the simulate options",
-                              problems)
+            raise ConfigError(
+                problems[0] if len(problems) == 1 else f"{len(problems)} problems in the simulate options", problems
+            )
         return out
 
     def _limits(self) -> list[str]:
@@ -406,15 +457,19 @@ class SimulateOptions(StageOptions):
         n = len(CONTROLLERS) if self.controllers == ["all"] else len(self.controllers)
         n_samples = self.t_final / self.dt + 1
         if n_samples * n > MAX_SAMPLES:
-            out.append(f"--dt, --t-final: {n_samples:.3g} samples ({self.t_final:g} s every {self.dt:g} s) x {n} "
-                       f"controller(s) exceeds the cap of {MAX_SAMPLES} samples in one artifact "
-                       f"(~{MAX_SAMPLES * 230 / 1e6:.0f} MB); use a larger --dt, a shorter --t-final or fewer "
-                       "--controller (see README, Limits)")
+            out.append(
+                f"--dt, --t-final: {n_samples:.3g} samples ({self.t_final:g} s every {self.dt:g} s) x {n} "
+                f"controller(s) exceeds the cap of {MAX_SAMPLES} samples in one artifact "
+                f"(~{MAX_SAMPLES * 230 / 1e6:.0f} MB); use a larger --dt, a shorter --t-final or fewer "
+                "--controller (see README, Limits)"
+            )
         for i, v in enumerate(self.x0):
             limit, unit = (MAX_ANGLE0, "rad") if i < 2 else (MAX_RATE0, "rad/s")
             if (abs(v) >= limit) if i < 2 else (abs(v) > limit):
-                out.append(f"--x0: x0[{i}] = {v:g} {unit} is outside the allowed range "
-                           f"({'below' if i < 2 else 'at most'} {limit:g} {unit} in magnitude)")
+                out.append(
+                    f"--x0: x0[{i}] = {v:g} {unit} is outside the allowed range "
+                    f"({'below' if i < 2 else 'at most'} {limit:g} {unit} in magnitude)"
+                )
         if not 0 <= self.window[0] < self.window[1] <= self.t_final:
             out.append(f"simulate: window {self.window} must satisfy 0 <= start < end <= t_final")
         return out
@@ -435,15 +490,18 @@ class RoaOptions(StageOptions):
     """roa: which controllers, which method (attraction.m's rays, a grid, both), grid and tolerances."""
 
     STAGE: ClassVar[str] = "roa"
-    controllers: list = option(["all"], controllers, "linear, schedule, nonlinear, nonlinear-listing, or all",
-                               flag="--controller")
+    controllers: list = option(
+        ["all"], controllers, "linear, schedule, nonlinear, nonlinear-listing, or all", flag="--controller"
+    )
     method: str = option("both", one_of("rays", "grid", "both"), "rays (attraction.m), grid, or both", flag="--method")
     grid: int = option(101, integer(2, 1001), "grid points per axis", flag="--grid")
-    window: list = option([-3.0, 3.0, -3.0, 3.0], window4, "grid window theta1min,theta1max,theta2min,theta2max [rad]",
-                          flag="--window")
+    window: list = option(
+        [-3.0, 3.0, -3.0, 3.0], window4, "grid window theta1min,theta1max,theta2min,theta2max [rad]", flag="--window"
+    )
     rtol: float = option(1e-8, number(1e-13, 1e-2, open_hi=True), "integrator relative tolerance", flag="--rtol")
-    atol: float = option(1e-10, number(0.0, 1e-2, open_lo=True, open_hi=True), "integrator absolute tolerance",
-                         flag="--atol")
+    atol: float = option(
+        1e-10, number(0.0, 1e-2, open_lo=True, open_hi=True), "integrator absolute tolerance", flag="--atol"
+    )
 
     def to_dict(self) -> dict:
         d = {"controllers": self.controllers, "method": self.method, "rtol": self.rtol, "atol": self.atol}
@@ -468,8 +526,11 @@ def report_formats(v) -> list[str]:
     unknown = [s for s in items if s not in REPORT_FORMATS]
     if unknown:
         choose = f"(choose from {', '.join(REPORT_FORMATS)}, comma-separated)"
-        raise Invalid(f"is not a format {choose}" if len(items) == 1 else
-                      f"names an unknown format {short_repr(unknown[0])} {choose}")
+        raise Invalid(
+            f"is not a format {choose}"
+            if len(items) == 1
+            else f"names an unknown format {short_repr(unknown[0])} {choose}"
+        )
     return [f for f in REPORT_FORMATS if f in items]
 
 
@@ -481,12 +542,23 @@ class ReportOptions(StageOptions):
     formats: list = option(list(REPORT_FORMATS), report_formats, "html, pdf (comma-separated)", flag="--format")
 
 
-OPTIONS: dict[str, type[StageOptions]] = {cls.STAGE: cls for cls in (
-    EquilibriumOptions, ControllabilityOptions, ExactCheckOptions, OutputOptions, SynthesizeOptions,
-    SimulateOptions, RoaOptions, ReportOptions)}
+OPTIONS: dict[str, type[StageOptions]] = {
+    cls.STAGE: cls
+    for cls in (
+        EquilibriumOptions,
+        ControllabilityOptions,
+        ExactCheckOptions,
+        OutputOptions,
+        SynthesizeOptions,
+        SimulateOptions,
+        RoaOptions,
+        ReportOptions,
+    )
+}
 
 
 # ----------------------------------------------------------------------------------- resolution
+
 
 @dataclass(frozen=True)
 class Config:
@@ -502,8 +574,9 @@ class Config:
         """This configuration with some options of one stage changed (validated like ``--set``)."""
         raw = {k: (v, f"{stage}.{k}") for k, v in changes.items()}
         current = self.options[stage]
-        merged = {f.name: (getattr(current, f.name), f"{stage}.{f.name}") for f in fields(current)
-                  if f.name in current.keys()}
+        merged = {
+            f.name: (getattr(current, f.name), f"{stage}.{f.name}") for f in fields(current) if f.name in current.keys()
+        }
         merged.update(raw)
         problems: list[str] = []
         opts = type(current).parse(merged, problems)
@@ -528,8 +601,9 @@ def parse(stage: str, raw: dict[str, Any]) -> StageOptions:
     problems: list[str] = []
     opts = cls.parse({k: (v, flag_of.get(k, f"{stage}.{k}")) for k, v in raw.items()}, problems)
     if problems:
-        raise ConfigError(problems[0] if len(problems) == 1 else f"{len(problems)} problems in the {stage} options",
-                          problems)
+        raise ConfigError(
+            problems[0] if len(problems) == 1 else f"{len(problems)} problems in the {stage} options", problems
+        )
     return opts
 
 
@@ -558,8 +632,9 @@ def parse_set(items: list[str] | tuple[str, ...], problems: list[str]) -> dict[s
     return out
 
 
-def resolve(params: Params, *, sets: list[str] | tuple[str, ...] = (),
-            flags: dict[str, dict[str, Any]] | None = None) -> Config:
+def resolve(
+    params: Params, *, sets: list[str] | tuple[str, ...] = (), flags: dict[str, dict[str, Any]] | None = None
+) -> Config:
     """The configuration: flags > ``--set`` > the parameter file's sections > defaults; every problem
     at once (exit 2).
 

@@ -27,8 +27,15 @@ from typing import Any, Callable
 
 from acrobotctl import __version__, leftovers
 from acrobotctl.artifact_types import ARTIFACTS
-from acrobotctl.artifacts import (Artifact, ArtifactShapeError, StageResult, canonical_json, content_hash, sha256_of,
-                                  to_jsonable)
+from acrobotctl.artifacts import (
+    Artifact,
+    ArtifactShapeError,
+    StageResult,
+    canonical_json,
+    content_hash,
+    sha256_of,
+    to_jsonable,
+)
 from acrobotctl.config import Params
 from acrobotctl.errors import AcrobotctlError, CacheError, ConfigError, StageError
 from acrobotctl.options import OPTIONS, Config, StageOptions, resolve
@@ -74,23 +81,52 @@ def _stage(name, module, function, inputs, summary) -> Stage:
     return Stage(name, f"acrobotctl.stages.{module}", function, inputs, summary, OPTIONS.get(name), ARTIFACTS.get(name))
 
 
-STAGES: dict[str, Stage] = {s.name: s for s in (
-    _stage("equilibrium", "equilibrium", "compute", {}, "Equilibrium manifold and balancing coordinates (§2, §4.2)"),
-    _stage("controllability", "controllability", "compute", {"equilibrium": "equilibrium"},
-           "Linearization, transfer function and controllability determinant (§3.1, Fig. 6)"),
-    _stage("exact-check", "involutivity", "compute", {}, "Involutivity check for exact linearization (§3.2)"),
-    _stage("output", "output_function", "compute", {}, "The artificial output function h (§4.3)"),
-    _stage("synthesize", "controller", "compute", {"output": "output"},
-           "Linear, gain-scheduled and approximate-linearization controllers (§4.4, §5)"),
-    _stage("simulate", "simulation", "compute", {"synthesize": "synthesize"},
-           "Closed-loop stability and tracking runs (§5.1-5.3, Figs. 9, 11-13)"),
-    _stage("roa", "roa", "compute", {"synthesize": "synthesize"}, "Region of attraction (§5.1, §5.4, Fig. 10)"),
-    # Drawn from every artifact above (which figure needs which: acrobotctl/report/sections.py), never stored.
-    Stage("report", "acrobotctl.report.build", "build_report",
-          {s: s for s in ("equilibrium", "controllability", "exact-check", "output", "synthesize", "simulate", "roa")},
-          "The HTML/PDF report of every figure and table of the memo (acrobotctl report)",
-          OPTIONS.get("report"), None, cached=False),
-)}
+STAGES: dict[str, Stage] = {
+    s.name: s
+    for s in (
+        _stage(
+            "equilibrium", "equilibrium", "compute", {}, "Equilibrium manifold and balancing coordinates (§2, §4.2)"
+        ),
+        _stage(
+            "controllability",
+            "controllability",
+            "compute",
+            {"equilibrium": "equilibrium"},
+            "Linearization, transfer function and controllability determinant (§3.1, Fig. 6)",
+        ),
+        _stage("exact-check", "involutivity", "compute", {}, "Involutivity check for exact linearization (§3.2)"),
+        _stage("output", "output_function", "compute", {}, "The artificial output function h (§4.3)"),
+        _stage(
+            "synthesize",
+            "controller",
+            "compute",
+            {"output": "output"},
+            "Linear, gain-scheduled and approximate-linearization controllers (§4.4, §5)",
+        ),
+        _stage(
+            "simulate",
+            "simulation",
+            "compute",
+            {"synthesize": "synthesize"},
+            "Closed-loop stability and tracking runs (§5.1-5.3, Figs. 9, 11-13)",
+        ),
+        _stage("roa", "roa", "compute", {"synthesize": "synthesize"}, "Region of attraction (§5.1, §5.4, Fig. 10)"),
+        # Drawn from every artifact above (which figure needs which: acrobotctl/report/sections.py), never stored.
+        Stage(
+            "report",
+            "acrobotctl.report.build",
+            "build_report",
+            {
+                s: s
+                for s in ("equilibrium", "controllability", "exact-check", "output", "synthesize", "simulate", "roa")
+            },
+            "The HTML/PDF report of every figure and table of the memo (acrobotctl report)",
+            OPTIONS.get("report"),
+            None,
+            cached=False,
+        ),
+    )
+}
 
 
 def cached_stages() -> list[str]:
@@ -109,14 +145,16 @@ def stage_key(name: str, config: Config, options: StageOptions | None = None) ->
     st = stage(name)
     options = config.resolved(name) if options is None else options
     inputs = {inp: stage_key(up, config) for inp, up in sorted(st.inputs.items())}
-    return sha256_of({
-        "stage": name,
-        "stage_version": st.version,
-        "hash_scheme": HASH_SCHEME,
-        "params": config.params.physical(),
-        "options": options.to_dict(),
-        "inputs": inputs,
-    })
+    return sha256_of(
+        {
+            "stage": name,
+            "stage_version": st.version,
+            "hash_scheme": HASH_SCHEME,
+            "params": config.params.physical(),
+            "options": options.to_dict(),
+            "inputs": inputs,
+        }
+    )
 
 
 _SWEPT: set = set()
@@ -135,8 +173,9 @@ class Store:
         # derives it from the file name; this guards every other way a Params can be made).
         name = self.params_name
         if not isinstance(name, str) or name.strip(".") == "" or any(c in name for c in "/\\\0"):
-            raise ConfigError(f"parameter-set name {name!r} cannot name a folder inside the results folder "
-                             f"{self.root}")
+            raise ConfigError(
+                f"parameter-set name {name!r} cannot name a folder inside the results folder " f"{self.root}"
+            )
 
     @property
     def folder(self) -> Path:
@@ -180,8 +219,7 @@ class Store:
         folder = self.folder / stage_name
         if not folder.is_dir():
             return []
-        return sorted(p for p in folder.iterdir() if p.suffix == ".json" and not p.name.startswith(".")
-                      and p.is_file())
+        return sorted(p for p in folder.iterdir() if p.suffix == ".json" and not p.name.startswith(".") and p.is_file())
 
     def write(self, stage_name: str, key: str, data: dict, label: str = "") -> Path:
         """Atomic write of one variant; then the index records it as the latest of its label."""
@@ -308,8 +346,10 @@ class Runner:
             # with a sentence, not a traceback. The parameter ranges (config.PHYSICAL_RANGES) are
             # chosen so this does not happen for valid input; when it does, say what and where.
             detail = str(exc).splitlines()[0][:200] if str(exc) else ""
-            raise StageError(f"{label}: the computation failed for parameter set '{self.params.name}' "
-                             f"({type(exc).__name__}{': ' + detail if detail else ''}); nothing was written") from exc
+            raise StageError(
+                f"{label}: the computation failed for parameter set '{self.params.name}' "
+                f"({type(exc).__name__}{': ' + detail if detail else ''}); nothing was written"
+            ) from exc
         if not isinstance(result, StageResult):
             raise StageError(f"stage {name} returned {type(result).__name__}, not a StageResult")
         seconds = time.perf_counter() - started
@@ -345,6 +385,7 @@ class Runner:
 
 
 # ------------------------------------------------------------------------------ what a config needs
+
 
 def needed(config: Config) -> list[tuple[str, Config]]:
     """Every (stage, configuration) the full report of this configuration runs: each stage once,
@@ -382,13 +423,29 @@ def status(config: Config, store: Store, entries: list[tuple[str, Config]] | Non
             state, detail = ("stale", "stored only for other inputs") if others else ("missing", "")
         else:
             state, detail = "damaged", problem
-        out.append({"stage": name, "artifact": label, "state": state, "key": key,
-                    "path": str(store.path(name, key)), "detail": detail})
+        out.append(
+            {
+                "stage": name,
+                "artifact": label,
+                "state": state,
+                "key": key,
+                "path": str(store.path(name, key)),
+                "detail": detail,
+            }
+        )
     for name in cached_stages():
         for p in store.variants(name):
             if p not in wanted:
-                out.append({"stage": name, "artifact": f"{name}/{p.stem}", "state": "other variant", "key": "",
-                            "path": str(p), "detail": ""})
+                out.append(
+                    {
+                        "stage": name,
+                        "artifact": f"{name}/{p.stem}",
+                        "state": "other variant",
+                        "key": "",
+                        "path": str(p),
+                        "detail": "",
+                    }
+                )
     return out
 
 

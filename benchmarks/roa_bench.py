@@ -33,8 +33,8 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from acrobotctl import integrate as I  # noqa: E402
-from acrobotctl.stages import roa  # noqa: E402
 from acrobotctl.options import RoaOptions  # noqa: E402
+from acrobotctl.stages import roa  # noqa: E402
 
 
 def synth_artifact(params: str, results: Path):
@@ -43,7 +43,8 @@ def synth_artifact(params: str, results: Path):
 
     p = load_params(params)
     return Runner(params=p, store=Store(results, p.name), log=lambda m: print(f"  [{m}]", file=sys.stderr)).run(
-        "synthesize", {})
+        "synthesize", {}
+    )
 
 
 def initial_conditions(n: int) -> np.ndarray:
@@ -73,8 +74,9 @@ def solve_ivp_loop(rhs, x0s: np.ndarray, ref, rtol: float, atol: float):
     hit1.terminal = hit2.terminal = True
     classes, at1 = [], []
     for x0 in x0s:
-        sol = solve_ivp(fun, (0.0, roa.HORIZON), x0, method="RK45", rtol=rtol, atol=atol, events=(hit1, hit2),
-                        dense_output=True)
+        sol = solve_ivp(
+            fun, (0.0, roa.HORIZON), x0, method="RK45", rtol=rtol, atol=atol, events=(hit1, hit2), dense_output=True
+        )
         if sol.status == 0:
             cls = roa.STATUS_CONVERGED if np.max(np.abs(sol.y[:, -1])) < roa.CONVERGED_TOL else roa.STATUS_UNDECIDED
         else:
@@ -95,8 +97,9 @@ def bench_controller(name: str, synth, x0s: np.ndarray, subset: int, rtol: float
     res = bi.integrate(x0s, ref=ref, t_final=roa.HORIZON, rtol=rtol, atol=atol, guard=roa.GUARD, sample_times=[1.0])
     best = res.seconds
     for _ in range(2):  # best of three warm runs (the machine is shared)
-        again = bi.integrate(x0s, ref=ref, t_final=roa.HORIZON, rtol=rtol, atol=atol, guard=roa.GUARD,
-                             sample_times=[1.0])
+        again = bi.integrate(
+            x0s, ref=ref, t_final=roa.HORIZON, rtol=rtol, atol=atol, guard=roa.GUARD, sample_times=[1.0]
+        )
         best = min(best, again.seconds)
     ours = roa.classify(res.status, res.x_final)
     idx = np.linspace(0, len(x0s) - 1, subset).round().astype(int)
@@ -147,8 +150,14 @@ print(json.dumps({"import_s": t1 - t0, "grid_s": t2 - t1, "area": data["grid"]["
 def grid_subprocess(synth_path: Path, names: list[str], numba_cache: Path, jit_cache: Path) -> dict:
     env = dict(os.environ, NUMBA_CACHE_DIR=str(numba_cache), ACROBOTCTL_JIT_CACHE=str(jit_cache))
     started = time.perf_counter()
-    out = subprocess.run([sys.executable, "-c", GRID_SNIPPET, str(synth_path), ",".join(names)], env=env,
-                         capture_output=True, text=True, check=True, cwd=REPO)
+    out = subprocess.run(
+        [sys.executable, "-c", GRID_SNIPPET, str(synth_path), ",".join(names)],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd=REPO,
+    )
     wall = time.perf_counter() - started
     info = json.loads(out.stdout.strip().splitlines()[-1])
     info["wall_s"] = wall
@@ -171,25 +180,37 @@ def main(argv=None) -> int:
     import numba
 
     names = [c for c in args.controllers.split(",") if c]
-    print(f"machine: {os.cpu_count()} cores, numba {numba.__version__} with {numba.get_num_threads()} threads "
-          f"({numba.threading_layer() if hasattr(numba, 'threading_layer') else '?'}), "
-          f"load average {os.getloadavg()[0]:.2f}" if hasattr(os, "getloadavg") else "")
+    print(
+        f"machine: {os.cpu_count()} cores, numba {numba.__version__} with {numba.get_num_threads()} threads "
+        f"({numba.threading_layer() if hasattr(numba, 'threading_layer') else '?'}), "
+        f"load average {os.getloadavg()[0]:.2f}"
+        if hasattr(os, "getloadavg")
+        else ""
+    )
     synth = synth_artifact(args.params, args.results)
     x0s = initial_conditions(args.n)
-    print(f"{len(x0s)} initial conditions (grid over theta1 x theta2 = {tuple(RoaOptions().window)}, zero velocity), "
-          f"10 s, RK45 rtol {args.rtol:g} atol {args.atol:g}")
-    print("solve_ivp loop: measured on an evenly spaced subset of "
-          f"{args.subset} and extrapolated per trajectory to {len(x0s)}")
+    print(
+        f"{len(x0s)} initial conditions (grid over theta1 x theta2 = {tuple(RoaOptions().window)}, zero velocity), "
+        f"10 s, RK45 rtol {args.rtol:g} atol {args.atol:g}"
+    )
+    print(
+        "solve_ivp loop: measured on an evenly spaced subset of "
+        f"{args.subset} and extrapolated per trajectory to {len(x0s)}"
+    )
     rows = []
-    header = (f"{'controller':<18}{'batch traj/s':>14}{'loop traj/s':>13}{'ratio':>9}{'compile s':>11}"
-              f"{'batch s':>9}{'loop s (extrap.)':>18}{'class. diff':>13}{'max|dx(1s)|':>13}")
+    header = (
+        f"{'controller':<18}{'batch traj/s':>14}{'loop traj/s':>13}{'ratio':>9}{'compile s':>11}"
+        f"{'batch s':>9}{'loop s (extrap.)':>18}{'class. diff':>13}{'max|dx(1s)|':>13}"
+    )
     print(header)
     for name in names:
         r = bench_controller(name, synth, x0s, args.subset, args.rtol, args.atol)
         rows.append(r)
-        print(f"{name:<18}{r['batch_traj_per_s']:>14.0f}{r['loop_traj_per_s']:>13.1f}{r['ratio']:>9.0f}"
-              f"{r['compile_seconds']:>11.2f}{r['batch_seconds']:>9.3f}{r['loop_seconds_extrapolated']:>18.1f}"
-              f"{r['classification_mismatches']:>8d}/{r['loop_subset']:<4d}{r['max_state_diff_t1']:>13.2e}")
+        print(
+            f"{name:<18}{r['batch_traj_per_s']:>14.0f}{r['loop_traj_per_s']:>13.1f}{r['ratio']:>9.0f}"
+            f"{r['compile_seconds']:>11.2f}{r['batch_seconds']:>9.3f}{r['loop_seconds_extrapolated']:>18.1f}"
+            f"{r['classification_mismatches']:>8d}/{r['loop_subset']:<4d}{r['max_state_diff_t1']:>13.2e}"
+        )
     grid = {}
     if not args.no_grid:
         with tempfile.TemporaryDirectory(prefix="roa-bench-") as tmp:
@@ -200,8 +221,10 @@ def main(argv=None) -> int:
             warm = grid_subprocess(synth_path, names, tmp / "numba", tmp / "jit")
         grid = {"cold": cold, "warm": warm}
         for label, g in grid.items():
-            print(f"101 x 101 grid, {len(names)} controllers, {label:<4} caches: {g['grid_s']:.2f} s "
-                  f"(compile + run, in process; {g['import_s']:.2f} s imports; {g['wall_s']:.2f} s process wall)")
+            print(
+                f"101 x 101 grid, {len(names)} controllers, {label:<4} caches: {g['grid_s']:.2f} s "
+                f"(compile + run, in process; {g['import_s']:.2f} s imports; {g['wall_s']:.2f} s process wall)"
+            )
     if args.json:
         print(json.dumps({"controllers": rows, "grid": grid}, indent=1))
     return 0

@@ -19,6 +19,8 @@ app = typer.Typer(
     ),
     context_settings={"help_option_names": ["-h", "--help"]},
 )
+
+
 def _version(value: bool) -> None:
     if value:
         from acrobotctl import __version__
@@ -28,8 +30,11 @@ def _version(value: bool) -> None:
 
 
 @app.callback()
-def _main(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
-                                       help="Print the version and exit.")) -> None:
+def _main(
+    version: bool = typer.Option(
+        False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
+    ),
+) -> None:
     """Reproduce and check Murray & Hauser (1991), 'A Case Study in Approximate Linearization: The Acrobot
     Example'. Each stage reads a parameter set, reuses cached upstream artifacts from the results directory and
     writes its own. Data goes to stdout, messages to stderr. Exit codes: 0 ok, 1 check failed, 2 usage or

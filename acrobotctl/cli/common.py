@@ -16,7 +16,6 @@ import typer
 from acrobotctl.errors import EXIT_INTERRUPTED, EXIT_TERMINATED, EXIT_USAGE, AcrobotctlError, Terminated
 
 
-
 def folder_arg(value) -> "Path | str":
     """A folder option: a Path, or "" when the text is empty (refused by handle_errors: Path("") would be the
     current folder, and an empty --results would silently write ./<params-name>/)."""
@@ -25,17 +24,32 @@ def folder_arg(value) -> "Path | str":
     return Path(value) if str(value).strip() else ""
 
 
-ParamsOpt = typer.Option("balanced", "--params", "-p", metavar="NAME|FILE", help="Parameter set: balanced, ucb, or a path to a YAML file.")
-ResultsOpt = typer.Option(Path("results"), "--results", parser=folder_arg, metavar="DIR",
-                          help="Results directory (artifacts go to RESULTS/<params-name>/).")
-ForceOpt = typer.Option(False, "--force", help="Recompute this command's stage even if its stored artifact is fresh "
-                                               "(its upstream stages are still reused when fresh).")
+ParamsOpt = typer.Option(
+    "balanced", "--params", "-p", metavar="NAME|FILE", help="Parameter set: balanced, ucb, or a path to a YAML file."
+)
+ResultsOpt = typer.Option(
+    Path("results"),
+    "--results",
+    parser=folder_arg,
+    metavar="DIR",
+    help="Results directory (artifacts go to RESULTS/<params-name>/).",
+)
+ForceOpt = typer.Option(
+    False,
+    "--force",
+    help="Recompute this command's stage even if its stored artifact is fresh "
+    "(its upstream stages are still reused when fresh).",
+)
 JsonOpt = typer.Option(False, "--json", help="Print the artifact as JSON on stdout instead of a summary.")
 QuietOpt = typer.Option(False, "--quiet", "-q", help="No progress or cache messages on stderr.")
-SetOpt = typer.Option(None, "--set", metavar="STAGE.KEY=VALUE",
-                      help="Set an option of any stage (repeatable; VALUE is YAML), e.g. --set roa.grid=41. "
-                           "Precedence: the command's own flags, then --set, then the parameter file's "
-                           "section, then the default.")
+SetOpt = typer.Option(
+    None,
+    "--set",
+    metavar="STAGE.KEY=VALUE",
+    help="Set an option of any stage (repeatable; VALUE is YAML), e.g. --set roa.grid=41. "
+    "Precedence: the command's own flags, then --set, then the parameter file's "
+    "section, then the default.",
+)
 
 
 def err(msg: str) -> None:
@@ -111,13 +125,16 @@ def make_config(params_spec: str, sets: list[str] | None = None, flags: dict | N
     config = resolve(load_params(params_spec), sets=sets or (), flags=flags or {})
     p = config.params
     if not quiet and p.name != params_name_for(Path(p.source)):
-        err(f"note: {p.source} is not the shipped set '{params_name_for(Path(p.source))}'; its results and report "
-            f"folders are named '{p.name}'")
+        err(
+            f"note: {p.source} is not the shipped set '{params_name_for(Path(p.source))}'; its results and report "
+            f"folders are named '{p.name}'"
+        )
     return config
 
 
-def make_runner(params_spec: str, results: Path, force: bool, quiet: bool, sets: list[str] | None = None,
-                flags: dict | None = None):
+def make_runner(
+    params_spec: str, results: Path, force: bool, quiet: bool, sets: list[str] | None = None, flags: dict | None = None
+):
     from acrobotctl.pipeline import Runner, Store
 
     config = make_config(params_spec, sets, flags, quiet)
@@ -142,13 +159,22 @@ def wrap_lines(text: str, width: int = 100) -> str:
             out.append(line)
             continue
         indent = line[: len(line) - len(line.lstrip())]
-        out += textwrap.wrap(line.strip(), width=width, initial_indent=indent, subsequent_indent=indent + "    ",
-                             break_on_hyphens=False)
+        out += textwrap.wrap(
+            line.strip(), width=width, initial_indent=indent, subsequent_indent=indent + "    ", break_on_hyphens=False
+        )
     return "\n".join(out)
 
 
-def run_stage_command(stage: str, params_spec: str, results: Path, force: bool, as_json: bool, quiet: bool,
-                      sets: list[str] | None = None, flags: dict | None = None):
+def run_stage_command(
+    stage: str,
+    params_spec: str,
+    results: Path,
+    force: bool,
+    as_json: bool,
+    quiet: bool,
+    sets: list[str] | None = None,
+    flags: dict | None = None,
+):
     """Resolve the configuration, run one stage (and what it needs) and print its artifact."""
     from acrobotctl.pipeline import stage as stage_row
 

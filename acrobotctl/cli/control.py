@@ -9,16 +9,30 @@ from typing import List, Optional
 
 import typer
 
-from acrobotctl.cli.common import (ForceOpt, JsonOpt, ParamsOpt, QuietOpt, ResultsOpt, SetOpt, handle_errors,
-                                   make_runner, print_artifact, run_stage_command, wrap_lines)
+from acrobotctl.cli.common import (
+    ForceOpt,
+    JsonOpt,
+    ParamsOpt,
+    QuietOpt,
+    ResultsOpt,
+    SetOpt,
+    handle_errors,
+    make_runner,
+    print_artifact,
+    run_stage_command,
+    wrap_lines,
+)
 from acrobotctl.errors import ConfigError
 
 CSV_COLUMNS = ("t", "theta1", "theta2", "theta1dot", "theta2dot", "x1", "x2", "x3", "x4", "u", "y", "y_d", "error")
 
 PolesOpt = typer.Option(
-    None, "--poles", metavar="P1,P2,P3,P4",
+    None,
+    "--poles",
+    metavar="P1,P2,P3,P4",
     help="Closed-loop poles, comma-separated, e.g. '-3.5,-3.5,-3.5,-3.5' (default) or '-2+1j,-2-1j,-3,-4'. "
-         "Four poles, all with negative real part, complex ones in conjugate pairs.")
+    "Four poles, all with negative real part, complex ones in conjugate pairs.",
+)
 
 
 def time_series_csv(artifact, controller: str) -> str:
@@ -37,9 +51,15 @@ def time_series_csv(artifact, controller: str) -> str:
 def register(app: typer.Typer) -> None:
     @app.command("synthesize")
     @handle_errors
-    def synthesize(params: str = ParamsOpt, results: Path = ResultsOpt, force: bool = ForceOpt,
-                   json_: bool = JsonOpt, quiet: bool = QuietOpt, poles: Optional[str] = PolesOpt,
-                   set_: Optional[List[str]] = SetOpt):
+    def synthesize(
+        params: str = ParamsOpt,
+        results: Path = ResultsOpt,
+        force: bool = ForceOpt,
+        json_: bool = JsonOpt,
+        quiet: bool = QuietOpt,
+        poles: Optional[str] = PolesOpt,
+        set_: Optional[List[str]] = SetOpt,
+    ):
         """Linear, gain-scheduled and approximate-linearization controllers (Section 5; linear.m, schedule.m,
         approximate.m), with generated closed-loop code and pole checks along the equilibrium manifold."""
         run_stage_command("synthesize", params, results, force, json_, quiet, set_, {"poles": poles})
@@ -47,16 +67,35 @@ def register(app: typer.Typer) -> None:
     @app.command("simulate")
     @handle_errors
     def simulate(
-        params: str = ParamsOpt, results: Path = ResultsOpt, force: bool = ForceOpt, json_: bool = JsonOpt,
+        params: str = ParamsOpt,
+        results: Path = ResultsOpt,
+        force: bool = ForceOpt,
+        json_: bool = JsonOpt,
         quiet: bool = QuietOpt,
-        controller: Optional[str] = typer.Option(None, "--controller", "-c", metavar="NAMES",
-                                                 help="linear, schedule, nonlinear, nonlinear-listing, a comma list, "
-                                                      "or all (default)."),
-        scenario: Optional[str] = typer.Option(None, "--scenario", "-s", metavar="NAME",
-                                               help="A scenario of the parameter file (balanced: stability, tracking; "
-                                                    "ucb also tracking-fast, tracking-slow)."),
-        x0: Optional[str] = typer.Option(None, "--x0", metavar="T1,T2,T1DOT,T2DOT", help="Initial state theta1,theta2,theta1dot,theta2dot [rad, rad/s]."),
-        amplitude: Optional[float] = typer.Option(None, "--amplitude", metavar="RAD", help="Reference amplitude [rad]."),
+        controller: Optional[str] = typer.Option(
+            None,
+            "--controller",
+            "-c",
+            metavar="NAMES",
+            help="linear, schedule, nonlinear, nonlinear-listing, a comma list, " "or all (default).",
+        ),
+        scenario: Optional[str] = typer.Option(
+            None,
+            "--scenario",
+            "-s",
+            metavar="NAME",
+            help="A scenario of the parameter file (balanced: stability, tracking; "
+            "ucb also tracking-fast, tracking-slow).",
+        ),
+        x0: Optional[str] = typer.Option(
+            None,
+            "--x0",
+            metavar="T1,T2,T1DOT,T2DOT",
+            help="Initial state theta1,theta2,theta1dot,theta2dot [rad, rad/s].",
+        ),
+        amplitude: Optional[float] = typer.Option(
+            None, "--amplitude", metavar="RAD", help="Reference amplitude [rad]."
+        ),
         omega: Optional[float] = typer.Option(None, "--omega", metavar="RAD/S", help="Reference frequency [rad/s]."),
         offset: Optional[float] = typer.Option(None, "--offset", metavar="RAD", help="Reference offset [rad]."),
         t_final: Optional[float] = typer.Option(None, "--t-final", metavar="S", help="Length of the run [s]."),
@@ -74,8 +113,10 @@ def register(app: typer.Typer) -> None:
         if csv and json_:
             raise ConfigError("--csv and --json: choose one")
         fields = {"x0": x0, "amplitude": amplitude, "omega": omega, "offset": offset, "t_final": t_final, "dt": dt}
-        flags = {"simulate": {"controllers": controller, "scenario": scenario, **fields},
-                 "synthesize": {"poles": poles}}  # --poles is shorthand for synthesize.poles
+        flags = {
+            "simulate": {"controllers": controller, "scenario": scenario, **fields},
+            "synthesize": {"poles": poles},
+        }  # --poles is shorthand for synthesize.poles
         runner = make_runner(params, results, force, quiet, set_, flags)
         base = runner.config.of("simulate")
         if base.scenario is None and base.x0 is None:  # every scenario (other fields changed in each)
@@ -83,23 +124,29 @@ def register(app: typer.Typer) -> None:
                 raise ConfigError("--csv prints one run: choose it with --scenario NAME (and --controller NAME)")
             names = list(runner.params.scenarios)
             if not names:
-                raise ConfigError(f"simulate: parameter set '{runner.params.name}' has no scenarios; give --x0 "
-                                  "theta1,theta2,theta1dot,theta2dot for a run of your own")
+                raise ConfigError(
+                    f"simulate: parameter set '{runner.params.name}' has no scenarios; give --x0 "
+                    "theta1,theta2,theta1dot,theta2dot for a run of your own"
+                )
             configs = {n: runner.config.with_options("simulate", scenario=n) for n in names}
             for cfg in configs.values():
                 cfg.resolved("simulate")  # every scenario is checked before the first one runs
             arts = {n: runner.run("simulate", cfg.of("simulate")) for n, cfg in configs.items()}
             if json_:
-                sys.stdout.write(json.dumps({n: a.to_dict() for n, a in arts.items()}, indent=1, allow_nan=False)
-                                 + "\n")
+                sys.stdout.write(
+                    json.dumps({n: a.to_dict() for n, a in arts.items()}, indent=1, allow_nan=False) + "\n"
+                )
             else:
-                sys.stdout.write(wrap_lines("\n\n".join(simulation.summarize(a).rstrip("\n") for a in arts.values()))
-                                 + "\n")
+                sys.stdout.write(
+                    wrap_lines("\n\n".join(simulation.summarize(a).rstrip("\n") for a in arts.values())) + "\n"
+                )
             return
         opts = runner.config.resolved("simulate")  # an unknown scenario or a cap fails before anything runs
         if csv and len(opts.controller_names) != 1:
-            raise ConfigError("--csv prints one controller's time series: choose one with --controller NAME "
-                              f"(one of {', '.join(simulation.CONTROLLERS)})")
+            raise ConfigError(
+                "--csv prints one controller's time series: choose one with --controller NAME "
+                f"(one of {', '.join(simulation.CONTROLLERS)})"
+            )
         artifact = runner.run("simulate")
         if csv:
             sys.stdout.write(time_series_csv(artifact, opts.controller_names[0]))

@@ -11,30 +11,50 @@ bad option or parameter file (nothing written).
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
+from typing import List, Optional
 
 import typer
 
-from typing import List
-
-from acrobotctl.cli.common import (ForceOpt, ParamsOpt, QuietOpt, ResultsOpt, SetOpt, err, folder_arg, handle_errors,
-                                   make_config)
+from acrobotctl.cli.common import (
+    ForceOpt,
+    ParamsOpt,
+    QuietOpt,
+    ResultsOpt,
+    SetOpt,
+    err,
+    folder_arg,
+    handle_errors,
+    make_config,
+)
 from acrobotctl.errors import EXIT_OK, EXIT_STAGE
 
 
 def register(app: typer.Typer) -> None:
     @app.command("report")
     @handle_errors
-    def report(params: str = ParamsOpt,
-               out: Optional[Path] = typer.Option(None, "--out", parser=folder_arg, metavar="DIR",
-                                                  help="Output folder (default reports/<params-name>/). An existing "
-                                                       "folder is replaced only when it is empty or an earlier "
-                                                       "report (it holds .acrobotctl-report)."),
-               formats: Optional[str] = typer.Option(None, "--format", metavar="LIST",
-                                                     help="Comma-separated: html, pdf (default both; figures/ and "
-                                                          "tables/ are always written). Same as --set report.formats=..."),
-               results: Path = ResultsOpt, force: bool = ForceOpt, quiet: bool = QuietOpt,
-               set_: Optional[List[str]] = SetOpt):
+    def report(
+        params: str = ParamsOpt,
+        out: Optional[Path] = typer.Option(
+            None,
+            "--out",
+            parser=folder_arg,
+            metavar="DIR",
+            help="Output folder (default reports/<params-name>/). An existing "
+            "folder is replaced only when it is empty or an earlier "
+            "report (it holds .acrobotctl-report).",
+        ),
+        formats: Optional[str] = typer.Option(
+            None,
+            "--format",
+            metavar="LIST",
+            help="Comma-separated: html, pdf (default both; figures/ and "
+            "tables/ are always written). Same as --set report.formats=...",
+        ),
+        results: Path = ResultsOpt,
+        force: bool = ForceOpt,
+        quiet: bool = QuietOpt,
+        set_: Optional[List[str]] = SetOpt,
+    ):
         """HTML and PDF report with every figure and table of the memo, and its errata."""
         from acrobotctl.report.build import build_report, check_out
 
@@ -60,10 +80,14 @@ def register(app: typer.Typer) -> None:
             for item_id, u in unavailable:
                 err(f"  missing: {item_id} ({'FAILED' if u.failed else 'not available'}: {u.what})")
             wrote = ", ".join(["report.html"] * ("html" in fmt) + ["report.pdf"] * ("pdf" in fmt))
-            err(f"wrote {result.out}/ ({wrote + '; ' if wrote else ''}{len(result.figures)} figures, "
-                f"{len(result.tables)} tables)")
-            err(f"{computed} stages computed, {reused} reused from cache, {len(not_impl)} not implemented, "
-                f"{len(failed)} failed; {len(unavailable)} figures/tables not available")
+            err(
+                f"wrote {result.out}/ ({wrote + '; ' if wrote else ''}{len(result.figures)} figures, "
+                f"{len(result.tables)} tables)"
+            )
+            err(
+                f"{computed} stages computed, {reused} reused from cache, {len(not_impl)} not implemented, "
+                f"{len(failed)} failed; {len(unavailable)} figures/tables not available"
+            )
         if result.any_failure:
             for o in failed:
                 err(f"error: {o.params_name}/{o.artifact_name}: {o.reason}")

@@ -71,20 +71,38 @@ def register(app: typer.Typer) -> None:
     @handle_errors
     def roa(
         params: str = ParamsOpt,
-        controller: Optional[str] = typer.Option(None, "--controller", "-c", metavar="NAMES",
-                                                 help="Controller(s): linear, schedule, nonlinear, nonlinear-listing "
-                                                      "(comma-separated) or all (default)."),
-        method: Optional[str] = typer.Option(None, "--method", "-m", metavar="rays|grid|both",
-                                             help="rays (attraction.m), grid, or both (default)."),
-        grid: Optional[str] = typer.Option(None, "--grid", "-n", metavar="N",
-                                           help="Grid points per axis (2 to 1001; default 101)."),
-        window: Optional[str] = typer.Option(None, "--window", metavar="T1MIN,T1MAX,T2MIN,T2MAX",
-                                             help="Grid window in rad, within +-3 (default -3,3,-3,3)."),
-        rtol: Optional[str] = typer.Option(None, "--rtol", metavar="TOL", help="Integrator relative tolerance (default 1e-8)."),
-        atol: Optional[str] = typer.Option(None, "--atol", metavar="TOL", help="Integrator absolute tolerance (default 1e-10)."),
-        workers: Optional[str] = typer.Option(None, "--workers", "-j", metavar="N",
-                                              help="Threads for the integrator (default: all cores). "
-                                                   "Does not change results or the cache key."),
+        controller: Optional[str] = typer.Option(
+            None,
+            "--controller",
+            "-c",
+            metavar="NAMES",
+            help="Controller(s): linear, schedule, nonlinear, nonlinear-listing " "(comma-separated) or all (default).",
+        ),
+        method: Optional[str] = typer.Option(
+            None, "--method", "-m", metavar="rays|grid|both", help="rays (attraction.m), grid, or both (default)."
+        ),
+        grid: Optional[str] = typer.Option(
+            None, "--grid", "-n", metavar="N", help="Grid points per axis (2 to 1001; default 101)."
+        ),
+        window: Optional[str] = typer.Option(
+            None,
+            "--window",
+            metavar="T1MIN,T1MAX,T2MIN,T2MAX",
+            help="Grid window in rad, within +-3 (default -3,3,-3,3).",
+        ),
+        rtol: Optional[str] = typer.Option(
+            None, "--rtol", metavar="TOL", help="Integrator relative tolerance (default 1e-8)."
+        ),
+        atol: Optional[str] = typer.Option(
+            None, "--atol", metavar="TOL", help="Integrator absolute tolerance (default 1e-10)."
+        ),
+        workers: Optional[str] = typer.Option(
+            None,
+            "--workers",
+            "-j",
+            metavar="N",
+            help="Threads for the integrator (default: all cores). " "Does not change results or the cache key.",
+        ),
         results: Path = ResultsOpt,
         force: bool = ForceOpt,
         json_: bool = JsonOpt,
@@ -96,8 +114,14 @@ def register(app: typer.Typer) -> None:
         from acrobotctl.cli.common import make_runner, print_artifact
         from acrobotctl.stages import roa as stage
 
-        flags = {"controllers": controller, "method": method, "grid": grid, "window": window, "rtol": rtol,
-                 "atol": atol}
+        flags = {
+            "controllers": controller,
+            "method": method,
+            "grid": grid,
+            "window": window,
+            "rtol": rtol,
+            "atol": atol,
+        }
         # Bad options fail here, before anything is computed or compiled.
         runner = make_runner(params, results, force, quiet, set_, {"roa": flags})
         _set_workers(workers)

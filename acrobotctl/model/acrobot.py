@@ -70,8 +70,13 @@ def exact(value: float) -> sp.Rational:
 
 
 def param_subs(params: Params) -> dict:
-    return {l1: exact(params.l1), l2: exact(params.l2), m1: exact(params.m1),
-            m2: exact(params.m2), grav: exact(params.g)}
+    return {
+        l1: exact(params.l1),
+        l2: exact(params.l2),
+        m1: exact(params.m1),
+        m2: exact(params.m2),
+        grav: exact(params.g),
+    }
 
 
 def physical_key(params: Params) -> tuple:
@@ -119,9 +124,14 @@ def lagrangian_terms() -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
     C = sp.zeros(2, 2)
     for k in range(2):
         for j in range(2):
-            C[k, j] = sp.simplify(sum(
-                sp.Rational(1, 2) * (sp.diff(M[k, j], q[i]) + sp.diff(M[k, i], q[j]) - sp.diff(M[i, j], q[k])) * qd[i]
-                for i in range(2)))
+            C[k, j] = sp.simplify(
+                sum(
+                    sp.Rational(1, 2)
+                    * (sp.diff(M[k, j], q[i]) + sp.diff(M[k, i], q[j]) - sp.diff(M[i, j], q[k]))
+                    * qd[i]
+                    for i in range(2)
+                )
+            )
     return M, C, G
 
 
@@ -163,8 +173,7 @@ def vector_fields(M: sp.Matrix, C: sp.Matrix, G: sp.Matrix, *, simplify: bool = 
         accel, accel_u = sp.simplify(accel), sp.simplify(accel_u)
     f = sp.Matrix([theta1dot, theta2dot, accel[0], accel[1]])
     g = sp.Matrix([0, 0, accel_u[0], accel_u[1]])
-    return ControlAffineSystem(states=(theta1, theta2, theta1dot, theta2dot), f=f, g=g, u=tau,
-                               state_names=STATE_NAMES)
+    return ControlAffineSystem(states=(theta1, theta2, theta1dot, theta2dot), f=f, g=g, u=tau, state_names=STATE_NAMES)
 
 
 def acrobot_system(params: Params) -> ControlAffineSystem:
@@ -195,6 +204,7 @@ def trim(params: Params, th1, th2):
 
 
 # ---------------------------------------------------------------- balancing coordinates
+
 
 def beta_closed_form(params: Params, th2=theta2) -> sp.Expr:
     r"""Centre-of-mass offset angle: sigma = theta1 + beta(theta2).
@@ -303,7 +313,7 @@ def balancing_system(params: Params) -> ControlAffineSystem:
     sys0 = acrobot_system(params)
     B = beta(x1)
     dB = sp.diff(B, x1)
-    to_original = dict(zip((theta1, theta2, theta1dot, theta2dot), from_balancing(x1, x2, x3, x4, B, dB)))
+    to_original = dict(zip((theta1, theta2, theta1dot, theta2dot), from_balancing(x1, x2, x3, x4, B, dB), strict=False))
     F = sys0.f.subs(to_original)
     Gv = sys0.g.subs(to_original)
     a1, a2 = F[2], F[3]

@@ -74,8 +74,9 @@ def to_source(expr: sp.Expr) -> str:
     return _PRINTER.doprint(expr)
 
 
-def assignment_lines(targets: Sequence[tuple[str, sp.Expr]], *, inputs: Iterable[sp.Symbol],
-                     indent: str = "    ", prefix: str = "_t") -> list[str]:
+def assignment_lines(
+    targets: Sequence[tuple[str, sp.Expr]], *, inputs: Iterable[sp.Symbol], indent: str = "    ", prefix: str = "_t"
+) -> list[str]:
     """Lines ``name = <expr>`` for every target, sharing common subexpressions.
 
     Parameters
@@ -88,14 +89,14 @@ def assignment_lines(targets: Sequence[tuple[str, sp.Expr]], *, inputs: Iterable
     """
     inputs = list(inputs)
     exprs = [sp.sympify(e) for _, e in targets]
-    for (name, _), e in zip(targets, exprs):
+    for (name, _), e in zip(targets, exprs, strict=False):
         try:
             check_printable(e, inputs)
         except ValueError as exc:
             raise ValueError(f"{name}: {exc}") from None
     replacements, reduced = sp.cse(exprs, symbols=sp.numbered_symbols(prefix), optimizations="basic")
     lines = [f"{indent}{sym} = {to_source(sub)}" for sym, sub in replacements]
-    lines += [f"{indent}{name} = {to_source(e)}" for (name, _), e in zip(targets, reduced)]
+    lines += [f"{indent}{name} = {to_source(e)}" for (name, _), e in zip(targets, reduced, strict=False)]
     return lines
 
 

@@ -44,8 +44,8 @@ from acrobotctl.model import codegen
 from acrobotctl.model.acrobot import params_from_key, physical_key
 from acrobotctl.model.linearization import system_for
 from acrobotctl.model.output import output_expression
-
 from acrobotctl.options import CONTROLLERS  # noqa: E402  (one list, light to import)
+
 REF_FIELDS = ("amplitude", "omega", "offset", "K1", "K2", "K3", "K4")
 LG_MIN = 1e-9  # |L_g phi4| below this: the law (17) is undefined; rhs returns NaN (diverged)
 
@@ -55,6 +55,7 @@ BETA_SYMBOLS = tuple(sp.Symbol(f"beta_{k}", real=True) for k in range(6))
 
 
 # --------------------------------------------------------------------------- poles and gains
+
 
 def format_complex(p: complex) -> str:
     """A pole for messages: ``-3.5`` or ``-2+1j``."""
@@ -74,6 +75,7 @@ def gains_from_poles(poles: list) -> dict[str, float]:
 
 
 # --------------------------------------------------------------------------- derivation
+
 
 @dataclass(frozen=True)
 class ControllerDesign:
@@ -108,8 +110,10 @@ def truncate_first_order(expr, variables):
 
 def _mask_trig_x2(expr, masked):
     """Replace x2 inside sin/cos arguments by ``masked`` (so only polynomial x2 remains visible)."""
-    return expr.replace(lambda e: isinstance(e, (sp.sin, sp.cos)) and e.has(ac.x2),
-                        lambda e: e.func(e.args[0].xreplace({ac.x2: masked})))
+    return expr.replace(
+        lambda e: isinstance(e, (sp.sin, sp.cos)) and e.has(ac.x2),
+        lambda e: e.func(e.args[0].xreplace({ac.x2: masked})),
+    )
 
 
 def horule(expr):
@@ -128,7 +132,7 @@ def horule(expr):
 
 def lie_along(expr, field, x=BAL):
     """L_field expr = sum_i d expr/dx_i field_i over the non-zero components (balancing coordinates by default)."""
-    return sum(sp.diff(expr, xi) * fi for xi, fi in zip(x, field) if fi != 0)
+    return sum(sp.diff(expr, xi) * fi for xi, fi in zip(x, field, strict=False) if fi != 0)
 
 
 def derive_schedule(f, g, h) -> ControllerDesign:
@@ -137,11 +141,15 @@ def derive_schedule(f, g, h) -> ControllerDesign:
     for _ in range(3):
         phi.append(truncate_first_order(lie_along(phi[-1], f), S))
     return ControllerDesign(
-        name="schedule", coordinates="balancing", phi=tuple(phi),
-        Lf_phi4=truncate_first_order(lie_along(phi[3], f), S), Lg_phi4=truncate_first_order(lie_along(phi[3], g), S),
+        name="schedule",
+        coordinates="balancing",
+        phi=tuple(phi),
+        Lf_phi4=truncate_first_order(lie_along(phi[3], f), S),
+        Lg_phi4=truncate_first_order(lie_along(phi[3], g), S),
         drops="phi1..phi4, L_f phi4 and L_g phi4 are truncated to first order in (x2, x3, x4) "
-              "(Taylor in eps after x_i -> eps x_i, i = 2..4); exact in x1 (schedule.m)",
-        reading="schedule.m: reduce = Series to first order in y2, then horule")
+        "(Taylor in eps after x_i -> eps x_i, i = 2..4); exact in x1 (schedule.m)",
+        reading="schedule.m: reduce = Series to first order in y2, then horule",
+    )
 
 
 def horule_coordinates(f, h) -> tuple:
@@ -155,23 +163,31 @@ def horule_coordinates(f, h) -> tuple:
 def derive_nonlinear(f, g, h, phi=None) -> ControllerDesign:
     phi = horule_coordinates(f, h) if phi is None else phi
     return ControllerDesign(
-        name="nonlinear", coordinates="balancing", phi=phi,
-        Lf_phi4=lie_along(phi[3], f), Lg_phi4=lie_along(phi[3], g),
+        name="nonlinear",
+        coordinates="balancing",
+        phi=phi,
+        Lf_phi4=lie_along(phi[3], f),
+        Lg_phi4=lie_along(phi[3], g),
         drops="approximate.m's horule in phi2..phi4: every polynomial monomial of degree >= 2 in (x2, x3, x4) is "
-              "dropped (x2 x3 included; x2 inside sin/cos kept, so x3 sin x2 survives); L_f phi4 and L_g phi4 exact "
-              "(Section 5: all nonlinearities kept)",
-        reading="approximate.m's phi (horule) with Section 5's exact L_f phi4, L_g phi4")
+        "dropped (x2 x3 included; x2 inside sin/cos kept, so x3 sin x2 survives); L_f phi4 and L_g phi4 exact "
+        "(Section 5: all nonlinearities kept)",
+        reading="approximate.m's phi (horule) with Section 5's exact L_f phi4, L_g phi4",
+    )
 
 
 def derive_nonlinear_listing(f, g, h, phi=None) -> ControllerDesign:
     phi = horule_coordinates(f, h) if phi is None else phi
     return ControllerDesign(
-        name="nonlinear-listing", coordinates="balancing", phi=phi,
-        Lf_phi4=horule(lie_along(phi[3], f)), Lg_phi4=horule(lie_along(phi[3], g)),
+        name="nonlinear-listing",
+        coordinates="balancing",
+        phi=phi,
+        Lf_phi4=horule(lie_along(phi[3], f)),
+        Lg_phi4=horule(lie_along(phi[3], g)),
         drops="approximate.m's horule: every polynomial monomial of degree >= 2 in (x2, x3, x4) is dropped "
-              "(x2 inside sin/cos kept) in phi2..phi4, in L_g phi4 (ay) and in L_f phi4 (by); by corrected from "
-              "the listing's LieD[gy, phi4] to L_f phi4",
-        reading="approximate.m as printed (horule), by = L_f phi4")
+        "(x2 inside sin/cos kept) in phi2..phi4, in L_g phi4 (ay) and in L_f phi4 (by); by corrected from "
+        "the listing's LieD[gy, phi4] to L_f phi4",
+        reading="approximate.m as printed (horule), by = L_f phi4",
+    )
 
 
 def linearization_at_upright(params: Params, h) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
@@ -187,7 +203,7 @@ def _linearization_cached(key: tuple, h):
     A0 = sys0.f.jacobian(sp.Matrix(ORIG)).xreplace(origin)  # u = 0 at the upright point
     b0 = sys0.g.xreplace(origin)
     beta0 = ac.beta_closed_form(params, ac.theta2)
-    to_bal = dict(zip(BAL, ac.to_balancing(*ORIG, beta0, sp.diff(beta0, ac.theta2))))
+    to_bal = dict(zip(BAL, ac.to_balancing(*ORIG, beta0, sp.diff(beta0, ac.theta2)), strict=False))
     h_orig = ac.substitute_beta(h, params).xreplace(to_bal)
     c0 = sp.Matrix([[sp.nsimplify(sp.simplify(sp.diff(h_orig, s).subs(origin))) for s in ORIG]])
     return sp.simplify(A0), sp.simplify(b0), c0
@@ -201,11 +217,15 @@ def derive_linear(params: Params, h) -> ControllerDesign:
         rows.append(rows[-1] * A0)
     phi = tuple(sp.expand((r * X)[0, 0]) for r in rows[:4])
     return ControllerDesign(
-        name="linear", coordinates="original", phi=phi,
-        Lf_phi4=sp.expand((rows[4] * X)[0, 0]), Lg_phi4=sp.nsimplify((rows[3] * b0)[0, 0]),
+        name="linear",
+        coordinates="original",
+        phi=phi,
+        Lf_phi4=sp.expand((rows[4] * X)[0, 0]),
+        Lg_phi4=sp.nsimplify((rows[3] * b0)[0, 0]),
         drops="everything but the Jacobian linearization at theta = 0: z = (c0 x, c0 A0 x, c0 A0^2 x, c0 A0^3 x), "
-              "u = (-c0 A0^4 x + v)/(c0 A0^3 b0); no trim (linear.m)",
-        reading="linear.m")
+        "u = (-c0 A0^4 x + v)/(c0 A0^3 b0); no trim (linear.m)",
+        reading="linear.m",
+    )
 
 
 @lru_cache(maxsize=8)
@@ -223,8 +243,11 @@ def _designs_cached(key: tuple) -> dict[str, ControllerDesign]:
     # approximate.m exactly as printed: by = LieD[gy, phi4] (= ay) in place of L_f phi4 (diagnostic only).
     listing = designs["nonlinear-listing"]
     designs["nonlinear-listing-printed"] = dataclasses.replace(
-        listing, name="nonlinear-listing-printed", Lf_phi4=listing.Lg_phi4,
-        drops=listing.drops + "; by = L_g phi4 as printed (diagnostic only)")
+        listing,
+        name="nonlinear-listing-printed",
+        Lf_phi4=listing.Lg_phi4,
+        drops=listing.drops + "; by = L_g phi4 as printed (diagnostic only)",
+    )
     return designs
 
 
@@ -234,6 +257,7 @@ def derive_controllers(params: Params) -> dict[str, ControllerDesign]:
 
 
 # --------------------------------------------------------------------------- code generation
+
 
 def _abstract_to_symbols(expr):
     """beta(x1) -> beta_0, Derivative(beta(x1), x1, k) -> beta_k."""
@@ -268,8 +292,11 @@ def _beta_lines_cached(key: tuple, order: int) -> tuple:
 def _plant_lines(key: tuple) -> tuple:
     """out[i] = (f + g tau)_i in the original coordinates."""
     sys0 = system_for(params_from_key(key))
-    return tuple(codegen.assignment_lines(
-        [(f"out[{i}]", sys0.f[i] + sys0.g[i] * ac.tau) for i in range(4)], inputs=list(ORIG) + [ac.tau], prefix="_p"))
+    return tuple(
+        codegen.assignment_lines(
+            [(f"out[{i}]", sys0.f[i] + sys0.g[i] * ac.tau) for i in range(4)], inputs=list(ORIG) + [ac.tau], prefix="_p"
+        )
+    )
 
 
 _UNPACK = ["    theta1 = x[0]", "    theta2 = x[1]", "    theta1dot = x[2]", "    theta2dot = x[3]"]
@@ -282,7 +309,10 @@ def _balancing_lines() -> list[str]:
     """``x1 = theta2``, ``x2 = theta1 + beta_0``, ...: ``acrobot.to_balancing`` printed term by term as written."""
     with sp.evaluate(False):
         xs = ac.to_balancing(*ORIG, BETA_SYMBOLS[0], BETA_SYMBOLS[1])
-    return [f"    {name} = {_ORDERED_PRINTER.doprint(expr)}" for name, expr in zip(("x1", "x2", "x3", "x4"), xs)]
+    return [
+        f"    {name} = {_ORDERED_PRINTER.doprint(expr)}"
+        for name, expr in zip(("x1", "x2", "x3", "x4"), xs, strict=False)
+    ]
 
 
 def _balancing_prologue(params: Params, order: int) -> list[str]:
@@ -334,7 +364,7 @@ def closed_loop_module_source(params: Params, design: ControllerDesign, h) -> st
         "def control(t, x, ref):",
         '    """The tracking law (17); NaN where |L_g phi4| < LG_MIN (the law is undefined there)."""',
         *_balancing_prologue(params, order),
-        *codegen.assignment_lines(list(zip(names, exprs)), inputs=bound, prefix="_c"),
+        *codegen.assignment_lines(list(zip(names, exprs, strict=False)), inputs=bound, prefix="_c"),
         "    amplitude = ref[0]",
         "    omega = ref[1]",
         "    offset = ref[2]",
@@ -354,7 +384,7 @@ def closed_loop_module_source(params: Params, design: ControllerDesign, h) -> st
         "def coordinates(x):",
         '    """(phi1, phi2, phi3, phi4, L_f phi4, L_g phi4) at x: the xi of this controller and the terms of (17)."""',
         *_balancing_prologue(params, order),
-        *codegen.assignment_lines(list(zip(names, exprs)), inputs=bound, prefix="_c"),
+        *codegen.assignment_lines(list(zip(names, exprs, strict=False)), inputs=bound, prefix="_c"),
         "    return phi1, phi2, phi3, phi4, Lf_phi4, Lg_phi4",
         "",
         "",
@@ -413,8 +443,15 @@ def _code_key(params: Params, controller: str) -> str:
     from acrobotctl import __version__
     from acrobotctl.artifacts import sha256_of
 
-    return sha256_of({"cache_version": CODE_CACHE_VERSION, "params": params.physical(), "controller": controller,
-                      "package_version": __version__, "code": _generator_digest()})
+    return sha256_of(
+        {
+            "cache_version": CODE_CACHE_VERSION,
+            "params": params.physical(),
+            "controller": controller,
+            "package_version": __version__,
+            "code": _generator_digest(),
+        }
+    )
 
 
 @lru_cache(maxsize=1)
@@ -488,8 +525,10 @@ def closed_loop_source(params: Params, controller: str) -> str:
     """The generated closed-loop module of one controller, derived from the parameters (never read from an
     artifact): in-process memo, then the code cache, then the derivation (tens of seconds, written to the cache)."""
     if not isinstance(params, Params):
-        raise TypeError("closed_loop_source(params, controller): the executable closed loop is regenerated from "
-                        f"the parameters, never taken from an artifact (got {type(params).__name__})")
+        raise TypeError(
+            "closed_loop_source(params, controller): the executable closed loop is regenerated from "
+            f"the parameters, never taken from an artifact (got {type(params).__name__})"
+        )
     if controller not in EXECUTABLE_CONTROLLERS:
         raise ConfigError(f"unknown controller '{controller}' (known: {', '.join(CONTROLLERS)})")
     key = _code_key(params, controller)
@@ -512,5 +551,6 @@ def load_closed_loop(params: Params, controller: str, *, jit: bool = False) -> d
 
     With ``jit=True`` the functions are numba.njit-compiled (lazily, at first call).
     """
-    return codegen.exec_source(closed_loop_source(params, controller), jit=jit,
-                               functions=("output", "control", "rhs", "coordinates"))
+    return codegen.exec_source(
+        closed_loop_source(params, controller), jit=jit, functions=("output", "control", "rhs", "coordinates")
+    )

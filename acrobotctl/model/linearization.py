@@ -120,15 +120,19 @@ def count_components(curves: list[dict], *, coincide_tol: float = 1e-9) -> dict:
         start += n
     idx = np.flatnonzero(keep)
     for k, i in enumerate(idx):
-        near = idx[k + 1:][torus_distance(th1[idx[k + 1:]], th2[idx[k + 1:]], th1[i], th2[i]) < coincide_tol]
+        near = idx[k + 1 :][torus_distance(th1[idx[k + 1 :]], th2[idx[k + 1 :]], th1[i], th2[i]) < coincide_tol]
         for j in near:
             union(int(i), int(j))
     roots: dict[int, list[int]] = {}
     for i in idx:
         roots.setdefault(find(int(i)), []).append(int(i))
     groups = sorted(roots.values(), key=lambda g: g[0])
-    return {"count": len(groups), "sizes": [len(g) for g in groups],
-            "curves": [sorted({label[i] for i in g}) for g in groups],
-            "samples_kept": int(keep.sum()), "samples_total": int(len(keep)),
-            "coincide_tol": coincide_tol,
-            "method": "union-find: neighbours along each curve, and coincident points of the torus"}
+    return {
+        "count": len(groups),
+        "sizes": [len(g) for g in groups],
+        "curves": [sorted({label[i] for i in g}) for g in groups],
+        "samples_kept": int(keep.sum()),
+        "samples_total": int(len(keep)),
+        "coincide_tol": coincide_tol,
+        "method": "union-find: neighbours along each curve, and coincident points of the torus",
+    }

@@ -49,8 +49,10 @@ def coefficients(key: tuple) -> tuple:
     system, A, b = linearization_along_manifold(key)
     n = system.n
     W = controllability_matrix(A, b)[:, : n - 1]
-    minors = [(-1) ** i * W.extract([r for r in range(n) if r != i], list(range(n - 1))).det(method="berkowitz")
-              for i in range(n)]
+    minors = [
+        (-1) ** i * W.extract([r for r in range(n) if r != i], list(range(n - 1))).det(method="berkowitz")
+        for i in range(n)
+    ]
     return tuple(sp.simplify(sp.cancel(sp.together(m / minors[0]))) for m in minors[1:])
 
 
@@ -63,10 +65,10 @@ def output_expression(params: Params) -> sp.Expr:
         In x1..x4, with beta(x1) and Derivative(beta(x1), x1, k) where the coefficients need them.
     """
     coeffs = coefficients(ac.physical_key(params))
-    return ac.x1 + sum(c * xi for c, xi in zip(coeffs, (ac.x2, ac.x3, ac.x4)))
+    return ac.x1 + sum(c * xi for c, xi in zip(coeffs, (ac.x2, ac.x3, ac.x4), strict=False))
 
 
 def output_closed_form(params: Params) -> sp.Expr:
     """h with beta's closed form substituted and each coefficient simplified."""
     coeffs = [sp.simplify(ac.substitute_beta(c, params)) for c in coefficients(ac.physical_key(params))]
-    return ac.x1 + sum(c * xi for c, xi in zip(coeffs, (ac.x2, ac.x3, ac.x4)))
+    return ac.x1 + sum(c * xi for c, xi in zip(coeffs, (ac.x2, ac.x3, ac.x4), strict=False))

@@ -49,8 +49,18 @@ from acrobotctl.report import sections as S
 from acrobotctl.report import tables as T
 from acrobotctl.report.document import FigureItem, Outcome, ReportResult, Section, TableItem, Unavailable
 
-__all__ = ["FigureItem", "Outcome", "ReportResult", "Section", "TableItem", "Unavailable", "build_report",
-           "check_out", "has_mark", "plan_sections"]
+__all__ = [
+    "FigureItem",
+    "Outcome",
+    "ReportResult",
+    "Section",
+    "TableItem",
+    "Unavailable",
+    "build_report",
+    "check_out",
+    "has_mark",
+    "plan_sections",
+]
 
 MEMO_SETS = ("balanced", "ucb")  # the two columns of Table 1, in the memo's order (left, right)
 FORMATS = ("html", "pdf")
@@ -69,8 +79,12 @@ class Collector:
         self.config = config
         self.params = config.params
         self.log = log
-        self.runner = Runner(config=config, store=Store(Path(results), self.params.name), force=force,
-                             log=lambda m: log(f"  {self.params.name}/{m}"))
+        self.runner = Runner(
+            config=config,
+            store=Store(Path(results), self.params.name),
+            force=force,
+            log=lambda m: log(f"  {self.params.name}/{m}"),
+        )
         self.outcomes: dict[tuple[str, str], Outcome] = {}
 
     def get(self, stage: str, options: dict | None = None) -> Outcome:
@@ -96,8 +110,13 @@ class Collector:
             out = Outcome(stage, art_name, self.params.name, "failed", reason=str(exc))
             self.log(f"  {self.params.name}/{art_name}: FAILED: {exc}")
         except Exception as exc:  # a bug in one stage: its sections show the failure, the rest is still drawn
-            out = Outcome(stage, art_name, self.params.name, "failed",
-                          reason=f"internal error in stage {stage}: {type(exc).__name__}: {exc}")
+            out = Outcome(
+                stage,
+                art_name,
+                self.params.name,
+                "failed",
+                reason=f"internal error in stage {stage}: {type(exc).__name__}: {exc}",
+            )
             self.log(f"  {self.params.name}/{art_name}: FAILED (internal error): {type(exc).__name__}: {exc}")
         else:
             state = "computed" if art_name in self.runner.computed[n_computed:] else "reused"
@@ -159,6 +178,7 @@ def gather(config, results: Path, force: bool, log: Callable[[str], None]) -> Ga
 
 # ------------------------------------------------------------------------ rendering the section table
 
+
 def _scenario_matches(kind: str, sc) -> bool:
     return kind == "all" or (kind == "stability") == (sc.amplitude == 0)
 
@@ -185,15 +205,18 @@ def _why(outcomes: list[Outcome]) -> Unavailable:
 
 def _bug(what: str, exc: Exception) -> DrawError:
     detail = str(exc).splitlines()[0][:200] if str(exc) else ""
-    return DrawError(f"report: {what} could not be drawn from its artifacts ({type(exc).__name__}"
-                     f"{': ' + detail if detail else ''}); this is a bug in the report, nothing was written")
+    return DrawError(
+        f"report: {what} could not be drawn from its artifacts ({type(exc).__name__}"
+        f"{': ' + detail if detail else ''}); this is a bug in the report, nothing was written"
+    )
 
 
 def _contexts(spec: S.Item, ctx: S.Context) -> list[S.Context]:
     if not spec.scenarios:
         return [ctx]
-    return [dataclasses.replace(ctx, scenario=(n, sc)) for n, sc in ctx.scenarios
-            if _scenario_matches(spec.scenarios, sc)]
+    return [
+        dataclasses.replace(ctx, scenario=(n, sc)) for n, sc in ctx.scenarios if _scenario_matches(spec.scenarios, sc)
+    ]
 
 
 def render_item(spec: S.Item, ctx: S.Context, outcomes: dict, out_dir: Path):
@@ -299,6 +322,7 @@ def _list_claims(table, sections: list[Section], ctx: S.Context, outcomes: dict)
 
 # ------------------------------------------------------------------------ the output folder
 
+
 def _swap_into_place(tmp: Path, out: Path) -> None:
     old = None
     if out.exists():
@@ -319,9 +343,11 @@ def _swap_into_place(tmp: Path, out: Path) -> None:
 # every report) or is empty. Its content is fixed (no paths, no dates), so the committed reports stay stable.
 MARK_FILE = ".acrobotctl-report"
 MARK_FIRST_LINE = "acrobotctl-report 1"
-MARK_TEXT = (MARK_FIRST_LINE + "\n"
-             "This folder was written by `acrobotctl report`. The command replaces a folder only when it holds\n"
-             "this file (or is empty); anything else given as --out is refused and left untouched.\n")
+MARK_TEXT = (
+    MARK_FIRST_LINE + "\n"
+    "This folder was written by `acrobotctl report`. The command replaces a folder only when it holds\n"
+    "this file (or is empty); anything else given as --out is refused and left untouched.\n"
+)
 
 
 def has_mark(folder: Path) -> bool:
@@ -347,8 +373,10 @@ def check_out(out: Path, results: Path) -> None:
 
     shown = str(out)
     if shown in ("", "."):
-        raise ConfigError(f"--out '{shown}': the current folder cannot be the report folder "
-                          "(the report replaces its folder); give a folder of its own, e.g. --out report")
+        raise ConfigError(
+            f"--out '{shown}': the current folder cannot be the report folder "
+            "(the report replaces its folder); give a folder of its own, e.g. --out report"
+        )
     try:
         real = Path(os.path.abspath(out)).resolve()
         cwd = Path.cwd().resolve()
@@ -361,8 +389,9 @@ def check_out(out: Path, results: Path) -> None:
     if real == home:
         raise ConfigError(f"--out {shown}: is your home folder; give a folder of its own for the report")
     if real == cwd or real in cwd.parents:
-        raise ConfigError(f"--out {shown}: is the current folder or contains it; give a folder of its own "
-                          "for the report")
+        raise ConfigError(
+            f"--out {shown}: is the current folder or contains it; give a folder of its own " "for the report"
+        )
     if real == res or real in res.parents:
         raise ConfigError(f"--out {shown}: contains the results folder {results}; give a folder outside it")
     if res in real.parents:
@@ -377,8 +406,10 @@ def check_out(out: Path, results: Path) -> None:
         except OSError as exc:
             raise ConfigError(f"--out {shown}: cannot read the folder ({exc.strerror or exc})") from None
         if entries and not has_mark(real):
-            raise ConfigError(f"--out {shown}: is not empty and was not written by acrobotctl report (no {MARK_FILE} "
-                              "in it); the report replaces its folder, so choose a new or empty folder")
+            raise ConfigError(
+                f"--out {shown}: is not empty and was not written by acrobotctl report (no {MARK_FILE} "
+                "in it); the report replaces its folder, so choose a new or empty folder"
+            )
     parent = real.parent
     while not os.path.lexists(parent) and parent != parent.parent:
         parent = parent.parent
@@ -389,8 +420,9 @@ def check_out(out: Path, results: Path) -> None:
     try:  # the real test (access() says yes to root everywhere, also in /proc): make and remove a folder there
         os.rmdir(tempfile.mkdtemp(prefix=f".acrobotctl-probe-{leftovers.tag()}-", dir=parent))
     except OSError as exc:
-        raise ConfigError(f"--out {shown}: cannot create the report folder in {parent} "
-                          f"({exc.strerror or exc})") from None
+        raise ConfigError(
+            f"--out {shown}: cannot create the report folder in {parent} " f"({exc.strerror or exc})"
+        ) from None
 
 
 def _make_parents(folder: Path, created: list[Path]) -> None:
@@ -421,10 +453,17 @@ def _formats(formats) -> tuple[str, ...]:
     return tuple(f for f in FORMATS if f in formats)
 
 
-def build_report(params: Params | str | None = None, *, out: Path | None = None, results: Path = Path("results"),
-                 formats: tuple[str, ...] | None = None, force: bool = False,
-                 log: Callable[[str], None] = lambda m: None, template_dir: Path | None = None,
-                 config=None) -> ReportResult:
+def build_report(
+    params: Params | str | None = None,
+    *,
+    out: Path | None = None,
+    results: Path = Path("results"),
+    formats: tuple[str, ...] | None = None,
+    force: bool = False,
+    log: Callable[[str], None] = lambda m: None,
+    template_dir: Path | None = None,
+    config=None,
+) -> ReportResult:
     """Read the artifacts, write figures/, tables/, report.html and report.pdf into ``out`` atomically.
 
     ``config`` is the resolved configuration (parameters and every stage's options, as the command line
@@ -467,13 +506,17 @@ def build_report(params: Params | str | None = None, *, out: Path | None = None,
             for it in s.items:
                 if isinstance(it, TableItem) and it.table is not None:
                     (tmp / "tables" / f"{it.id}.csv").write_text(T.to_csv(it.table), encoding="utf-8", newline="\n")
-                    (tmp / "tables" / f"{it.id}.md").write_text(T.to_markdown(it.table), encoding="utf-8",
-                                                                 newline="\n")
+                    (tmp / "tables" / f"{it.id}.md").write_text(T.to_markdown(it.table), encoding="utf-8", newline="\n")
                     tables_written.append(it.id)
-        result = ReportResult(out, params, outcomes, sections, formats,
-                              figures=[it.file for s in sections for it in s.items
-                                       if isinstance(it, FigureItem) and it.file],
-                              tables=tables_written)
+        result = ReportResult(
+            out,
+            params,
+            outcomes,
+            sections,
+            formats,
+            figures=[it.file for s in sections for it in s.items if isinstance(it, FigureItem) and it.file],
+            tables=tables_written,
+        )
         html = render.render_html(result, template_dir=template_dir)
         if formats:
             (tmp / "report.html").write_text(html, encoding="utf-8", newline="\n")

@@ -65,7 +65,9 @@ class Section:
     intro: str = ""
     items: list[Any] = field(default_factory=list)  # FigureItem | TableItem, in display order
     facts: list[tuple[str, str]] = field(default_factory=list)
-    claims: list[tuple[str, bool, str]] = field(default_factory=list)  # memo claims: (label, agrees, anchor of its card)
+    claims: list[tuple[str, bool, str]] = field(
+        default_factory=list
+    )  # memo claims: (label, agrees, anchor of its card)
     checks: list[tuple[str, bool, str]] = field(default_factory=list)  # kind "check": (label, passes, anchor)
 
 

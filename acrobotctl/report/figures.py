@@ -96,8 +96,9 @@ def save_svg(fig: Figure, path: Path) -> None:
 
 def arr(values: Any) -> np.ndarray:
     """JSON list (with null for NaN) -> float array."""
-    return np.array([np.nan if v is None else v for v in np.ravel(np.array(values, dtype=object))],
-                    dtype=float).reshape(np.shape(np.array(values, dtype=object)))
+    return np.array(
+        [np.nan if v is None else v for v in np.ravel(np.array(values, dtype=object))], dtype=float
+    ).reshape(np.shape(np.array(values, dtype=object)))
 
 
 def wrap(angle: np.ndarray) -> np.ndarray:
@@ -121,8 +122,7 @@ def plain(text: str) -> str:
 def outside_legend(fig: Figure, ax) -> None:
     """One legend above the panels, in one row where it fits, so it never covers a curve."""
     handles, labels = ax.get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside upper center", ncols=len(labels) if len(labels) <= 4 else 3,
-               frameon=False)
+    fig.legend(handles, labels, loc="outside upper center", ncols=len(labels) if len(labels) <= 4 else 3, frameon=False)
 
 
 def pi_ticks(ax, axis: str = "x", span: float = np.pi) -> None:
@@ -148,8 +148,9 @@ def _schematic_points(params, theta1: float, theta2: float) -> tuple[np.ndarray,
 def _draw_acrobot(ax, params, th1, th2, *, scale_mass=True, color="k", alpha=1.0, com=True):
     p0, p1, p2 = _schematic_points(params, th1, th2)
     mmax = max(params.m1, params.m2)
-    ax.plot([p0[0], p1[0], p2[0]], [p0[1], p1[1], p2[1]], color=color, lw=2.2, alpha=alpha, solid_capstyle="round",
-            zorder=2)
+    ax.plot(
+        [p0[0], p1[0], p2[0]], [p0[1], p1[1], p2[1]], color=color, lw=2.2, alpha=alpha, solid_capstyle="round", zorder=2
+    )
     for p, m in ((p1, params.m1), (p2, params.m2)):
         size = 60 + 140 * (m / mmax if scale_mass else 1)
         ax.scatter([p[0]], [p[1]], s=size, color="white", edgecolor=color, linewidth=1.5, zorder=3, alpha=alpha)
@@ -175,23 +176,45 @@ def fig_acrobot(params) -> Figure:
     r1 = 0.45 * params.l1
     a = np.linspace(0, th1, 30)
     ax.plot(r1 * np.sin(a), r1 * np.cos(a), color="#1f77b4", lw=1.2)
-    ax.annotate("θ1", (r1 * math.sin(th1 / 2), r1 * math.cos(th1 / 2)), xytext=(6, 2), textcoords="offset points",
-                color="#1f77b4")
+    ax.annotate(
+        "θ1",
+        (r1 * math.sin(th1 / 2), r1 * math.cos(th1 / 2)),
+        xytext=(6, 2),
+        textcoords="offset points",
+        color="#1f77b4",
+    )
     r2 = 0.35 * params.l2
     a = np.linspace(th1, th1 + th2, 30)
     ax.plot(p1[0] + r2 * np.sin(a), p1[1] + r2 * np.cos(a), color="#ff7f0e", lw=1.2)
     mid = th1 + th2 / 2
-    ax.annotate("θ2", (p1[0] + r2 * math.sin(mid), p1[1] + r2 * math.cos(mid)), xytext=(6, 0),
-                textcoords="offset points", color="#ff7f0e")
-    ax.annotate(f"m1 = {params.m1:g} kg (hip)\ntorque τ acts here", p1, xytext=(-95, 8), textcoords="offset points",
-                ha="right", arrowprops={"arrowstyle": "-", "color": "0.5"})
+    ax.annotate(
+        "θ2",
+        (p1[0] + r2 * math.sin(mid), p1[1] + r2 * math.cos(mid)),
+        xytext=(6, 0),
+        textcoords="offset points",
+        color="#ff7f0e",
+    )
+    ax.annotate(
+        f"m1 = {params.m1:g} kg (hip)\ntorque τ acts here",
+        p1,
+        xytext=(-95, 8),
+        textcoords="offset points",
+        ha="right",
+        arrowprops={"arrowstyle": "-", "color": "0.5"},
+    )
     ax.annotate(f"m2 = {params.m2:g} kg (tip)", p2, xytext=(-14, 12), textcoords="offset points", ha="right")
     ax.annotate(f"l1 = {params.l1:g} m", (p0 + p1) / 2, xytext=(10, -6), textcoords="offset points")
     ax.annotate(f"l2 = {params.l2:g} m", (p1 + p2) / 2, xytext=(10, -8), textcoords="offset points")
     ax.annotate("pivot (free joint on the bar)", (0, 0), xytext=(12, -14), textcoords="offset points")
     com = (params.m1 * p1 + params.m2 * p2) / (params.m1 + params.m2)
-    ax.annotate("centre of mass", com, xytext=(30, -34), textcoords="offset points", color="#d62728",
-                arrowprops={"arrowstyle": "-", "color": "#d62728", "lw": 0.6})
+    ax.annotate(
+        "centre of mass",
+        com,
+        xytext=(30, -34),
+        textcoords="offset points",
+        color="#d62728",
+        arrowprops={"arrowstyle": "-", "color": "#d62728", "lw": 0.6},
+    )
     ax.set_aspect("equal")
     ax.set_xlim(-1.25 * reach, 1.25 * reach)
     ax.set_ylim(-0.25 * reach, 1.08 * reach)
@@ -213,13 +236,14 @@ def fig_poses(params, equilibrium) -> Figure:
     xext, yext = (n - 1) * spacing + 1.6 * reach, 1.85 * reach
     fig, axes = new_figure(WIDTH_IN * yext / xext + 0.45)
     ax = axes[0, 0]
-    for k, (th2, th1) in enumerate(zip(picks, th1s)):
+    for k, (th2, th1) in enumerate(zip(picks, th1s, strict=False)):
         off = k * spacing
         p1, p2, c = hips[:, k], tips[:, k], coms[:, k]
         ax.plot([off, off + p1[0], off + p2[0]], [0.0, p1[1], p2[1]], color="k", lw=2)
         for p, m in ((p1, params.m1), (p2, params.m2)):
-            ax.scatter([off + p[0]], [p[1]], s=25 + 45 * m / max(params.m1, params.m2), color="white",
-                       edgecolor="k", zorder=3)
+            ax.scatter(
+                [off + p[0]], [p[1]], s=25 + 45 * m / max(params.m1, params.m2), color="white", edgecolor="k", zorder=3
+            )
         ax.scatter([off + c[0]], [c[1]], marker="P", color="#d62728", s=30, zorder=4)
         ax.plot([off, off], [0, 1.05 * reach], color="0.6", lw=0.7, ls=":")
         ax.plot([off - 0.2, off + 0.2], [0, 0], color="0.3", lw=3)
@@ -237,20 +261,28 @@ def fig_poses(params, equilibrium) -> Figure:
 
 # --- Figs. 4, 6 (both parameter sets) ------------------------------------------------------------
 
+
 def fig_equilibria(sets: list[tuple[Any, Any]]) -> Figure:
     """Fig. 4: equilibrium sets in the (theta1, theta2) plane, one panel per parameter set."""
     fig, axes = new_figure(3.2, ncols=len(sets), sharey=True)
-    for ax, (params, eq) in zip(axes[0], sets):
-        for comp, colour, label in (("inverted", "#d62728", "inverted (centre of mass above the bar)"),
-                                    ("hanging", "#1f77b4", "hanging (centre of mass below the bar)")):
+    for ax, (params, eq) in zip(axes[0], sets, strict=False):
+        for comp, colour, label in (
+            ("inverted", "#d62728", "inverted (centre of mass above the bar)"),
+            ("hanging", "#1f77b4", "hanging (centre of mass below the bar)"),
+        ):
             part = need(eq, comp)
             t1, t2 = break_jumps(wrap(arr(part["theta1"])), arr(part["theta2"]))
             ax.plot(t1, t2, color=colour, label=label)
         d, e = need(eq, "coefficients", "d"), need(eq, "coefficients", "e")
         if eq.d_equals_e:
             for s in (-1, 1):
-                ax.plot([-np.pi, np.pi], [s * np.pi, s * np.pi], color="#2ca02c", lw=2.2,
-                        label="θ2 = ±π, d = e: centre of mass on the pivot, every θ1" if s == 1 else None)
+                ax.plot(
+                    [-np.pi, np.pi],
+                    [s * np.pi, s * np.pi],
+                    color="#2ca02c",
+                    lw=2.2,
+                    label="θ2 = ±π, d = e: centre of mass on the pivot, every θ1" if s == 1 else None,
+                )
         rng = eq.theta1_range
         if isinstance(rng, (list, tuple)) and len(rng) == 2 and None not in rng:
             ax.axvspan(rng[0], rng[1], color="#d62728", alpha=0.07, lw=0)
@@ -263,7 +295,7 @@ def fig_equilibria(sets: list[tuple[Any, Any]]) -> Figure:
     axes[0, 0].set_ylabel("θ2 [rad]")
     handles, labels = [], []
     for ax in axes[0]:
-        for h, lab in zip(*ax.get_legend_handles_labels()):
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=False):
             if lab not in labels:
                 handles.append(h)
                 labels.append(lab)
@@ -274,7 +306,7 @@ def fig_equilibria(sets: list[tuple[Any, Any]]) -> Figure:
 def fig_ctrb_det(sets: list[tuple[Any, Any]]) -> Figure:
     """Fig. 6: determinant of the controllability matrix along the inverted manifold versus theta2."""
     fig, axes = new_figure(2.9, ncols=len(sets))
-    for ax, (params, ctrb) in zip(axes[0], sets):
+    for ax, (params, ctrb) in zip(axes[0], sets, strict=False):
         man = need(ctrb, "manifold")
         t2, det = arr(man["theta2"]), arr(man["det"])
         ax.plot(t2, det, color=SET_COLOURS.get(params.name, "k"))
@@ -291,6 +323,7 @@ def fig_ctrb_det(sets: list[tuple[Any, Any]]) -> Figure:
 
 
 # --- Section 5 -----------------------------------------------------------------------------------
+
 
 def sim_runs(sim) -> dict[str, dict]:
     ctrls = need(sim, "controllers")
@@ -366,8 +399,9 @@ def fig_linear_gain(sets: list[tuple[Any, Any]]) -> Figure:
     ax = axes[0, 0]
     for params, synth in sets:
         prof = need(synth, "linear_effective_gain", "profile")
-        ax.plot(arr(prof["x1"]), arr(prof["gain_ratio"]), color=SET_COLOURS.get(params.name, "k"),
-                label=plain(params.name))
+        ax.plot(
+            arr(prof["x1"]), arr(prof["gain_ratio"]), color=SET_COLOURS.get(params.name, "k"), label=plain(params.name)
+        )
     ax.axhline(1.0, color="0.4", lw=0.6)
     ax.set_xlabel("x1 = θ2 on the equilibrium manifold [rad]")
     ax.set_ylabel("c0 A0³ g(x_e) / c0 A0³ b0")
@@ -433,8 +467,14 @@ def fig_roa_rays(roa, equilibrium, all_names: Iterable[str] = ()) -> Figure:
         st = controller_style(name, all_names)
         pts = arr(boundary[name])
         rmax = max(rmax, float(np.nanmax(np.abs(pts))))
-        ax.plot(*_closed(pts), color=st["color"], linestyle=st["linestyle"],
-                label=f"{st['label']} (area {areas[name]:.3g} rad²)", marker=".", ms=5)
+        ax.plot(
+            *_closed(pts),
+            color=st["color"],
+            linestyle=st["linestyle"],
+            label=f"{st['label']} (area {areas[name]:.3g} rad²)",
+            marker=".",
+            ms=5,
+        )
         for i, capped in enumerate(capped_rays[name]):
             if capped:
                 cx.append(pts[i, 0])
@@ -442,8 +482,16 @@ def fig_roa_rays(roa, equilibrium, all_names: Iterable[str] = ()) -> Figure:
     # attraction.m searches s in [0, 1]: a ray stable all the way reports 1 - 1/128, a lower bound only.
     if cx:
         s_max = float(need(roa, "rays", "s_max"))
-        ax.scatter(cx, cy, s=70, facecolor="none", edgecolor="k", linewidth=1.0, zorder=5,
-                   label=f"capped at s = {s_max:g}\n(stable further out)")
+        ax.scatter(
+            cx,
+            cy,
+            s=70,
+            facecolor="none",
+            edgecolor="k",
+            linewidth=1.0,
+            zorder=5,
+            label=f"capped at s = {s_max:g}\n(stable further out)",
+        )
     manifold = _manifold_line(equilibrium)
     if manifold is not None:
         ax.plot(*manifold, color="0.5", lw=0.8, ls=":", label="inverted equilibrium manifold")
@@ -482,12 +530,20 @@ def fig_roa_grid(roa, equilibrium, all_names: Iterable[str] = ()) -> Figure:
     manifold = _manifold_line(equilibrium)
     d1 = (th1[-1] - th1[0]) / max(len(th1) - 1, 1) / 2
     d2 = (th2[-1] - th2[0]) / max(len(th2) - 1, 1) / 2
-    for ax, name in zip(axes.ravel(), names):
+    for ax, name in zip(axes.ravel(), names, strict=False):
         code = status_codes(status[name], codes)
         # A raster image (embedded PNG), not N^2 vector rectangles: a 101 x 101 map as vectors is 8 MB of
         # SVG and takes WeasyPrint tens of seconds to lay out. status[i][j] is (theta1[i], theta2[j]).
-        ax.imshow(code.T, origin="lower", cmap=cmap, vmin=-0.5, vmax=2.5, interpolation="nearest",
-                  extent=(th1[0] - d1, th1[-1] + d1, th2[0] - d2, th2[-1] + d2), aspect="auto")
+        ax.imshow(
+            code.T,
+            origin="lower",
+            cmap=cmap,
+            vmin=-0.5,
+            vmax=2.5,
+            interpolation="nearest",
+            extent=(th1[0] - d1, th1[-1] + d1, th2[0] - d2, th2[-1] + d2),
+            aspect="auto",
+        )
         if name in boundary:
             ax.plot(*_closed(arr(boundary[name])), color="k", lw=0.8)
         if manifold is not None:
@@ -504,13 +560,20 @@ def fig_roa_grid(roa, equilibrium, all_names: Iterable[str] = ()) -> Figure:
         ax.set_xlabel("θ1(0) [rad]")
     for ax in axes[:, 0]:
         ax.set_ylabel("θ2(0) [rad]")
-    for ax in axes.ravel()[len(names):]:
+    for ax in axes.ravel()[len(names) :]:
         ax.set_visible(False)
-    fig.legend(handles=[Patch(color="#93c47d", label="converged"), Patch(color=undecided_colour, label="undecided"),
-                        Patch(color="#f4cccc", label="diverged"),
-                        matplotlib.lines.Line2D([], [], color="k", lw=0.8, label="16-ray polygon"),
-                        matplotlib.lines.Line2D([], [], color="0.3", lw=0.7, ls=":", label="inverted manifold")],
-               loc="outside lower center", ncols=3, frameon=False)
+    fig.legend(
+        handles=[
+            Patch(color="#93c47d", label="converged"),
+            Patch(color=undecided_colour, label="undecided"),
+            Patch(color="#f4cccc", label="diverged"),
+            matplotlib.lines.Line2D([], [], color="k", lw=0.8, label="16-ray polygon"),
+            matplotlib.lines.Line2D([], [], color="0.3", lw=0.7, ls=":", label="inverted manifold"),
+        ],
+        loc="outside lower center",
+        ncols=3,
+        frameon=False,
+    )
     return fig
 
 
@@ -546,8 +609,14 @@ def fig_beta(params, equilibrium) -> Figure:
     ax, axr = axes[0]
     ax.plot(t2, b, color="k", label="β(θ2), eq. (20)")
     slope = need(equilibrium, "beta_slope", "closed_form")
-    ax.plot(arr(curves["theta2"]), arr(curves["tangent"]), color="0.55", lw=0.9, ls="--",
-            label=f"slope at 0: {slope:.5g} θ2")
+    ax.plot(
+        arr(curves["theta2"]),
+        arr(curves["tangent"]),
+        color="0.55",
+        lw=0.9,
+        ls="--",
+        label=f"slope at 0: {slope:.5g} θ2",
+    )
     polys = [("our odd quintic fit", "fit", "#2ca02c", "-.")]
     if is_table1_actual(params):  # the listing's polynomial is for Table 1's actual values
         polys.append(("listing (approximate.m)", "listing", "#d62728", ":"))

@@ -29,9 +29,8 @@ Rules (documented in docs/report.md; the committed tables under ``reports/`` dep
 
 from __future__ import annotations
 
-import re
-
 import math
+import re
 from typing import Any
 
 DEFAULT_SIG = 6
@@ -68,8 +67,9 @@ def format_float(x: float | None, sig: int = DEFAULT_SIG, zero_floor: float = DE
     return text
 
 
-def format_complex(re: float | None, im: float | None, sig: int = DEFAULT_SIG,
-                   zero_floor: float = DEFAULT_ZERO_FLOOR) -> str:
+def format_complex(
+    re: float | None, im: float | None, sig: int = DEFAULT_SIG, zero_floor: float = DEFAULT_ZERO_FLOOR
+) -> str:
     """``a+bj`` with both parts through :func:`format_float`; a zero imaginary part is omitted."""
     re_s = format_float(re, sig, zero_floor)
     im_s = format_float(im, sig, zero_floor)
@@ -83,8 +83,10 @@ def format_complex(re: float | None, im: float | None, sig: int = DEFAULT_SIG,
 # tab and newline), bidirectional marks, embeddings, overrides and isolates (U+202E turns the rest of a line
 # around in a browser or PDF viewer), zero-width characters, word joiners, the BOM, and the line and paragraph
 # separators. User text (names, descriptions) is shown with each of them as a visible [U+XXXX].
-_INVISIBLE = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u00ad\u061c\u180e\u200b-\u200f\u202a-\u202e"
-                        "\u2028\u2029\u2060-\u2069\ufeff\ufff9-\ufffb]")
+_INVISIBLE = re.compile(
+    "[\x00-\x08\x0b-\x1f\x7f-\x9f\u00ad\u061c\u180e\u200b-\u200f\u202a-\u202e"
+    "\u2028\u2029\u2060-\u2069\ufeff\ufff9-\ufffb]"
+)
 MAX_TEXT = 10_000  # characters of one string in the report (a longer one is cut, saying so)
 
 

@@ -87,26 +87,45 @@ def fig_filmstrip(params, sim, names=(), poses: int = FILMSTRIP_POSES) -> Figure
     positions = {name: _positions(run) for name, run in runs}
     y_lo = min(-0.15 * reach, _lowest(positions) - 0.12 * reach)
     fig, axes = F.new_figure(0.3 + 0.55 * len(runs) * (1.15 * reach - y_lo) / reach, nrows=len(runs))
-    for (name, run), ax in zip(runs, axes[:, 0]):
+    for (name, run), ax in zip(runs, axes[:, 0], strict=False):
         style = F.controller_style(name, [n for n, _ in runs])
         for k, tq in enumerate(times):
             i, past = _sample_at(run, float(tq))
             ax.plot([k * step - 1.1 * reach, k * step + 1.1 * reach], [0, 0], color="0.8", lw=0.6, zorder=0)
             if past:
-                ax.text(k * step, 0.4 * reach, "stopped", ha="center", va="center", color=DIVERGED_COLOR,
-                        fontsize=7)
+                ax.text(k * step, 0.4 * reach, "stopped", ha="center", va="center", color=DIVERGED_COLOR, fontsize=7)
                 continue
             p0, p1, p2 = _points(positions[name], i)
             off = np.array([k * step, 0.0])
-            ax.plot([p0[0] + off[0], p1[0] + off[0], p2[0] + off[0]], [p0[1], p1[1], p2[1]],
-                    color=style["color"], lw=1.8, solid_capstyle="round")
-            ax.scatter([p1[0] + off[0], p2[0] + off[0]], [p1[1], p2[1]], s=14, color="white",
-                       edgecolor=style["color"], linewidth=1.0, zorder=3)
+            ax.plot(
+                [p0[0] + off[0], p1[0] + off[0], p2[0] + off[0]],
+                [p0[1], p1[1], p2[1]],
+                color=style["color"],
+                lw=1.8,
+                solid_capstyle="round",
+            )
+            ax.scatter(
+                [p1[0] + off[0], p2[0] + off[0]],
+                [p1[1], p2[1]],
+                s=14,
+                color="white",
+                edgecolor=style["color"],
+                linewidth=1.0,
+                zorder=3,
+            )
             ax.scatter([off[0]], [0.0], s=8, color="k", zorder=4)
         if _stopped(run):
             t_end = float(run.get("t_end") or F.arr(run["t"])[-1])
-            ax.text(1.0, 1.0, f"diverged at t = {t_end:.3g} s", transform=ax.transAxes, ha="right", va="top",
-                    color=DIVERGED_COLOR, fontsize=8)
+            ax.text(
+                1.0,
+                1.0,
+                f"diverged at t = {t_end:.3g} s",
+                transform=ax.transAxes,
+                ha="right",
+                va="top",
+                color=DIVERGED_COLOR,
+                fontsize=8,
+            )
         ax.set_aspect("equal")
         ax.set_xlim(-1.2 * reach, (poses - 1) * step + 1.2 * reach)
         ax.set_ylim(y_lo, 1.15 * reach)
@@ -137,7 +156,7 @@ def write_gif(params, sim, path: Path, names=()) -> dict:
         axes = fig.subplots(1, len(runs), squeeze=False)[0]
         fig.subplots_adjust(left=0.01, right=0.99, bottom=0.14, top=0.86, wspace=0.04)
         artists = []
-        for (name, run), ax in zip(runs, axes):
+        for (name, run), ax in zip(runs, axes, strict=False):
             style = F.controller_style(name, [n for n, _ in runs])
             ax.set_aspect("equal")
             ax.set_xlim(-1.15 * reach, 1.15 * reach)

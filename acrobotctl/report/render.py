@@ -69,7 +69,7 @@ _LONG_RUN = re.compile(r"\S{60,}")
 
 def _breakable(m) -> str:
     w = m.group()
-    return "\u200b".join(w[i:i + 30] for i in range(0, len(w), 30))
+    return "\u200b".join(w[i : i + 30] for i in range(0, len(w), 30))
 
 
 def environment(template_dir: Path | None = None):
@@ -123,8 +123,10 @@ def write_pdf(html_path: Path, pdf_path: Path) -> None:
     except OSError as exc:  # Pango/GObject missing: WeasyPrint fails when it loads the libraries
         from acrobotctl.errors import StageError
 
-        raise StageError(f"PDF: WeasyPrint cannot load its system libraries ({exc}); install Pango "
-                         "(see docs/report.md) or use --format html") from None
+        raise StageError(
+            f"PDF: WeasyPrint cannot load its system libraries ({exc}); install Pango "
+            "(see docs/report.md) or use --format html"
+        ) from None
     html_bytes = Path(html_path).read_bytes()
     identifier = hashlib.md5(html_bytes).hexdigest().encode()  # stable, content-derived PDF /ID
     doc = weasyprint.HTML(filename=str(html_path), base_url=str(Path(html_path).parent))

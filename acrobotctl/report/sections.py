@@ -23,13 +23,16 @@ from typing import Any, Callable
 from acrobotctl.model.memo import is_table1_actual
 from acrobotctl.report import tables as T
 
-EXTRA_CONTROLLERS = ("Every controller of the synthesize stage is drawn: the memo's linear, gain-scheduled and "
-                     "nonlinear, and any further reading (nonlinear-listing: approximate.m as printed; see the "
-                     "controllers' approximation table).")
+EXTRA_CONTROLLERS = (
+    "Every controller of the synthesize stage is drawn: the memo's linear, gain-scheduled and "
+    "nonlinear, and any further reading (nonlinear-listing: approximate.m as printed; see the "
+    "controllers' approximation table)."
+)
 
 # The parameter set each of the memo's Section 5 figures uses ("except as noted, ... the special set of
 # parameters": balanced; Figs. 12-13 and 15 are for the UC Berkeley acrobot).
 MEMO_FIGURE_SET = {"9": "balanced", "10": "balanced", "11": "balanced", "12": "ucb", "13": "ucb", "15": "ucb"}
+
 
 @dataclass
 class Context:
@@ -112,6 +115,7 @@ def text(value, ctx: Context) -> str:
 
 # ----------------------------------------------------------------------------------- helpers
 
+
 def other_set_note(number: str, params) -> str:
     memo_set = MEMO_FIGURE_SET.get(number)
     if memo_set is None or memo_set == params.name:
@@ -123,12 +127,16 @@ def diverged_note(sim) -> str:
     """' Diverged: nonlinear at t = 0.412 s.' from a simulate artifact, or ''."""
     if sim is None or not isinstance(sim.controllers, dict):
         return ""
-    bad = [(n, r.get("t_end")) for n, r in sim.controllers.items()
-           if isinstance(r, dict) and r.get("status") == "diverged"]
+    bad = [
+        (n, r.get("t_end")) for n, r in sim.controllers.items() if isinstance(r, dict) and r.get("status") == "diverged"
+    ]
     if not bad:
         return ""
-    return " Diverged (left |x1|, |x2| < 3, or the integrator failed): " + ", ".join(
-        f"{n} at t = {T.format_value(t)} s" for n, t in bad) + "."
+    return (
+        " Diverged (left |x1|, |x2| < 3, or the integrator failed): "
+        + ", ".join(f"{n} at t = {T.format_value(t)} s" for n, t in bad)
+        + "."
+    )
 
 
 def scenario_figure_id(name: str, figure_no: str) -> str:
@@ -138,9 +146,9 @@ def scenario_figure_id(name: str, figure_no: str) -> str:
 def _poly(coefficients) -> str:
     """'0.4397 θ2 + 0.00108799 θ2³ − 0.0018839 θ2⁵' from (alpha1, alpha3, alpha5)."""
     out = ""
-    for a, power in zip(coefficients, ("θ2", "θ2³", "θ2⁵")):
+    for a, power in zip(coefficients, ("θ2", "θ2³", "θ2⁵"), strict=False):
         sign = "−" if a < 0 else "+"
-        out += (f"{'-' if a < 0 else ''}{abs(a):g} {power}" if not out else f" {sign} {abs(a):g} {power}")
+        out += f"{'-' if a < 0 else ''}{abs(a):g} {power}" if not out else f" {sign} {abs(a):g} {power}"
     return out
 
 
@@ -152,6 +160,7 @@ def _fig(module: str):
 
 
 # ----------------------------------------------------------------------------------- facts
+
 
 def _equilibrium_facts(c: Context) -> list:
     eq = c.get("equilibrium")
@@ -172,23 +181,34 @@ def _beta_facts(c: Context) -> list:
     eq = c.get("equilibrium")
     out = [("β'(0) (memo: l2 m2 / (l1 m1 + (l1 + l2) m2))", T.format_value(eq.beta_slope))]
     fit = eq.beta_fit
-    out.append(("odd quintic fit α1, α3, α5 (range)", T.format_value(
-        [fit.get("alpha1"), fit.get("alpha3"), fit.get("alpha5")]) + f" ({T.format_value(fit.get('range'))})"))
+    out.append(
+        (
+            "odd quintic fit α1, α3, α5 (range)",
+            T.format_value([fit.get("alpha1"), fit.get("alpha3"), fit.get("alpha5")])
+            + f" ({T.format_value(fit.get('range'))})",
+        )
+    )
     return out
 
 
 def _beta_caption(c: Context) -> str:
     params = c.params
     target = c.get("equilibrium").beta_fit["search"]["target"]  # the listings' alpha1, alpha3, alpha5
-    return ("The centre-of-mass offset β(θ2) of eq. (20) (σ = θ1 + β), its slope at 0, our odd quintic least-squares "
-            "fit" + (f" and the polynomial of the listings ({_poly(target)})"
-                     if is_table1_actual(params) else "") + "; right: polynomial minus β.")
+    return (
+        "The centre-of-mass offset β(θ2) of eq. (20) (σ = θ1 + β), its slope at 0, our odd quintic least-squares "
+        "fit"
+        + (f" and the polynomial of the listings ({_poly(target)})" if is_table1_actual(params) else "")
+        + "; right: polynomial minus β."
+    )
 
 
 def _beta_differs(c: Context) -> str:
     params = c.params
-    return ("The memo plots β for ucb only; the fit-error panel is added." if is_table1_actual(params) else
-            "The memo's Fig. 15 is for ucb; this is the same plot for this parameter set.")
+    return (
+        "The memo plots β for ucb only; the fit-error panel is added."
+        if is_table1_actual(params)
+        else "The memo's Fig. 15 is for ucb; this is the same plot for this parameter set."
+    )
 
 
 def _table1(c: Context):
@@ -198,159 +218,322 @@ def _table1(c: Context):
 
 def _tracking_caption(c: Context) -> str:
     sc = c.sc
-    return (f"{sc.description or c.name}. Upper: the output ξ1 = h(x) of Section 4.3 and the reference "
-            f"y_d = {sc.amplitude:g} sin({sc.omega:g} t){' + ' + format(sc.offset, 'g') if sc.offset else ''}; "
-            "lower: the error y − y_d.")
+    return (
+        f"{sc.description or c.name}. Upper: the output ξ1 = h(x) of Section 4.3 and the reference "
+        f"y_d = {sc.amplitude:g} sin({sc.omega:g} t){' + ' + format(sc.offset, 'g') if sc.offset else ''}; "
+        "lower: the error y − y_d."
+    )
 
 
 def _motion_caption(c: Context) -> str:
     from acrobotctl.report.motion import FILMSTRIP_POSES
 
-    return (f"{c.sc.description or c.name}: the acrobot at the same {FILMSTRIP_POSES} instants under each "
-            "controller, chosen at equal fractions of the motion (so the fast swing gets most of them); links and "
-            "point masses to scale, the bar's pivot as a dot. The HTML version also plays the runs side by side.")
+    return (
+        f"{c.sc.description or c.name}: the acrobot at the same {FILMSTRIP_POSES} instants under each "
+        "controller, chosen at equal fractions of the motion (so the fast swing gets most of them); links and "
+        "point masses to scale, the bar's pivot as a dot. The HTML version also plays the runs side by side."
+    )
 
 
 # ----------------------------------------------------------------------------------- the report
 
 SECTIONS: tuple[SectionSpec, ...] = (
-    SectionSpec("system", "System description", "Section 2, Table 1, Fig. 1", items=(
-        table("table01_parameters", "Table 1: acrobot parameters", ["equilibrium@sets"], _table1),
-        figure("fig01_acrobot", "1", "The acrobot",
-               "Links, joints, point masses and the angle conventions, drawn to scale from the parameters. θ1 is the "
-               "angle of link 1 from the upright vertical, θ2 the angle of link 2 relative to link 1; the hip torque "
-               "τ acts between the links. Positions: p1 = l1 (sin θ1, cos θ1), p2 = p1 + l2 (sin(θ1+θ2), "
-               "cos(θ1+θ2)).",
-               "The memo's Fig. 1 is a sketch of a gymnast; this is a to-scale drawing of the point-mass model "
-               "(masses drawn with areas proportional to m1, m2). With x to the right, as drawn, positive angles "
-               "turn clockwise (the convention fixed in acrobotctl/model/acrobot.py; the dynamics are the same "
-               "either way).",
-               [], lambda c: _fig("figures").fig_acrobot(c.params)),
-    )),
-    SectionSpec("equilibrium", "Equilibrium set", "Section 2, Figs. 2 and 4", facts=_equilibrium_facts,
-                facts_inputs=("equilibrium",), claims_from=("equilibrium",), items=(
-        figure("fig02_poses", "2", "Motion along the inverted equilibrium manifold",
-               "Equilibrium poses with the centre of mass (+) above the pivot, for evenly spaced θ2 of the inverted "
-               "component of the equilibrium artifact.",
-               "The memo draws a swing-up-like sequence by hand; here the poses are computed equilibria of this set.",
-               ["equilibrium"], lambda c: _fig("figures").fig_poses(c.params, c.get("equilibrium"))),
-        figure("fig04_equilibria", "4", "Equilibrium sets",
-               lambda c: f"Equilibria (θ1, θ2) with zero velocity for {c.set_names}: the inverted component (centre "
-                         "of mass above the bar) and the hanging one; the shaded band is the θ1 range of the inverted "
-                         "component.",
-               "Same content as the memo (balanced left, ucb right); θ1 is wrapped to [-π, π].",
-               ["equilibrium@sets"], lambda c: _fig("figures").fig_equilibria(c.of_sets("equilibrium"))),
-    )),
-    SectionSpec("linearization", "Linearization about the upright point", "Section 3.1, Fig. 6",
-                claims_from=("controllability",), items=(
-        table("linearization", "Linearization", ["controllability"],
-              lambda c: T.linearization_table(c.get("controllability"))),
-        table("transfer_function", "Transfer function", ["controllability"],
-              lambda c: T.transfer_function_table(c.get("controllability"))),
-        figure("fig06_ctrb_det", "6", "Determinant of the controllability matrix versus θ2",
-               lambda c: "det C, C = [b, Ab, A²b, A³b] (eq. (5)), of the Jacobian linearization at each point of the "
-                         f"inverted equilibrium manifold, {c.set_names}; dashed red lines: where it vanishes.",
-               "Same content as the memo (balanced left, ucb right).",
-               ["controllability@sets"], lambda c: _fig("figures").fig_ctrb_det(c.of_sets("controllability"))),
-    )),
-    SectionSpec("exact", "Feedback linearization: involutivity", "Section 3.2, eq. (8), exact.m",
-                claims_from=("exact-check",), items=(
-        table("involutivity", "Involutivity determinants", ["exact-check"],
-              lambda c: T.involutivity_table(c.get("exact-check"))),
-    )),
-    SectionSpec("output", "The artificial output function", "Section 4.3, output.m", facts=_output_facts,
-                facts_inputs=("output",), claims_from=("output",), items=(
-        table("output_function", "Output function", ["output"], lambda c: T.output_function_table(c.get("output"))),
-    )),
-    SectionSpec("controllers", "Controllers", "Section 5, linear.m, schedule.m, approximate.m",
-                claims_from=("synthesize",), items=(
-        table("controllers", "Controller gains and closed-loop poles", ["synthesize"],
-              lambda c: T.controller_table(c.get("synthesize"))),
-        table("closed_loop", "Closed-loop characteristic polynomial", ["synthesize"],
-              lambda c: T.closed_loop_table(c.get("synthesize"))),
-        table("controller_approximations", "Approximations", ["synthesize"],
-              lambda c: T.controller_terms_table(c.get("synthesize"))),
-        figure("fig_linear_gain", "5.1", "The linear controller's effective gain along the equilibrium manifold",
-               "c0 A0³ g(x_e(x1)) / (c0 A0³ b0): the factor by which the hip torque reaches the fourth derivative of "
-               "the linear controller's output at the equilibrium x_e(x1), relative to the upright point where its "
-               "gains were designed (synthesize.linear_effective_gain).",
-               "Not in the memo, which states the effect in words (Section 5.1: 'the linear controller sees a "
-               "reduced effective gain at system configurations away from the nominal operating point').",
-               ["synthesize"], lambda c: _fig("figures").fig_linear_gain([(c.params, c.get("synthesize"))])),
-    )),
-    SectionSpec("stability", "Stabilization", "Section 5.1, Figs. 9 and 10", claims_from=("roa", "simulate@stability"),
-                items=(
-        figure(lambda c: scenario_figure_id(c.name, c.sc.figure), lambda c: c.sc.figure,
-               lambda c: f"Stability comparison ({c.name})",
-               lambda c: f"{c.sc.description or c.name}: x1 = θ2 (left) and the centre-of-mass angle x2 = θ1 + β(θ2) "
-                         f"(right) under each controller; x0 = {T.format_value(list(c.sc.x0))}.",
-               lambda c: "x2 uses the exact β(θ2) of eq. (20) (θ2/2 for balanced, as the memo's caption says); a "
-                         "diverged run ends with ×. " + EXTRA_CONTROLLERS + other_set_note(c.sc.figure, c.params)
-                         + diverged_note(c.get("simulate")),
-               ["simulate"], lambda c: _fig("figures").fig_stability(c.get("simulate"), c.names),
-               scenarios="stability"),
-        figure("fig10_roa", "10", "Region of attraction (dθ/dt = 0 slice): the 16 rays of attraction.m",
-               "For each controller, the radius up to which each of 16 rays of initial states s (cos φ, sin φ, 0, 0) "
-               "is stable (bisection to 0.01), joined into a polygon; the area is in the legend.",
-               lambda c: "The memo shows the linear and nonlinear polygons only; every controller of the synthesize "
-                         "stage is drawn, with the inverted equilibrium manifold for orientation."
-                         + other_set_note("10", c.params),
-               ["roa"], lambda c: _fig("figures").fig_roa_rays(c.get("roa"), c.get("equilibrium"), c.names),
-               optional=("equilibrium",)),
-        figure("fig10b_roa_grid", "10b", "Region of attraction (dθ/dt = 0 slice): dense map",
-               "Each point of an N × N grid of initial states (θ1, θ2, 0, 0) classified as converged, undecided or "
-               "diverged (criterion in roa.json), with the controller's 16-ray polygon and the inverted manifold.",
-               "Not in the memo (an extension asked for in its Section 5.4): it shows the whole slice, long and thin "
-               "along the equilibrium manifold, which 16 rays sample coarsely.",
-               ["roa"], lambda c: _fig("figures").fig_roa_grid(c.get("roa"), c.get("equilibrium"), c.names),
-               optional=("equilibrium",)),
-        table("roa_rays", "Region of attraction: radius per ray", ["roa"], lambda c: T.roa_rays_table(c.get("roa"))),
-        table("roa_areas", "Region of attraction: areas", ["roa"], lambda c: T.roa_area_table(c.get("roa"))),
-    )),
-    SectionSpec("tracking", "Tracking", "Sections 5.2-5.3, Figs. 11-13", claims_from=("simulate@tracking",), items=(
-        figure(lambda c: scenario_figure_id(c.name, c.sc.figure), lambda c: c.sc.figure,
-               lambda c: f"Tracking comparison ({c.name}, ω = {c.sc.omega:g} rad/s)", _tracking_caption,
-               lambda c: "Same quantities as the memo. " + EXTRA_CONTROLLERS + other_set_note(c.sc.figure, c.params)
-                         + diverged_note(c.get("simulate")),
-               ["simulate"], lambda c: _fig("figures").fig_tracking(c.get("simulate"), c.names), scenarios="tracking"),
-        table("metrics", "Stability and tracking metrics", ["simulate@all"],
-              lambda c: T.metrics_table([(n, sc.figure, sim) for n, sc, sim in c.sims()])),
-    )),
-    SectionSpec("motion", "The acrobot moving", "Sections 5.1-5.3 (every simulation above)", items=(
-        figure(lambda c: f"states_{c.name}", lambda c: f"{c.sc.figure}u" if c.sc.figure else "u",
-               lambda c: f"Joint angles and hip torque ({c.name})",
-               lambda c: f"{c.sc.description or c.name}: θ1(t), θ2(t) and the hip torque u(t) under each controller"
-                         + ("; lowest panel: the tracking error |y − y_d| on a log scale." if c.sc.amplitude else "."),
-               lambda c: "Not in the memo, which plots the balancing coordinates and the output only."
-                         + diverged_note(c.get("simulate")),
-               ["simulate"], lambda c: _fig("figures").fig_states_and_input(c.get("simulate"), c.names),
-               scenarios="all"),
-        figure(lambda c: f"motion_{c.name}", lambda c: f"{c.sc.figure}m" if c.sc.figure else "m",
-               lambda c: f"The acrobot moving ({c.name})", _motion_caption,
-               "Not in the memo (its Fig. 2 shows poses along the equilibrium manifold, not a run). A run that "
-               "diverged is drawn up to where it stopped.",
-               ["simulate"], lambda c: _fig("motion").fig_filmstrip(c.params, c.get("simulate"), c.names),
-               scenarios="all",
-               animate=lambda c, path: _fig("motion").write_gif(c.params, c.get("simulate"), path, c.names)),
-    )),
-    SectionSpec("beta", "Balancing coordinates", "Appendix A, eq. (20), Fig. 15", facts=_beta_facts,
-                facts_inputs=("equilibrium",), items=(
-        figure("fig15_beta", "15", lambda c: f"β versus θ2 ({c.params.name})", _beta_caption, _beta_differs,
-               ["equilibrium"], lambda c: _fig("figures").fig_beta(c.params, c.get("equilibrium"))),
-    )),
-    SectionSpec("errata", "Errata and reproduced results", "all sections",
-                intro="Every memo claim recorded by the stages: a result the memo prints or states, beside what we "
-                      "computed. Internal checks of the computation are listed separately and not counted here. "
-                      "Claims of stages that are not available are missing from both tables.", items=(
-        table("errata", "Errata", [], lambda c: T.errata_table(claim_artifacts(c))),
-        table("reproduced", "Reproduced", [], lambda c: T.reproduced_table(claim_artifacts(c))),
-    )),
-    SectionSpec("checks", "Internal checks", "not results of the memo",
-                intro="Consistency and design checks of the computation itself (two routes to the same number, a "
-                      "derivation re-checked numerically). A failing check points at a bug or a broken assumption "
-                      "here, not at the memo.", items=(
-        table("checks", "Internal checks", [], lambda c: T.checks_table(claim_artifacts(c))),
-    )),
+    SectionSpec(
+        "system",
+        "System description",
+        "Section 2, Table 1, Fig. 1",
+        items=(
+            table("table01_parameters", "Table 1: acrobot parameters", ["equilibrium@sets"], _table1),
+            figure(
+                "fig01_acrobot",
+                "1",
+                "The acrobot",
+                "Links, joints, point masses and the angle conventions, drawn to scale from the parameters. θ1 is the "
+                "angle of link 1 from the upright vertical, θ2 the angle of link 2 relative to link 1; the hip torque "
+                "τ acts between the links. Positions: p1 = l1 (sin θ1, cos θ1), p2 = p1 + l2 (sin(θ1+θ2), "
+                "cos(θ1+θ2)).",
+                "The memo's Fig. 1 is a sketch of a gymnast; this is a to-scale drawing of the point-mass model "
+                "(masses drawn with areas proportional to m1, m2). With x to the right, as drawn, positive angles "
+                "turn clockwise (the convention fixed in acrobotctl/model/acrobot.py; the dynamics are the same "
+                "either way).",
+                [],
+                lambda c: _fig("figures").fig_acrobot(c.params),
+            ),
+        ),
+    ),
+    SectionSpec(
+        "equilibrium",
+        "Equilibrium set",
+        "Section 2, Figs. 2 and 4",
+        facts=_equilibrium_facts,
+        facts_inputs=("equilibrium",),
+        claims_from=("equilibrium",),
+        items=(
+            figure(
+                "fig02_poses",
+                "2",
+                "Motion along the inverted equilibrium manifold",
+                "Equilibrium poses with the centre of mass (+) above the pivot, for evenly spaced θ2 of the inverted "
+                "component of the equilibrium artifact.",
+                "The memo draws a swing-up-like sequence by hand; here the poses are computed equilibria of this set.",
+                ["equilibrium"],
+                lambda c: _fig("figures").fig_poses(c.params, c.get("equilibrium")),
+            ),
+            figure(
+                "fig04_equilibria",
+                "4",
+                "Equilibrium sets",
+                lambda c: f"Equilibria (θ1, θ2) with zero velocity for {c.set_names}: the inverted component (centre "
+                "of mass above the bar) and the hanging one; the shaded band is the θ1 range of the inverted "
+                "component.",
+                "Same content as the memo (balanced left, ucb right); θ1 is wrapped to [-π, π].",
+                ["equilibrium@sets"],
+                lambda c: _fig("figures").fig_equilibria(c.of_sets("equilibrium")),
+            ),
+        ),
+    ),
+    SectionSpec(
+        "linearization",
+        "Linearization about the upright point",
+        "Section 3.1, Fig. 6",
+        claims_from=("controllability",),
+        items=(
+            table(
+                "linearization",
+                "Linearization",
+                ["controllability"],
+                lambda c: T.linearization_table(c.get("controllability")),
+            ),
+            table(
+                "transfer_function",
+                "Transfer function",
+                ["controllability"],
+                lambda c: T.transfer_function_table(c.get("controllability")),
+            ),
+            figure(
+                "fig06_ctrb_det",
+                "6",
+                "Determinant of the controllability matrix versus θ2",
+                lambda c: "det C, C = [b, Ab, A²b, A³b] (eq. (5)), of the Jacobian linearization at each point of the "
+                f"inverted equilibrium manifold, {c.set_names}; dashed red lines: where it vanishes.",
+                "Same content as the memo (balanced left, ucb right).",
+                ["controllability@sets"],
+                lambda c: _fig("figures").fig_ctrb_det(c.of_sets("controllability")),
+            ),
+        ),
+    ),
+    SectionSpec(
+        "exact",
+        "Feedback linearization: involutivity",
+        "Section 3.2, eq. (8), exact.m",
+        claims_from=("exact-check",),
+        items=(
+            table(
+                "involutivity",
+                "Involutivity determinants",
+                ["exact-check"],
+                lambda c: T.involutivity_table(c.get("exact-check")),
+            ),
+        ),
+    ),
+    SectionSpec(
+        "output",
+        "The artificial output function",
+        "Section 4.3, output.m",
+        facts=_output_facts,
+        facts_inputs=("output",),
+        claims_from=("output",),
+        items=(
+            table("output_function", "Output function", ["output"], lambda c: T.output_function_table(c.get("output"))),
+        ),
+    ),
+    SectionSpec(
+        "controllers",
+        "Controllers",
+        "Section 5, linear.m, schedule.m, approximate.m",
+        claims_from=("synthesize",),
+        items=(
+            table(
+                "controllers",
+                "Controller gains and closed-loop poles",
+                ["synthesize"],
+                lambda c: T.controller_table(c.get("synthesize")),
+            ),
+            table(
+                "closed_loop",
+                "Closed-loop characteristic polynomial",
+                ["synthesize"],
+                lambda c: T.closed_loop_table(c.get("synthesize")),
+            ),
+            table(
+                "controller_approximations",
+                "Approximations",
+                ["synthesize"],
+                lambda c: T.controller_terms_table(c.get("synthesize")),
+            ),
+            figure(
+                "fig_linear_gain",
+                "5.1",
+                "The linear controller's effective gain along the equilibrium manifold",
+                "c0 A0³ g(x_e(x1)) / (c0 A0³ b0): the factor by which the hip torque reaches the fourth derivative of "
+                "the linear controller's output at the equilibrium x_e(x1), relative to the upright point where its "
+                "gains were designed (synthesize.linear_effective_gain).",
+                "Not in the memo, which states the effect in words (Section 5.1: 'the linear controller sees a "
+                "reduced effective gain at system configurations away from the nominal operating point').",
+                ["synthesize"],
+                lambda c: _fig("figures").fig_linear_gain([(c.params, c.get("synthesize"))]),
+            ),
+        ),
+    ),
+    SectionSpec(
+        "stability",
+        "Stabilization",
+        "Section 5.1, Figs. 9 and 10",
+        claims_from=("roa", "simulate@stability"),
+        items=(
+            figure(
+                lambda c: scenario_figure_id(c.name, c.sc.figure),
+                lambda c: c.sc.figure,
+                lambda c: f"Stability comparison ({c.name})",
+                lambda c: f"{c.sc.description or c.name}: x1 = θ2 (left) and the centre-of-mass angle x2 = θ1 + β(θ2) "
+                f"(right) under each controller; x0 = {T.format_value(list(c.sc.x0))}.",
+                lambda c: "x2 uses the exact β(θ2) of eq. (20) (θ2/2 for balanced, as the memo's caption says); a "
+                "diverged run ends with ×. "
+                + EXTRA_CONTROLLERS
+                + other_set_note(c.sc.figure, c.params)
+                + diverged_note(c.get("simulate")),
+                ["simulate"],
+                lambda c: _fig("figures").fig_stability(c.get("simulate"), c.names),
+                scenarios="stability",
+            ),
+            figure(
+                "fig10_roa",
+                "10",
+                "Region of attraction (dθ/dt = 0 slice): the 16 rays of attraction.m",
+                "For each controller, the radius up to which each of 16 rays of initial states s (cos φ, sin φ, 0, 0) "
+                "is stable (bisection to 0.01), joined into a polygon; the area is in the legend.",
+                lambda c: "The memo shows the linear and nonlinear polygons only; every controller of the synthesize "
+                "stage is drawn, with the inverted equilibrium manifold for orientation."
+                + other_set_note("10", c.params),
+                ["roa"],
+                lambda c: _fig("figures").fig_roa_rays(c.get("roa"), c.get("equilibrium"), c.names),
+                optional=("equilibrium",),
+            ),
+            figure(
+                "fig10b_roa_grid",
+                "10b",
+                "Region of attraction (dθ/dt = 0 slice): dense map",
+                "Each point of an N × N grid of initial states (θ1, θ2, 0, 0) classified as converged, undecided or "
+                "diverged (criterion in roa.json), with the controller's 16-ray polygon and the inverted manifold.",
+                "Not in the memo (an extension asked for in its Section 5.4): it shows the whole slice, long and thin "
+                "along the equilibrium manifold, which 16 rays sample coarsely.",
+                ["roa"],
+                lambda c: _fig("figures").fig_roa_grid(c.get("roa"), c.get("equilibrium"), c.names),
+                optional=("equilibrium",),
+            ),
+            table(
+                "roa_rays", "Region of attraction: radius per ray", ["roa"], lambda c: T.roa_rays_table(c.get("roa"))
+            ),
+            table("roa_areas", "Region of attraction: areas", ["roa"], lambda c: T.roa_area_table(c.get("roa"))),
+        ),
+    ),
+    SectionSpec(
+        "tracking",
+        "Tracking",
+        "Sections 5.2-5.3, Figs. 11-13",
+        claims_from=("simulate@tracking",),
+        items=(
+            figure(
+                lambda c: scenario_figure_id(c.name, c.sc.figure),
+                lambda c: c.sc.figure,
+                lambda c: f"Tracking comparison ({c.name}, ω = {c.sc.omega:g} rad/s)",
+                _tracking_caption,
+                lambda c: "Same quantities as the memo. "
+                + EXTRA_CONTROLLERS
+                + other_set_note(c.sc.figure, c.params)
+                + diverged_note(c.get("simulate")),
+                ["simulate"],
+                lambda c: _fig("figures").fig_tracking(c.get("simulate"), c.names),
+                scenarios="tracking",
+            ),
+            table(
+                "metrics",
+                "Stability and tracking metrics",
+                ["simulate@all"],
+                lambda c: T.metrics_table([(n, sc.figure, sim) for n, sc, sim in c.sims()]),
+            ),
+        ),
+    ),
+    SectionSpec(
+        "motion",
+        "The acrobot moving",
+        "Sections 5.1-5.3 (every simulation above)",
+        items=(
+            figure(
+                lambda c: f"states_{c.name}",
+                lambda c: f"{c.sc.figure}u" if c.sc.figure else "u",
+                lambda c: f"Joint angles and hip torque ({c.name})",
+                lambda c: f"{c.sc.description or c.name}: θ1(t), θ2(t) and the hip torque u(t) under each controller"
+                + ("; lowest panel: the tracking error |y − y_d| on a log scale." if c.sc.amplitude else "."),
+                lambda c: "Not in the memo, which plots the balancing coordinates and the output only."
+                + diverged_note(c.get("simulate")),
+                ["simulate"],
+                lambda c: _fig("figures").fig_states_and_input(c.get("simulate"), c.names),
+                scenarios="all",
+            ),
+            figure(
+                lambda c: f"motion_{c.name}",
+                lambda c: f"{c.sc.figure}m" if c.sc.figure else "m",
+                lambda c: f"The acrobot moving ({c.name})",
+                _motion_caption,
+                "Not in the memo (its Fig. 2 shows poses along the equilibrium manifold, not a run). A run that "
+                "diverged is drawn up to where it stopped.",
+                ["simulate"],
+                lambda c: _fig("motion").fig_filmstrip(c.params, c.get("simulate"), c.names),
+                scenarios="all",
+                animate=lambda c, path: _fig("motion").write_gif(c.params, c.get("simulate"), path, c.names),
+            ),
+        ),
+    ),
+    SectionSpec(
+        "beta",
+        "Balancing coordinates",
+        "Appendix A, eq. (20), Fig. 15",
+        facts=_beta_facts,
+        facts_inputs=("equilibrium",),
+        items=(
+            figure(
+                "fig15_beta",
+                "15",
+                lambda c: f"β versus θ2 ({c.params.name})",
+                _beta_caption,
+                _beta_differs,
+                ["equilibrium"],
+                lambda c: _fig("figures").fig_beta(c.params, c.get("equilibrium")),
+            ),
+        ),
+    ),
+    SectionSpec(
+        "errata",
+        "Errata and reproduced results",
+        "all sections",
+        intro="Every memo claim recorded by the stages: a result the memo prints or states, beside what we "
+        "computed. Internal checks of the computation are listed separately and not counted here. "
+        "Claims of stages that are not available are missing from both tables.",
+        items=(
+            table("errata", "Errata", [], lambda c: T.errata_table(claim_artifacts(c))),
+            table("reproduced", "Reproduced", [], lambda c: T.reproduced_table(claim_artifacts(c))),
+        ),
+    ),
+    SectionSpec(
+        "checks",
+        "Internal checks",
+        "not results of the memo",
+        intro="Consistency and design checks of the computation itself (two routes to the same number, a "
+        "derivation re-checked numerically). A failing check points at a bug or a broken assumption "
+        "here, not at the memo.",
+        items=(table("checks", "Internal checks", [], lambda c: T.checks_table(claim_artifacts(c))),),
+    ),
 )
 
 # Stages whose artifacts carry the claims of the errata, reproduced and checks tables, in their order: this

@@ -59,7 +59,7 @@ class Table:
         for row in self.rows:
             if len(row) != len(self.columns):
                 raise MissingData(f"table {self.id}: a row has {len(row)} cells for {len(self.columns)} columns")
-            out.append([format_value(v, self.sig, c.zero_floor) for v, c in zip(row, self.columns)])
+            out.append([format_value(v, self.sig, c.zero_floor) for v, c in zip(row, self.columns, strict=False)])
         return out
 
     @property
@@ -83,8 +83,8 @@ def to_csv(table: Table) -> str:
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow([csv_text_cell(h) for h in table.headers])
-    for raw, row in zip(table.rows, table.cells()):  # numbers (also lists, complex) are never prefixed
-        writer.writerow([csv_text_cell(c) if isinstance(v, str) else c for v, c in zip(raw, row)])
+    for raw, row in zip(table.rows, table.cells(), strict=False):  # numbers (also lists, complex) are never prefixed
+        writer.writerow([csv_text_cell(c) if isinstance(v, str) else c for v, c in zip(raw, row, strict=False)])
     return buf.getvalue()
 
 
@@ -142,18 +142,22 @@ def controller_order(names) -> list[str]:
 
 # --- Table 1 -------------------------------------------------------------------------------------
 
-PARAM_ROWS = (("l1", "m", "length of link 1 (pivot to hip)"),
-              ("l2", "m", "length of link 2 (hip to tip)"),
-              ("m1", "kg", "point mass at the hip"),
-              ("m2", "kg", "point mass at the tip"),
-              ("g", "m/s^2", "gravitational acceleration"))
+PARAM_ROWS = (
+    ("l1", "m", "length of link 1 (pivot to hip)"),
+    ("l2", "m", "length of link 2 (hip to tip)"),
+    ("m1", "kg", "point mass at the hip"),
+    ("m2", "kg", "point mass at the tip"),
+    ("g", "m/s^2", "gravitational acceleration"),
+)
 
 
-DERIVED_ROWS = (("a", "kg m^2", "(m1 + m2) l1^2"),
-                ("b", "kg m^2", "m2 l2^2"),
-                ("c", "kg m^2", "m2 l1 l2"),
-                ("d", "N m", "g (m1 + m2) l1"),
-                ("e", "N m", "g m2 l2 (d = e: connected equilibrium set)"))
+DERIVED_ROWS = (
+    ("a", "kg m^2", "(m1 + m2) l1^2"),
+    ("b", "kg m^2", "m2 l2^2"),
+    ("c", "kg m^2", "m2 l1 l2"),
+    ("d", "N m", "g (m1 + m2) l1"),
+    ("e", "N m", "g m2 l2 (d = e: connected equilibrium set)"),
+)
 
 
 def parameters_table(sets: list) -> Table:
@@ -165,9 +169,14 @@ def parameters_table(sets: list) -> Table:
         rows.append([key, unit] + [float(getattr(p, key)) for p, _ in sets] + [meaning])
     for key, unit, meaning in DERIVED_ROWS:
         rows.append([key, unit] + [float(need(eq, "coefficients", key)) for _, eq in sets] + [meaning])
-    return Table("table01_parameters", "Table 1: acrobot parameters", cols, rows,
-                 caption="Point masses at the link ends, no link inertia, no friction. a..e are the memo's "
-                         "coefficients of eqs. (1)-(3), computed from the five parameters.")
+    return Table(
+        "table01_parameters",
+        "Table 1: acrobot parameters",
+        cols,
+        rows,
+        caption="Point masses at the link ends, no link inertia, no friction. a..e are the memo's "
+        "coefficients of eqs. (1)-(3), computed from the five parameters.",
+    )
 
 
 # --- Section 3.1 ---------------------------------------------------------------------------------
@@ -184,9 +193,15 @@ def linearization_table(ctrb) -> Table:
     rows = [[f"d {STATE_LABELS[i]}/dt"] + list(A[i]) + [b[i]] for i in range(4)]
     det = ctrb.ctrb_det
     notes = [f"det [b, Ab, A^2 b, A^3 b] at the upright point = {format_value(det)}"] if det is not None else []
-    return Table("linearization", "Linearization at the upright point (Section 3.1): A, b", cols, rows,
-                 caption="z' = A z + b v about theta = 0, thetadot = 0, u0 = 0; units SI (1/s^2 and "
-                         "1/(kg m^2) in the acceleration rows).", notes=notes)
+    return Table(
+        "linearization",
+        "Linearization at the upright point (Section 3.1): A, b",
+        cols,
+        rows,
+        caption="z' = A z + b v about theta = 0, thetadot = 0, u0 = 0; units SI (1/s^2 and "
+        "1/(kg m^2) in the acceleration rows).",
+        notes=notes,
+    )
 
 
 def _complex_parts(v: Any) -> tuple[float | None, float]:
@@ -207,8 +222,12 @@ def transfer_function_table(ctrb) -> Table:
     """theta1/tau: numerator and denominator coefficients (highest power first), zeros, poles, gain."""
     num = need(ctrb, "transfer_function", "num")
     den = need(ctrb, "transfer_function", "den")
-    cols = [Column("quantity"), Column("index"), Column("real part", zero_floor=1e-9),
-            Column("imaginary part", zero_floor=1e-9)]
+    cols = [
+        Column("quantity"),
+        Column("index"),
+        Column("real part", zero_floor=1e-9),
+        Column("imaginary part", zero_floor=1e-9),
+    ]
     rows = []
     for i, c in enumerate(num):
         rows.append([f"num coefficient of s^{len(num) - 1 - i}", i, c, 0.0])
@@ -219,9 +238,14 @@ def transfer_function_table(ctrb) -> Table:
     for i, (real, imag) in enumerate(_sorted_roots(need(ctrb, "transfer_function", "poles"))):
         rows.append(["pole", i, real, imag])
     rows.append(["gain (leading num / leading den)", 0, need(ctrb, "transfer_function", "gain"), 0.0])
-    return Table("transfer_function", "Transfer function from hip torque tau to theta1 (Section 3.1)", cols, rows,
-                 caption="Coefficients from the highest power of s down; den monic. Zeros and poles sorted by "
-                         "real part, then imaginary part.")
+    return Table(
+        "transfer_function",
+        "Transfer function from hip torque tau to theta1 (Section 3.1)",
+        cols,
+        rows,
+        caption="Coefficients from the highest power of s down; den monic. Zeros and poles sorted by "
+        "real part, then imaginary part.",
+    )
 
 
 def involutivity_table(exact) -> Table:
@@ -230,7 +254,8 @@ def involutivity_table(exact) -> Table:
     cols = [Column(s, "rad" if i < 2 else "rad/s") for i, s in enumerate(STATE_LABELS)] + [
         Column("d1 = det[g, ad_f g, ad_f^2 g, [g, ad_f g]]", zero_floor=1e-9),
         Column("d2 = det[.., [ad_f g, ad_f^2 g]]", zero_floor=1e-9),
-        Column("d3 = det[.., [g, ad_f^2 g]]", zero_floor=1e-9)]
+        Column("d3 = det[.., [g, ad_f^2 g]]", zero_floor=1e-9),
+    ]
     rows = []
     for p in points:
         x = p["x"]
@@ -242,10 +267,16 @@ def involutivity_table(exact) -> Table:
     conv = exact.bracket_convention
     if conv:
         notes.append(f"bracket convention: {format_value(conv)}")
-    return Table("involutivity", "Involutivity determinants of eq. (8) (Section 3.2, exact.m)", cols, rows,
-                 caption="Determinant of [g, ad_f g, ad_f^2 g, B] for each bracket B of eq. (8), at states "
-                         "x = (theta1, theta2, theta1dot, theta2dot); a nonzero value means the distribution "
-                         "is not involutive there. Round-off below 1e-9 prints as 0.", notes=notes)
+    return Table(
+        "involutivity",
+        "Involutivity determinants of eq. (8) (Section 3.2, exact.m)",
+        cols,
+        rows,
+        caption="Determinant of [g, ad_f g, ad_f^2 g, B] for each bracket B of eq. (8), at states "
+        "x = (theta1, theta2, theta1dot, theta2dot); a nonzero value means the distribution "
+        "is not involutive there. Round-off below 1e-9 prints as 0.",
+        notes=notes,
+    )
 
 
 def output_function_table(output, rows_wanted: int = 13) -> Table:
@@ -259,17 +290,28 @@ def output_function_table(output, rows_wanted: int = 13) -> Table:
         idx = list(range(n))
     else:
         idx = sorted({round(i * (n - 1) / (rows_wanted - 1)) for i in range(rows_wanted)})
-    cols = [Column("x1 = theta2", "rad"), Column("c1"), Column("c2", zero_floor=1e-9),
-            Column("c3", zero_floor=1e-9), Column("c4", zero_floor=1e-9)]
+    cols = [
+        Column("x1 = theta2", "rad"),
+        Column("c1"),
+        Column("c2", zero_floor=1e-9),
+        Column("c3", zero_floor=1e-9),
+        Column("c4", zero_floor=1e-9),
+    ]
     rows = [[x1[i]] + (list(c[i]) if c[i] is not None else [None] * 4) for i in idx]
     h = output.h or ""
-    return Table("output_function", "Output function (Section 4.3, output.m)", cols, rows,
-                 caption=f"h(x) = {h}. Row vector c, normalized so c1 = 1, with c [b, Ab, A^2 b] = 0 for "
-                         f"the linearization in balancing coordinates at x1 (every {max(1, (n - 1) // (rows_wanted - 1))}"
-                         f"th of {n} stored samples).")
+    return Table(
+        "output_function",
+        "Output function (Section 4.3, output.m)",
+        cols,
+        rows,
+        caption=f"h(x) = {h}. Row vector c, normalized so c1 = 1, with c [b, Ab, A^2 b] = 0 for "
+        f"the linearization in balancing coordinates at x1 (every {max(1, (n - 1) // (rows_wanted - 1))}"
+        f"th of {n} stored samples).",
+    )
 
 
 # --- Section 5 -----------------------------------------------------------------------------------
+
 
 def controller_names(synth) -> list[str]:
     """Controllers in the stage's order (``controller_names``)."""
@@ -282,17 +324,26 @@ def controller_table(synth) -> Table:
     gains = need(synth, "gains")
     if isinstance(gains, dict):
         gains = [gains[k] for k in sorted(gains)]
-    cols = [Column("item"), Column("index"), Column("real part", zero_floor=1e-9),
-            Column("imaginary part", zero_floor=1e-9)]
+    cols = [
+        Column("item"),
+        Column("index"),
+        Column("real part", zero_floor=1e-9),
+        Column("imaginary part", zero_floor=1e-9),
+    ]
     rows = []
     for i, k in enumerate(gains):
         rows.append([f"K{i + 1}", i + 1, k, 0.0])
     for i, (real, imag) in enumerate(_sorted_roots(poles)):
         rows.append(["closed-loop pole", i + 1, real, imag])
     names = controller_names(synth)
-    return Table("controllers", "Controller gains and closed-loop poles (Section 5)", cols, rows,
-                 caption="v = y_d^(4) - K (z - z_d), K from the requested poles of the (approximating) closed loop; "
-                         "the same gains for every controller: " + (", ".join(names) or "see synthesize.json") + ".")
+    return Table(
+        "controllers",
+        "Controller gains and closed-loop poles (Section 5)",
+        cols,
+        rows,
+        caption="v = y_d^(4) - K (z - z_d), K from the requested poles of the (approximating) closed loop; "
+        "the same gains for every controller: " + (", ".join(names) or "see synthesize.json") + ".",
+    )
 
 
 def closed_loop_table(synth) -> Table | None:
@@ -302,8 +353,15 @@ def closed_loop_table(synth) -> Table | None:
     which would make the 6-digit golden table machine dependent; the coefficients are well conditioned.
     """
     ctrls = need(synth, "controllers")
-    cols = [Column("controller"), Column("x1", "rad"), Column("s^4"), Column("s^3"), Column("s^2"),
-            Column("s^1"), Column("s^0")]
+    cols = [
+        Column("controller"),
+        Column("x1", "rad"),
+        Column("s^4"),
+        Column("s^3"),
+        Column("s^2"),
+        Column("s^1"),
+        Column("s^0"),
+    ]
     rows = []
     checks_x1 = synth.check_x1 or []
     for name in controller_names(synth):
@@ -318,11 +376,16 @@ def closed_loop_table(synth) -> Table | None:
         return None
     want = synth.characteristic_polynomial
     notes = [f"requested: {format_value(want)}"] if want else []
-    return Table("closed_loop", "Closed-loop characteristic polynomial at equilibria on the manifold (Section 5)",
-                 cols, rows, notes=notes,
-                 caption="det(sI - J) of the closed-loop Jacobian J of the true acrobot with each controller at "
-                         "(x1, 0, 0, 0): equal to the requested polynomial means the poles are where the design "
-                         "put them.")
+    return Table(
+        "closed_loop",
+        "Closed-loop characteristic polynomial at equilibria on the manifold (Section 5)",
+        cols,
+        rows,
+        notes=notes,
+        caption="det(sI - J) of the closed-loop Jacobian J of the true acrobot with each controller at "
+        "(x1, 0, 0, 0): equal to the requested polynomial means the poles are where the design "
+        "put them.",
+    )
 
 
 def controller_terms_table(synth) -> Table | None:
@@ -337,16 +400,27 @@ def controller_terms_table(synth) -> Table | None:
         rows.append([name, c.get("reading", ""), format_value(drops)])
     if not rows:
         return None
-    return Table("controller_approximations", "What each controller's approximation drops (Section 5)",
-                 [Column("controller"), Column("reading"), Column("approximation")], rows)
+    return Table(
+        "controller_approximations",
+        "What each controller's approximation drops (Section 5)",
+        [Column("controller"), Column("reading"), Column("approximation")],
+        rows,
+    )
 
 
 def metrics_table(sims: list[tuple[str, str, Any]]) -> Table:
     """RMS and maximum error of y - y_d per (scenario, controller), scenarios in parameter-file order.
     ``sims``: (scenario name, memo figure number from the parameter file, Simulation)."""
-    cols = [Column("scenario"), Column("figure"), Column("controller"), Column("status"),
-            Column("t_end", "s"), Column("rms_error", "rad"), Column("max_error", "rad"),
-            Column("window", "s")]
+    cols = [
+        Column("scenario"),
+        Column("figure"),
+        Column("controller"),
+        Column("status"),
+        Column("t_end", "s"),
+        Column("rms_error", "rad"),
+        Column("max_error", "rad"),
+        Column("window", "s"),
+    ]
     rows = []
     for scen, figure, art in sims:
         ctrls = need(art, "controllers")
@@ -354,13 +428,27 @@ def metrics_table(sims: list[tuple[str, str, Any]]) -> Table:
             run = ctrls[name]
             m = run.get("metrics") or {}
             window = m.get("window")
-            rows.append([scen, figure, name, run.get("status", ""), run.get("t_end"),
-                         m.get("rms_error"), m.get("max_error"),
-                         format_value(window) if window is not None else ""])
-    return Table("metrics", "Stability and tracking metrics per controller and scenario (Section 5)", cols, rows,
-                 caption="Error e = y - y_d of the Section 4.3 output y = h(x) over the stated window; a run that "
-                         "leaves |x1| < 3, |x2| < 3 or whose integrator fails is 'diverged' (its metrics are over "
-                         "the part that was run).")
+            rows.append(
+                [
+                    scen,
+                    figure,
+                    name,
+                    run.get("status", ""),
+                    run.get("t_end"),
+                    m.get("rms_error"),
+                    m.get("max_error"),
+                    format_value(window) if window is not None else "",
+                ]
+            )
+    return Table(
+        "metrics",
+        "Stability and tracking metrics per controller and scenario (Section 5)",
+        cols,
+        rows,
+        caption="Error e = y - y_d of the Section 4.3 output y = h(x) over the stated window; a run that "
+        "leaves |x1| < 3, |x2| < 3 or whose integrator fails is 'diverged' (its metrics are over "
+        "the part that was run).",
+    )
 
 
 def roa_controllers(roa) -> list[str]:
@@ -377,9 +465,14 @@ def roa_rays_table(roa) -> Table:
     names = roa_controllers(roa)
     cols = [Column("ray"), Column("angle", "rad")] + [Column(f"radius {n}", "rad") for n in names]
     rows = [[i + 1, angles[i]] + [radius[n][i] for n in names] for i in range(len(angles))]
-    return Table("roa_rays", "Region of attraction: bisection radius per ray (Fig. 10, attraction.m)", cols, rows,
-                 caption="Initial state s (cos phi, sin phi, 0, 0) in (theta1, theta2); the largest s in [0, 1] "
-                         "found stable by bisection to 0.01 (attraction.m); 1 means the whole ray is stable.")
+    return Table(
+        "roa_rays",
+        "Region of attraction: bisection radius per ray (Fig. 10, attraction.m)",
+        cols,
+        rows,
+        caption="Initial state s (cos phi, sin phi, 0, 0) in (theta1, theta2); the largest s in [0, 1] "
+        "found stable by bisection to 0.01 (attraction.m); 1 means the whole ray is stable.",
+    )
 
 
 def roa_area_table(roa) -> Table:
@@ -389,20 +482,30 @@ def roa_area_table(roa) -> Table:
     grid_area = grid.get("area") or {}
     counts = grid.get("counts") or {}
     names = controller_order(dict.fromkeys(roa_controllers(roa) + list(grid_area)))
-    cols = [Column("controller"), Column("16-ray polygon area", "rad^2"), Column("grid area", "rad^2"),
-            Column("converged points"), Column("undecided points"), Column("diverged points")]
+    cols = [
+        Column("controller"),
+        Column("16-ray polygon area", "rad^2"),
+        Column("grid area", "rad^2"),
+        Column("converged points"),
+        Column("undecided points"),
+        Column("diverged points"),
+    ]
     rows = []
     for n in names:
         poly = poly_area.get(n)
         c = counts.get(n) or {}
-        rows.append([n, poly, grid_area.get(n), c.get("converged", ""), c.get("undecided", ""),
-                     c.get("diverged", "")])
+        rows.append([n, poly, grid_area.get(n), c.get("converged", ""), c.get("undecided", ""), c.get("diverged", "")])
     n = grid.get("n")
     window = grid.get("window")
-    return Table("roa_areas", "Region of attraction: areas of the dtheta/dt = 0 slice (Fig. 10)", cols, rows,
-                 caption="Polygon: through the 16 ray end points (shoelace formula). Grid: converged points / N^2 "
-                         f"times the window area (N = {format_value(n)}, window theta1, theta2 = "
-                         f"{format_value(window)} rad).")
+    return Table(
+        "roa_areas",
+        "Region of attraction: areas of the dtheta/dt = 0 slice (Fig. 10)",
+        cols,
+        rows,
+        caption="Polygon: through the 16 ray end points (shoelace formula). Grid: converged points / N^2 "
+        f"times the window area (N = {format_value(n)}, window theta1, theta2 = "
+        f"{format_value(window)} rad).",
+    )
 
 
 # --- Errata --------------------------------------------------------------------------------------
@@ -449,43 +552,102 @@ def is_memo_claim(claim) -> bool:
 
 def errata_table(artifacts: dict[str, Any]) -> Table:
     """Memo claims with agrees = false. ``artifacts`` maps '<set>/<artifact>' to the artifact, in report order."""
-    cols = [Column("claim"), Column("set"), Column("where in the memo"), Column("memo says"), Column("we find"),
-            Column("why (derivation)"), Column("affects")]
+    cols = [
+        Column("claim"),
+        Column("set"),
+        Column("where in the memo"),
+        Column("memo says"),
+        Column("we find"),
+        Column("why (derivation)"),
+        Column("affects"),
+    ]
     rows = []
     for name, c in collect_claims(artifacts):
         if c.agrees is False and is_memo_claim(c):
-            rows.append([c.id, name.split("/")[0], c.where, claim_cell(c.memo), claim_cell(c.computed), c.note,
-                         c.affects])
-    return Table("errata", "Errata: where the memo and the computation disagree", cols, rows, layout="cards",
-                 caption="Every memo claim of every stage with agrees = false, for this set's stages and the other "
-                         "set's equilibrium and controllability (Figs. 4 and 6), by stage, then claim id. Internal "
-                         "checks are in their own table.")
+            rows.append(
+                [c.id, name.split("/")[0], c.where, claim_cell(c.memo), claim_cell(c.computed), c.note, c.affects]
+            )
+    return Table(
+        "errata",
+        "Errata: where the memo and the computation disagree",
+        cols,
+        rows,
+        layout="cards",
+        caption="Every memo claim of every stage with agrees = false, for this set's stages and the other "
+        "set's equilibrium and controllability (Figs. 4 and 6), by stage, then claim id. Internal "
+        "checks are in their own table.",
+    )
 
 
 def reproduced_table(artifacts: dict[str, Any]) -> Table:
     """Memo claims with agrees = true, same order as the errata."""
-    cols = [Column("claim"), Column("set"), Column("where in the memo"), Column("memo says"), Column("we find"),
-            Column("tolerance"), Column("note")]
+    cols = [
+        Column("claim"),
+        Column("set"),
+        Column("where in the memo"),
+        Column("memo says"),
+        Column("we find"),
+        Column("tolerance"),
+        Column("note"),
+    ]
     rows = []
     for name, c in collect_claims(artifacts):
         if c.agrees is True and is_memo_claim(c):
-            rows.append([c.id, name.split("/")[0], c.where, claim_cell(c.memo), claim_cell(c.computed),
-                         format_value(c.tolerance) if c.tolerance is not None else "", c.note])
-    return Table("reproduced", "Reproduced: claims of the memo that the computation confirms", cols, rows,
-                 layout="cards", caption="Every memo claim of every stage with agrees = true, by stage, then claim id.")
+            rows.append(
+                [
+                    c.id,
+                    name.split("/")[0],
+                    c.where,
+                    claim_cell(c.memo),
+                    claim_cell(c.computed),
+                    format_value(c.tolerance) if c.tolerance is not None else "",
+                    c.note,
+                ]
+            )
+    return Table(
+        "reproduced",
+        "Reproduced: claims of the memo that the computation confirms",
+        cols,
+        rows,
+        layout="cards",
+        caption="Every memo claim of every stage with agrees = true, by stage, then claim id.",
+    )
 
 
 def checks_table(artifacts: dict[str, Any]) -> Table:
     """Claims of kind "check" (internal consistency and design checks), passing or not, same order."""
-    cols = [Column("check"), Column("set"), Column("where"), Column("expected"), Column("we find"),
-            Column("passes"), Column("tolerance"), Column("note")]
+    cols = [
+        Column("check"),
+        Column("set"),
+        Column("where"),
+        Column("expected"),
+        Column("we find"),
+        Column("passes"),
+        Column("tolerance"),
+        Column("note"),
+    ]
     rows = []
     for name, c in collect_claims(artifacts):
         if not is_memo_claim(c):
-            rows.append([c.id, name.split("/")[0], c.where, claim_cell(c.memo), claim_cell(c.computed),
-                         "yes" if c.agrees else "NO", format_value(c.tolerance) if c.tolerance is not None else "",
-                         c.note])
-    return Table("checks", "Internal checks: consistency and design checks of the computation", cols, rows,
-                 layout="cards", caption="Claims of kind 'check' (symbolic against numeric routes, derivations "
-                                         "re-checked numerically, fit ranges): not results of the memo, so not "
-                                         "counted as reproduced or errata. By stage, then id.")
+            rows.append(
+                [
+                    c.id,
+                    name.split("/")[0],
+                    c.where,
+                    claim_cell(c.memo),
+                    claim_cell(c.computed),
+                    "yes" if c.agrees else "NO",
+                    format_value(c.tolerance) if c.tolerance is not None else "",
+                    c.note,
+                ]
+            )
+    return Table(
+        "checks",
+        "Internal checks: consistency and design checks of the computation",
+        cols,
+        rows,
+        layout="cards",
+        caption="Claims of kind 'check' (symbolic against numeric routes, derivations "
+        "re-checked numerically, fit ranges): not results of the memo, so not "
+        "counted as reproduced or errata. By stage, then id.",
+    )

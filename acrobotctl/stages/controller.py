@@ -79,10 +79,23 @@ from acrobotctl.model import acrobot as ac
 from acrobotctl.model import codegen
 from acrobotctl.model.acrobot import inverted_equilibrium as equilibrium_state
 from acrobotctl.model.acrobot import physical_key as _pkey
-from acrobotctl.model.controllers import (BAL, CONTROLLERS, LG_MIN, ORIG, REF_FIELDS,
-                                          ControllerDesign, balancing_system_cached, format_complex, lie_along,
-                                          characteristic_polynomial, derive_controllers, gains_from_poles,
-                                          generated_source, linearization_at_upright, remember_source)
+from acrobotctl.model.controllers import (
+    BAL,
+    CONTROLLERS,
+    LG_MIN,
+    ORIG,
+    REF_FIELDS,
+    ControllerDesign,
+    balancing_system_cached,
+    characteristic_polynomial,
+    derive_controllers,
+    format_complex,
+    gains_from_poles,
+    generated_source,
+    lie_along,
+    linearization_at_upright,
+    remember_source,
+)
 from acrobotctl.model.linearization import system_for as acrobot_system
 from acrobotctl.model.memo import LISTING_BETA_FIT
 
@@ -95,13 +108,14 @@ GAIN_PROFILE_X1 = (-2.5, 2.5, 101)  # x1 samples of the linear controller's effe
 MANIFOLD_X1 = (-3.0, 3.0, 601)  # x1 samples of E for L_g phi4 != 0 (controllability is lost at x1 = +-pi)
 
 # The listings' quintic fit of beta (schedule.m / approximate.m, UCB acrobot).
-MEMO_BETA_FIT = dict(zip(("alpha1", "alpha3", "alpha5"), LISTING_BETA_FIT))
+MEMO_BETA_FIT = dict(zip(("alpha1", "alpha3", "alpha5"), LISTING_BETA_FIT, strict=False))
 BETA_FIT_RANGE = (-math.pi / 2, math.pi / 2)  # Fig. 15: "for theta2 < pi/2, b is well approximated ..."
 
 
 # --------------------------------------------------------------------------- options
 
 # --------------------------------------------------------------------------- numerical checks
+
 
 def closed_loop_jacobian(namespace: dict, x: list[float], ref: tuple, h: float = 1e-6) -> np.ndarray:
     """Central-difference Jacobian of rhs at (t = 0, x)."""
@@ -115,7 +129,7 @@ def closed_loop_jacobian(namespace: dict, x: list[float], ref: tuple, h: float =
         xm[j] -= h
         rhs(0.0, xp, ref, out_p)
         rhs(0.0, xm, ref, out_m)
-        J[:, j] = [(a - b) / (2 * h) for a, b in zip(out_p, out_m)]
+        J[:, j] = [(a - b) / (2 * h) for a, b in zip(out_p, out_m, strict=False)]
     return J
 
 
@@ -128,9 +142,13 @@ def pole_check(params: Params, namespace: dict, gains: dict, x1: float) -> dict:
     J = closed_loop_jacobian(namespace, x_e, ref)
     charpoly = np.real(np.poly(J)) if np.all(np.isfinite(J)) else np.full(5, np.nan)
     eig = np.linalg.eigvals(J) if np.all(np.isfinite(J)) else np.full(4, np.nan)
-    return {"x1": x1, "offset": ref[2], "equilibrium_residual": float(np.max(np.abs(out))),
-            "charpoly": [float(c) for c in charpoly],
-            "eigenvalues": [[float(e.real), float(e.imag)] for e in sorted(eig, key=lambda z: (z.real, z.imag))]}
+    return {
+        "x1": x1,
+        "offset": ref[2],
+        "equilibrium_residual": float(np.max(np.abs(out))),
+        "charpoly": [float(c) for c in charpoly],
+        "eigenvalues": [[float(e.real), float(e.imag)] for e in sorted(eig, key=lambda z: (z.real, z.imag))],
+    }
 
 
 def _safe_pole_check(params: Params, namespace: dict, gains: dict, x1: float) -> dict:
@@ -138,12 +156,17 @@ def _safe_pole_check(params: Params, namespace: dict, gains: dict, x1: float) ->
     try:
         return pole_check(params, namespace, gains, x1)
     except (ZeroDivisionError, OverflowError, ValueError):
-        return {"x1": x1, "offset": math.nan, "equilibrium_residual": math.nan, "charpoly": [math.nan] * 5,
-                "eigenvalues": [[math.nan, math.nan]] * 4}
+        return {
+            "x1": x1,
+            "offset": math.nan,
+            "equilibrium_residual": math.nan,
+            "charpoly": [math.nan] * 5,
+            "eigenvalues": [[math.nan, math.nan]] * 4,
+        }
 
 
 def _charpoly_error(found: list, wanted: list) -> float:
-    errs = [abs(a - b) / max(1.0, abs(b)) for a, b in zip(found, wanted)]
+    errs = [abs(a - b) / max(1.0, abs(b)) for a, b in zip(found, wanted, strict=False)]
     return math.inf if any(not math.isfinite(e) for e in errs) else max(errs)
 
 
@@ -166,8 +189,7 @@ def lg_phi4_nearest_zero(params: Params, design: ControllerDesign) -> dict:
     """
     if design.coordinates != "balancing":
         return {"min_abs_x2": None, "at_x1": None, "scan": "L_g phi4 = c0 A0^3 b0 is a constant"}
-    fn = sp.lambdify((ac.x1, ac.x2), ac.substitute_beta(design.Lg_phi4.xreplace({ac.x3: 0, ac.x4: 0}), params),
-                     "numpy")
+    fn = sp.lambdify((ac.x1, ac.x2), ac.substitute_beta(design.Lg_phi4.xreplace({ac.x3: 0, ac.x4: 0}), params), "numpy")
     best, at = math.inf, None
     side = np.linspace(0.0, 1.0, 401)
     x1s = np.linspace(-1.0, 1.0, 41)
@@ -179,8 +201,11 @@ def lg_phi4_nearest_zero(params: Params, design: ControllerDesign) -> dict:
             change = np.nonzero((vals[i, :-1] == 0) | (vals[i, :-1] * vals[i, 1:] < 0))[0]
             if change.size and side[change[0] + 1] < best:
                 best, at = float(side[change[0] + 1]), float(x1)
-    return {"min_abs_x2": best if math.isfinite(best) else None, "at_x1": at,
-            "scan": "|x1| <= 1 (41 points), |x2| <= 1 (step 0.0025), x3 = x4 = 0"}
+    return {
+        "min_abs_x2": best if math.isfinite(best) else None,
+        "at_x1": at,
+        "scan": "|x1| <= 1 (41 points), |x2| <= 1 (step 0.0025), x3 = x4 = 0",
+    }
 
 
 @lru_cache(maxsize=32)
@@ -229,13 +254,20 @@ def _beta_fit_comparison(params: Params) -> dict:
     def c2(slope):
         return (a + b + 2 * c) / ((b + c) - slope * (a + b + 2 * c))
 
-    return {"range": list(BETA_FIT_RANGE), "max_abs_beta_minus_fit": float(np.max(np.abs(exact - fit))),
-            "max_abs_dbeta_minus_dfit": float(np.max(np.abs(dexact - dfit))),
-            "slope_at_0_exact": e / (d + e), "slope_at_0_fit": a1, "fit": dict(MEMO_BETA_FIT),
-            "c2_at_0_exact": c2(e / (d + e)), "c2_at_0_fit": c2(a1)}
+    return {
+        "range": list(BETA_FIT_RANGE),
+        "max_abs_beta_minus_fit": float(np.max(np.abs(exact - fit))),
+        "max_abs_dbeta_minus_dfit": float(np.max(np.abs(dexact - dfit))),
+        "slope_at_0_exact": e / (d + e),
+        "slope_at_0_fit": a1,
+        "fit": dict(MEMO_BETA_FIT),
+        "c2_at_0_exact": c2(e / (d + e)),
+        "c2_at_0_fit": c2(a1),
+    }
 
 
 # --------------------------------------------------------------------------- the stage
+
 
 def _sstr(expr) -> str:
     return sp.sstr(expr)
@@ -248,30 +280,42 @@ def _readings_difference(namespaces: dict, gains: dict) -> dict:
     rng = np.random.default_rng(5)
     diffs, scale = [], []
     for _ in range(64):
-        x = [float(rng.uniform(-0.3, 0.3)), float(rng.uniform(-0.6, 0.6)), float(rng.uniform(-1, 1)),
-             float(rng.uniform(-1, 1))]
+        x = [
+            float(rng.uniform(-0.3, 0.3)),
+            float(rng.uniform(-0.6, 0.6)),
+            float(rng.uniform(-1, 1)),
+            float(rng.uniform(-1, 1)),
+        ]
         ua, ub = ns_a["control"](0.0, x, ref), ns_b["control"](0.0, x, ref)
         diffs.append(abs(ua - ub))
         scale.append(abs(ua))
     med, med_u = float(np.median(diffs)), float(np.median(scale))
-    return {"median_abs_difference": med, "median_abs_u": med_u, "max_abs_difference": float(max(diffs)),
-            "relative": med / max(med_u, 1e-300),
-            "states": "64 seeded states (|theta1| <= 0.3, |theta2| <= 0.6, |rates| <= 1), reference at rest"}
+    return {
+        "median_abs_difference": med,
+        "median_abs_u": med_u,
+        "max_abs_difference": float(max(diffs)),
+        "relative": med / max(med_u, 1e-300),
+        "states": "64 seeded states (|theta1| <= 0.3, |theta2| <= 0.6, |rates| <= 1), reference at rest",
+    }
 
 
 def lg_phi4_along_manifold(params: Params, design: ControllerDesign) -> dict:
     """L_g phi4 at x_e(x1) = (x1, 0, 0, 0) for x1 on MANIFOLD_X1: its smallest |value| and sign changes."""
     x1s = np.linspace(*MANIFOLD_X1)
     if design.coordinates == "balancing":
-        fn = sp.lambdify(ac.x1, ac.substitute_beta(design.Lg_phi4.xreplace({ac.x2: 0, ac.x3: 0, ac.x4: 0}), params),
-                         "numpy")
+        fn = sp.lambdify(
+            ac.x1, ac.substitute_beta(design.Lg_phi4.xreplace({ac.x2: 0, ac.x3: 0, ac.x4: 0}), params), "numpy"
+        )
         vals = np.broadcast_to(np.asarray(fn(x1s), dtype=float), x1s.shape)
     else:  # the linear controller's L_g phi4 is the constant c0 A0^3 b0 it was designed with
         vals = np.full(x1s.shape, float(design.Lg_phi4))
-    return {"x1_range": [float(x1s[0]), float(x1s[-1])], "points": int(x1s.size),
-            "min_abs": float(np.min(np.abs(vals))),
-            "sign_changes": int(np.sum(np.sign(vals[:-1]) != np.sign(vals[1:]))),
-            "at_upright": float(vals[x1s.size // 2])}
+    return {
+        "x1_range": [float(x1s[0]), float(x1s[-1])],
+        "points": int(x1s.size),
+        "min_abs": float(np.min(np.abs(vals))),
+        "sign_changes": int(np.sum(np.sign(vals[:-1]) != np.sign(vals[1:]))),
+        "at_upright": float(vals[x1s.size // 2]),
+    }
 
 
 def velocity_position_terms(params: Params, design: ControllerDesign) -> float:
@@ -306,13 +350,18 @@ def linear_effective_gain(params: Params, h, checks: list[dict]) -> dict:
         ratios.append(float(np.dot(np.array(row.tolist(), dtype=float).ravel(), g_e)) / designed)
     profile_x1 = np.linspace(*GAIN_PROFILE_X1)
     row_num = np.array(row.tolist(), dtype=float).ravel()
-    profile = [float(np.dot(row_num, np.array(g_num(*equilibrium_state(params, float(x))), dtype=float).ravel()))
-               / designed for x in profile_x1]
-    return {"x1": [c["x1"] for c in checks], "gain_ratio": ratios,
-            "slowest_pole": [max(e[0] for e in c["eigenvalues"]) for c in checks],
-            "profile": {"x1": profile_x1.tolist(), "gain_ratio": profile},
-            "definition": "c0 A0^3 g(x_e(x1)) / (c0 A0^3 b0); slowest pole = largest real part of the closed loop "
-                          "linearized at x_e(x1)"}
+    profile = [
+        float(np.dot(row_num, np.array(g_num(*equilibrium_state(params, float(x))), dtype=float).ravel())) / designed
+        for x in profile_x1
+    ]
+    return {
+        "x1": [c["x1"] for c in checks],
+        "gain_ratio": ratios,
+        "slowest_pole": [max(e[0] for e in c["eigenvalues"]) for c in checks],
+        "profile": {"x1": profile_x1.tolist(), "gain_ratio": profile},
+        "definition": "c0 A0^3 g(x_e(x1)) / (c0 A0^3 b0); slowest pole = largest real part of the closed loop "
+        "linearized at x_e(x1)",
+    }
 
 
 def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
@@ -341,9 +390,12 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
             controllers[name] = {
                 "coordinates": design.coordinates,
                 "reading": design.reading,
-                "phi1": _sstr(design.phi[0]), "phi2": _sstr(design.phi[1]),
-                "phi3": _sstr(design.phi[2]), "phi4": _sstr(design.phi[3]),
-                "Lf_phi4": _sstr(design.Lf_phi4), "Lg_phi4": _sstr(design.Lg_phi4),
+                "phi1": _sstr(design.phi[0]),
+                "phi2": _sstr(design.phi[1]),
+                "phi3": _sstr(design.phi[2]),
+                "phi4": _sstr(design.phi[3]),
+                "Lf_phi4": _sstr(design.Lf_phi4),
+                "Lg_phi4": _sstr(design.Lg_phi4),
                 "drops": design.drops,
                 "closed_loop_checks": checks[name],
                 "charpoly_error": max(_charpoly_error(c["charpoly"], charpoly) for c in pts),
@@ -362,22 +414,34 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
         "controllers": controllers,
         "controller_names": list(CONTROLLERS),
         "output": _sstr(h),
-        "linearization": {"A0": np.array(A0.tolist(), dtype=float), "b0": np.array(b0.tolist(), dtype=float).ravel(),
-                          "c0": np.array(c0.tolist(), dtype=float).ravel(),
-                          "c0_A0_3_b0": float((c0 * A0**3 * b0)[0, 0])},
-        "beta": {"used": "exact: beta(x1) = atan2(e sin x1, d + e cos x1) and its derivatives (closed forms)",
-                 "memo_fit_comparison": _beta_fit_comparison(params)},
-        "codegen": {"interface": "control(t, x, ref) -> u; output(x) -> y; rhs(t, x, ref, out) -> None",
-                    "ref_fields": list(REF_FIELDS), "lg_min": LG_MIN,
-                    "state": list(ac.STATE_NAMES)},
+        "linearization": {
+            "A0": np.array(A0.tolist(), dtype=float),
+            "b0": np.array(b0.tolist(), dtype=float).ravel(),
+            "c0": np.array(c0.tolist(), dtype=float).ravel(),
+            "c0_A0_3_b0": float((c0 * A0**3 * b0)[0, 0]),
+        },
+        "beta": {
+            "used": "exact: beta(x1) = atan2(e sin x1, d + e cos x1) and its derivatives (closed forms)",
+            "memo_fit_comparison": _beta_fit_comparison(params),
+        },
+        "codegen": {
+            "interface": "control(t, x, ref) -> u; output(x) -> y; rhs(t, x, ref, out) -> None",
+            "ref_fields": list(REF_FIELDS),
+            "lg_min": LG_MIN,
+            "state": list(ac.STATE_NAMES),
+        },
         "check_x1": list(CHECK_X1),
-        "input_appears": {**_lg_phi_i_cached(_pkey(params)),
-                          "sample": f"max |L_g phi_i|, i = 1..3, over {len(_sample_box())} seeded states, "
-                                    "|x1| <= 1, |x2..x4| <= 0.5"},
+        "input_appears": {
+            **_lg_phi_i_cached(_pkey(params)),
+            "sample": f"max |L_g phi_i|, i = 1..3, over {len(_sample_box())} seeded states, "
+            "|x1| <= 1, |x2..x4| <= 0.5",
+        },
         "readings_difference": _readings_difference(namespaces, gains),
-        "listing_printed": {"charpoly_error": _charpoly_error(printed["charpoly"], charpoly),
-                            "eigenvalues": printed["eigenvalues"],
-                            "ay_upright": _lg_upright_cached(_pkey(params))["nonlinear-listing"]},
+        "listing_printed": {
+            "charpoly_error": _charpoly_error(printed["charpoly"], charpoly),
+            "eigenvalues": printed["eigenvalues"],
+            "ay_upright": _lg_upright_cached(_pkey(params))["nonlinear-listing"],
+        },
         "Lg_phi4_upright": _lg_upright_cached(_pkey(params)),
         "velocity_position_terms": {n: velocity_position_terms(params, designs[n]) for n in ("schedule", "nonlinear")},
         "linear_effective_gain": linear_effective_gain(params, h, checks["linear"]),
@@ -396,25 +460,43 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
     if all(abs(complex(*p) - (-3.5)) == 0 for p in data["poles"]):
         memo_K = {"K1": 150.0625, "K2": 171.5, "K3": 73.5, "K4": 14.0}
         err = max(abs(gains[k] - memo_K[k]) for k in memo_K)
-        claims.append(Claim(
-            id="synthesize.gains", memo=memo_K, computed=gains, agrees=err < 1e-9, tolerance=1e-9,
-            where="Section 5 and the listings' Params[{K1=150.0625, K2=171.5, K3=73.5, K4=14}]",
-            note="(s + 3.5)^4 = s^4 + 14 s^3 + 73.5 s^2 + 171.5 s + 150.0625; K1 multiplies (y_d - phi1).",
-            affects="all controllers", basis=tuple(f"gains.{k}" for k in memo_K)))
+        claims.append(
+            Claim(
+                id="synthesize.gains",
+                memo=memo_K,
+                computed=gains,
+                agrees=err < 1e-9,
+                tolerance=1e-9,
+                where="Section 5 and the listings' Params[{K1=150.0625, K2=171.5, K3=73.5, K4=14}]",
+                note="(s + 3.5)^4 = s^4 + 14 s^3 + 73.5 s^2 + 171.5 s + 150.0625; K1 multiplies (y_d - phi1).",
+                affects="all controllers",
+                basis=tuple(f"gains.{k}" for k in memo_K),
+            )
+        )
 
     # Closed-loop poles along the manifold: a design check (the gains were chosen to place them).
     for name in CONTROLLERS:
         pts = ctrls[name]["closed_loop_checks"] if name != "linear" else ctrls[name]["closed_loop_checks"][:1]
         worst = _finite_or_inf(ctrls[name]["charpoly_error"])
-        claims.append(Claim(
-            id=f"synthesize.poles.{name}", kind="check",
-            memo="all poles of the (approximating) closed loop at the requested locations (Section 5)",
-            computed=f"max relative error of the closed-loop characteristic polynomial = {worst:.2e} at "
-                     "x1 = " + ", ".join(f"{c['x1']:g}" for c in pts),
-            agrees=bool(worst < POLE_TOL), tolerance=POLE_TOL, where="Section 5, eq. (17)-(18)",
-            note="numerical Jacobian of the generated rhs at x_e(x1), reference at rest with offset h(x_e)"
-                 + ("; the linear controller only at the upright point, where it was designed" if name == "linear" else ""),
-            basis=(f"controllers.{name}.charpoly_error",)))
+        claims.append(
+            Claim(
+                id=f"synthesize.poles.{name}",
+                kind="check",
+                memo="all poles of the (approximating) closed loop at the requested locations (Section 5)",
+                computed=f"max relative error of the closed-loop characteristic polynomial = {worst:.2e} at "
+                "x1 = " + ", ".join(f"{c['x1']:g}" for c in pts),
+                agrees=bool(worst < POLE_TOL),
+                tolerance=POLE_TOL,
+                where="Section 5, eq. (17)-(18)",
+                note="numerical Jacobian of the generated rhs at x_e(x1), reference at rest with offset h(x_e)"
+                + (
+                    "; the linear controller only at the upright point, where it was designed"
+                    if name == "linear"
+                    else ""
+                ),
+                basis=(f"controllers.{name}.charpoly_error",),
+            )
+        )
 
     lin = ctrls["linear"]["closed_loop_checks"]
     lin_off = [i for i, c in enumerate(lin) if c["x1"] != 0]
@@ -423,154 +505,211 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
     def residual(n, i):
         return _finite_or_inf(ctrls[n]["closed_loop_checks"][i]["equilibrium_residual"])
 
-    claims.append(Claim(
-        id="synthesize.linear_no_trim",
-        memo="a strictly linear controller cannot calculate the input necessary to hold the nonlinear system at "
-             "more than one operating point; the nonlinear controllers provide the nonlinear trim (Section 5.2)",
-        computed="max |rhs(x_e)| with offset = h(x_e): linear " + ", ".join(
-            f"{residual('linear', i):.3g} (x1 = {lin[i]['x1']:g})" for i in lin_off) + "; nonlinear controllers "
+    claims.append(
+        Claim(
+            id="synthesize.linear_no_trim",
+            memo="a strictly linear controller cannot calculate the input necessary to hold the nonlinear system at "
+            "more than one operating point; the nonlinear controllers provide the nonlinear trim (Section 5.2)",
+            computed="max |rhs(x_e)| with offset = h(x_e): linear "
+            + ", ".join(f"{residual('linear', i):.3g} (x1 = {lin[i]['x1']:g})" for i in lin_off)
+            + "; nonlinear controllers "
             + f"{max(residual(n, i) for n, i in others):.2e}",
-        agrees=bool(min(residual("linear", i) for i in lin_off) > 1e-3
-                    and max(residual(n, i) for n, i in others) < 1e-9),
-        tolerance="linear > 1e-3 off the upright point; every other controller < 1e-9", where="Section 5.2",
-        note="rhs(x_e) = 0 means the controller holds x_e(x1) with the reference at h(x_e): the trim u_e(x1) is "
-             "part of its law.",
-        basis=tuple(f"controllers.linear.closed_loop_checks.{i}.equilibrium_residual" for i in lin_off)
-        + tuple(f"controllers.{n}.closed_loop_checks.{i}.equilibrium_residual" for n, i in others)))
+            agrees=bool(
+                min(residual("linear", i) for i in lin_off) > 1e-3 and max(residual(n, i) for n, i in others) < 1e-9
+            ),
+            tolerance="linear > 1e-3 off the upright point; every other controller < 1e-9",
+            where="Section 5.2",
+            note="rhs(x_e) = 0 means the controller holds x_e(x1) with the reference at h(x_e): the trim u_e(x1) is "
+            "part of its law.",
+            basis=tuple(f"controllers.linear.closed_loop_checks.{i}.equilibrium_residual" for i in lin_off)
+            + tuple(f"controllers.{n}.closed_loop_checks.{i}.equilibrium_residual" for n, i in others),
+        )
+    )
 
     appear = data["input_appears"]
-    claims.append(Claim(
-        id="synthesize.input_never_appears",
-        memo="for the approximations constructed for the acrobot, the input never appears [in L_g phi_i, i < n], so "
-             "the untrimmed f can be used (end of Section 4.4)",
-        computed="; ".join(f"{n}: max |L_g phi_i| (i < 4) = {appear[n]:.2e}" for n in ("schedule", "nonlinear"))
-                 + f" ({appear['sample']})",
-        agrees=bool(all(appear[n] < ZERO_TOL for n in ("schedule", "nonlinear"))),
-        tolerance=ZERO_TOL, where="Section 4.4 (last paragraph); schedule.m, approximate.m",
-        note="Derivation: h = x1 + c2(x1) x2 depends on the positions only and g = (0, 0, g3(x1), g4(x1)) in "
-             "balancing coordinates (M depends on theta2 = x1 only), so L_g phi1 = 0. L_f h = (1 + c2' x2) x3 + c2 x4; "
-             "horule (like schedule.m's first-order truncation) drops the monomial c2' x2 x3, so phi2 = x3 + c2(x1) x4 "
-             "and L_g phi2 = g3 + c2 g4 = c . A b = 0 identically, because c solves (14) at every x1. L_f phi2 = "
-             "c2' x3 x4 + f3 + c2 f4: the first term is a y3 y4 monomial and the Coriolis terms of f3, f4 are "
-             "quadratic in the velocities, so horule keeps only the gravity part, a function of (x1, x2): phi3 does "
-             "not depend on x3, x4 and L_g phi3 = 0. A truncation that kept x2 x3 in phi2 would give L_g phi2 = "
-             "c2'(x1) x2 g3(x1), not zero.",
-        affects="nonlinear, schedule", basis=("input_appears.schedule", "input_appears.nonlinear")))
+    claims.append(
+        Claim(
+            id="synthesize.input_never_appears",
+            memo="for the approximations constructed for the acrobot, the input never appears [in L_g phi_i, i < n], so "
+            "the untrimmed f can be used (end of Section 4.4)",
+            computed="; ".join(f"{n}: max |L_g phi_i| (i < 4) = {appear[n]:.2e}" for n in ("schedule", "nonlinear"))
+            + f" ({appear['sample']})",
+            agrees=bool(all(appear[n] < ZERO_TOL for n in ("schedule", "nonlinear"))),
+            tolerance=ZERO_TOL,
+            where="Section 4.4 (last paragraph); schedule.m, approximate.m",
+            note="Derivation: h = x1 + c2(x1) x2 depends on the positions only and g = (0, 0, g3(x1), g4(x1)) in "
+            "balancing coordinates (M depends on theta2 = x1 only), so L_g phi1 = 0. L_f h = (1 + c2' x2) x3 + c2 x4; "
+            "horule (like schedule.m's first-order truncation) drops the monomial c2' x2 x3, so phi2 = x3 + c2(x1) x4 "
+            "and L_g phi2 = g3 + c2 g4 = c . A b = 0 identically, because c solves (14) at every x1. L_f phi2 = "
+            "c2' x3 x4 + f3 + c2 f4: the first term is a y3 y4 monomial and the Coriolis terms of f3, f4 are "
+            "quadratic in the velocities, so horule keeps only the gravity part, a function of (x1, x2): phi3 does "
+            "not depend on x3, x4 and L_g phi3 = 0. A truncation that kept x2 x3 in phi2 would give L_g phi2 = "
+            "c2'(x1) x2 g3(x1), not zero.",
+            affects="nonlinear, schedule",
+            basis=("input_appears.schedule", "input_appears.nonlinear"),
+        )
+    )
 
     vp = data["velocity_position_terms"]
-    claims.append(Claim(
-        id="synthesize.section5_truncations",
-        memo="schedule.m \"ignores all second order and higher nonlinearities in the variables x2, x3, x4\"; "
-             "approximate.m throws away higher order terms in the velocities, \"thus terms of the form x3 sin x2 are "
-             "not thrown away\" (Section 5)",
-        computed="max |d^2 phi_i/dx2 dx_j| (i = 2..4, j = 3, 4) on x_e(x1), x1 = "
-                 + ", ".join(f"{x:g}" for x in data["check_x1"]) + f": schedule {vp['schedule']:.3g}, "
-                 f"nonlinear {vp['nonlinear']:.3g}",
-        agrees=bool(vp["schedule"] < 1e-12 and vp["nonlinear"] > 1e-6),
-        tolerance="schedule < 1e-12 (nothing of second order kept), nonlinear > 1e-6 (velocity x trig(x2) kept)",
-        where="Section 5; schedule.m, approximate.m",
-        note="approximate.m's horule = {y2 y3 -> 0, y2 y4 -> 0, y3 y4 -> 0, y2^2 -> 0, y3^2 -> 0, y4^2 -> 0} after "
-             "Expand matches monomials only: sin(x2 - beta(x1) + x1) is not the symbol x2, so the gravity terms' "
-             "x2-dependence survives and L_f of it gives x4 cos(x2 + ...), a velocity times a trigonometric function "
-             "of x2 (the text's x3 sin x2), while the monomial x2 x3 is dropped. That is how text and listing agree "
-             "on phi1..phi4.",
-        affects="schedule, nonlinear", basis=("velocity_position_terms.schedule", "velocity_position_terms.nonlinear")))
+    claims.append(
+        Claim(
+            id="synthesize.section5_truncations",
+            memo='schedule.m "ignores all second order and higher nonlinearities in the variables x2, x3, x4"; '
+            'approximate.m throws away higher order terms in the velocities, "thus terms of the form x3 sin x2 are '
+            'not thrown away" (Section 5)',
+            computed="max |d^2 phi_i/dx2 dx_j| (i = 2..4, j = 3, 4) on x_e(x1), x1 = "
+            + ", ".join(f"{x:g}" for x in data["check_x1"])
+            + f": schedule {vp['schedule']:.3g}, "
+            f"nonlinear {vp['nonlinear']:.3g}",
+            agrees=bool(vp["schedule"] < 1e-12 and vp["nonlinear"] > 1e-6),
+            tolerance="schedule < 1e-12 (nothing of second order kept), nonlinear > 1e-6 (velocity x trig(x2) kept)",
+            where="Section 5; schedule.m, approximate.m",
+            note="approximate.m's horule = {y2 y3 -> 0, y2 y4 -> 0, y3 y4 -> 0, y2^2 -> 0, y3^2 -> 0, y4^2 -> 0} after "
+            "Expand matches monomials only: sin(x2 - beta(x1) + x1) is not the symbol x2, so the gravity terms' "
+            "x2-dependence survives and L_f of it gives x4 cos(x2 + ...), a velocity times a trigonometric function "
+            "of x2 (the text's x3 sin x2), while the monomial x2 x3 is dropped. That is how text and listing agree "
+            "on phi1..phi4.",
+            affects="schedule, nonlinear",
+            basis=("velocity_position_terms.schedule", "velocity_position_terms.nonlinear"),
+        )
+    )
 
     rd = data["readings_difference"]
-    claims.append(Claim(
-        id="synthesize.nonlinear_text_vs_listing",
-        memo="Section 5: \"*all* nonlinearities are kept in the calculations of L_f phi_n and L_g phi_n\"; "
-             "approximate.m applies horule to ay = L_g phi4 and by as well",
-        computed=f"median |u_nonlinear - u_nonlinear-listing| = {rd['median_abs_difference']:.4g} N m (median "
-                 f"|u_nonlinear| = {rd['median_abs_u']:.4g}, ratio {rd['relative']:.3g}; max difference "
-                 f"{rd['max_abs_difference']:.4g}) over {rd['states']}",
-        agrees=bool(rd["relative"] < 1e-9), tolerance="median relative difference < 1e-9 (the same control law)",
-        where="Section 5; approximate.m",
-        note="The text and the listing agree on phi1..phi4 (horule) and disagree on L_f phi4, L_g phi4 only. "
-             "Decision: 'nonlinear' follows the text there (exact L_f phi4, L_g phi4), which is the one reading that "
-             "agrees with both the text and the listing's phi; 'nonlinear-listing' is the listing as printed (with "
-             "by corrected). No memo claim is judged on 'nonlinear-listing'.",
-        affects="nonlinear, nonlinear-listing", basis=("readings_difference.relative",)))
+    claims.append(
+        Claim(
+            id="synthesize.nonlinear_text_vs_listing",
+            memo='Section 5: "*all* nonlinearities are kept in the calculations of L_f phi_n and L_g phi_n"; '
+            "approximate.m applies horule to ay = L_g phi4 and by as well",
+            computed=f"median |u_nonlinear - u_nonlinear-listing| = {rd['median_abs_difference']:.4g} N m (median "
+            f"|u_nonlinear| = {rd['median_abs_u']:.4g}, ratio {rd['relative']:.3g}; max difference "
+            f"{rd['max_abs_difference']:.4g}) over {rd['states']}",
+            agrees=bool(rd["relative"] < 1e-9),
+            tolerance="median relative difference < 1e-9 (the same control law)",
+            where="Section 5; approximate.m",
+            note="The text and the listing agree on phi1..phi4 (horule) and disagree on L_f phi4, L_g phi4 only. "
+            "Decision: 'nonlinear' follows the text there (exact L_f phi4, L_g phi4), which is the one reading that "
+            "agrees with both the text and the listing's phi; 'nonlinear-listing' is the listing as printed (with "
+            "by corrected). No memo claim is judged on 'nonlinear-listing'.",
+            affects="nonlinear, nonlinear-listing",
+            basis=("readings_difference.relative",),
+        )
+    )
 
     lp = data["listing_printed"]
-    claims.append(Claim(
-        id="synthesize.listing_by",
-        memo="approximate.m: by = Together[Expand[LieD[gy, phi4, y]] /. horule] (the same formula as ay)",
-        computed=f"with the printed by = ay the law is u = v/ay - 1 (at rest at the upright point u = -1 N m instead "
-                 f"of 0; ay(0) = {lp['ay_upright']:.6g}); its closed loop at the upright point (reference 0) has "
-                 f"eigenvalues {_fmt_eigs(lp['eigenvalues'])} (characteristic polynomial off by "
-                 f"{_finite_or_inf(lp['charpoly_error']):.3g}, relative) instead of the requested poles",
-        agrees=bool(_finite_or_inf(lp["charpoly_error"]) < POLE_TOL), tolerance=POLE_TOL, where="approximate.m",
-        note="Listing error: the law (17) needs L_f phi4 there; corrected to by = LieD[fy, phi4, y] (as schedule.m "
-             "has it).",
-        affects="nonlinear-listing", basis=("listing_printed.charpoly_error",)))
+    claims.append(
+        Claim(
+            id="synthesize.listing_by",
+            memo="approximate.m: by = Together[Expand[LieD[gy, phi4, y]] /. horule] (the same formula as ay)",
+            computed=f"with the printed by = ay the law is u = v/ay - 1 (at rest at the upright point u = -1 N m instead "
+            f"of 0; ay(0) = {lp['ay_upright']:.6g}); its closed loop at the upright point (reference 0) has "
+            f"eigenvalues {_fmt_eigs(lp['eigenvalues'])} (characteristic polynomial off by "
+            f"{_finite_or_inf(lp['charpoly_error']):.3g}, relative) instead of the requested poles",
+            agrees=bool(_finite_or_inf(lp["charpoly_error"]) < POLE_TOL),
+            tolerance=POLE_TOL,
+            where="approximate.m",
+            note="Listing error: the law (17) needs L_f phi4 there; corrected to by = LieD[fy, phi4, y] (as schedule.m "
+            "has it).",
+            affects="nonlinear-listing",
+            basis=("listing_printed.charpoly_error",),
+        )
+    )
 
     fit = data["beta"]["memo_fit_comparison"]
-    claims.append(Claim(
-        id="synthesize.beta_exact_vs_fit",
-        memo="schedule.m/approximate.m evaluate beta by a quintic fit, alpha1 = {:g}, alpha3 = {:g}, "
-             "alpha5 = {:g}".format(*LISTING_BETA_FIT),
-        computed=f"max |beta - fit| = {fit['max_abs_beta_minus_fit']:.3g} rad and max |beta' - fit'| = "
-                 f"{fit['max_abs_dbeta_minus_dfit']:.3g} on |x1| <= pi/2 (exact slope at 0 {fit['slope_at_0_exact']:.6g}"
-                 f" vs fit {fit['slope_at_0_fit']:.6g}); the output coefficient c2(0) is {fit['c2_at_0_exact']:.6g} "
-                 f"with the exact beta' and {fit['c2_at_0_fit']:.6g} with the fit's",
-        agrees=bool(fit["max_abs_beta_minus_fit"] < 1e-2), tolerance=1e-2, where="schedule.m, approximate.m; eq. (20)",
-        note="Decision: the controllers use the exact beta = atan2(e sin x1, d + e cos x1) (eq. (20) on its valid "
-             "branch) and its exact derivatives; the fit is not needed in generated code and would make the "
-             "controller inconsistent with h (c2 depends on beta' through a small difference). The listings' fit "
-             "is for the UCB parameters; for the balanced set beta = x1/2 exactly.",
-        affects="schedule, nonlinear", basis=("beta.memo_fit_comparison.max_abs_beta_minus_fit",)))
+    claims.append(
+        Claim(
+            id="synthesize.beta_exact_vs_fit",
+            memo="schedule.m/approximate.m evaluate beta by a quintic fit, alpha1 = {:g}, alpha3 = {:g}, "
+            "alpha5 = {:g}".format(*LISTING_BETA_FIT),
+            computed=f"max |beta - fit| = {fit['max_abs_beta_minus_fit']:.3g} rad and max |beta' - fit'| = "
+            f"{fit['max_abs_dbeta_minus_dfit']:.3g} on |x1| <= pi/2 (exact slope at 0 {fit['slope_at_0_exact']:.6g}"
+            f" vs fit {fit['slope_at_0_fit']:.6g}); the output coefficient c2(0) is {fit['c2_at_0_exact']:.6g} "
+            f"with the exact beta' and {fit['c2_at_0_fit']:.6g} with the fit's",
+            agrees=bool(fit["max_abs_beta_minus_fit"] < 1e-2),
+            tolerance=1e-2,
+            where="schedule.m, approximate.m; eq. (20)",
+            note="Decision: the controllers use the exact beta = atan2(e sin x1, d + e cos x1) (eq. (20) on its valid "
+            "branch) and its exact derivatives; the fit is not needed in generated code and would make the "
+            "controller inconsistent with h (c2 depends on beta' through a small difference). The listings' fit "
+            "is for the UCB parameters; for the balanced set beta = x1/2 exactly.",
+            affects="schedule, nonlinear",
+            basis=("beta.memo_fit_comparison.max_abs_beta_minus_fit",),
+        )
+    )
 
     bal = [n for n in CONTROLLERS if ctrls[n]["coordinates"] == "balancing"]
     man = {n: ctrls[n]["lg_phi4_on_manifold"] for n in bal}
     near = {n: ctrls[n]["lg_phi4_nearest_zero"] for n in bal}
     rng = man[bal[0]]["x1_range"]
-    claims.append(Claim(
-        id="synthesize.lg_phi4_nonzero_on_manifold",
-        memo="since the linearization is controllable on E and dh/dx satisfies (14), L_g phi_n(x0) != 0 for x0 in E "
-             "(Section 4.4)",
-        computed="; ".join(f"{n}: min |L_g phi4(x_e(x1))| = {m['min_abs']:.4g}, {m['sign_changes']} sign changes"
-                           for n, m in man.items())
-                 + f" (x1 in [{rng[0]:g}, {rng[1]:g}], {man[bal[0]]['points']} points). Off the manifold: " + "; ".join(
-                     f"{n}: L_g phi4 = 0 at |x2| = {z['min_abs_x2']:.4g} (x1 = {z['at_x1']:.3g})"
-                     if z["min_abs_x2"] is not None else f"{n}: no zero for |x1| <= 1, |x2| <= 1"
-                     for n, z in near.items()),
-        agrees=bool(all(m["sign_changes"] == 0 and m["min_abs"] > LG_MIN for m in man.values())),
-        tolerance=f"no sign change and min |L_g phi4| > {LG_MIN:g} on the sampled manifold", where="Section 4.4",
-        note="The law (17) divides by L_g phi4; where it vanishes off the manifold, a trajectory that reaches the "
-             "zero set diverges.",
-        affects="schedule, nonlinear", basis=tuple(f"controllers.{n}.lg_phi4_on_manifold.{k}"
-                                                   for n in ("schedule", "nonlinear") for k in ("min_abs", "sign_changes"))))
+    claims.append(
+        Claim(
+            id="synthesize.lg_phi4_nonzero_on_manifold",
+            memo="since the linearization is controllable on E and dh/dx satisfies (14), L_g phi_n(x0) != 0 for x0 in E "
+            "(Section 4.4)",
+            computed="; ".join(
+                f"{n}: min |L_g phi4(x_e(x1))| = {m['min_abs']:.4g}, {m['sign_changes']} sign changes"
+                for n, m in man.items()
+            )
+            + f" (x1 in [{rng[0]:g}, {rng[1]:g}], {man[bal[0]]['points']} points). Off the manifold: "
+            + "; ".join(
+                f"{n}: L_g phi4 = 0 at |x2| = {z['min_abs_x2']:.4g} (x1 = {z['at_x1']:.3g})"
+                if z["min_abs_x2"] is not None
+                else f"{n}: no zero for |x1| <= 1, |x2| <= 1"
+                for n, z in near.items()
+            ),
+            agrees=bool(all(m["sign_changes"] == 0 and m["min_abs"] > LG_MIN for m in man.values())),
+            tolerance=f"no sign change and min |L_g phi4| > {LG_MIN:g} on the sampled manifold",
+            where="Section 4.4",
+            note="The law (17) divides by L_g phi4; where it vanishes off the manifold, a trajectory that reaches the "
+            "zero set diverges.",
+            affects="schedule, nonlinear",
+            basis=tuple(
+                f"controllers.{n}.lg_phi4_on_manifold.{k}"
+                for n in ("schedule", "nonlinear")
+                for k in ("min_abs", "sign_changes")
+            ),
+        )
+    )
 
     lg, ref_lg = data["Lg_phi4_upright"], data["linearization"]["c0_A0_3_b0"]
-    claims.append(Claim(
-        id="synthesize.Lg_phi4_upright", kind="check",
-        memo="L_g phi_n(x0) != 0 on the equilibrium manifold (Section 4.4); at the upright point all controllers "
-             "agree with the linear one",
-        computed=f"c0 A0^3 b0 = {ref_lg:.10g}; L_g phi4(0) = " + ", ".join(
-            f"{lg[n]:.10g} ({n})" for n in CONTROLLERS if n in lg),
-        agrees=bool(max(abs(v - ref_lg) for v in lg.values()) < 1e-9 * max(1, abs(ref_lg)) and abs(ref_lg) > 0),
-        tolerance=1e-9, where="Section 4.4", basis=("linearization.c0_A0_3_b0",),
-        note="At x = 0 every approximation keeps the linear terms, so L_g phi4(0) = c0 A0^3 b0 for all of them."))
+    claims.append(
+        Claim(
+            id="synthesize.Lg_phi4_upright",
+            kind="check",
+            memo="L_g phi_n(x0) != 0 on the equilibrium manifold (Section 4.4); at the upright point all controllers "
+            "agree with the linear one",
+            computed=f"c0 A0^3 b0 = {ref_lg:.10g}; L_g phi4(0) = "
+            + ", ".join(f"{lg[n]:.10g} ({n})" for n in CONTROLLERS if n in lg),
+            agrees=bool(max(abs(v - ref_lg) for v in lg.values()) < 1e-9 * max(1, abs(ref_lg)) and abs(ref_lg) > 0),
+            tolerance=1e-9,
+            where="Section 4.4",
+            basis=("linearization.c0_A0_3_b0",),
+            note="At x = 0 every approximation keeps the linear terms, so L_g phi4(0) = c0 A0^3 b0 for all of them.",
+        )
+    )
 
     eff = data["linear_effective_gain"]
     off = [i for i, x in enumerate(eff["x1"]) if x != 0]
     at0 = eff["x1"].index(0.0)
     reduced = all(eff["gain_ratio"][i] < 1 for i in off)
     slower = all(eff["slowest_pole"][i] > eff["slowest_pole"][at0] for i in off)
-    claims.append(Claim(
-        id="synthesize.linear_reduced_gain",
-        memo="the linear controller sees a reduced effective gain at system configurations away from the nominal "
-             "operating point, so it converges somewhat more slowly (Section 5.1)",
-        computed="input gain c0 A0^3 g(x_e) / c0 A0^3 b0 = " + ", ".join(
-            f"{eff['gain_ratio'][i]:.4g} (x1 = {eff['x1'][i]:g})" for i in range(len(eff["x1"])))
-            + "; slowest closed-loop pole " + ", ".join(
-            f"{eff['slowest_pole'][i]:.4g} (x1 = {eff['x1'][i]:g})" for i in range(len(eff["x1"]))),
-        agrees=bool(reduced and slower), where="Section 5.1",
-        tolerance="gain ratio < 1 and slowest pole to the right of the upright point's at every x1 != 0 checked",
-        note=eff["definition"],
-        affects="linear", basis=tuple(f"linear_effective_gain.gain_ratio.{i}" for i in off)
-        + tuple(f"linear_effective_gain.slowest_pole.{i}" for i in off)))
+    claims.append(
+        Claim(
+            id="synthesize.linear_reduced_gain",
+            memo="the linear controller sees a reduced effective gain at system configurations away from the nominal "
+            "operating point, so it converges somewhat more slowly (Section 5.1)",
+            computed="input gain c0 A0^3 g(x_e) / c0 A0^3 b0 = "
+            + ", ".join(f"{eff['gain_ratio'][i]:.4g} (x1 = {eff['x1'][i]:g})" for i in range(len(eff["x1"])))
+            + "; slowest closed-loop pole "
+            + ", ".join(f"{eff['slowest_pole'][i]:.4g} (x1 = {eff['x1'][i]:g})" for i in range(len(eff["x1"]))),
+            agrees=bool(reduced and slower),
+            where="Section 5.1",
+            tolerance="gain ratio < 1 and slowest pole to the right of the upright point's at every x1 != 0 checked",
+            note=eff["definition"],
+            affects="linear",
+            basis=tuple(f"linear_effective_gain.gain_ratio.{i}" for i in off)
+            + tuple(f"linear_effective_gain.slowest_pole.{i}" for i in off),
+        )
+    )
     return claims
 
 
@@ -579,9 +718,12 @@ def _finite_or_inf(v) -> float:
 
 
 def summarize(artifact) -> str:
-    lines = [f"synthesize ({artifact.meta['params_name']}): poles "
-             + ", ".join(format_complex(complex(*p)) for p in artifact.poles)
-             + "; gains " + ", ".join(f"{k} = {v:.10g}" for k, v in artifact.gains.items())]
+    lines = [
+        f"synthesize ({artifact.meta['params_name']}): poles "
+        + ", ".join(format_complex(complex(*p)) for p in artifact.poles)
+        + "; gains "
+        + ", ".join(f"{k} = {v:.10g}" for k, v in artifact.gains.items())
+    ]
     for name, c in artifact.controllers.items():
         lines.append(f"  {name:<18} ({c['coordinates']} coordinates) drops: {c['drops']}")
     from acrobotctl.summary import claims_summary

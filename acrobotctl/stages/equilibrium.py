@@ -69,6 +69,7 @@ POSE_THETA2 = np.linspace(-2.4, 2.4, 7)  # Fig. 2: seven poses, theta2 evenly sp
 
 # ------------------------------------------------------------------ building blocks
 
+
 def beta_printed_eq20(params: Params, th2: np.ndarray) -> np.ndarray:
     """Eq. (20) exactly as printed: arcsin(m2 l2 sin th2 / sqrt(...)); NaN where the root vanishes."""
     l1, l2, m1, m2 = params.l1, params.l2, params.m1, params.m2
@@ -104,22 +105,28 @@ def search_fit_range(beta, target=LISTING_BETA_FIT) -> dict[str, Any]:
     grid = np.arange(0.2, math.pi + 1e-12, 0.005)
     values = np.array([worst(r) for r in grid])
     r0 = float(grid[int(np.argmin(values))])
-    res = minimize_scalar(worst, bounds=(max(0.2, r0 - 0.005), min(math.pi, r0 + 0.005)), method="bounded",
-                          options={"xatol": 1e-10})
+    res = minimize_scalar(
+        worst, bounds=(max(0.2, r0 - 0.005), min(math.pi, r0 + 0.005)), method="bounded", options={"xatol": 1e-10}
+    )
     best = float(res.x) if res.fun <= values.min() else r0
     coeffs = odd_quintic_fit(beta, best)
     rel = np.abs(coeffs - target) / np.abs(target)
-    return {"target": target.tolist(), "best_range": best, "coefficients": coeffs.tolist(),
-            "rel_errors": rel.tolist(), "max_rel_error": float(rel.max()),
-            "scan": {"from": float(grid[0]), "to": float(grid[-1]), "step": 0.005, "refined": "bounded Brent, xatol 1e-10"}}
+    return {
+        "target": target.tolist(),
+        "best_range": best,
+        "coefficients": coeffs.tolist(),
+        "rel_errors": rel.tolist(),
+        "max_rel_error": float(rel.max()),
+        "scan": {"from": float(grid[0]), "to": float(grid[-1]), "step": 0.005, "refined": "bounded Brent, xatol 1e-10"},
+    }
 
 
 def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | None = None) -> StageResult:
     """The inverted and hanging equilibrium components over theta2 in [-pi, pi], beta, its slope and fit."""
+    import sympy as sp
+
     from acrobotctl.model.acrobot import beta_derivatives, beta_function, memo_coefficients, theta2
     from acrobotctl.model.linearization import count_components, numeric_fields, system_for, wrap_angle
-
-    import sympy as sp
 
     co_exact = memo_coefficients(params)
     d, e = float(co_exact["d"]), float(co_exact["e"])
@@ -133,8 +140,10 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
     residuals = {}
     for name, th1 in (("inverted", -b), ("hanging", wrap_angle(np.pi - b))):
         trim = -e * np.sin(th1 + th2)
-        res = max(float(np.max(np.abs(fields.rhs(np.array([a1, a2, 0.0, 0.0]), u)))) for a1, a2, u in
-                  zip(th1, th2, trim))
+        res = max(
+            float(np.max(np.abs(fields.rhs(np.array([a1, a2, 0.0, 0.0]), u))))
+            for a1, a2, u in zip(th1, th2, trim, strict=False)
+        )
         components[name] = {"theta2": th2, "theta1": th1, "trim": trim}
         residuals[name] = res
     residual_max = max(residuals.values())
@@ -145,27 +154,35 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
     both2 = np.concatenate([th2, th2])
     printed_equations = {
         "condition_residual_max": float(np.max(np.abs(d * np.sin(both2) + e * np.sin(both1 + both2)))),
-        "trim_difference_max": float(np.max(np.abs(e * np.sin(both1 + both2)
-                                                   - np.concatenate([inv["trim"], hang["trim"]])))),
+        "trim_difference_max": float(
+            np.max(np.abs(e * np.sin(both1 + both2) - np.concatenate([inv["trim"], hang["trim"]])))
+        ),
         "corrected_condition_residual_max": float(np.max(np.abs(d * np.sin(both1) + e * np.sin(both1 + both2)))),
     }
 
     # The line theta2 = +-pi, sampled in theta1 (including the curves' end points, so that coincidences are exact).
     ends = [float(wrap_angle(c["theta1"][k])) for c in (inv, hang) for k in (0, -1)]
     th1_line = np.unique(np.round(np.concatenate([np.linspace(-np.pi, np.pi, 73)[:-1], ends]), 15))
-    line_residuals = np.array([float(np.max(np.abs(fields.rhs(np.array([a1, np.pi, 0.0, 0.0]),
-                                                              -e * np.sin(a1 + np.pi))))) for a1 in th1_line])
+    line_residuals = np.array(
+        [float(np.max(np.abs(fields.rhs(np.array([a1, np.pi, 0.0, 0.0]), -e * np.sin(a1 + np.pi))))) for a1 in th1_line]
+    )
     line_res = float(line_residuals.max())
     line_height = d * np.cos(th1_line) + e * np.cos(th1_line + np.pi)  # V: centre of mass height times g (m1 + m2)
     line_is_eq = line_residuals < RESIDUAL_TOL
 
     # Components of the equilibrium set, counted on the samples (neighbours along each curve + coincident points).
-    comp_count = count_components([
-        {"label": "inverted", "theta1": inv["theta1"], "theta2": th2, "keep": np.ones_like(th2, bool)},
-        {"label": "hanging", "theta1": hang["theta1"], "theta2": th2, "keep": np.ones_like(th2, bool)},
-        {"label": "theta2 = pi line", "theta1": np.append(th1_line, th1_line[0] + 2 * np.pi),
-         "theta2": np.full(len(th1_line) + 1, np.pi), "keep": np.append(line_is_eq, line_is_eq[0])},
-    ])
+    comp_count = count_components(
+        [
+            {"label": "inverted", "theta1": inv["theta1"], "theta2": th2, "keep": np.ones_like(th2, bool)},
+            {"label": "hanging", "theta1": hang["theta1"], "theta2": th2, "keep": np.ones_like(th2, bool)},
+            {
+                "label": "theta2 = pi line",
+                "theta1": np.append(th1_line, th1_line[0] + 2 * np.pi),
+                "theta2": np.full(len(th1_line) + 1, np.pi),
+                "keep": np.append(line_is_eq, line_is_eq[0]),
+            },
+        ]
+    )
 
     # Which theta1 the acrobot can hold with its centre of mass at or above the bar (the "gap" of Section 2):
     # the inverted curve, and the points of the theta2 = pi line that are equilibria with V >= 0.
@@ -173,10 +190,13 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
     covered = np.sort(wrap_angle(covered))
     spacing = np.diff(np.append(covered, covered[0] + 2 * np.pi))
     k = int(np.argmax(spacing))
-    coverage = {"largest_uncovered_interval": [float(covered[k]), float(covered[k] + spacing[k])],
-                "largest_uncovered_width": float(spacing[k]), "gap_min_width": GAP_MIN_WIDTH,
-                "covered_by": "inverted curve, and points of the theta2 = pi line that are equilibria with the "
-                              "centre of mass at or above the bar"}
+    coverage = {
+        "largest_uncovered_interval": [float(covered[k]), float(covered[k] + spacing[k])],
+        "largest_uncovered_width": float(spacing[k]),
+        "gap_min_width": GAP_MIN_WIDTH,
+        "covered_by": "inverted curve, and points of the theta2 = pi line that are equilibria with the "
+        "centre of mass at or above the bar",
+    }
     inv_th1 = inv["theta1"]
     theta1_range = [float(inv_th1.min()), float(inv_th1.max())]
     if d > e:
@@ -231,10 +251,14 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
     lsq_slope = float(np.dot(xl, bl) / np.dot(xl, xl))
     err_tangent = np.abs(bl - slope_closed * xl)
     beta_linear = {
-        "range": [-math.pi / 2, math.pi / 2], "samples": len(xl), "slope": slope_closed,
-        "max_abs_error": float(err_tangent.max()), "at_theta2": float(xl[int(np.argmax(err_tangent))]),
+        "range": [-math.pi / 2, math.pi / 2],
+        "samples": len(xl),
+        "slope": slope_closed,
+        "max_abs_error": float(err_tangent.max()),
+        "at_theta2": float(xl[int(np.argmax(err_tangent))]),
         "max_abs_beta": float(np.max(np.abs(bl))),
-        "lsq_slope": lsq_slope, "lsq_max_abs_error": float(np.max(np.abs(bl - lsq_slope * xl))),
+        "lsq_slope": lsq_slope,
+        "lsq_max_abs_error": float(np.max(np.abs(bl - lsq_slope * xl))),
         "max_abs_error_whole_circle": float(np.max(np.abs(b - slope_closed * th2))),
     }
 
@@ -274,8 +298,10 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
         "cm_distance_min_closed_form": r_min_closed,
         "theta2_pi_line_residual": line_res,
         "theta2_pi_line": {"theta1": th1_line, "residual": line_residuals, "is_equilibrium": line_is_eq},
-        "balanced_lines": {"inverted_max_abs_theta1_plus_half_theta2": float(np.max(np.abs(inv["theta1"] + th2 / 2))),
-                           "hanging_max_abs_theta1_plus_half_theta2_minus_pi": float(np.max(np.abs(hang_wrapped)))},
+        "balanced_lines": {
+            "inverted_max_abs_theta1_plus_half_theta2": float(np.max(np.abs(inv["theta1"] + th2 / 2))),
+            "hanging_max_abs_theta1_plus_half_theta2_minus_pi": float(np.max(np.abs(hang_wrapped))),
+        },
         "symmetry_residuals": symmetry,
         "beta": {"theta2": th2, "beta": b},
         "beta_slope": {"numeric": slope_numeric, "closed_form": slope_closed, "memo": slope_memo},
@@ -283,7 +309,9 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
         "x2_section42_max_diff": sec42_diff,
         "beta_linear": beta_linear,
         "beta_fit": {
-            "alpha1": float(alpha[0]), "alpha3": float(alpha[1]), "alpha5": float(alpha[2]),
+            "alpha1": float(alpha[0]),
+            "alpha3": float(alpha[1]),
+            "alpha5": float(alpha[2]),
             "range": [-fit_range, fit_range],
             "method": f"continuous least squares on [-R, R], Gauss-Legendre quadrature with {FIT_QUADRATURE_NODES} nodes",
             "max_abs_error": float(fit_err.max()),
@@ -292,8 +320,14 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
         },
         "model_equations": _model_equations(),
         "poses": {"theta2": POSE_THETA2, "theta1": pose_th1, **link_positions(params, pose_th1, POSE_THETA2)},
-        "beta_curves": {"theta2": th2, "tangent": slope_closed * th2, "fit": fit_values, "fit_minus_beta": fit_values - b,
-                        "listing": listing, "listing_minus_beta": listing - b},
+        "beta_curves": {
+            "theta2": th2,
+            "tangent": slope_closed * th2,
+            "fit": fit_values,
+            "fit_minus_beta": fit_values - b,
+            "listing": listing,
+            "listing_minus_beta": listing - b,
+        },
     }
     data = stored_form(data)
     return StageResult(data=data, claims=judge(params, options, data))
@@ -313,19 +347,27 @@ def _model_equations() -> dict:
         "C": sp.Matrix([[-c * s2 * theta2dot, -c * s2 * (theta1dot + theta2dot)], [c * s2 * theta1dot, 0]]),
         "G": sp.Matrix([-d * sp.sin(theta1) - e * sp.sin(theta1 + theta2), e * sp.sin(theta1 + theta2)]),
     }
-    derived = dict(zip("MCG", lagrangian_terms()))
+    derived = dict(zip("MCG", lagrangian_terms(), strict=False))
     # "M is uniformly positive definite": det M = ab - c^2 cos^2 th2 >= ab - c^2 = m1 m2 l1^2 l2^2 > 0, M22 > 0.
     detM = derived["M"].det()
     identity = sp.simplify(sp.expand_trig(detM - (a * b - c**2 * sp.cos(theta2) ** 2))) == 0
     bound = sp.factor(sp.simplify(a * b - c**2))
-    out = {"M_positive_definite": {
-        "det_M": "a b - c^2 cos^2 theta2" if identity else str(detM), "lower_bound": str(bound),
-        "M22": str(derived["M"][1, 1]), "det_identity_holds": bool(identity),
-        "lower_bound_positive": bool(bound.is_positive), "M22_positive": bool(derived["M"][1, 1].is_positive)}}
+    out = {
+        "M_positive_definite": {
+            "det_M": "a b - c^2 cos^2 theta2" if identity else str(detM),
+            "lower_bound": str(bound),
+            "M22": str(derived["M"][1, 1]),
+            "det_identity_holds": bool(identity),
+            "lower_bound_positive": bool(bound.is_positive),
+            "M22_positive": bool(derived["M"][1, 1].is_positive),
+        }
+    }
     for key in "MCG":
         diff = (derived[key] - printed[key]).applyfunc(lambda v: sp.simplify(sp.expand_trig(v)))
-        out[key] = {"derived_minus_printed": [[str(v) for v in row] for row in diff.tolist()],
-                    "difference_is_zero": bool(diff == sp.zeros(*diff.shape))}
+        out[key] = {
+            "derived_minus_printed": [[str(v) for v in row] for row in diff.tolist()],
+            "difference_is_zero": bool(diff == sp.zeros(*diff.shape)),
+        }
     return out
 
 
@@ -337,8 +379,13 @@ _EQ_TEXT = {
     "G": "[-d sin th1 - e sin(th1 + th2), e sin(th1 + th2)]",
 }
 # The maps the memo asserts (Section 2): (-th1, -th2) and (pi +- th1, pi +- th2).
-MEMO_SYMMETRIES = ("(-th1, -th2)", "(pi + th1, pi + th2)", "(pi + th1, pi - th2)", "(pi - th1, pi + th2)",
-                   "(pi - th1, pi - th2)")
+MEMO_SYMMETRIES = (
+    "(-th1, -th2)",
+    "(pi + th1, pi + th2)",
+    "(pi + th1, pi - th2)",
+    "(pi - th1, pi + th2)",
+    "(pi - th1, pi - th2)",
+)
 
 
 def judge(params: Params, options: dict, data: dict) -> list[Claim]:
@@ -349,36 +396,45 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
 def _model_claims(data: dict) -> list[Claim]:
     me = data["model_equations"]
     pd = me["M_positive_definite"]
-    out = [Claim(
-        id="equilibrium.model_M_positive_definite",
-        memo="M is the (uniformly positive definite) inertia tensor",
-        computed={"det_M": pd["det_M"], "lower_bound": pd["lower_bound"], "M22": pd["M22"]},
-        agrees=bool(pd["det_identity_holds"] and pd["lower_bound_positive"] and pd["M22_positive"]),
-        note="det M = ab - c^2 cos^2 th2 >= ab - c^2 = m1 m2 l1^2 l2^2 > 0 and M22 = b > 0, uniformly in theta.",
-        where="Section 2, after eq. (1)",
-        kind="memo",
-        basis=("model_equations.M_positive_definite.det_identity_holds",
-               "model_equations.M_positive_definite.lower_bound_positive",
-               "model_equations.M_positive_definite.M22_positive"),
-    )]
+    out = [
+        Claim(
+            id="equilibrium.model_M_positive_definite",
+            memo="M is the (uniformly positive definite) inertia tensor",
+            computed={"det_M": pd["det_M"], "lower_bound": pd["lower_bound"], "M22": pd["M22"]},
+            agrees=bool(pd["det_identity_holds"] and pd["lower_bound_positive"] and pd["M22_positive"]),
+            note="det M = ab - c^2 cos^2 th2 >= ab - c^2 = m1 m2 l1^2 l2^2 > 0 and M22 = b > 0, uniformly in theta.",
+            where="Section 2, after eq. (1)",
+            kind="memo",
+            basis=(
+                "model_equations.M_positive_definite.det_identity_holds",
+                "model_equations.M_positive_definite.lower_bound_positive",
+                "model_equations.M_positive_definite.M22_positive",
+            ),
+        )
+    ]
     for key, eq in (("M", "1"), ("C", "2"), ("G", "3")):
         ok = bool(me[key]["difference_is_zero"])
-        note = ("The second row is wrong in sign: with V = d cos th1 + e cos(th1 + th2) (acrobot.m's v[q], "
-                "G = Jac[v[q], q]) G2 = dV/dth2 = -e sin(th1 + th2). The derived sign reproduces the printed A "
-                "of Section 3.1 and the Drake/Gymnasium accelerations (tests/data); the printed one does not."
-                if not ok else "Lagrangian of the point-mass acrobot (Hessian of T, Christoffel symbols, dV/dtheta).")
-        out.append(Claim(
-            id=f"equilibrium.model_eq{eq}_{key}",
-            memo=_EQ_TEXT[key],
-            computed={"derived_minus_printed": me[key]["derived_minus_printed"]},
-            agrees=ok,
-            note=note,
-            where=f"Section 2, eq. ({eq})",
-            tolerance="symbolic (sympy.simplify of the difference)",
-            affects="" if ok else "trim sign, A matrix, everything downstream",
-            kind="memo",
-            basis=(f"model_equations.{key}.difference_is_zero",),
-        ))
+        note = (
+            "The second row is wrong in sign: with V = d cos th1 + e cos(th1 + th2) (acrobot.m's v[q], "
+            "G = Jac[v[q], q]) G2 = dV/dth2 = -e sin(th1 + th2). The derived sign reproduces the printed A "
+            "of Section 3.1 and the Drake/Gymnasium accelerations (tests/data); the printed one does not."
+            if not ok
+            else "Lagrangian of the point-mass acrobot (Hessian of T, Christoffel symbols, dV/dtheta)."
+        )
+        out.append(
+            Claim(
+                id=f"equilibrium.model_eq{eq}_{key}",
+                memo=_EQ_TEXT[key],
+                computed={"derived_minus_printed": me[key]["derived_minus_printed"]},
+                agrees=ok,
+                note=note,
+                where=f"Section 2, eq. ({eq})",
+                tolerance="symbolic (sympy.simplify of the difference)",
+                affects="" if ok else "trim sign, A matrix, everything downstream",
+                kind="memo",
+                basis=(f"model_equations.{key}.difference_is_zero",),
+            )
+        )
     return out
 
 
@@ -400,18 +456,23 @@ def _claims(params: Params, data: dict) -> list[Claim]:
         Claim(
             id="equilibrium.equations",
             memo={"u0": "e sin(theta1 + theta2)", "condition": "d sin theta2 = -e sin(theta1 + theta2)"},
-            computed={"u0": "-e sin(theta1 + theta2)", "condition": "d sin theta1 = -e sin(theta1 + theta2)",
-                      "printed condition, max |d sin th2 + e sin(th1 + th2)| on the set": pe["condition_residual_max"],
-                      "printed trim, max |e sin(th1 + th2) - u0|": pe["trim_difference_max"],
-                      "residual_max": data["residual_max"]},
+            computed={
+                "u0": "-e sin(theta1 + theta2)",
+                "condition": "d sin theta1 = -e sin(theta1 + theta2)",
+                "printed condition, max |d sin th2 + e sin(th1 + th2)| on the set": pe["condition_residual_max"],
+                "printed trim, max |e sin(th1 + th2) - u0|": pe["trim_difference_max"],
+                "residual_max": data["residual_max"],
+            },
             agrees=bool(printed_ok),
             note=("" if printed_ok else "Both printed equations are wrong. ")
-                 + ("With thetadot = 0, f + g u0 = 0 is G(theta) = (0, u0) with G = dV/dtheta, V = d cos th1 + "
-                    "e cos(th1 + th2): the first row gives d sin th1 = -e sin(th1 + th2) (the memo has th2 for th1) "
-                    "and the second gives u0 = G2 = -e sin(th1 + th2) (the memo's sign follows its wrong eq. (3)). "
-                    "On the computed set (where f + g u0 vanishes to "
-                    f"{data['residual_max']:.3g}) the printed condition leaves {pe['condition_residual_max']:.4g} "
-                    f"and the printed trim differs by up to {pe['trim_difference_max']:.4g} N m."),
+            + (
+                "With thetadot = 0, f + g u0 = 0 is G(theta) = (0, u0) with G = dV/dtheta, V = d cos th1 + "
+                "e cos(th1 + th2): the first row gives d sin th1 = -e sin(th1 + th2) (the memo has th2 for th1) "
+                "and the second gives u0 = G2 = -e sin(th1 + th2) (the memo's sign follows its wrong eq. (3)). "
+                "On the computed set (where f + g u0 vanishes to "
+                f"{data['residual_max']:.3g}) the printed condition leaves {pe['condition_residual_max']:.4g} "
+                f"and the printed trim differs by up to {pe['trim_difference_max']:.4g} N m."
+            ),
             where="Section 2, equilibrium equations after eq. (4)",
             tolerance=RESIDUAL_TOL,
             affects="trim u0 along the manifold (controllability, output, controllers)",
@@ -421,17 +482,24 @@ def _claims(params: Params, data: dict) -> list[Claim]:
         Claim(
             id="equilibrium.connected_iff_d_eq_e",
             memo="if d = e the equilibrium set has one connected component, otherwise two (above / below the bar)",
-            computed={"d": d, "e": e, "d_equals_e": balanced, "components counted": comps["count"],
-                      "curves of each component": comps["curves"],
-                      "cm_distance_min": data["cm_distance_min"],
-                      "theta2_pi_line_residual": data["theta2_pi_line_residual"]},
+            computed={
+                "d": d,
+                "e": e,
+                "d_equals_e": balanced,
+                "components counted": comps["count"],
+                "curves of each component": comps["curves"],
+                "cm_distance_min": data["cm_distance_min"],
+                "theta2_pi_line_residual": data["theta2_pi_line_residual"],
+            },
             agrees=bool(comps["count"] == expected_components),
-            note=("Counted on the samples (union-find: neighbours along the inverted curve, the hanging curve and the "
-                  "points of the line theta2 = pi that are equilibria, and coincident points of the torus): "
-                  f"{comps['count']} component(s), {comps['curves']}; the memo's rule gives {expected_components} for "
-                  f"d {'=' if balanced else '!='} e. Why: the two curves can only meet where the centre of mass is at "
-                  "the bar; its distance sqrt(d^2 + e^2 + 2de cos th2)/(g(m1+m2)) >= |d - e|/(g(m1+m2)) is zero only "
-                  "for d = e at th2 = +-pi, where (e - d) sin th1 = 0 also makes the whole line th2 = +-pi equilibria."),
+            note=(
+                "Counted on the samples (union-find: neighbours along the inverted curve, the hanging curve and the "
+                "points of the line theta2 = pi that are equilibria, and coincident points of the torus): "
+                f"{comps['count']} component(s), {comps['curves']}; the memo's rule gives {expected_components} for "
+                f"d {'=' if balanced else '!='} e. Why: the two curves can only meet where the centre of mass is at "
+                "the bar; its distance sqrt(d^2 + e^2 + 2de cos th2)/(g(m1+m2)) >= |d - e|/(g(m1+m2)) is zero only "
+                "for d = e at th2 = +-pi, where (e - d) sin th1 = 0 also makes the whole line th2 = +-pi equilibria."
+            ),
             where="Section 2, paragraph after the trim",
             tolerance="component count (exact)",
             kind="memo",
@@ -440,13 +508,17 @@ def _claims(params: Params, data: dict) -> list[Claim]:
         Claim(
             id="equilibrium.symmetry",
             memo="if (th1, th2) is an equilibrium then so are (-th1, -th2) and (pi +- th1, pi +- th2)",
-            computed={"max |G1| after the map": sym,
-                      "true symmetries": [k for k, v in sym.items() if v < SYMMETRY_TOL]},
+            computed={
+                "max |G1| after the map": sym,
+                "true symmetries": [k for k, v in sym.items() if v < SYMMETRY_TOL],
+            },
             agrees=bool(memo_sym_ok),
-            note=("(-th1, -th2) holds (G is odd). The four maps (pi +- th1, pi +- th2) do not: on the set, "
-                  "G1(pi + th1, pi + th2) = d sin th1 - e sin(th1 + th2) = 2 d sin th1, which is not zero "
-                  f"(max {sym['(pi + th1, pi + th2)']:.4g} here). The true extra symmetries are (th1 + pi, th2), which "
-                  "swaps the inverted and hanging components, and (pi - th1, -th2)."),
+            note=(
+                "(-th1, -th2) holds (G is odd). The four maps (pi +- th1, pi +- th2) do not: on the set, "
+                "G1(pi + th1, pi + th2) = d sin th1 - e sin(th1 + th2) = 2 d sin th1, which is not zero "
+                f"(max {sym['(pi + th1, pi + th2)']:.4g} here). The true extra symmetries are (th1 + pi, th2), which "
+                "swaps the inverted and hanging components, and (pi - th1, -th2)."
+            ),
             where="Section 2, Fig. 3",
             tolerance=SYMMETRY_TOL,
             kind="memo",
@@ -454,50 +526,68 @@ def _claims(params: Params, data: dict) -> list[Claim]:
         ),
     ]
     if balanced:
-        gap_memo = ("(balanced set) the centre of mass is at the bar on theta2 = +-pi, 'and hence every value of "
-                    "theta1 corresponds to an equilibrium configuration': no gap in theta1")
+        gap_memo = (
+            "(balanced set) the centre of mass is at the bar on theta2 = +-pi, 'and hence every value of "
+            "theta1 corresponds to an equilibrium configuration': no gap in theta1"
+        )
     else:
         gap_memo = "there is a gap in the range of theta1 for which the 'actual' (UCB) system may be balanced"
-    claims.append(Claim(
-        id="equilibrium.theta1_gap",
-        memo=gap_memo,
-        computed={"largest uncovered theta1 interval": cov["largest_uncovered_interval"],
-                  "width": cov["largest_uncovered_width"], "gap": data["theta1_gap"],
-                  "inverted theta1 range": data["theta1_range"]},
-        agrees=bool(has_gap != balanced),
-        note=("Measured on the computed set: the theta1 values held with the centre of mass at or above the bar (the "
-              "inverted curve, plus the equilibria of the line theta2 = pi with V >= 0) are sorted round the circle and "
-              f"the widest interval between neighbours is {cov['largest_uncovered_width']:.4g} rad; a gap is an "
-              f"interval wider than {cov['gap_min_width']} rad (the sampling leaves at most ~0.09 rad). "
-              "Closed form: on the inverted curve theta1 = -beta(theta2) and |beta| <= asin(e/d) when d > e "
-              "(UCB: asin(0.8) = 0.9273 rad); for d = e the line theta2 = +-pi holds every theta1."),
-        where="Section 2, end; Fig. 4",
-        tolerance=cov["gap_min_width"],
-        kind="memo",
-        basis=("theta1_coverage.largest_uncovered_width",),
-    ))
-    claims.append(Claim(
-        id="equilibrium.theta1_range_closed_form",
-        memo="(check) the sampled theta1 range of the inverted curve equals the closed form +-asin(e/d) (d > e), "
-             "+-pi/2 (d = e)",
-        computed={"theta1_range": data["theta1_range"], "theta1_range_closed_form": data["theta1_range_closed_form"]},
-        agrees=bool(abs(data["theta1_range"][1] - data["theta1_range_closed_form"][1]) < 1e-3
-                    and abs(data["theta1_range"][0] - data["theta1_range_closed_form"][0]) < 1e-3),
-        note="To the sampling resolution (1e-3 rad).",
-        where="Section 2, Fig. 4",
-        tolerance=1e-3,
-        kind="check",
-        basis=("theta1_range",),
-    ))
+    claims.append(
+        Claim(
+            id="equilibrium.theta1_gap",
+            memo=gap_memo,
+            computed={
+                "largest uncovered theta1 interval": cov["largest_uncovered_interval"],
+                "width": cov["largest_uncovered_width"],
+                "gap": data["theta1_gap"],
+                "inverted theta1 range": data["theta1_range"],
+            },
+            agrees=bool(has_gap != balanced),
+            note=(
+                "Measured on the computed set: the theta1 values held with the centre of mass at or above the bar (the "
+                "inverted curve, plus the equilibria of the line theta2 = pi with V >= 0) are sorted round the circle and "
+                f"the widest interval between neighbours is {cov['largest_uncovered_width']:.4g} rad; a gap is an "
+                f"interval wider than {cov['gap_min_width']} rad (the sampling leaves at most ~0.09 rad). "
+                "Closed form: on the inverted curve theta1 = -beta(theta2) and |beta| <= asin(e/d) when d > e "
+                "(UCB: asin(0.8) = 0.9273 rad); for d = e the line theta2 = +-pi holds every theta1."
+            ),
+            where="Section 2, end; Fig. 4",
+            tolerance=cov["gap_min_width"],
+            kind="memo",
+            basis=("theta1_coverage.largest_uncovered_width",),
+        )
+    )
+    claims.append(
+        Claim(
+            id="equilibrium.theta1_range_closed_form",
+            memo="(check) the sampled theta1 range of the inverted curve equals the closed form +-asin(e/d) (d > e), "
+            "+-pi/2 (d = e)",
+            computed={
+                "theta1_range": data["theta1_range"],
+                "theta1_range_closed_form": data["theta1_range_closed_form"],
+            },
+            agrees=bool(
+                abs(data["theta1_range"][1] - data["theta1_range_closed_form"][1]) < 1e-3
+                and abs(data["theta1_range"][0] - data["theta1_range_closed_form"][0]) < 1e-3
+            ),
+            note="To the sampling resolution (1e-3 rad).",
+            where="Section 2, Fig. 4",
+            tolerance=1e-3,
+            kind="check",
+            basis=("theta1_range",),
+        )
+    )
     claims += [
         Claim(
             id="equilibrium.beta_eq20",
             memo="beta = asin(m2 l2 sin th2 / sqrt(l2^2 m2^2 + (m1+m2)^2 l1^2 + 2 l1 l2 m2 (m1+m2) cos th2))",
             computed={"max |eq20 - atan2 form|": eq20},
             agrees=bool(eq20 is not None and eq20 < 1e-9 and d >= e),
-            note=("eq. (20) equals beta = atan2(e sin th2, d + e cos th2) on the branch d + e cos th2 >= 0, which holds "
-                  "everywhere when d >= e (both Table 1 sets); for e > d the printed arcsin takes the wrong branch where "
-                  "|th2| > acos(-d/e). Points where the root vanishes (d = e, th2 = +-pi) are excluded."),
+            note=(
+                "eq. (20) equals beta = atan2(e sin th2, d + e cos th2) on the branch d + e cos th2 >= 0, which holds "
+                "everywhere when d >= e (both Table 1 sets); for e > d the printed arcsin takes the wrong branch where "
+                "|th2| > acos(-d/e). Points where the root vanishes (d = e, th2 = +-pi) are excluded."
+            ),
             where="Appendix A, eq. (20)",
             tolerance=1e-9,
             kind="memo",
@@ -508,10 +598,12 @@ def _claims(params: Params, data: dict) -> list[Claim]:
             memo="x2 = theta1 + e sin th2 / sqrt(d^2 + e^2 + 2 e d cos th2)",
             computed={"max |printed - (theta1 + beta)|": data["x2_section42_max_diff"]},
             agrees=bool(data["x2_section42_max_diff"] < 1e-9),
-            note=("The printed x2 adds sin(beta), not beta: e sin th2 / sqrt(d^2 + e^2 + 2ed cos th2) is the sine of the "
-                  "centre-of-mass angle (law of sines, Appendix A). The arcsin of eq. (20) is missing; the correct "
-                  "coordinate is x2 = theta1 + beta(theta2). For the balanced set the printed formula gives "
-                  "theta1 + sin(theta2/2), not the theta1 + theta2/2 the memo uses in Fig. 9."),
+            note=(
+                "The printed x2 adds sin(beta), not beta: e sin th2 / sqrt(d^2 + e^2 + 2ed cos th2) is the sine of the "
+                "centre-of-mass angle (law of sines, Appendix A). The arcsin of eq. (20) is missing; the correct "
+                "coordinate is x2 = theta1 + beta(theta2). For the balanced set the printed formula gives "
+                "theta1 + sin(theta2/2), not the theta1 + theta2/2 the memo uses in Fig. 9."
+            ),
             where="Section 4.2, change of coordinates",
             tolerance=1e-9,
             affects="balancing coordinates (output function, controllers)",
@@ -522,10 +614,12 @@ def _claims(params: Params, data: dict) -> list[Claim]:
             id="equilibrium.beta_slope",
             memo="slope of beta at 0 = l2 m2 / (l1 m1 + (l1 + l2) m2)",
             computed=slope,
-            agrees=bool(abs(slope["memo"] - slope["closed_form"]) < SLOPE_TOL
-                        and abs(slope["numeric"] - slope["closed_form"]) < 1e-8),
+            agrees=bool(
+                abs(slope["memo"] - slope["closed_form"]) < SLOPE_TOL
+                and abs(slope["numeric"] - slope["closed_form"]) < 1e-8
+            ),
             note="beta'(0) = e/(d + e) = m2 l2/((m1 + m2) l1 + m2 l2), the memo's formula; the central difference "
-                 "(h = 1e-5) agrees to O(h^2).",
+            "(h = 1e-5) agrees to O(h^2).",
             where="Appendix A, after Fig. 15",
             tolerance=SLOPE_TOL,
             kind="memo",
@@ -534,18 +628,24 @@ def _claims(params: Params, data: dict) -> list[Claim]:
         Claim(
             id="equilibrium.beta_linear_fig15",
             memo="for theta2 < pi/2, beta is well approximated by a simple linear function (Fig. 15, UCB)"
-                 + (" (here: balanced set, where beta = theta2/2)" if balanced else ""),
-            computed={"max |beta - beta'(0) theta2| on |theta2| <= pi/2": bl["max_abs_error"],
-                      "at theta2": bl["at_theta2"], "max |beta| there": bl["max_abs_beta"],
-                      "least-squares slope": bl["lsq_slope"], "its max error": bl["lsq_max_abs_error"],
-                      "max error of the same line on the whole circle": bl["max_abs_error_whole_circle"]},
+            + (" (here: balanced set, where beta = theta2/2)" if balanced else ""),
+            computed={
+                "max |beta - beta'(0) theta2| on |theta2| <= pi/2": bl["max_abs_error"],
+                "at theta2": bl["at_theta2"],
+                "max |beta| there": bl["max_abs_beta"],
+                "least-squares slope": bl["lsq_slope"],
+                "its max error": bl["lsq_max_abs_error"],
+                "max error of the same line on the whole circle": bl["max_abs_error_whole_circle"],
+            },
             agrees=bool(bl["max_abs_error"] <= BETA_LINEAR_TOL),
-            note=("Measured with the memo's own line, the tangent of slope beta'(0) = e/(d + e), on 2001 points of "
-                  f"|theta2| <= pi/2: the largest deviation is {bl['max_abs_error']:.3g} rad at theta2 = "
-                  f"{bl['at_theta2']:.3g} (beta itself reaches {bl['max_abs_beta']:.3g} there); 'well approximated' is "
-                  f"read as within {BETA_LINEAR_TOL} rad (under 3 % of the plotted range of beta, below what Fig. 15 "
-                  "can show). The same line is far off on the whole circle "
-                  f"({bl['max_abs_error_whole_circle']:.3g} rad), so the restriction to |theta2| < pi/2 matters."),
+            note=(
+                "Measured with the memo's own line, the tangent of slope beta'(0) = e/(d + e), on 2001 points of "
+                f"|theta2| <= pi/2: the largest deviation is {bl['max_abs_error']:.3g} rad at theta2 = "
+                f"{bl['at_theta2']:.3g} (beta itself reaches {bl['max_abs_beta']:.3g} there); 'well approximated' is "
+                f"read as within {BETA_LINEAR_TOL} rad (under 3 % of the plotted range of beta, below what Fig. 15 "
+                "can show). The same line is far off on the whole circle "
+                f"({bl['max_abs_error_whole_circle']:.3g} rad), so the restriction to |theta2| < pi/2 matters."
+            ),
             where="Appendix A, Fig. 15",
             tolerance=BETA_LINEAR_TOL,
             kind="memo",
@@ -556,55 +656,88 @@ def _claims(params: Params, data: dict) -> list[Claim]:
     search = fit["search"]
     if balanced:
         lines = data["balanced_lines"]
-        values = {"inverted max |theta1 + theta2/2|": lines["inverted_max_abs_theta1_plus_half_theta2"],
-                  "hanging max |wrap(theta1 + theta2/2 - pi)|": lines["hanging_max_abs_theta1_plus_half_theta2_minus_pi"],
-                  "theta2 = pi line residual": data["theta2_pi_line_residual"]}
-        claims.append(Claim(
-            id="equilibrium.balanced_set",
-            memo="balanced values: equilibria are theta1 + theta2/2 = 0, theta1 + theta2/2 = pi, and theta2 = +-pi",
-            computed=values,
-            agrees=all(abs(v) < 1e-9 for v in values.values()),
-            note="For d = e, beta = atan2(sin th2, 1 + cos th2) = th2/2, and on th2 = +-pi every theta1 is an equilibrium.",
-            where="Section 2, after Table 1",
-            tolerance=1e-9,
-            kind="memo",
-            basis=("balanced_lines.inverted_max_abs_theta1_plus_half_theta2",
-                   "balanced_lines.hanging_max_abs_theta1_plus_half_theta2_minus_pi", "theta2_pi_line_residual"),
-        ))
-        claims.append(Claim(
-            id="equilibrium.beta_linear_balanced",
-            memo="balance.m: for the balanced parameters the balancing angle is linear, beta = l2 m2 th2/(l1 m1 + (l1 + l2) m2) = th2/2",
-            computed={"alpha1": fit["alpha1"], "alpha3": fit["alpha3"], "alpha5": fit["alpha5"],
-                      "fit_max_abs_error": fit["max_abs_error"]},
-            agrees=bool(abs(fit["alpha1"] - 0.5) < 1e-9 and abs(fit["alpha3"]) < 1e-9 and abs(fit["alpha5"]) < 1e-9),
-            note=("The odd quintic fit of beta returns (1/2, 0, 0) exactly because beta = th2/2 for d = e. The listing's "
-                  "alpha = ({:g}, {:g}, {:g}) are UCB values and are not compared for this set "
-                  .format(*LISTING_BETA_FIT)
-                  + f"(the closest any range gets is a relative error of {search['max_rel_error']:.3g})."),
-            where="balance.m; approximate.m, schedule.m",
-            tolerance=1e-9,
-            kind="memo",
-            basis=("beta_fit.alpha1", "beta_fit.alpha3", "beta_fit.alpha5"),
-        ))
+        values = {
+            "inverted max |theta1 + theta2/2|": lines["inverted_max_abs_theta1_plus_half_theta2"],
+            "hanging max |wrap(theta1 + theta2/2 - pi)|": lines["hanging_max_abs_theta1_plus_half_theta2_minus_pi"],
+            "theta2 = pi line residual": data["theta2_pi_line_residual"],
+        }
+        claims.append(
+            Claim(
+                id="equilibrium.balanced_set",
+                memo="balanced values: equilibria are theta1 + theta2/2 = 0, theta1 + theta2/2 = pi, and theta2 = +-pi",
+                computed=values,
+                agrees=all(abs(v) < 1e-9 for v in values.values()),
+                note="For d = e, beta = atan2(sin th2, 1 + cos th2) = th2/2, and on th2 = +-pi every theta1 is an equilibrium.",
+                where="Section 2, after Table 1",
+                tolerance=1e-9,
+                kind="memo",
+                basis=(
+                    "balanced_lines.inverted_max_abs_theta1_plus_half_theta2",
+                    "balanced_lines.hanging_max_abs_theta1_plus_half_theta2_minus_pi",
+                    "theta2_pi_line_residual",
+                ),
+            )
+        )
+        claims.append(
+            Claim(
+                id="equilibrium.beta_linear_balanced",
+                memo="balance.m: for the balanced parameters the balancing angle is linear, beta = l2 m2 th2/(l1 m1 + (l1 + l2) m2) = th2/2",
+                computed={
+                    "alpha1": fit["alpha1"],
+                    "alpha3": fit["alpha3"],
+                    "alpha5": fit["alpha5"],
+                    "fit_max_abs_error": fit["max_abs_error"],
+                },
+                agrees=bool(
+                    abs(fit["alpha1"] - 0.5) < 1e-9 and abs(fit["alpha3"]) < 1e-9 and abs(fit["alpha5"]) < 1e-9
+                ),
+                note=(
+                    "The odd quintic fit of beta returns (1/2, 0, 0) exactly because beta = th2/2 for d = e. The listing's "
+                    "alpha = ({:g}, {:g}, {:g}) are UCB values and are not compared for this set ".format(
+                        *LISTING_BETA_FIT
+                    )
+                    + f"(the closest any range gets is a relative error of {search['max_rel_error']:.3g})."
+                ),
+                where="balance.m; approximate.m, schedule.m",
+                tolerance=1e-9,
+                kind="memo",
+                basis=("beta_fit.alpha1", "beta_fit.alpha3", "beta_fit.alpha5"),
+            )
+        )
     else:
-        claims.append(Claim(
-            id="equilibrium.beta_fit_listing",
-            memo={"alpha1": LISTING_BETA_FIT[0], "alpha3": LISTING_BETA_FIT[1], "alpha5": LISTING_BETA_FIT[2],
-                  "range": "not stated"},
-            computed={"alpha1": fit["alpha1"], "alpha3": fit["alpha3"], "alpha5": fit["alpha5"], "range": fit["range"],
-                      "rel_errors": search["rel_errors"], "exact_slope": slope["closed_form"]},
-            agrees=bool(search["max_rel_error"] < 1e-3),
-            note=(f"A continuous least-squares odd quintic fit of beta on |theta2| <= {search['best_range']:.6f} rad "
-                  f"({math.degrees(search['best_range']):.2f} deg) reproduces the listing's three coefficients to a relative "
-                  f"error of {search['max_rel_error']:.2g} (alpha1, alpha3, alpha5: "
-                  + ", ".join(f"{v:.2g}" for v in search["rel_errors"]) + "); the memo does not say how the values were "
-                  "obtained. alpha1 is not the slope beta'(0) = e/(d+e): the fit trades slope for range. Only the UCB "
-                  "parameters are expected to match (compare.m uses real[])."),
-            where="approximate.m and schedule.m, Params alpha1, alpha3, alpha5",
-            tolerance=1e-3,
-            kind="memo",
-            basis=("beta_fit.search.max_rel_error",),
-        ))
+        claims.append(
+            Claim(
+                id="equilibrium.beta_fit_listing",
+                memo={
+                    "alpha1": LISTING_BETA_FIT[0],
+                    "alpha3": LISTING_BETA_FIT[1],
+                    "alpha5": LISTING_BETA_FIT[2],
+                    "range": "not stated",
+                },
+                computed={
+                    "alpha1": fit["alpha1"],
+                    "alpha3": fit["alpha3"],
+                    "alpha5": fit["alpha5"],
+                    "range": fit["range"],
+                    "rel_errors": search["rel_errors"],
+                    "exact_slope": slope["closed_form"],
+                },
+                agrees=bool(search["max_rel_error"] < 1e-3),
+                note=(
+                    f"A continuous least-squares odd quintic fit of beta on |theta2| <= {search['best_range']:.6f} rad "
+                    f"({math.degrees(search['best_range']):.2f} deg) reproduces the listing's three coefficients to a relative "
+                    f"error of {search['max_rel_error']:.2g} (alpha1, alpha3, alpha5: "
+                    + ", ".join(f"{v:.2g}" for v in search["rel_errors"])
+                    + "); the memo does not say how the values were "
+                    "obtained. alpha1 is not the slope beta'(0) = e/(d+e): the fit trades slope for range. Only the UCB "
+                    "parameters are expected to match (compare.m uses real[])."
+                ),
+                where="approximate.m and schedule.m, Params alpha1, alpha3, alpha5",
+                tolerance=1e-3,
+                kind="memo",
+                basis=("beta_fit.search.max_rel_error",),
+            )
+        )
     return claims
 
 

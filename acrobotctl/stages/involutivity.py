@@ -36,8 +36,8 @@ import numpy as np
 
 from acrobotctl.artifacts import Claim, StageResult, stored_form
 from acrobotctl.config import Params
-from acrobotctl.options import EXACT_DPS, MAX_EXPR_CHARS
 from acrobotctl.errors import StageError
+from acrobotctl.options import EXACT_DPS, MAX_EXPR_CHARS
 
 STAGE_VERSION = 2  # 2: judge(), kind and basis on every claim, new diagnostics and claims
 
@@ -93,8 +93,7 @@ def check_involutivity(params: Params, *, options: dict, inputs: dict | None = N
     from acrobotctl.model.linearization import system_for
 
     system = system_for(params)
-    data = involutivity_of(system, points=options.points, dps=options.dps,
-                           max_expr_chars=options.max_expr_chars)
+    data = involutivity_of(system, points=options.points, dps=options.dps, max_expr_chars=options.max_expr_chars)
     data["ad_chain_at_equilibria"] = ad_chain_at_equilibria(params, system)
     data = stored_form(data)
     return StageResult(data=data, claims=judge(params, options, data))
@@ -154,7 +153,7 @@ def involutivity_of(system, *, points, dps: int = EXACT_DPS, max_expr_chars: int
         entry = {"x": point}
         zero_tol = mpmath.mpf(10) ** (-(dps - 10))
         verdicts = {}
-        for lab, (d, rel, coef, resid), (d_hi, rel_hi, _, _) in zip(labels, dets, dets_hi):
+        for lab, (d, rel, coef, resid), (_d_hi, rel_hi, _, _) in zip(labels, dets, dets_hi, strict=False):
             is_zero = abs(rel) < zero_tol and abs(rel_hi) < zero_tol
             entry[lab] = float(d)
             entry[f"{lab}_rel"] = float(rel)
@@ -170,8 +169,9 @@ def involutivity_of(system, *, points, dps: int = EXACT_DPS, max_expr_chars: int
         rank_ok_all = rank_ok_all and rank_ok
         entry["full_rank"] = bool(rank_ok)
         entry["fields"] = {_name(k): [float(c) for c in vec[k]] for k in range(n)}
-        entry["brackets"] = {f"[{_name(i)}, {_name(j)}]": [float(c) for c in vec[n + k]]
-                             for k, (i, j) in enumerate(order)}
+        entry["brackets"] = {
+            f"[{_name(i)}, {_name(j)}]": [float(c) for c in vec[n + k]] for k, (i, j) in enumerate(order)
+        }
         points_out.append(entry)
     if not points_out:
         raise StageError("exact-check: no points to evaluate")
@@ -179,38 +179,48 @@ def involutivity_of(system, *, points, dps: int = EXACT_DPS, max_expr_chars: int
     linearizable = bool(rank_ok_all and not any(nonzero_any.values()))
     max_chars = max_expr_chars
     data = {
-        "route": (f"unsimplified symbolic brackets (exact rational parameters), lambdified with CSE for mpmath, "
-                  f"evaluated at each point with {dps} and {dps + EXTRA_DPS} significant digits; "
-                  f"'zero' means |d| / (product of column norms) < 1e-{dps - 10} at both precisions"),
+        "route": (
+            f"unsimplified symbolic brackets (exact rational parameters), lambdified with CSE for mpmath, "
+            f"evaluated at each point with {dps} and {dps + EXTRA_DPS} significant digits; "
+            f"'zero' means |d| / (product of column norms) < 1e-{dps - 10} at both precisions"
+        ),
         "bracket_convention": BRACKET_CONVENTION,
         "state_names": list(system.state_names),
         "fields": {_name(k): _expr_record(chain[k], max_chars) for k in range(n - 1)},
-        "brackets": {lab: {"bracket": f"[{_name(i)}, {_name(j)}]", **_expr_record(by_pair[(i, j)], max_chars)}
-                     for lab, (i, j) in zip(labels, order)},
-        "determinants": {lab: f"det [{', '.join(_name(k) for k in range(n - 1))}, [{_name(i)}, {_name(j)}]]"
-                         for lab, (i, j) in zip(labels, order)},
+        "brackets": {
+            lab: {"bracket": f"[{_name(i)}, {_name(j)}]", **_expr_record(by_pair[(i, j)], max_chars)}
+            for lab, (i, j) in zip(labels, order, strict=False)
+        },
+        "determinants": {
+            lab: f"det [{', '.join(_name(k) for k in range(n - 1))}, [{_name(i)}, {_name(j)}]]"
+            for lab, (i, j) in zip(labels, order, strict=False)
+        },
         "points": points_out,
         "nonzero": nonzero_any,
         "rank_condition_holds": bool(rank_ok_all),
         "linearizable": linearizable,
         "evidence": _evidence(labels, order, nonzero_any, rank_ok_all, points_out),
         "dps": dps,
-        "pairs": {lab: list(p) for lab, p in zip(labels, order)},
+        "pairs": {lab: list(p) for lab, p in zip(labels, order, strict=False)},
     }
     return data
 
 
 def _evidence(labels, order, nonzero_any, rank_ok_all, points) -> str:
     parts = []
-    for lab, (i, j) in zip(labels, order):
+    for lab, (i, j) in zip(labels, order, strict=False):
         vals = ", ".join(f"{p[lab + '_rel']:.3g}" for p in points)
-        parts.append(f"{lab} (with [{_name(i)}, {_name(j)}]) is {'nonzero' if nonzero_any[lab] else 'zero'} "
-                     f"(relative values {vals})")
+        parts.append(
+            f"{lab} (with [{_name(i)}, {_name(j)}]) is {'nonzero' if nonzero_any[lab] else 'zero'} "
+            f"(relative values {vals})"
+        )
     text = "; ".join(parts) + ". "
     if any(nonzero_any.values()):
-        text += ("A determinant that is nonzero at one point is a nonzero real-analytic function of x (f, g are analytic "
-                 "where M is invertible, i.e. everywhere), so it is nonzero on an open dense set: Delta is not "
-                 "involutive on any open set and condition (ii) of Theorem 1 fails. Not input/state linearizable.")
+        text += (
+            "A determinant that is nonzero at one point is a nonzero real-analytic function of x (f, g are analytic "
+            "where M is invertible, i.e. everywhere), so it is nonzero on an open dense set: Delta is not "
+            "involutive on any open set and condition (ii) of Theorem 1 fails. Not input/state linearizable."
+        )
     elif rank_ok_all:
         text += "All brackets lie in Delta at every point tested and the rank condition holds there."
     else:
@@ -267,7 +277,7 @@ def ad_chain_at_equilibria(params: Params, system) -> dict:
             u0 = -e * math.sin(t1 + t2)
             A, b = fields.linearization(x0, u0)
             Abar = A + np.outer(b, [-e * math.cos(t1 + t2), -e * math.cos(t1 + t2), 0.0, 0.0])
-            pw = lambda M, j: np.linalg.matrix_power(-M, j) @ b
+            pw = lambda M, j, b=b: np.linalg.matrix_power(-M, j) @ b
             cols0 = np.asarray(fn_U(*x0, 0.0), dtype=float)
             untrimmed, g_adfg = cols0[:, :n], cols0[:, n]
             frozen = np.asarray(fn_U(*x0, u0), dtype=float)[:, :n]
@@ -275,22 +285,30 @@ def ad_chain_at_equilibria(params: Params, system) -> dict:
             W = np.column_stack([pw(A, j) for j in range(n)])
             # [g, ad_f g] against g (parallel?) and the j = 2 formula of the docstring.
             coef = float(g_adfg @ b / (b @ b))
-            points.append({
-                "component": component, "x": x0, "u0": u0,
-                "untrimmed_rel_diff": [rel(untrimmed[:, j], pw(A, j)) for j in range(n)],
-                "frozen_trim_rel_diff": [rel(frozen[:, j], pw(A, j)) for j in range(n)],
-                "trim_function_rel_diff": [rel(bar[:, j], pw(Abar, j)) for j in range(n)],
-                "untrimmed_det_rel_diff": abs(np.linalg.det(untrimmed) - np.linalg.det(W)) / abs(np.linalg.det(W)),
-                "untrimmed_span_sin": [float(np.sin(np.max(subspace_angles(untrimmed[:, :k], W[:, :k]))))
-                                       for k in range(1, n)],
-                "g_adfg_off_g_rel": rel(g_adfg, coef * b) if np.linalg.norm(g_adfg) > 0 else 0.0,
-                "j2_formula_rel_residual": rel(untrimmed[:, 2], pw(A, 2) - u0 * g_adfg),
-            })
+            points.append(
+                {
+                    "component": component,
+                    "x": x0,
+                    "u0": u0,
+                    "untrimmed_rel_diff": [rel(untrimmed[:, j], pw(A, j)) for j in range(n)],
+                    "frozen_trim_rel_diff": [rel(frozen[:, j], pw(A, j)) for j in range(n)],
+                    "trim_function_rel_diff": [rel(bar[:, j], pw(Abar, j)) for j in range(n)],
+                    "untrimmed_det_rel_diff": abs(np.linalg.det(untrimmed) - np.linalg.det(W)) / abs(np.linalg.det(W)),
+                    "untrimmed_span_sin": [
+                        float(np.sin(np.max(subspace_angles(untrimmed[:, :k], W[:, :k])))) for k in range(1, n)
+                    ],
+                    "g_adfg_off_g_rel": rel(g_adfg, coef * b) if np.linalg.norm(g_adfg) > 0 else 0.0,
+                    "j2_formula_rel_residual": rel(untrimmed[:, 2], pw(A, 2) - u0 * g_adfg),
+                }
+            )
     worst = lambda key: [max(p[key][j] for p in points) for j in range(len(points[0][key]))]
     return {
         "points": points,
-        "max_rel_diff": {"untrimmed": worst("untrimmed_rel_diff"), "frozen_trim": worst("frozen_trim_rel_diff"),
-                         "trim_function": worst("trim_function_rel_diff")},
+        "max_rel_diff": {
+            "untrimmed": worst("untrimmed_rel_diff"),
+            "frozen_trim": worst("frozen_trim_rel_diff"),
+            "trim_function": worst("trim_function_rel_diff"),
+        },
         "untrimmed_det_rel_diff_max": max(p["untrimmed_det_rel_diff"] for p in points),
         "untrimmed_span_sin_max": worst("untrimmed_span_sin"),
         "g_adfg_off_g_rel_max": max(p["g_adfg_off_g_rel"] for p in points),
@@ -298,7 +316,7 @@ def ad_chain_at_equilibria(params: Params, system) -> dict:
         "tol": AD_TOL,
         "trim_function": "u_c(x) = -e sin(theta1 + theta2)",
         "method": "numpy lambdify of unsimplified ad-chains of f + g U (U = 0: untrimmed; U = u0: frozen trim) and "
-                  "of f + g u_c(x); A = Df + u0 Dg, Abar = A + b du_c/dx; relative 2-norm differences per column j",
+        "of f + g u_c(x); A = Df + u0 Dg, Abar = A + b du_c/dx; relative 2-norm differences per column j",
     }
 
 
@@ -319,56 +337,77 @@ def _claims(data: dict, labels, order) -> list[Claim]:
     nz = {lab: any(not _is_zero(p, lab, zero_tol) for p in pts) for lab in labels}
     rank_ok = all(abs(p["rank_det_rel"]) > zero_tol for p in pts)
     linearizable = bool(rank_ok and not any(nz.values()))
-    pos = {p: lab for lab, p in zip(labels, order)}
+    pos = {p: lab for lab, p in zip(labels, order, strict=False)}
     second = pos.get((0, 2))  # [g, ad_f^2 g], the second expression of eq. (8)
-    det_basis = lambda lab: tuple(f"points.{i}.{lab}{sfx}" for i in range(len(pts)) for sfx in ("_rel", "_rel_high_precision"))
+    det_basis = lambda lab: tuple(
+        f"points.{i}.{lab}{sfx}" for i in range(len(pts)) for sfx in ("_rel", "_rel_high_precision")
+    )
     claims = []
     if second is not None:
-        claims.append(Claim(
-            id="exact-check.second_bracket_determinant",
-            memo="the determinant obtained using Delta and the second expression in eq. (8), [g, ad_f^2 g], is nonzero",
-            computed={lab: ("nonzero" if nz[lab] else "zero") for lab in labels},
-            agrees=bool(nz[second]),
-            note=("" if nz[second] else
-                  f"det [g, ad_f g, ad_f^2 g, [g, ad_f^2 g]] ({second}) vanishes at every point tested (to "
-                  f"{data['dps']} digits, shrinking with precision): [g, ad_f^2 g] lies in Delta. The determinant that "
-                  "is nonzero is " + ", ".join(f"{lab} with [{_name(i)}, {_name(j)}]" for lab, (i, j) in
-                                               zip(labels, order) if nz[lab])
-                  + ". exact.m computes d2 with c5 = Lie[c2, c3] = [ad_f g, ad_f^2 g], so the text's 'second' matches "
+        claims.append(
+            Claim(
+                id="exact-check.second_bracket_determinant",
+                memo="the determinant obtained using Delta and the second expression in eq. (8), [g, ad_f^2 g], is nonzero",
+                computed={lab: ("nonzero" if nz[lab] else "zero") for lab in labels},
+                agrees=bool(nz[second]),
+                note=(
+                    ""
+                    if nz[second]
+                    else f"det [g, ad_f g, ad_f^2 g, [g, ad_f^2 g]] ({second}) vanishes at every point tested (to "
+                    f"{data['dps']} digits, shrinking with precision): [g, ad_f^2 g] lies in Delta. The determinant that "
+                    "is nonzero is "
+                    + ", ".join(
+                        f"{lab} with [{_name(i)}, {_name(j)}]"
+                        for lab, (i, j) in zip(labels, order, strict=False)
+                        if nz[lab]
+                    )
+                    + ". exact.m computes d2 with c5 = Lie[c2, c3] = [ad_f g, ad_f^2 g], so the text's 'second' matches "
                     "the listing's second determinant, not the second expression of eq. (8). The conclusion (not "
-                    "input/state linearizable) is right."),
-            where="Section 3.2, after eq. (8); exact.m",
+                    "input/state linearizable) is right."
+                ),
+                where="Section 3.2, after eq. (8); exact.m",
+                tolerance=zero_tol,
+                kind="memo",
+                basis=det_basis(second),
+            )
+        )
+    claims.append(
+        Claim(
+            id="exact-check.not_linearizable",
+            memo="the acrobot is not input/state linearizable",
+            computed={"linearizable": linearizable, "nonzero": nz, "rank_condition_holds": rank_ok},
+            agrees=not linearizable,
+            note=data["evidence"],
+            where="Section 3.2, end of the involutivity paragraph and the summary",
             tolerance=zero_tol,
             kind="memo",
-            basis=det_basis(second),
-        ))
-    claims.append(Claim(
-        id="exact-check.not_linearizable",
-        memo="the acrobot is not input/state linearizable",
-        computed={"linearizable": linearizable, "nonzero": nz, "rank_condition_holds": rank_ok},
-        agrees=not linearizable,
-        note=data["evidence"],
-        where="Section 3.2, end of the involutivity paragraph and the summary",
-        tolerance=zero_tol,
-        kind="memo",
-        basis=tuple(b for lab in labels for b in det_basis(lab)),
-    ))
+            basis=tuple(b for lab in labels for b in det_basis(lab)),
+        )
+    )
     first = pos.get((0, 1))
     if first is not None:
-        claims.append(Claim(
-            id="exact-check.first_bracket_in_delta",
-            memo="(check; not printed) exact.m's d1 = det [g, ad_f g, ad_f^2 g, [g, ad_f g]] vanishes: [g, ad_f g] in Delta",
-            computed={first: "nonzero" if nz[first] else "zero",
-                      "relative values": [p[f"{first}_rel"] for p in pts]},
-            agrees=not nz[first],
-            note=("[g, ad_f g] lies in Delta at every point tested (d1 = 0 to the working precision at both "
-                  "precisions)." if not nz[first] else "[g, ad_f g] is not in Delta at some point tested.")
-                 + " The memo prints no value; exact.m computes it first.",
-            where="exact.m",
-            tolerance=zero_tol,
-            kind="check",
-            basis=det_basis(first),
-        ))
+        claims.append(
+            Claim(
+                id="exact-check.first_bracket_in_delta",
+                memo="(check; not printed) exact.m's d1 = det [g, ad_f g, ad_f^2 g, [g, ad_f g]] vanishes: [g, ad_f g] in Delta",
+                computed={
+                    first: "nonzero" if nz[first] else "zero",
+                    "relative values": [p[f"{first}_rel"] for p in pts],
+                },
+                agrees=not nz[first],
+                note=(
+                    "[g, ad_f g] lies in Delta at every point tested (d1 = 0 to the working precision at both "
+                    "precisions)."
+                    if not nz[first]
+                    else "[g, ad_f g] is not in Delta at some point tested."
+                )
+                + " The memo prints no value; exact.m computes it first.",
+                where="exact.m",
+                tolerance=zero_tol,
+                kind="check",
+                basis=det_basis(first),
+            )
+        )
     return claims
 
 
@@ -386,52 +425,67 @@ def _ad_chain_claims(data: dict) -> list[Claim]:
         Claim(
             id="exact-check.ad_chain_trimmed",
             memo="with the trimmed drift fbar = f + g u_c, ad_fbar^j g(x_e) = (-Abar)^j b at each equilibrium",
-            computed={"max relative difference per j (trim function u_c)": mx["trim_function"],
-                      "same with the frozen trim f + g u0 against (-A)^j b": mx["frozen_trim"],
-                      "points": n_pts},
+            computed={
+                "max relative difference per j (trim function u_c)": mx["trim_function"],
+                "same with the frozen trim f + g u0 against (-A)^j b": mx["frozen_trim"],
+                "points": n_pts,
+            },
             agrees=bool(trimmed_ok),
-            note=(f"At {n_pts} equilibria (theta2 in {list(MANIFOLD_THETA2)}, inverted and hanging), j = 0..3: "
-                  f"fbar = f + g u_c with {ad['trim_function']} gives {fmt(mx['trim_function'])} against "
-                  f"(-Abar)^j b, Abar = A + b du_c/dx; the frozen trim f + g u0 gives {fmt(mx['frozen_trim'])} "
-                  "against (-A)^j b. Why: fbar(x_e) = 0, so ad_fbar^j g(x_e) = [fbar, ad^(j-1) g](x_e) = "
-                  "-Dfbar(x_e) ad^(j-1) g(x_e) and induction gives (-Abar)^j b."),
+            note=(
+                f"At {n_pts} equilibria (theta2 in {list(MANIFOLD_THETA2)}, inverted and hanging), j = 0..3: "
+                f"fbar = f + g u_c with {ad['trim_function']} gives {fmt(mx['trim_function'])} against "
+                f"(-Abar)^j b, Abar = A + b du_c/dx; the frozen trim f + g u0 gives {fmt(mx['frozen_trim'])} "
+                "against (-A)^j b. Why: fbar(x_e) = 0, so ad_fbar^j g(x_e) = [fbar, ad^(j-1) g](x_e) = "
+                "-Dfbar(x_e) ad^(j-1) g(x_e) and induction gives (-Abar)^j b."
+            ),
             where="Section 4.3, before eq. (13)",
             tolerance=tol,
             kind="memo",
-            basis=("ad_chain_at_equilibria.max_rel_diff.trim_function",
-                   "ad_chain_at_equilibria.max_rel_diff.frozen_trim"),
+            basis=(
+                "ad_chain_at_equilibria.max_rel_diff.trim_function",
+                "ad_chain_at_equilibria.max_rel_diff.frozen_trim",
+            ),
         ),
         Claim(
             id="exact-check.condition_i_agrees_with_linearization",
             memo="(Section 3.2, drift f of eq. (6)) the first condition of Theorem 1 is a controllability test and "
-                 "agrees with the linearization when evaluated at an equilibrium point",
-            computed={"max |det[g, .., ad_f^3 g] - det W| / |det W|": ad["untrimmed_det_rel_diff_max"],
-                      "max sin(principal angle), spans of the first k columns, k = 1, 2, 3": ad["untrimmed_span_sin_max"],
-                      "columns: max relative |ad_f^j g - (-A)^j b|, j = 0..3": mx["untrimmed"]},
+            "agrees with the linearization when evaluated at an equilibrium point",
+            computed={
+                "max |det[g, .., ad_f^3 g] - det W| / |det W|": ad["untrimmed_det_rel_diff_max"],
+                "max sin(principal angle), spans of the first k columns, k = 1, 2, 3": ad["untrimmed_span_sin_max"],
+                "columns: max relative |ad_f^j g - (-A)^j b|, j = 0..3": mx["untrimmed"],
+            },
             agrees=bool(rank_ok),
-            note=("The rank test agrees: at every equilibrium tested det[g, ad_f g, ad_f^2 g, ad_f^3 g](x0) = det W to "
-                  f"{ad['untrimmed_det_rel_diff_max']:.2g} and the nested spans agree (sines "
-                  f"{fmt(ad['untrimmed_span_sin_max'])}). The columns themselves are not (-A)^j b: the identity "
-                  "ad_f^j g(x0) = (-A)^j b needs f(x0) = 0, i.e. the trim in the drift (Section 4.3 / 4.4). For the "
-                  "untrimmed f it holds for j <= 1 (Dg f(x0) = -u0 Dg g is exactly the trim term of A) and fails for "
-                  f"j >= 2 wherever u0 != 0 (relative differences {fmt(mx['untrimmed'])}): ad_f^2 g(x0) = A^2 b - u0 "
-                  "[g, ad_f g](x0) (checked: exact-check.untrimmed_ad_chain_formula). The spans survive because "
-                  f"[g, ad_f g] is parallel to g (relative off-g part {ad['g_adfg_off_g_rel_max']:.2g}), so the extra "
-                  "terms lie in the span of the earlier columns."),
+            note=(
+                "The rank test agrees: at every equilibrium tested det[g, ad_f g, ad_f^2 g, ad_f^3 g](x0) = det W to "
+                f"{ad['untrimmed_det_rel_diff_max']:.2g} and the nested spans agree (sines "
+                f"{fmt(ad['untrimmed_span_sin_max'])}). The columns themselves are not (-A)^j b: the identity "
+                "ad_f^j g(x0) = (-A)^j b needs f(x0) = 0, i.e. the trim in the drift (Section 4.3 / 4.4). For the "
+                "untrimmed f it holds for j <= 1 (Dg f(x0) = -u0 Dg g is exactly the trim term of A) and fails for "
+                f"j >= 2 wherever u0 != 0 (relative differences {fmt(mx['untrimmed'])}): ad_f^2 g(x0) = A^2 b - u0 "
+                "[g, ad_f g](x0) (checked: exact-check.untrimmed_ad_chain_formula). The spans survive because "
+                f"[g, ad_f g] is parallel to g (relative off-g part {ad['g_adfg_off_g_rel_max']:.2g}), so the extra "
+                "terms lie in the span of the earlier columns."
+            ),
             where="Section 3.2, after Theorem 1",
             tolerance=tol,
             kind="memo",
-            basis=("ad_chain_at_equilibria.untrimmed_det_rel_diff_max", "ad_chain_at_equilibria.untrimmed_span_sin_max"),
+            basis=(
+                "ad_chain_at_equilibria.untrimmed_det_rel_diff_max",
+                "ad_chain_at_equilibria.untrimmed_span_sin_max",
+            ),
         ),
         Claim(
             id="exact-check.untrimmed_ad_chain_formula",
             memo="(check) for the untrimmed f at an equilibrium: ad_f^2 g(x0) = A^2 b - u0 [g, ad_f g](x0), and "
-                 "[g, ad_f g] is parallel to g",
-            computed={"max relative residual of the j = 2 formula": ad["j2_formula_rel_residual_max"],
-                      "max relative off-g part of [g, ad_f g]": ad["g_adfg_off_g_rel_max"]},
+            "[g, ad_f g] is parallel to g",
+            computed={
+                "max relative residual of the j = 2 formula": ad["j2_formula_rel_residual_max"],
+                "max relative off-g part of [g, ad_f g]": ad["g_adfg_off_g_rel_max"],
+            },
             agrees=bool(ad["j2_formula_rel_residual_max"] < tol and ad["g_adfg_off_g_rel_max"] < tol),
             note="ad_f^2 g = D(ad_f g) f - Df ad_f g with f(x0) = -g u0 and ad_f g(x0) = -A b gives "
-                 "-u0 D(ad_f g) g + Df A b = A^2 b - u0 (D(ad_f g) g - Dg ad_f g) = A^2 b - u0 [g, ad_f g].",
+            "-u0 D(ad_f g) g + Df A b = A^2 b - u0 (D(ad_f g) g - Dg ad_f g) = A^2 b - u0 [g, ad_f g].",
             where="Section 3.2 / 4.3",
             tolerance=tol,
             kind="check",
@@ -445,8 +499,10 @@ def summarize(artifact) -> str:
     from acrobotctl.summary import claims_summary
 
     labels = sorted(artifact.determinants)
-    lines = [f"exact-check ({artifact.meta['params_name']}): involutivity of Delta = span{{g, ad_f g, ad_f^2 g}}",
-             f"  convention: {artifact.bracket_convention}"]
+    lines = [
+        f"exact-check ({artifact.meta['params_name']}): involutivity of Delta = span{{g, ad_f g, ad_f^2 g}}",
+        f"  convention: {artifact.bracket_convention}",
+    ]
     for lab in labels:
         lines.append(f"  {lab} = {artifact.determinants[lab]}")
     for p in artifact.points:

@@ -79,7 +79,9 @@ def _numeric_null_vectors(params: Params, x1_grid: np.ndarray):
         c = c / c[0]
         rows.append([float(v) for v in c])
         markov = [float(c @ np.linalg.matrix_power(Ak, i) @ bk) for i in range(4)]
-        rel_degree_ok.append(max(abs(m) for m in markov[:3]) < 1e-9 * max(1.0, abs(markov[3])) and abs(markov[3]) > 1e-9)
+        rel_degree_ok.append(
+            max(abs(m) for m in markov[:3]) < 1e-9 * max(1.0, abs(markov[3])) and abs(markov[3]) > 1e-9
+        )
         Wp = np.column_stack([bk, Ak @ b0, Ak @ Ak @ bk])
         Up, _, _ = np.linalg.svd(Wp)
         cp = Up[:, -1] / Up[0, -1]
@@ -99,13 +101,15 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
 
     c_rows, c1_raw, rel_ok, printed_rows, printed_markov = _numeric_null_vectors(params, x1_grid)
     worst = 0.0
-    for x1, row in zip(x1_grid, c_rows):
+    for x1, row in zip(x1_grid, c_rows, strict=False):
         if row is not None:
             with np.errstate(all="ignore"):
                 worst = max(worst, float(np.max(np.abs(np.array(closed_num(x1), dtype=float).ravel() - row))))
-    singular = [float(x) for x, r in zip(x1_grid, c_rows) if r is None]
-    printed_diff = [float(np.max(np.abs(np.array(p) - np.array(r)))) if r is not None else None
-                    for p, r in zip(printed_rows, c_rows)]
+    singular = [float(x) for x, r in zip(x1_grid, c_rows, strict=False) if r is None]
+    printed_diff = [
+        float(np.max(np.abs(np.array(p) - np.array(r)))) if r is not None else None
+        for p, r in zip(printed_rows, c_rows, strict=False)
+    ]
     ok = [i for i, v in enumerate(printed_diff) if v is not None]
     k_worst = max(ok, key=lambda i: printed_diff[i])
     data = {
@@ -117,7 +121,7 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
         "h_abstract_beta": sp.sstr(h_abstract),
         "coefficients": {f"c{i + 2}": sp.sstr(c) for i, c in enumerate(coeffs_closed)},
         "method": "left null vector of W = [b, A b, A^2 b] along (x1, 0, 0, 0) with the trim frozen (A(x1) of "
-                  "Section 4.3): symbolic signed minors, cancelled and simplified; checked against an SVD null space",
+        "Section 4.3): symbolic signed minors, cancelled and simplified; checked against an SVD null space",
         "coordinates": "balancing: x1 = theta2, x2 = theta1 + beta(theta2), x3 = x1', x4 = x2'",
         "symbolic_vs_svd_max_diff": worst,
         "controllable_samples": sum(r is not None for r in c_rows),
@@ -127,11 +131,14 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
         "c3_is_zero": bool(coeffs_closed[1] == 0),
         "c4_is_zero": bool(coeffs_closed[2] == 0),
         "eq14_printed": {
-            "c": printed_rows, "max_abs_diff_c": max(printed_diff[i] for i in ok),
-            "at_x1": float(x1_grid[k_worst]), "c_at_worst": printed_rows[k_worst], "c_output_m_at_worst": c_rows[k_worst],
+            "c": printed_rows,
+            "max_abs_diff_c": max(printed_diff[i] for i in ok),
+            "at_x1": float(x1_grid[k_worst]),
+            "c_at_worst": printed_rows[k_worst],
+            "c_output_m_at_worst": c_rows[k_worst],
             "max_abs_cAb_rel": max(abs(printed_markov[i]) for i in ok),
             "method": "null vector of [b(x1), A(x1) b0, A(x1)^2 b(x1)] with b0 = b(0) (the upright point), c1 = 1; "
-                      "cAb_rel = c_printed A(x1) b(x1) / (c A^3 b)",
+            "cAb_rel = c_printed A(x1) b(x1) / (c A^3 b)",
         },
     }
     if is_table1_balanced(params):  # the memo prints h for the balanced values
@@ -155,77 +162,101 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
             id="output.symbolic_vs_svd",
             memo="(check) c(x1) solves c [b, A b, A^2 b] = 0 along the manifold, eq. (14): symbolic minors vs SVD",
             computed=f"max |c_symbolic - c_svd| = {worst:.3e} over {n_ctrl} samples",
-            agrees=worst < AGREE_TOL, tolerance=AGREE_TOL, where="Section 4.3, eq. (14); output.m",
-            note="Signed-minor (symbolic) and SVD (numeric) null vectors agree." if worst < AGREE_TOL
+            agrees=worst < AGREE_TOL,
+            tolerance=AGREE_TOL,
+            where="Section 4.3, eq. (14); output.m",
+            note="Signed-minor (symbolic) and SVD (numeric) null vectors agree."
+            if worst < AGREE_TOL
             else "The two routes disagree: a bug, not a memo error.",
-            kind="check", basis=("symbolic_vs_svd_max_diff",),
+            kind="check",
+            basis=("symbolic_vs_svd_max_diff",),
         ),
         Claim(
             id="output.lemma2_c1_nonzero",
             memo="Lemma 2: c1(x1) != 0 wherever the linearization is controllable",
             computed=f"min |c1| of the unit null vector = {min(abs(v) for v in c1):.4g}; "
-                     f"W singular at x1 = {', '.join(f'{v:.6g}' for v in singular) or 'none'}",
-            agrees=all(abs(v) > 1e-6 for v in c1), where="Section 4.3, Lemma 2",
+            f"W singular at x1 = {', '.join(f'{v:.6g}' for v in singular) or 'none'}",
+            agrees=all(abs(v) > 1e-6 for v in c1),
+            where="Section 4.3, Lemma 2",
             note="The first component of the unit left null vector of [b, A b, A^2 b] at every controllable sample.",
-            tolerance=1e-6, kind="memo", basis=("c1_unit_null_vector",),
+            tolerance=1e-6,
+            kind="memo",
+            basis=("c1_unit_null_vector",),
         ),
         Claim(
             id="output.relative_degree",
             memo="the linearized system with y = c x has relative degree n = 4 along the manifold",
             computed=f"c A^i b = 0 (i < 3) and c A^3 b != 0 at {sum(data['relative_degree_ok'])} of {n_ctrl} "
-                     "controllable samples",
-            agrees=sum(data["relative_degree_ok"]) == n_ctrl, where="Section 4.3 and Section 5",
+            "controllable samples",
+            agrees=sum(data["relative_degree_ok"]) == n_ctrl,
+            where="Section 4.3 and Section 5",
             note="Markov parameters c A^i b of the linearization at each controllable sample (|c A^i b| < 1e-9 "
-                 "max(1, |c A^3 b|) for i < 3).",
-            kind="memo", basis=("relative_degree_ok",),
+            "max(1, |c A^3 b|) for i < 3).",
+            kind="memo",
+            basis=("relative_degree_ok",),
         ),
         Claim(
             id="output.velocity_coefficients_vanish",
             memo="(implicit in the printed h) h depends on the configuration only",
             computed=f"c3 = {co['c3']}, c4 = {co['c4']}",
-            agrees=bool(data["c3_is_zero"] and data["c4_is_zero"]), where="Section 4.3",
+            agrees=bool(data["c3_is_zero"] and data["c4_is_zero"]),
+            where="Section 4.3",
             note="For this mechanical system the velocity part of c must be orthogonal to the velocity parts of b and "
-                 "A^2 b, which span R^2, so c3 = c4 = 0 identically.",
-            kind="memo", basis=("c3_is_zero", "c4_is_zero"),
+            "A^2 b, which span R^2, so c3 = c4 = 0 identically.",
+            kind="memo",
+            basis=("c3_is_zero", "c4_is_zero"),
         ),
         Claim(
             id="output.eq14_b0_typo",
             memo="eq. (14): c(x1) [b(x1), A(x1) b0, .., A(x1)^(n-2) b(x1)] = 0",
-            computed={"max |c_printed - c|": p14["max_abs_diff_c"], "at x1": p14["at_x1"],
-                      "c_printed there": p14["c_at_worst"], "c (output.m) there": p14["c_output_m_at_worst"],
-                      "max |c_printed A b| / |c A^3 b|": p14["max_abs_cAb_rel"]},
+            computed={
+                "max |c_printed - c|": p14["max_abs_diff_c"],
+                "at x1": p14["at_x1"],
+                "c_printed there": p14["c_at_worst"],
+                "c (output.m) there": p14["c_output_m_at_worst"],
+                "max |c_printed A b| / |c A^3 b|": p14["max_abs_cAb_rel"],
+            },
             agrees=bool(p14["max_abs_diff_c"] < AGREE_TOL),
-            note=("The second column should be A(x1) b(x1): eq. (14) comes from eq. (13), c [b, Abar b, .., Abar^(n-2) b] "
-                  "= 0 with every column built from b(x1) = g(x_e(x1)) (ad_fbar^j g(x_e) = (-Abar)^j b, Lemma 1 to "
-                  "replace Abar by A), and output.m builds W = {be}, W = Join[W, {Ae.Last[W]}], i.e. A(x1) b(x1). Read "
-                  "literally, with b0 = b at the upright point (linear.m's b0 = g at x = 0), the null vector differs "
-                  f"from output.m's by up to {p14['max_abs_diff_c']:.3g} (at x1 = {p14['at_x1']:.3g}) and no longer "
-                  f"gives relative degree 4: c_printed A(x1) b(x1) is up to {p14['max_abs_cAb_rel']:.3g} of c A^3 b. "
-                  "They agree only at x1 = 0. A typo (b0 for b(x1)); the computed h is output.m's."),
+            note=(
+                "The second column should be A(x1) b(x1): eq. (14) comes from eq. (13), c [b, Abar b, .., Abar^(n-2) b] "
+                "= 0 with every column built from b(x1) = g(x_e(x1)) (ad_fbar^j g(x_e) = (-Abar)^j b, Lemma 1 to "
+                "replace Abar by A), and output.m builds W = {be}, W = Join[W, {Ae.Last[W]}], i.e. A(x1) b(x1). Read "
+                "literally, with b0 = b at the upright point (linear.m's b0 = g at x = 0), the null vector differs "
+                f"from output.m's by up to {p14['max_abs_diff_c']:.3g} (at x1 = {p14['at_x1']:.3g}) and no longer "
+                f"gives relative degree 4: c_printed A(x1) b(x1) is up to {p14['max_abs_cAb_rel']:.3g} of c A^3 b. "
+                "They agree only at x1 = 0. A typo (b0 for b(x1)); the computed h is output.m's."
+            ),
             where="Section 4.3, eq. (14); output.m",
             tolerance=AGREE_TOL,
-            kind="memo", basis=("eq14_printed.max_abs_diff_c",),
+            kind="memo",
+            basis=("eq14_printed.max_abs_diff_c",),
         ),
     ]
     if "h_equals_memo" in data:
-        claims.append(Claim(
-            id="output.h_balanced",
-            memo="h(x) = x1 + (6 + 4 cos x1) x2",
-            computed=f"h(x) = {data['h']}",
-            agrees=bool(data["h_equals_memo"]), where="Section 4.3 (output.m)",
-            tolerance="symbolic: simplify(difference) == 0",
-            note="sympy.simplify(h - (x1 + (6 + 4 cos x1) x2)) == 0.",
-            affects="all controllers (Section 5)",
-            kind="memo", basis=("h_equals_memo",),
-        ))
+        claims.append(
+            Claim(
+                id="output.h_balanced",
+                memo="h(x) = x1 + (6 + 4 cos x1) x2",
+                computed=f"h(x) = {data['h']}",
+                agrees=bool(data["h_equals_memo"]),
+                where="Section 4.3 (output.m)",
+                tolerance="symbolic: simplify(difference) == 0",
+                note="sympy.simplify(h - (x1 + (6 + 4 cos x1) x2)) == 0.",
+                affects="all controllers (Section 5)",
+                kind="memo",
+                basis=("h_equals_memo",),
+            )
+        )
     return claims
 
 
 def summarize(artifact) -> str:
-    lines = [f"output function ({artifact.meta['params_name']}), Section 4.3:",
-             f"  h(x) = {artifact.h}",
-             f"  with beta kept abstract: h(x) = {artifact.h_abstract_beta}",
-             f"  coordinates: {artifact.coordinates}"]
+    lines = [
+        f"output function ({artifact.meta['params_name']}), Section 4.3:",
+        f"  h(x) = {artifact.h}",
+        f"  with beta kept abstract: h(x) = {artifact.h_abstract_beta}",
+        f"  coordinates: {artifact.coordinates}",
+    ]
     if artifact.singular_x1:
         lines.append(f"  not defined (uncontrollable) at x1 = {', '.join(f'{v:.6g}' for v in artifact.singular_x1)}")
     from acrobotctl.summary import claims_summary

@@ -59,11 +59,11 @@ import numpy as np
 
 from acrobotctl.artifacts import Claim, StageResult, to_jsonable
 from acrobotctl.config import Params
+from acrobotctl.errors import ConfigError, StageError
+from acrobotctl.model.controllers import CONTROLLERS as KNOWN_CONTROLLERS
 from acrobotctl.options import RoaOptions
 
 _DEFAULTS = RoaOptions()  # the defaults are written once, in acrobotctl/options.py
-from acrobotctl.errors import ConfigError, StageError
-from acrobotctl.model.controllers import CONTROLLERS as KNOWN_CONTROLLERS
 
 STAGE_VERSION = 5  # 5: rays.capped
 
@@ -108,7 +108,8 @@ UNIFORM_MAX_RATIO = 2.0
 # Progress reporting is a side channel for the CLI (a pure stage cannot print): the CLI sets a
 # callback(fraction_done, label) here around Runner.run. It never affects the result.
 PROGRESS: contextvars.ContextVar[Callable[[float, str], None] | None] = contextvars.ContextVar(
-    "roa_progress", default=None)
+    "roa_progress", default=None
+)
 # Notices (a line of text: the time estimate before long work); the CLI sets this to stderr.
 NOTICE: contextvars.ContextVar[Callable[[str], None] | None] = contextvars.ContextVar("roa_notice", default=None)
 
@@ -127,6 +128,7 @@ def _report(done: float, label: str) -> None:
 
 # ------------------------------------------------------------------------------- options
 
+
 def label(options) -> str:
     """The variant's name in ``status`` and the index: roa, the method unless both, the controllers unless all."""
     name = "roa" if options.method == "both" else f"roa-{options.method}"
@@ -134,6 +136,7 @@ def label(options) -> str:
 
 
 # ------------------------------------------------------------------------------- procedures
+
 
 def ray_directions(n_rays: int = N_RAYS) -> tuple[np.ndarray, np.ndarray]:
     """(angles (n,), unit directions (n, 2) in (theta1, theta2)); ray i + n/2 is exactly -ray i."""
@@ -145,9 +148,15 @@ def ray_directions(n_rays: int = N_RAYS) -> tuple[np.ndarray, np.ndarray]:
     return angles, dirs
 
 
-def bisect_rays(stable: Callable[[np.ndarray], np.ndarray], n_rays: int, *, s_min: float = S_MIN,
-                s_max: float = S_MAX, eps: float = BISECTION_EPS,
-                progress: Callable[[int, int], None] | None = None) -> tuple[np.ndarray, int]:
+def bisect_rays(
+    stable: Callable[[np.ndarray], np.ndarray],
+    n_rays: int,
+    *,
+    s_min: float = S_MIN,
+    s_max: float = S_MAX,
+    eps: float = BISECTION_EPS,
+    progress: Callable[[int, int], None] | None = None,
+) -> tuple[np.ndarray, int]:
     """attraction.m's VectorCheck for all rays at once.
 
     ``stable(scales (k,), ray_index (k,)) -> bool (k,)`` runs the trials of one bisection level for
@@ -197,9 +206,7 @@ def grid_axes(window: Sequence[float], n: int) -> tuple[np.ndarray, np.ndarray]:
 
 def classify(status: np.ndarray, x_final: np.ndarray, *, tol: float = CONVERGED_TOL) -> np.ndarray:
     """converged (1) / undecided (0) / diverged (-1) from integrator exit codes and final states."""
-    from acrobotctl.integrate import STATUS_FINISHED
-
-    from acrobotctl.integrate import STATUS_MAX_STEPS
+    from acrobotctl.integrate import STATUS_FINISHED, STATUS_MAX_STEPS
 
     finished = status == STATUS_FINISHED
     small = np.max(np.abs(x_final), axis=1) < tol
@@ -234,8 +241,14 @@ class ClosedLoopRunner:
         self.exit_counts: dict[str, int] = {}
 
     def _kwargs(self) -> dict:
-        return {"ref": self.ref, "t_final": HORIZON, "rtol": self.rtol, "atol": self.atol, "guard": GUARD,
-                "max_steps": MAX_STEPS}
+        return {
+            "ref": self.ref,
+            "t_final": HORIZON,
+            "rtol": self.rtol,
+            "atol": self.atol,
+            "guard": GUARD,
+            "max_steps": MAX_STEPS,
+        }
 
     def _account(self, res):
         from acrobotctl.integrate import STATUS_NAMES
@@ -243,7 +256,7 @@ class ClosedLoopRunner:
         self.n_trajectories += len(res.status)
         self.seconds += float(res.seconds)
         self.steps += int(np.sum(res.n_accepted) + np.sum(res.n_rejected))
-        for code, count in zip(*np.unique(res.status, return_counts=True)):
+        for code, count in zip(*np.unique(res.status, return_counts=True), strict=False):
             name = STATUS_NAMES[int(code)]
             self.exit_counts[name] = self.exit_counts.get(name, 0) + int(count)
         return classify(res.status, res.x_final), res
@@ -260,11 +273,12 @@ def run_many(batches: Sequence[tuple[ClosedLoopRunner, np.ndarray]]) -> list[np.
     from acrobotctl.integrate import integrate_many
 
     results = integrate_many([(r.integrator, x0s, r._kwargs()) for r, x0s in batches])
-    return [r._account(res)[0] for (r, _), res in zip(batches, results)]
+    return [r._account(res)[0] for (r, _), res in zip(batches, results, strict=False)]
 
 
-def ray_radii(runners: dict[str, ClosedLoopRunner], *, n_rays: int = N_RAYS,
-              progress: Callable[[float], None] | None = None) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+def ray_radii(
+    runners: dict[str, ClosedLoopRunner], *, n_rays: int = N_RAYS, progress: Callable[[float], None] | None = None
+) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
     """The bisection of every ray for every controller, level by level: one batch call (all
     controllers' active rays) per level. Returns (angles, directions, {controller: radius (n_rays,)})."""
     angles, dirs = ray_directions(n_rays)
@@ -285,18 +299,22 @@ def ray_radii(runners: dict[str, ClosedLoopRunner], *, n_rays: int = N_RAYS,
             x0s[:, :2] = scales[sel, None] * all_dirs[rows[sel]]
             batches.append((runners[name], x0s))
             selections.append(sel)
-        for sel, classes in zip(selections, run_many(batches)):
+        for sel, classes in zip(selections, run_many(batches), strict=False):
             out[sel] = classes == STATUS_CONVERGED
         return out
 
-    good, _ = bisect_rays(stable, m * n_rays,
-                          progress=(lambda lv, tot: progress(lv / tot)) if progress else None)
-    return angles, dirs, {name: good[ci * n_rays:(ci + 1) * n_rays] for ci, name in enumerate(names)}
+    good, _ = bisect_rays(stable, m * n_rays, progress=(lambda lv, tot: progress(lv / tot)) if progress else None)
+    return angles, dirs, {name: good[ci * n_rays : (ci + 1) * n_rays] for ci, name in enumerate(names)}
 
 
-def grid_map(runner: ClosedLoopRunner, theta1: np.ndarray, theta2: np.ndarray, *,
-             progress: Callable[[float], None] | None = None,
-             after_pilot: Callable[[int, float, int], None] | None = None) -> np.ndarray:
+def grid_map(
+    runner: ClosedLoopRunner,
+    theta1: np.ndarray,
+    theta2: np.ndarray,
+    *,
+    progress: Callable[[float], None] | None = None,
+    after_pilot: Callable[[int, float, int], None] | None = None,
+) -> np.ndarray:
     """status[i, j] for the initial state (theta1[i], theta2[j], 0, 0).
 
     A pilot of ``PILOT_RUNS`` points spread over the grid runs first; ``after_pilot(runs, seconds,
@@ -314,12 +332,13 @@ def grid_map(runner: ClosedLoopRunner, theta1: np.ndarray, theta2: np.ndarray, *
         capped_before, seconds_before = runner.exit_counts.get("max-steps", 0), runner.seconds
         status[pilot] = runner.run(x0s[pilot])[0]
         if after_pilot is not None:
-            after_pilot(pilot.size, runner.seconds - seconds_before,
-                        runner.exit_counts.get("max-steps", 0) - capped_before)
+            after_pilot(
+                pilot.size, runner.seconds - seconds_before, runner.exit_counts.get("max-steps", 0) - capped_before
+            )
         order = np.setdiff1d(order, pilot)
     done = T1.size - order.size
     for start in range(0, order.size, GRID_CHUNK):
-        rows = order[start:start + GRID_CHUNK]
+        rows = order[start : start + GRID_CHUNK]
         status[rows] = runner.run(x0s[rows])[0]
         done += rows.size
         if progress is not None:
@@ -328,6 +347,7 @@ def grid_map(runner: ClosedLoopRunner, theta1: np.ndarray, theta2: np.ndarray, *
 
 
 # ------------------------------------------------------------------------------- the stage
+
 
 def _controller_names(synth) -> list[str]:
     """The controllers a synthesize artifact holds (its ``controller_names``, else its ``controllers``)."""
@@ -356,9 +376,16 @@ def regulation_ref(gains: Sequence[float]) -> list[float]:
     return [0.0, 1.0, 0.0, *[float(g) for g in gains]]
 
 
-def estimate_region_of_attraction(sources: dict[str, str], refs: dict[str, Sequence[float]], *, method: str,
-                                  grid: int = _DEFAULTS.grid, window: Sequence[float] = tuple(_DEFAULTS.window),
-                                  rtol: float = _DEFAULTS.rtol, atol: float = _DEFAULTS.atol) -> dict:
+def estimate_region_of_attraction(
+    sources: dict[str, str],
+    refs: dict[str, Sequence[float]],
+    *,
+    method: str,
+    grid: int = _DEFAULTS.grid,
+    window: Sequence[float] = tuple(_DEFAULTS.window),
+    rtol: float = _DEFAULTS.rtol,
+    atol: float = _DEFAULTS.atol,
+) -> dict:
     """Rays and/or grid for every closed loop in ``sources`` (name -> closed-loop source)."""
     runners = {name: ClosedLoopRunner(src, refs[name], rtol=rtol, atol=atol) for name, src in sources.items()}
     do_rays = method in ("rays", "both")
@@ -382,7 +409,9 @@ def estimate_region_of_attraction(sources: dict[str, str], refs: dict[str, Seque
             "polygon_area": {c: polygon_area(radii[c], angles) for c in names},
             # Trials sit on multiples of 1/128: radius >= s_max - eps only when no trial of the ray failed.
             "capped": {c: radii[c] >= S_MAX - BISECTION_EPS for c in names},
-            "s_min": S_MIN, "s_max": S_MAX, "eps": BISECTION_EPS,
+            "s_min": S_MIN,
+            "s_max": S_MAX,
+            "eps": BISECTION_EPS,
             "trials_per_ray": trials_per_ray(),
         }
     if do_grid:
@@ -390,6 +419,7 @@ def estimate_region_of_attraction(sources: dict[str, str], refs: dict[str, Seque
         statuses, areas, counts = {}, {}, {}
         cell = (window[1] - window[0]) * (window[3] - window[2]) / (grid * grid)
         done = n_ray_runs
+
         def estimate(name: str, runs: int, seconds: float, capped: int) -> None:
             # After each controller's pilot: its rate times the runs left, said when it is long.
             left = grid * grid - runs
@@ -398,31 +428,51 @@ def estimate_region_of_attraction(sources: dict[str, str], refs: dict[str, Seque
             eta = seconds / runs * left
             if eta >= ESTIMATE_NOTICE_SECONDS:
                 share = f"; {100 * capped / runs:.0f} % of them stopped at the {MAX_STEPS}-step cap" if capped else ""
-                _notice(f"roa: grid for {name}: {left} more runs, about {_duration(eta)} at the rate of a pilot of "
-                        f"{runs} runs ({runs / seconds:.1f} runs/s{share}); Ctrl-C stops cleanly")
+                _notice(
+                    f"roa: grid for {name}: {left} more runs, about {_duration(eta)} at the rate of a pilot of "
+                    f"{runs} runs ({runs / seconds:.1f} runs/s{share}); Ctrl-C stops cleanly"
+                )
 
         for name in names:
-            st = grid_map(runners[name], theta1, theta2,
-                          progress=lambda f, d=done: _report((d + f * grid * grid) / total, f"grid {name}"),
-                          after_pilot=lambda runs, secs, capped, name=name: estimate(name, runs, secs, capped))
+            st = grid_map(
+                runners[name],
+                theta1,
+                theta2,
+                progress=lambda f, d=done, name=name: _report((d + f * grid * grid) / total, f"grid {name}"),
+                after_pilot=lambda runs, secs, capped, name=name: estimate(name, runs, secs, capped),
+            )
             done += grid * grid
             statuses[name] = st
             n_conv = int(np.sum(st == STATUS_CONVERGED))
             areas[name] = n_conv * cell
             counts[name] = {k: int(np.sum(st == v)) for k, v in STATUS_CODES.items()}
         data["grid"] = {
-            "theta1": theta1, "theta2": theta2, "window": list(window), "n": grid,
-            "status": statuses, "status_codes": dict(STATUS_CODES), "area": areas, "counts": counts,
+            "theta1": theta1,
+            "theta2": theta2,
+            "window": list(window),
+            "n": grid,
+            "status": statuses,
+            "status_codes": dict(STATUS_CODES),
+            "area": areas,
+            "counts": counts,
             "area_rule": "area = (number of converged points / N^2) x window area",
             "layout": "status[controller][i][j] is the initial state (theta1[i], theta2[j], 0, 0)",
             "symmetric": {c: bool(np.array_equal(statuses[c], statuses[c][::-1, ::-1])) for c in names}
-            if np.allclose(window, [-window[1], window[1], -window[3], window[3]]) else None,
-            "touches_window_edge": {c: bool(np.any(statuses[c][[0, -1], :] == STATUS_CONVERGED)
-                                            or np.any(statuses[c][:, [0, -1]] == STATUS_CONVERGED)) for c in names},
+            if np.allclose(window, [-window[1], window[1], -window[3], window[3]])
+            else None,
+            "touches_window_edge": {
+                c: bool(
+                    np.any(statuses[c][[0, -1], :] == STATUS_CONVERGED)
+                    or np.any(statuses[c][:, [0, -1]] == STATUS_CONVERGED)
+                )
+                for c in names
+            },
             "width_along_manifold": width_along_manifold(theta1, theta2, statuses),
         }
-    data["runs"] = {c: {"trajectories": runners[c].n_trajectories, "exits": dict(sorted(runners[c].exit_counts.items()))}
-                    for c in names}
+    data["runs"] = {
+        c: {"trajectories": runners[c].n_trajectories, "exits": dict(sorted(runners[c].exit_counts.items()))}
+        for c in names
+    }
     data["backend"] = sorted({runners[c].integrator.backend for c in names})
     _report(1.0, "done")
     return data
@@ -475,61 +525,87 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
     primary, measures, prefix = _areas(data)
     if not measures:
         return []
-    rel = {m: {c: (v[c] / v["linear"] - 1.0) if v["linear"] > 0 else None for c in names if c != "linear"}
-           for m, v in measures.items()}
+    rel = {
+        m: {c: (v[c] / v["linear"] - 1.0) if v["linear"] > 0 else None for c in names if c != "linear"}
+        for m, v in measures.items()
+    }
     r = rel[primary]["nonlinear"]
     computed = {m: {"area": {c: measures[m][c] for c in names}, "relative_to_linear": rel[m]} for m in measures}
 
     def pct(v):
         return "n/a" if v is None else f"{100 * v:+.1f} %"
 
-    measured = ("Measured, area relative to linear: " + "; ".join(
-        f"{c}: " + ", ".join(f"{pct(rel[m][c])} ({m})" for m in rel) for c in names if c != "linear")
-        + f". Judged on nonlinear against linear, on the {primary}.")
+    measured = (
+        "Measured, area relative to linear: "
+        + "; ".join(f"{c}: " + ", ".join(f"{pct(rel[m][c])} ({m})" for m in rel) for c in names if c != "linear")
+        + f". Judged on nonlinear against linear, on the {primary}."
+    )
     basis = (f"{prefix[primary]}.linear", f"{prefix[primary]}.nonlinear")
-    compared = ("attraction.m computes LNdata (linear) and NLdata (nonlinear, approximate.m's controller) and Fig. 10 "
-                "draws those two; the gain-scheduled controller is not in the figure. ")
-    claims = [Claim(
-        id="roa.not_noticeably_different",
-        memo="The region of attraction is not noticeably different [for the linear and nonlinear controllers]",
-        computed=computed, agrees=bool(r is not None and abs(r) <= NOT_DIFFERENT_REL),
-        tolerance=f"|area(nonlinear)/area(linear) - 1| <= {NOT_DIFFERENT_REL:g}", where="Section 5.1, Fig. 10",
-        note=compared + "Read as: within 10 % (the memo gives no number; Fig. 10 is the 16-ray outline of attraction.m, "
-             "so the ray polygon area is the primary measure when rays were computed). " + measured,
-        affects="Fig. 10, Section 5.1", basis=basis),
+    compared = (
+        "attraction.m computes LNdata (linear) and NLdata (nonlinear, approximate.m's controller) and Fig. 10 "
+        "draws those two; the gain-scheduled controller is not in the figure. "
+    )
+    claims = [
         Claim(
-        id="roa.small_decrease",
-        memo="the nonlinear controllers constructed here result in a small decrease in the region of attraction",
-        computed=computed, agrees=bool(r is not None and -SMALL_DECREASE_REL < r < 0),
-        tolerance=f"-{SMALL_DECREASE_REL:g} < area(nonlinear)/area(linear) - 1 < 0", where="Section 5.4, Fig. 10",
-        note=compared + "Read as: smaller than the linear controller's, by less than 20 %. " + measured,
-        affects="Section 5.4", basis=basis),
+            id="roa.not_noticeably_different",
+            memo="The region of attraction is not noticeably different [for the linear and nonlinear controllers]",
+            computed=computed,
+            agrees=bool(r is not None and abs(r) <= NOT_DIFFERENT_REL),
+            tolerance=f"|area(nonlinear)/area(linear) - 1| <= {NOT_DIFFERENT_REL:g}",
+            where="Section 5.1, Fig. 10",
+            note=compared
+            + "Read as: within 10 % (the memo gives no number; Fig. 10 is the 16-ray outline of attraction.m, "
+            "so the ray polygon area is the primary measure when rays were computed). " + measured,
+            affects="Fig. 10, Section 5.1",
+            basis=basis,
+        ),
         Claim(
-        id="roa.two_descriptions",
-        memo="Section 5.1 (\"not noticeably different\") and Section 5.4 (\"a small decrease\") describe the same "
-             "figure, Fig. 10, in two different ways",
-        computed=f"area(nonlinear)/area(linear) - 1 = {pct(r)} ({primary})",
-        agrees=bool(r is not None and -NOT_DIFFERENT_REL <= r < 0),
-        tolerance=f"both readings hold at once: -{NOT_DIFFERENT_REL:g} <= area(nonlinear)/area(linear) - 1 < 0",
-        where="Sections 5.1 and 5.4, Fig. 10",
-        note="The two sentences are compatible only for a decrease of at most 10 %: a larger change is noticeable, "
-             "an increase is no decrease.", affects="Sections 5.1, 5.4", basis=basis)]
+            id="roa.small_decrease",
+            memo="the nonlinear controllers constructed here result in a small decrease in the region of attraction",
+            computed=computed,
+            agrees=bool(r is not None and -SMALL_DECREASE_REL < r < 0),
+            tolerance=f"-{SMALL_DECREASE_REL:g} < area(nonlinear)/area(linear) - 1 < 0",
+            where="Section 5.4, Fig. 10",
+            note=compared + "Read as: smaller than the linear controller's, by less than 20 %. " + measured,
+            affects="Section 5.4",
+            basis=basis,
+        ),
+        Claim(
+            id="roa.two_descriptions",
+            memo='Section 5.1 ("not noticeably different") and Section 5.4 ("a small decrease") describe the same '
+            "figure, Fig. 10, in two different ways",
+            computed=f"area(nonlinear)/area(linear) - 1 = {pct(r)} ({primary})",
+            agrees=bool(r is not None and -NOT_DIFFERENT_REL <= r < 0),
+            tolerance=f"both readings hold at once: -{NOT_DIFFERENT_REL:g} <= area(nonlinear)/area(linear) - 1 < 0",
+            where="Sections 5.1 and 5.4, Fig. 10",
+            note="The two sentences are compatible only for a decrease of at most 10 %: a larger change is noticeable, "
+            "an increase is no decrease.",
+            affects="Sections 5.1, 5.4",
+            basis=basis,
+        ),
+    ]
     wid = data.get("grid", {}).get("width_along_manifold")
     if wid:
         ratio = {c: wid["max_over_min"][c] for c in MEMO_COMPARED}
-        claims.append(Claim(
-            id="roa.uniform_about_manifold",
-            memo="The region of stability is roughly uniform size about the equilibrium manifold (Fig. 10)",
-            computed="max/min width across the manifold for x1 = theta2 in "
-                     f"[{wid['x1_range'][0]:g}, {wid['x1_range'][1]:g}]: "
-                     + ", ".join(f"{c} " + ("unbounded (a column without converged points)" if ratio[c] is None
-                                            else f"{ratio[c]:.3g}") for c in MEMO_COMPARED),
-            agrees=bool(all(ratio[c] is not None and ratio[c] <= UNIFORM_MAX_RATIO for c in MEMO_COMPARED)),
-            tolerance=f"max/min width <= {UNIFORM_MAX_RATIO:g} for linear and nonlinear",
-            where="Section 5.1, Fig. 10",
-            note="Width = theta1 extent of the converged grid points in the column theta2 = x1 (the slice's manifold "
-                 "is theta1 = -beta(theta2)).",
-            basis=tuple(f"grid.width_along_manifold.max_over_min.{c}" for c in MEMO_COMPARED)))
+        claims.append(
+            Claim(
+                id="roa.uniform_about_manifold",
+                memo="The region of stability is roughly uniform size about the equilibrium manifold (Fig. 10)",
+                computed="max/min width across the manifold for x1 = theta2 in "
+                f"[{wid['x1_range'][0]:g}, {wid['x1_range'][1]:g}]: "
+                + ", ".join(
+                    f"{c} "
+                    + ("unbounded (a column without converged points)" if ratio[c] is None else f"{ratio[c]:.3g}")
+                    for c in MEMO_COMPARED
+                ),
+                agrees=bool(all(ratio[c] is not None and ratio[c] <= UNIFORM_MAX_RATIO for c in MEMO_COMPARED)),
+                tolerance=f"max/min width <= {UNIFORM_MAX_RATIO:g} for linear and nonlinear",
+                where="Section 5.1, Fig. 10",
+                note="Width = theta1 extent of the converged grid points in the column theta2 = x1 (the slice's manifold "
+                "is theta1 = -beta(theta2)).",
+                basis=tuple(f"grid.width_along_manifold.max_over_min.{c}" for c in MEMO_COMPARED),
+            )
+        )
     return claims
 
 
@@ -543,50 +619,66 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
     wanted = available if options.controllers == ["all"] else options.controllers
     missing = [c for c in wanted if c not in available]
     if missing:
-        raise ConfigError(f"--controller: '{missing[0]}' is not in the synthesize artifact "
-                          f"(available: {', '.join(available)}, or all)")
+        raise ConfigError(
+            f"--controller: '{missing[0]}' is not in the synthesize artifact "
+            f"(available: {', '.join(available)}, or all)"
+        )
     sources = {c: closed_loop_source(params, c) for c in wanted}  # from the derivation, not the artifact
     refs = {c: regulation_ref(_gains(synth, c)) for c in wanted}
-    data = estimate_region_of_attraction(sources, refs, method=options.method,
-                                         grid=options.grid,
-                                         window=options.window,
-                                         rtol=options.rtol, atol=options.atol)
+    data = estimate_region_of_attraction(
+        sources,
+        refs,
+        method=options.method,
+        grid=options.grid,
+        window=options.window,
+        rtol=options.rtol,
+        atol=options.atol,
+    )
     data["criterion"] = {
         "horizon": HORIZON,
         "guard": GUARD,
         "guard_states": ["theta1", "theta2"],
         "converged_tol": CONVERGED_TOL,
         "converged": "never |theta1| >= 3 or |theta2| >= 3 at an accepted step, the integrator does not fail, "
-                     "and max_i |x_i(10 s)| < 1e-3",
+        "and max_i |x_i(10 s)| < 1e-3",
         "diverged": "reaches |theta1| >= 3 or |theta2| >= 3, or the integrator fails (non-finite derivative: "
-                    "singular control law; step-size underflow)",
+        "singular control law; step-size underflow)",
         "undecided": "neither: inside the guard for 10 s but max_i |x_i(10 s)| >= 1e-3, or stopped at the step "
-                     f"cap ({MAX_STEPS} steps) before 10 s",
+        f"cap ({MAX_STEPS} steps) before 10 s",
         "max_steps": MAX_STEPS,
         "ray_stable": "converged",
         "memo": "attraction.m counts a run as stable when the simulation was not stopped by the guard "
-                "(SameQ[result, {}]); the 1e-3 test is added (issue 4)",
+        "(SameQ[result, {}]); the 1e-3 test is added (issue 4)",
         "initial_velocity": [0.0, 0.0],
         "reference": "y_d = 0 (amplitude 0, offset 0)",
     }
     data["integrator"] = {
         "method": "Dormand-Prince 5(4), scipy RK45 error control (initial step, RMS error norm, safety 0.9, "
-                  "factor in [0.2, 10]), one step size per trajectory",
-        "implementation": ("numba-compiled batch (acrobotctl.integrate)" if data.pop("backend") == ["numba"]
-                           else "Python loop over scipy RK45 (acrobotctl.integrate fallback: numba not importable)"),
+        "factor in [0.2, 10]), one step size per trajectory",
+        "implementation": (
+            "numba-compiled batch (acrobotctl.integrate)"
+            if data.pop("backend") == ["numba"]
+            else "Python loop over scipy RK45 (acrobotctl.integrate fallback: numba not importable)"
+        ),
         "kernel_version": KERNEL_VERSION,
         "rtol": options.rtol,
         "atol": options.atol,
         "max_step": None,
     }
-    data["tolerances"] = {"rtol": options.rtol, "atol": options.atol, "converged_tol": CONVERGED_TOL,
-                          "bisection_eps": BISECTION_EPS}
+    data["tolerances"] = {
+        "rtol": options.rtol,
+        "atol": options.atol,
+        "converged_tol": CONVERGED_TOL,
+        "bisection_eps": BISECTION_EPS,
+    }
     return StageResult(data=data, claims=judge(params, options, to_jsonable(data)))
 
 
 def summarize(artifact) -> str:
-    lines = [f"region of attraction ({artifact.meta['params_name']}), theta-dot = 0 slice, "
-             f"{artifact.criterion['horizon']:g} s runs, guard |theta| >= {artifact.criterion['guard']:g}"]
+    lines = [
+        f"region of attraction ({artifact.meta['params_name']}), theta-dot = 0 slice, "
+        f"{artifact.criterion['horizon']:g} s runs, guard |theta| >= {artifact.criterion['guard']:g}"
+    ]
     names = artifact.controllers
     if artifact.rays:
         rays = artifact.rays
@@ -602,8 +694,10 @@ def summarize(artifact) -> str:
         for c in names:
             k = g["counts"][c]
             edge = "  (converged points on the window edge: widen --window)" if g["touches_window_edge"][c] else ""
-            lines.append(f"  {c:<18} area {g['area'][c]:.4f} rad^2   converged {k['converged']}, "
-                         f"undecided {k['undecided']}, diverged {k['diverged']}{edge}")
+            lines.append(
+                f"  {c:<18} area {g['area'][c]:.4f} rad^2   converged {k['converged']}, "
+                f"undecided {k['undecided']}, diverged {k['diverged']}{edge}"
+            )
     from acrobotctl.summary import claims_summary
 
     lines.append(claims_summary(artifact.claims))

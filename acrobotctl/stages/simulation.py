@@ -43,7 +43,9 @@ import numpy as np
 from acrobotctl.artifacts import Claim, StageResult, sha256_of, to_jsonable
 from acrobotctl.config import Params
 from acrobotctl.errors import StageError
-from acrobotctl.options import CONTROLLERS, GUARD, SIM_ATOL as ATOL, SIM_RTOL as RTOL
+from acrobotctl.options import CONTROLLERS, GUARD
+from acrobotctl.options import SIM_ATOL as ATOL
+from acrobotctl.options import SIM_RTOL as RTOL
 
 STAGE_VERSION = 11  # 11: error, positions per controller
 
@@ -67,6 +69,7 @@ FIELDS = ("x0", "amplitude", "omega", "offset", "t_final", "dt")
 
 # --------------------------------------------------------------------------- options
 
+
 def label(options) -> str:
     """The variant's name in ``status`` and the index: the scenario, a hash of its fields when they
     differ from the parameter file's (or the poles from the memo's), the controllers when not all."""
@@ -80,6 +83,7 @@ def label(options) -> str:
 
 
 # --------------------------------------------------------------------------- integration
+
 
 class _NonFinite(Exception):
     pass
@@ -97,8 +101,18 @@ def sample_times(t_final: float, dt: float) -> np.ndarray:
     return t
 
 
-def simulate_closed_loop(namespace: dict, *, x0, ref, t_final: float, dt: float, rtol: float = RTOL,
-                         atol: float = ATOL, guard: float = GUARD, max_steps: int = MAX_STEPS) -> dict:
+def simulate_closed_loop(
+    namespace: dict,
+    *,
+    x0,
+    ref,
+    t_final: float,
+    dt: float,
+    rtol: float = RTOL,
+    atol: float = ATOL,
+    guard: float = GUARD,
+    max_steps: int = MAX_STEPS,
+) -> dict:
     """Integrate the generated closed loop; sample at ``dt``; stop at the guard or on failure.
 
     Returns t, x (4, N), status ("ok" | "diverged" | "step-cap"), t_end, x_end, reason, n_steps, n_rhs.
@@ -127,23 +141,39 @@ def simulate_closed_loop(namespace: dict, *, x0, ref, t_final: float, dt: float,
     status, reason = "ok", ""
     t_end, x_end = t_final, None
     if max(abs(x0[0]), abs(x0[1])) >= guard:
-        return {"t": grid[:1], "x": np.array(xs).T, "status": "diverged", "t_end": 0.0, "x_end": list(x0),
-                "reason": f"initial state outside the guard |theta1|, |theta2| < {guard:g}", "n_steps": 0,
-                "n_rhs": 0}
+        return {
+            "t": grid[:1],
+            "x": np.array(xs).T,
+            "status": "diverged",
+            "t_end": 0.0,
+            "x_end": list(x0),
+            "reason": f"initial state outside the guard |theta1|, |theta2| < {guard:g}",
+            "n_steps": 0,
+            "n_rhs": 0,
+        }
     try:
         solver = DOP853(fun, 0.0, np.array(x0, dtype=float), t_final, rtol=rtol, atol=atol)
     except _NonFinite:
-        return {"t": grid[:1], "x": np.array(xs).T, "status": "diverged", "t_end": 0.0, "x_end": list(x0),
-                "reason": "non-finite derivative at the initial state (|L_g phi4| < 1e-9 or overflow)",
-                "n_steps": 0, "n_rhs": counter[0]}
+        return {
+            "t": grid[:1],
+            "x": np.array(xs).T,
+            "status": "diverged",
+            "t_end": 0.0,
+            "x_end": list(x0),
+            "reason": "non-finite derivative at the initial state (|L_g phi4| < 1e-9 or overflow)",
+            "n_steps": 0,
+            "n_rhs": counter[0],
+        }
     steps = 0
     while solver.status == "running":
         t_old = solver.t
         try:
             message = solver.step()
         except _NonFinite:
-            status, reason = "diverged", ("non-finite closed-loop derivative (|L_g phi4| < 1e-9, overflow or a "
-                                          "math domain error)")
+            status, reason = (
+                "diverged",
+                ("non-finite closed-loop derivative (|L_g phi4| < 1e-9, overflow or a " "math domain error)"),
+            )
             t_end, x_end = float(solver.t), solver.y.tolist()
             break
         steps += 1
@@ -158,7 +188,7 @@ def simulate_closed_loop(namespace: dict, *, x0, ref, t_final: float, dt: float,
         if np.max(angles) >= guard:
             j = int(np.argmax(angles >= guard))
             lo = probe[j - 1] if j > 0 else t_old
-            f = lambda tt: float(np.max(np.abs(sol(tt)[:2]))) - guard  # noqa: E731
+            f = lambda tt, sol=sol: float(np.max(np.abs(sol(tt)[:2]))) - guard
             t_cross = brentq(f, lo, probe[j], xtol=1e-12) if f(lo) < 0 else lo
             while k < len(grid) and grid[k] <= t_cross:
                 xs.append(sol(grid[k]))
@@ -171,18 +201,27 @@ def simulate_closed_loop(namespace: dict, *, x0, ref, t_final: float, dt: float,
             k += 1
         if steps >= max_steps and solver.status == "running":
             size = float(np.max(np.abs(solver.y)))
-            where = ("it had converged to the upright point" if size < STEP_CAP_CONVERGED
-                     else "it had not converged")
+            where = "it had converged to the upright point" if size < STEP_CAP_CONVERGED else "it had not converged"
             status = "step-cap"
-            reason = (f"stopped at the cap of {max_steps} integrator steps at t = {float(solver.t):.4g} s of "
-                      f"{t_final:g} s; max |x_i| there = {size:.3g} ({where})")
+            reason = (
+                f"stopped at the cap of {max_steps} integrator steps at t = {float(solver.t):.4g} s of "
+                f"{t_final:g} s; max |x_i| there = {size:.3g} ({where})"
+            )
             t_end, x_end = float(solver.t), solver.y.tolist()
             break
     if status == "ok":
         x_end = solver.y.tolist()
     x = np.array(xs).T
-    return {"t": grid[: x.shape[1]], "x": x, "status": status, "t_end": t_end, "x_end": x_end, "reason": reason,
-            "n_steps": steps, "n_rhs": counter[0]}
+    return {
+        "t": grid[: x.shape[1]],
+        "x": x,
+        "status": status,
+        "t_end": t_end,
+        "x_end": x_end,
+        "reason": reason,
+        "n_steps": steps,
+        "n_rhs": counter[0],
+    }
 
 
 def tracking_metrics(t, e, window, status: str) -> dict:
@@ -192,8 +231,12 @@ def tracking_metrics(t, e, window, status: str) -> dict:
     if status != "ok" or not np.any(sel):
         return {"rms_error": math.nan, "max_error": math.nan, "window": list(window), "samples": int(np.sum(sel))}
     es = np.asarray(e)[sel]
-    return {"rms_error": float(np.sqrt(np.mean(es**2))), "max_error": float(np.max(np.abs(es))),
-            "window": list(window), "samples": int(np.sum(sel))}
+    return {
+        "rms_error": float(np.sqrt(np.mean(es**2))),
+        "max_error": float(np.max(np.abs(es))),
+        "window": list(window),
+        "samples": int(np.sum(sel)),
+    }
 
 
 def settling_time(t, z, fraction: float = SETTLE_FRACTION) -> float:
@@ -218,40 +261,53 @@ def _lg_at(ns: dict, x) -> float:
 
 def run_controller(params: Params, synth, controller: str, options) -> dict:
     """One controller's closed-loop run with its time series and metrics."""
-    from acrobotctl.model.acrobot import to_balancing_numeric
-    from acrobotctl.model.acrobot import link_positions
+    from acrobotctl.model.acrobot import link_positions, to_balancing_numeric
     from acrobotctl.model.controllers import load_closed_loop
 
     ns = load_closed_loop(params, controller)  # regenerated from the parameters, never the artifact's text
     g = synth.gains
     ref = (options.amplitude, options.omega, options.offset, g["K1"], g["K2"], g["K3"], g["K4"])
-    run = simulate_closed_loop(ns, x0=options.x0, ref=ref, t_final=options.t_final, dt=options.dt,
-                               rtol=options.rtol, atol=options.atol)
+    run = simulate_closed_loop(
+        ns, x0=options.x0, ref=ref, t_final=options.t_final, dt=options.dt, rtol=options.rtol, atol=options.atol
+    )
     t, x = run["t"], run["x"]
     cols = [x[:, i].tolist() for i in range(x.shape[1])]
-    u = np.array([ns["control"](float(ti), c, ref) for ti, c in zip(t, cols)])
+    u = np.array([ns["control"](float(ti), c, ref) for ti, c in zip(t, cols, strict=False)])
     y = np.array([ns["output"](c) for c in cols])
     y_d = reference(t, options.amplitude, options.omega, options.offset)
     xb = to_balancing_numeric(params)(x)
     lg = np.array([ns["coordinates"](c)[5] for c in cols]) if "coordinates" in ns else np.full(len(cols), np.nan)
     e = y - y_d
     return {
-        "status": run["status"], "diverged": run["status"] != "ok",
-        "t_end": run["t_end"], "x_end": run["x_end"], "reason": run["reason"],
-        "t": t, "x": x, "x_balancing": xb, "u": u, "y": y, "y_d": y_d, "error": e,
+        "status": run["status"],
+        "diverged": run["status"] != "ok",
+        "t_end": run["t_end"],
+        "x_end": run["x_end"],
+        "reason": run["reason"],
+        "t": t,
+        "x": x,
+        "x_balancing": xb,
+        "u": u,
+        "y": y,
+        "y_d": y_d,
+        "error": e,
         "positions": {k: v for k, v in link_positions(params, x[0], x[1]).items() if k != "centre_of_mass"},
         "metrics": tracking_metrics(t, e, options.window, run["status"]),
-        "settling_time": {"x1": settling_time(t, xb[0]) if run["status"] == "ok" else math.nan,
-                          "x2": settling_time(t, xb[1]) if run["status"] == "ok" else math.nan},
+        "settling_time": {
+            "x1": settling_time(t, xb[0]) if run["status"] == "ok" else math.nan,
+            "x2": settling_time(t, xb[1]) if run["status"] == "ok" else math.nan,
+        },
         "integral_square_state": float(np.trapezoid(xb[0] ** 2 + xb[1] ** 2, t)) if run["status"] == "ok" else math.nan,
         "max_abs_u": float(np.max(np.abs(u))) if u.size else math.nan,
         "min_abs_Lg_phi4": float(np.min(np.abs(lg))) if lg.size else math.nan,
         "Lg_phi4_end": _lg_at(ns, run["x_end"]),
-        "n_steps": run["n_steps"], "n_rhs": run["n_rhs"],
+        "n_steps": run["n_steps"],
+        "n_rhs": run["n_rhs"],
     }
 
 
 # --------------------------------------------------------------------------- the stage
+
 
 def _batch_runs(params: Params, synth, controllers, cases: list[dict]) -> dict:
     """Compiled batch runs (acrobotctl.integrate): for each controller and case, y - y_d at the case's samples.
@@ -268,20 +324,35 @@ def _batch_runs(params: Params, synth, controllers, cases: list[dict]) -> dict:
     for c in controllers:
         integ = batch_integrator(closed_loop_source(params, c))
         for i, case in enumerate(cases):
-            jobs.append((integ, [case["x0"]], {"ref": [*case["ref"], *gains], "t_final": case["t_final"],
-                                               "rtol": RTOL, "atol": ATOL, "guard": GUARD,
-                                               "sample_times": case["samples"]}))
+            jobs.append(
+                (
+                    integ,
+                    [case["x0"]],
+                    {
+                        "ref": [*case["ref"], *gains],
+                        "t_final": case["t_final"],
+                        "rtol": RTOL,
+                        "atol": ATOL,
+                        "guard": GUARD,
+                        "sample_times": case["samples"],
+                    },
+                )
+            )
             where.append((c, i))
     results = integrate_many(jobs)
     outputs = {c: python_closed_loop(closed_loop_source(params, c))["output"] for c in controllers}
     out = {c: [None] * len(cases) for c in controllers}
-    for (c, i), res in zip(where, results):
+    for (c, i), res in zip(where, results, strict=False):
         amp, om, off = cases[i]["ref"]
         t = np.asarray(cases[i]["samples"], dtype=float)
         ok = int(res.status[0]) == STATUS_FINISHED
         y = np.array([outputs[c](list(xk)) for xk in res.samples[0]]) if ok else np.full(t.shape, np.nan)
-        out[c][i] = {"status": "ok" if ok else "diverged", "t": t, "e": y - reference(t, amp, om, off),
-                     "x_end": res.x_final[0].tolist()}
+        out[c][i] = {
+            "status": "ok" if ok else "diverged",
+            "t": t,
+            "e": y - reference(t, amp, om, off),
+            "x_end": res.x_final[0].tolist(),
+        }
     return out
 
 
@@ -299,36 +370,57 @@ def omega_study(params: Params, synth, options) -> dict:
     cases = []
     for om in OMEGA_STUDY:
         T = T0 * w0 / om
-        cases.append({"ref": (options.amplitude, om, options.offset), "x0": options.x0, "t_final": T,
-                      "samples": np.linspace(lo * T, hi * T, 1001)})
+        cases.append(
+            {
+                "ref": (options.amplitude, om, options.offset),
+                "x0": options.x0,
+                "t_final": T,
+                "samples": np.linspace(lo * T, hi * T, 1001),
+            }
+        )
     ctrls = [c for c in MEMO_CONTROLLERS if c in options.controller_names]
     runs = _batch_runs(params, synth, ctrls, cases)
-    rms = {c: [float(np.sqrt(np.mean(r["e"] ** 2))) if r["status"] == "ok" else math.nan for r in runs[c]]
-           for c in ctrls}
+    rms = {
+        c: [float(np.sqrt(np.mean(r["e"] ** 2))) if r["status"] == "ok" else math.nan for r in runs[c]] for c in ctrls
+    }
     slow = [i for i, om in enumerate(OMEGA_STUDY) if om <= 0.5]  # Theorem 3: slowly varying references
     slope = {}
     for c in ctrls:
-        pts = [(math.log(OMEGA_STUDY[i]), math.log(rms[c][i])) for i in slow if math.isfinite(rms[c][i]) and rms[c][i] > 0]
-        slope[c] = float(np.polyfit(*zip(*pts), 1)[0]) if len(pts) >= 2 else math.nan
-    return {"omega": list(OMEGA_STUDY), "t_final": [c["t_final"] for c in cases], "rms_error": rms,
-            "loglog_slope": slope, "slope_fit": "least squares of log rms on log omega over omega <= 0.5",
-            "integrator": "compiled Dormand-Prince 5(4) (acrobotctl.integrate), rtol 1e-10, atol 1e-12",
-            "window_fraction": [lo, hi]}
+        pts = [
+            (math.log(OMEGA_STUDY[i]), math.log(rms[c][i])) for i in slow if math.isfinite(rms[c][i]) and rms[c][i] > 0
+        ]
+        slope[c] = float(np.polyfit(*zip(*pts, strict=False), 1)[0]) if len(pts) >= 2 else math.nan
+    return {
+        "omega": list(OMEGA_STUDY),
+        "t_final": [c["t_final"] for c in cases],
+        "rms_error": rms,
+        "loglog_slope": slope,
+        "slope_fit": "least squares of log rms on log omega over omega <= 0.5",
+        "integrator": "compiled Dormand-Prince 5(4) (acrobotctl.integrate), rtol 1e-10, atol 1e-12",
+        "window_fraction": [lo, hi],
+    }
 
 
 def constant_reference(params: Params, synth, options) -> dict:
     """Corollary 3.1: y_d = y1 != 0 from rest at the upright point; does the loop settle at xi = (y1, 0, 0, 0)?"""
     ctrls = [c for c in MEMO_CONTROLLERS if c in options.controller_names]
-    case = {"ref": (0.0, 1.0, COROLLARY_OFFSET), "x0": [0.0, 0.0, 0.0, 0.0], "t_final": COROLLARY_T,
-            "samples": np.array([COROLLARY_T])}
+    case = {
+        "ref": (0.0, 1.0, COROLLARY_OFFSET),
+        "x0": [0.0, 0.0, 0.0, 0.0],
+        "t_final": COROLLARY_T,
+        "samples": np.array([COROLLARY_T]),
+    }
     runs = _batch_runs(params, synth, ctrls, [case])
     out = {}
     for c in ctrls:
         r = runs[c][0]
         ok = r["status"] == "ok"
-        out[c] = {"status": r["status"], "final_error": float(abs(r["e"][-1])) if ok else math.nan,
-                  "final_speed": float(max(abs(r["x_end"][2]), abs(r["x_end"][3]))) if ok else math.nan,
-                  "x_end": r["x_end"]}
+        out[c] = {
+            "status": r["status"],
+            "final_error": float(abs(r["e"][-1])) if ok else math.nan,
+            "final_speed": float(max(abs(r["x_end"][2]), abs(r["x_end"][3]))) if ok else math.nan,
+            "x_end": r["x_end"],
+        }
     return {"y1": COROLLARY_OFFSET, "t_final": COROLLARY_T, "x0": [0.0, 0.0, 0.0, 0.0], "runs": out}
 
 
@@ -338,8 +430,10 @@ def fig9_label_check(runs: dict) -> dict:
     for r in runs.values():
         x = np.asarray(r["x"])
         worst = max(worst, float(np.max(np.abs(np.asarray(r["x_balancing"])[1] - (x[0] + 0.5 * x[1])))))
-    return {"max_abs_difference": worst,
-            "definition": "max over the runs of |x2 - (theta1 + theta2/2)|, x2 = theta1 + beta(theta2)"}
+    return {
+        "max_abs_difference": worst,
+        "definition": "max over the runs of |x2 - (theta1 + theta2/2)|, x2 = theta1 + beta(theta2)",
+    }
 
 
 def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
@@ -353,18 +447,32 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
     data = {
         "scenario": options.scenario,
         "scenario_modified": options.modified,
-        "description": (params.scenarios[options.scenario].description
-                        if options.scenario in params.scenarios and not options.modified else ""),
-        "figure": (params.scenarios[options.scenario].figure
-                   if options.scenario in params.scenarios and not options.modified else ""),
-        "x0": options.x0, "amplitude": options.amplitude, "omega": options.omega,
-        "offset": options.offset, "t_final": options.t_final, "dt": options.dt,
+        "description": (
+            params.scenarios[options.scenario].description
+            if options.scenario in params.scenarios and not options.modified
+            else ""
+        ),
+        "figure": (
+            params.scenarios[options.scenario].figure
+            if options.scenario in params.scenarios and not options.modified
+            else ""
+        ),
+        "x0": options.x0,
+        "amplitude": options.amplitude,
+        "omega": options.omega,
+        "offset": options.offset,
+        "t_final": options.t_final,
+        "dt": options.dt,
         "reference": "y_d = amplitude sin(omega t) + offset",
         "output": "y = h(x), the Section 4.3 output: " + synth.output,
-        "integrator": {"method": METHOD, "rtol": options.rtol, "atol": options.atol,
-                       "sampling": f"dense output every dt = {options.dt:g} s",
-                       "guard": f"|theta1| >= {GUARD:g} or |theta2| >= {GUARD:g} (terminal)",
-                       "max_steps": MAX_STEPS},
+        "integrator": {
+            "method": METHOD,
+            "rtol": options.rtol,
+            "atol": options.atol,
+            "sampling": f"dense output every dt = {options.dt:g} s",
+            "guard": f"|theta1| >= {GUARD:g} or |theta2| >= {GUARD:g} (terminal)",
+            "max_steps": MAX_STEPS,
+        },
         "window": options.window,
         "gains": synth.gains,
         "poles": synth.poles,
@@ -396,8 +504,10 @@ def _ratio(lin, v) -> float:
 
 def _in_order(by_controller: dict) -> list:
     """(name, value) in the canonical controller order: judged text must not depend on how a file orders keys."""
-    return sorted(by_controller.items(), key=lambda kv: (CONTROLLERS.index(kv[0]) if kv[0] in CONTROLLERS
-                                                         else len(CONTROLLERS), kv[0]))
+    return sorted(
+        by_controller.items(),
+        key=lambda kv: (CONTROLLERS.index(kv[0]) if kv[0] in CONTROLLERS else len(CONTROLLERS), kv[0]),
+    )
 
 
 def judge(params: Params, options: dict, data: dict) -> list[Claim]:
@@ -415,55 +525,78 @@ def _stability_claims(data: dict) -> list[Claim]:
     runs = data["controllers"]
     desc = "; ".join(
         f"{n}: {'diverged at t = ' + _fmt(r['t_end']) + ' s' if r['diverged'] else 'converged'}, settling (2 %) x1 "
-        f"{_fmt(r['settling_time']['x1'])} s, x2 {_fmt(r['settling_time']['x2'])} s" for n, r in _in_order(runs))
+        f"{_fmt(r['settling_time']['x1'])} s, x2 {_fmt(r['settling_time']['x2'])} s"
+        for n, r in _in_order(runs)
+    )
     similar = not any(runs[n]["diverged"] for n in MEMO_CONTROLLERS)
-    slower = similar and all(_num(runs["linear"]["settling_time"][k]) > _num(runs[n]["settling_time"][k])
-                             for n in MEMO_NONLINEAR for k in ("x1", "x2"))
+    slower = similar and all(
+        _num(runs["linear"]["settling_time"][k]) > _num(runs[n]["settling_time"][k])
+        for n in MEMO_NONLINEAR
+        for k in ("x1", "x2")
+    )
     diverged = [n for n in MEMO_CONTROLLERS if runs[n]["diverged"]]
-    claims = [Claim(
-        id="simulate.stability.linear_slower",
-        memo="regulation from theta1 = 0, theta2 = 0.2: the system performance is similar for all three controllers, "
-             "though the linear system converges somewhat more slowly (Fig. 9)",
-        computed=desc, agrees=bool(slower),
-        where="Section 5.1, Fig. 9 (stability.m; the memo shows the balanced parameters)",
-        tolerance="all three of the memo's controllers (linear, schedule, nonlinear) converge, and linear's 2 % "
-                  "settling times of x1 and x2 are both longer than those of schedule and nonlinear",
-        note="settling time = last time |x_i| exceeds 2 % of its largest excursion (balancing coordinates)"
-             + ("; diverged: " + ", ".join(f"{n} ({runs[n]['reason']})" for n in diverged) if diverged else ""),
-        basis=tuple(f"controllers.{n}.diverged" for n in MEMO_CONTROLLERS)
-        + tuple(f"controllers.{n}.settling_time.{k}" for n in MEMO_CONTROLLERS for k in ("x1", "x2")))]
+    claims = [
+        Claim(
+            id="simulate.stability.linear_slower",
+            memo="regulation from theta1 = 0, theta2 = 0.2: the system performance is similar for all three controllers, "
+            "though the linear system converges somewhat more slowly (Fig. 9)",
+            computed=desc,
+            agrees=bool(slower),
+            where="Section 5.1, Fig. 9 (stability.m; the memo shows the balanced parameters)",
+            tolerance="all three of the memo's controllers (linear, schedule, nonlinear) converge, and linear's 2 % "
+            "settling times of x1 and x2 are both longer than those of schedule and nonlinear",
+            note="settling time = last time |x_i| exceeds 2 % of its largest excursion (balancing coordinates)"
+            + ("; diverged: " + ", ".join(f"{n} ({runs[n]['reason']})" for n in diverged) if diverged else ""),
+            basis=tuple(f"controllers.{n}.diverged" for n in MEMO_CONTROLLERS)
+            + tuple(f"controllers.{n}.settling_time.{k}" for n in MEMO_CONTROLLERS for k in ("x1", "x2")),
+        )
+    ]
     cr = data.get("constant_reference")
     if cr:
         r = cr["runs"]
-        ok = all(r[n]["status"] == "ok" and _num(r[n]["final_error"]) < COROLLARY_TOL
-                 and _num(r[n]["final_speed"]) < COROLLARY_TOL for n in MEMO_NONLINEAR)
-        claims.append(Claim(
-            id="simulate.corollary_3_1",
-            memo="if the desired output becomes constant, y_d = y1, the tracking error converges to zero and the system "
-                 "converges to the operating point xi = (y1, 0, ..., 0) (Corollary 3.1)",
-            computed=f"y_d = {cr['y1']:g} rad from rest at the upright point, |y - y1| and max |velocity| after "
-                     f"{cr['t_final']:g} s: " + "; ".join(
-                         f"{n} {_fmt(r[n]['final_error'])}, {_fmt(r[n]['final_speed'])}" for n in MEMO_CONTROLLERS),
-            agrees=bool(ok), tolerance=f"< {COROLLARY_TOL:g} for schedule and nonlinear (the law (17)); linear shown",
-            where="Section 4.4, Corollary 3.1",
-            note="The linear controller is not built by (17) and has no trim, so a steady error is expected for it.",
-            basis=tuple(f"constant_reference.runs.{n}.{k}" for n in MEMO_NONLINEAR for k in ("final_error", "final_speed"))))
+        ok = all(
+            r[n]["status"] == "ok"
+            and _num(r[n]["final_error"]) < COROLLARY_TOL
+            and _num(r[n]["final_speed"]) < COROLLARY_TOL
+            for n in MEMO_NONLINEAR
+        )
+        claims.append(
+            Claim(
+                id="simulate.corollary_3_1",
+                memo="if the desired output becomes constant, y_d = y1, the tracking error converges to zero and the system "
+                "converges to the operating point xi = (y1, 0, ..., 0) (Corollary 3.1)",
+                computed=f"y_d = {cr['y1']:g} rad from rest at the upright point, |y - y1| and max |velocity| after "
+                f"{cr['t_final']:g} s: "
+                + "; ".join(f"{n} {_fmt(r[n]['final_error'])}, {_fmt(r[n]['final_speed'])}" for n in MEMO_CONTROLLERS),
+                agrees=bool(ok),
+                tolerance=f"< {COROLLARY_TOL:g} for schedule and nonlinear (the law (17)); linear shown",
+                where="Section 4.4, Corollary 3.1",
+                note="The linear controller is not built by (17) and has no trim, so a steady error is expected for it.",
+                basis=tuple(
+                    f"constant_reference.runs.{n}.{k}" for n in MEMO_NONLINEAR for k in ("final_error", "final_speed")
+                ),
+            )
+        )
     lab = data.get("fig9_label")
     if lab:
-        claims.append(Claim(
-            id="simulate.fig9_parameter_set",
-            memo="Fig. 9's right plot is labelled x2 = theta1 + theta2/2, the centre-of-mass angle of the balanced set; "
-                 "compare.m's header says \"all simulations ... use the *real* values\", Section 5 \"except as noted, "
-                 "we have used the special set\"",
-            computed=f"on this set's Fig. 9 runs, max |x2 - (theta1 + theta2/2)| = {lab['max_abs_difference']:.3g} rad",
-            agrees=bool(lab["max_abs_difference"] < FIG9_LABEL_TOL), tolerance=f"{FIG9_LABEL_TOL:g} rad",
-            where="Section 5, Fig. 9, compare.m",
-            note="The label is the centre-of-mass angle only where beta(theta2) = theta2/2, i.e. d = e (the balanced "
-                 "set). The memo contradicts itself: compare.m's header (added 4/2/91) says the real (UCB) values, "
-                 "Section 5 and Fig. 9's label say the balanced set. Decision: Fig. 9 (and Fig. 11) show the balanced "
-                 "set, as Section 5 says; the header holds for Figs. 12-13 (Section 5.3). For the UCB set this claim "
-                 "fails, which is the point: with the real values the figure's label would be wrong.",
-            basis=("fig9_label.max_abs_difference",)))
+        claims.append(
+            Claim(
+                id="simulate.fig9_parameter_set",
+                memo="Fig. 9's right plot is labelled x2 = theta1 + theta2/2, the centre-of-mass angle of the balanced set; "
+                'compare.m\'s header says "all simulations ... use the *real* values", Section 5 "except as noted, '
+                'we have used the special set"',
+                computed=f"on this set's Fig. 9 runs, max |x2 - (theta1 + theta2/2)| = {lab['max_abs_difference']:.3g} rad",
+                agrees=bool(lab["max_abs_difference"] < FIG9_LABEL_TOL),
+                tolerance=f"{FIG9_LABEL_TOL:g} rad",
+                where="Section 5, Fig. 9, compare.m",
+                note="The label is the centre-of-mass angle only where beta(theta2) = theta2/2, i.e. d = e (the balanced "
+                "set). The memo contradicts itself: compare.m's header (added 4/2/91) says the real (UCB) values, "
+                "Section 5 and Fig. 9's label say the balanced set. Decision: Fig. 9 (and Fig. 11) show the balanced "
+                "set, as Section 5 says; the header holds for Figs. 12-13 (Section 5.3). For the UCB set this claim "
+                "fails, which is the point: with the real values the figure's label would be wrong.",
+                basis=("fig9_label.max_abs_difference",),
+            )
+        )
     return claims
 
 
@@ -471,30 +604,43 @@ def _tracking_claims(data: dict) -> list[Claim]:
     runs, scen, w = data["controllers"], data["scenario"], data["window"]
     rms = {n: r["metrics"]["rms_error"] for n, r in _in_order(runs)}
     ratios = {n: _ratio(rms["linear"], rms[n]) for n in NONLINEAR if n in runs}
-    desc = (f"RMS error of y - y_d over t in [{w[0]:g}, {w[1]:g}] s: " + ", ".join(f"{n} {_fmt(v)}" for n, v in rms.items())
-            + "; ratio linear / " + ", ".join(f"{n} {_fmt(v)}" for n, v in ratios.items()))
+    desc = (
+        f"RMS error of y - y_d over t in [{w[0]:g}, {w[1]:g}] s: "
+        + ", ".join(f"{n} {_fmt(v)}" for n, v in rms.items())
+        + "; ratio linear / "
+        + ", ".join(f"{n} {_fmt(v)}" for n, v in ratios.items())
+    )
     basis = tuple(f"controllers.{n}.metrics.rms_error" for n in MEMO_CONTROLLERS)
     claims = []
     if scen == "tracking":
-        claims.append(Claim(
-            id="simulate.tracking.nonlinear_better",
-            memo="the nonlinear controllers had significantly better output tracking capability (Fig. 11)",
-            computed=desc, agrees=bool(all(ratios[n] >= TRACKING_RATIO_MIN for n in MEMO_NONLINEAR)),
-            tolerance=f"linear RMS / RMS of each of schedule and nonlinear >= {TRACKING_RATIO_MIN}",
-            where="Section 5.2, Fig. 11 (tracking.m; the memo shows the balanced parameters)", basis=basis))
+        claims.append(
+            Claim(
+                id="simulate.tracking.nonlinear_better",
+                memo="the nonlinear controllers had significantly better output tracking capability (Fig. 11)",
+                computed=desc,
+                agrees=bool(all(ratios[n] >= TRACKING_RATIO_MIN for n in MEMO_NONLINEAR)),
+                tolerance=f"linear RMS / RMS of each of schedule and nonlinear >= {TRACKING_RATIO_MIN}",
+                where="Section 5.2, Fig. 11 (tracking.m; the memo shows the balanced parameters)",
+                basis=basis,
+            )
+        )
     elif scen == "tracking-fast":
-        claims.append(Claim(
-            id="simulate.tracking_fast.improvement_unclear",
-            memo="UCB parameters, omega = 0.5: it is not clear that the nonlinear controller is improving the "
-                 "tracking error (Fig. 12)",
-            computed=desc, agrees=bool(math.isfinite(ratios["nonlinear"]) and ratios["nonlinear"] < TRACKING_RATIO_MIN),
-            tolerance=f"linear RMS / nonlinear RMS < {TRACKING_RATIO_MIN} (no clear improvement)",
-            where="Section 5.3, Fig. 12",
-            note="The linear controller's error is dominated by the missing nonlinear trim (it cannot hold y != 0 "
-                 "without a steady error), which does not shrink as the reference slows; the nonlinear controllers' "
-                 "errors do shrink (Theorem 3 asks for slowly varying references). We have no explanation for Fig. 12 "
-                 "other than a different set-up in the memo (e.g. the listings' quintic beta fit, or lsoda settings).",
-            basis=basis))
+        claims.append(
+            Claim(
+                id="simulate.tracking_fast.improvement_unclear",
+                memo="UCB parameters, omega = 0.5: it is not clear that the nonlinear controller is improving the "
+                "tracking error (Fig. 12)",
+                computed=desc,
+                agrees=bool(math.isfinite(ratios["nonlinear"]) and ratios["nonlinear"] < TRACKING_RATIO_MIN),
+                tolerance=f"linear RMS / nonlinear RMS < {TRACKING_RATIO_MIN} (no clear improvement)",
+                where="Section 5.3, Fig. 12",
+                note="The linear controller's error is dominated by the missing nonlinear trim (it cannot hold y != 0 "
+                "without a steady error), which does not shrink as the reference slows; the nonlinear controllers' "
+                "errors do shrink (Theorem 3 asks for slowly varying references). We have no explanation for Fig. 12 "
+                "other than a different set-up in the memo (e.g. the listings' quintic beta fit, or lsoda settings).",
+                basis=basis,
+            )
+        )
     study = data.get("omega_study")
     if not study:
         return claims
@@ -503,44 +649,60 @@ def _tracking_claims(data: dict) -> list[Claim]:
         i, j = om.index(data["omega"]), om.index(2 * data["omega"])
         r_here = _ratio(srms["linear"][i], srms["nonlinear"][i])
         r_fast = _ratio(srms["linear"][j], srms["nonlinear"][j])
-        claims.append(Claim(
-            id="simulate.tracking_slow.improvement_more_apparent",
-            memo=f"if we slow down the desired trajectory (omega = {2 * data['omega']:g} -> {data['omega']:g}), the "
-                 "nonlinear controller's improvement is more apparent (Figs. 12-13)",
-            computed=f"linear RMS / nonlinear RMS = {_fmt(r_here)} at omega = {data['omega']:g} and {_fmt(r_fast)} at "
-                     f"omega = {2 * data['omega']:g} (same run length omega t_final)",
-            agrees=bool(math.isfinite(r_here) and math.isfinite(r_fast) and r_here > r_fast),
-            tolerance="the ratio at the slower frequency is the larger", where="Section 5.3, Figs. 12-13",
-            note="Both runs of the frequency study (same x0, amplitude, run length omega t_final and window "
-                 "fraction as the memo's Figs. 12-13); Theorem 3 asks for slowly varying references.",
-            basis=tuple(f"omega_study.rms_error.{n}.{k}" for n in ("linear", "nonlinear") for k in (i, j))))
+        claims.append(
+            Claim(
+                id="simulate.tracking_slow.improvement_more_apparent",
+                memo=f"if we slow down the desired trajectory (omega = {2 * data['omega']:g} -> {data['omega']:g}), the "
+                "nonlinear controller's improvement is more apparent (Figs. 12-13)",
+                computed=f"linear RMS / nonlinear RMS = {_fmt(r_here)} at omega = {data['omega']:g} and {_fmt(r_fast)} at "
+                f"omega = {2 * data['omega']:g} (same run length omega t_final)",
+                agrees=bool(math.isfinite(r_here) and math.isfinite(r_fast) and r_here > r_fast),
+                tolerance="the ratio at the slower frequency is the larger",
+                where="Section 5.3, Figs. 12-13",
+                note="Both runs of the frequency study (same x0, amplitude, run length omega t_final and window "
+                "fraction as the memo's Figs. 12-13); Theorem 3 asks for slowly varying references.",
+                basis=tuple(f"omega_study.rms_error.{n}.{k}" for n in ("linear", "nonlinear") for k in (i, j)),
+            )
+        )
     if scen == "tracking":
-        claims.append(Claim(
-            id="simulate.tracking.theorem3_order",
-            memo="approximate tracking with an error of order eps^2 for slowly varying references eps-near the "
-                 "manifold (Theorem 3)",
-            computed="log-log slope of the RMS error against omega (omega <= 0.5): " + ", ".join(
-                f"{n} {_fmt(v)}" for n, v in _in_order(slope)) + "; RMS at omega = " + ", ".join(f"{o:g}" for o in om)
-                + ": " + "; ".join(f"{n} " + ", ".join(_fmt(v) for v in vs) for n, vs in _in_order(srms)),
-            agrees=bool(all(_num(slope[n]) >= THEOREM3_SLOPE_MIN for n in MEMO_NONLINEAR)),
-            tolerance=f"slope >= {THEOREM3_SLOPE_MIN} for schedule and nonlinear (eps ~ omega for y_d = sin(omega t), "
-                      "so O(eps^2) is a slope of 2)",
-            where="Section 4.4, Theorem 3",
-            note="For y_d = A sin(omega t) the desired state xi_d = (y_d, y_d', y_d'', y_d''') lies within about "
-                 "A omega of the manifold (omega < 1) and |y_d''''| = A omega^4, so eps ~ omega. The linear "
-                 "controller's slope (shown) is near 0: its error is the missing trim, not a tracking lag.",
-            basis=tuple(f"omega_study.loglog_slope.{n}" for n in MEMO_NONLINEAR)))
+        claims.append(
+            Claim(
+                id="simulate.tracking.theorem3_order",
+                memo="approximate tracking with an error of order eps^2 for slowly varying references eps-near the "
+                "manifold (Theorem 3)",
+                computed="log-log slope of the RMS error against omega (omega <= 0.5): "
+                + ", ".join(f"{n} {_fmt(v)}" for n, v in _in_order(slope))
+                + "; RMS at omega = "
+                + ", ".join(f"{o:g}" for o in om)
+                + ": "
+                + "; ".join(f"{n} " + ", ".join(_fmt(v) for v in vs) for n, vs in _in_order(srms)),
+                agrees=bool(all(_num(slope[n]) >= THEOREM3_SLOPE_MIN for n in MEMO_NONLINEAR)),
+                tolerance=f"slope >= {THEOREM3_SLOPE_MIN} for schedule and nonlinear (eps ~ omega for y_d = sin(omega t), "
+                "so O(eps^2) is a slope of 2)",
+                where="Section 4.4, Theorem 3",
+                note="For y_d = A sin(omega t) the desired state xi_d = (y_d, y_d', y_d'', y_d''') lies within about "
+                "A omega of the manifold (omega < 1) and |y_d''''| = A omega^4, so eps ~ omega. The linear "
+                "controller's slope (shown) is near 0: its error is the missing trim, not a tracking lag.",
+                basis=tuple(f"omega_study.loglog_slope.{n}" for n in MEMO_NONLINEAR),
+            )
+        )
     if data["omega"] in om:
         i0 = om.index(data["omega"])
-        worst = max(abs(_num(srms[n][i0]) / _num(rms[n]) - 1) if _num(rms[n]) > 0 else math.inf
-                    for n in MEMO_CONTROLLERS)
-        claims.append(Claim(
-            id=f"simulate.{scen.replace('-', '_')}.study_matches_run", kind="check",
-            memo="the frequency study's run at the scenario's omega reproduces the scenario's RMS errors",
-            computed=f"max relative difference {worst:.2e} (compiled RK45 on 1001 window samples vs DOP853 every dt)",
-            agrees=bool(worst < 1e-2), tolerance="1e-2 (different integrators and sampling)",
-            note="A disagreement means the study's integration cannot be trusted for the claims built on it.",
-            basis=tuple(f"omega_study.rms_error.{n}.{i0}" for n in MEMO_CONTROLLERS)))
+        worst = max(
+            abs(_num(srms[n][i0]) / _num(rms[n]) - 1) if _num(rms[n]) > 0 else math.inf for n in MEMO_CONTROLLERS
+        )
+        claims.append(
+            Claim(
+                id=f"simulate.{scen.replace('-', '_')}.study_matches_run",
+                kind="check",
+                memo="the frequency study's run at the scenario's omega reproduces the scenario's RMS errors",
+                computed=f"max relative difference {worst:.2e} (compiled RK45 on 1001 window samples vs DOP853 every dt)",
+                agrees=bool(worst < 1e-2),
+                tolerance="1e-2 (different integrators and sampling)",
+                note="A disagreement means the study's integration cannot be trusted for the claims built on it.",
+                basis=tuple(f"omega_study.rms_error.{n}.{i0}" for n in MEMO_CONTROLLERS),
+            )
+        )
     return claims
 
 
@@ -550,23 +712,35 @@ def summary_rows(artifact: dict) -> list[dict]:
     for name in sorted(ctrls, key=lambda n: CONTROLLERS.index(n) if n in CONTROLLERS else len(CONTROLLERS)):
         r = ctrls[name]
         m = r["metrics"]
-        rows.append({"controller": name, "status": r["status"], "t_end": r["t_end"],
-                     "rms_error": m["rms_error"], "max_error": m["max_error"], "reason": r.get("reason", "")})
+        rows.append(
+            {
+                "controller": name,
+                "status": r["status"],
+                "t_end": r["t_end"],
+                "rms_error": m["rms_error"],
+                "max_error": m["max_error"],
+                "reason": r.get("reason", ""),
+            }
+        )
     return rows
 
 
 def summarize(artifact) -> str:
     w = artifact.window
     integ = artifact.integrator
-    lines = [f"simulate {artifact.scenario} ({artifact.meta['params_name']}): x0 = "
-             f"({', '.join(f'{v:g}' for v in artifact.x0)}), y_d = {artifact.amplitude:g} sin({artifact.omega:g} t)"
-             f" + {artifact.offset:g}, t_final = {artifact.t_final:g} s",
-             f"  {integ['method']} rtol {integ['rtol']:g} atol {integ['atol']:g}; errors y - y_d over t in "
-             f"[{w[0]:g}, {w[1]:g}] s",
-             f"  {'controller':<18} {'status':<9} {'t_end':>8} {'rms_error':>11} {'max_error':>11}"]
+    lines = [
+        f"simulate {artifact.scenario} ({artifact.meta['params_name']}): x0 = "
+        f"({', '.join(f'{v:g}' for v in artifact.x0)}), y_d = {artifact.amplitude:g} sin({artifact.omega:g} t)"
+        f" + {artifact.offset:g}, t_final = {artifact.t_final:g} s",
+        f"  {integ['method']} rtol {integ['rtol']:g} atol {integ['atol']:g}; errors y - y_d over t in "
+        f"[{w[0]:g}, {w[1]:g}] s",
+        f"  {'controller':<18} {'status':<9} {'t_end':>8} {'rms_error':>11} {'max_error':>11}",
+    ]
     for r in summary_rows({"controllers": artifact.controllers}):
-        lines.append(f"  {r['controller']:<18} {r['status']:<9} {r['t_end']:>8.4g} {_fmt(r['rms_error']):>11} "
-                     f"{_fmt(r['max_error']):>11}" + (f"  ({r['reason']})" if r["reason"] else ""))
+        lines.append(
+            f"  {r['controller']:<18} {r['status']:<9} {r['t_end']:>8.4g} {_fmt(r['rms_error']):>11} "
+            f"{_fmt(r['max_error']):>11}" + (f"  ({r['reason']})" if r["reason"] else "")
+        )
     from acrobotctl.summary import claims_summary
 
     lines.append(claims_summary(artifact.claims))

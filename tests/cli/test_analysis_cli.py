@@ -40,8 +40,9 @@ def test_help_does_not_import_sympy_or_matplotlib():
 
 
 def test_help_importtime_has_no_sympy():
-    res = subprocess.run([sys.executable, "-X", "importtime", "-m", "acrobotctl", "--help"],
-                         capture_output=True, text=True, timeout=120)
+    res = subprocess.run(
+        [sys.executable, "-X", "importtime", "-m", "acrobotctl", "--help"], capture_output=True, text=True, timeout=120
+    )
     assert res.returncode == 0
     imported = {ln.split("|")[-1].strip() for ln in res.stderr.splitlines() if ln.startswith("import time:")}
     assert "acrobotctl.cli" in imported

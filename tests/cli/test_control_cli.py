@@ -41,8 +41,9 @@ def test_simulate_table_json_csv_and_cache_reuse(cli):
     assert run["status"] == "ok" and run["t_end"] == 20.0
     assert set(run["metrics"]) >= {"rms_error", "max_error", "window"}
 
-    res = cli("simulate", "--params", "balanced", "--scenario", "tracking", "--controller", "schedule", "--csv",
-              "--quiet")
+    res = cli(
+        "simulate", "--params", "balanced", "--scenario", "tracking", "--controller", "schedule", "--csv", "--quiet"
+    )
     assert res.exit_code == 0, res.stderr
     rows = list(csv.reader(io.StringIO(res.stdout)))
     assert rows[0][:5] == ["t", "theta1", "theta2", "theta1dot", "theta2dot"] and "y_d" in rows[0]
@@ -51,27 +52,50 @@ def test_simulate_table_json_csv_and_cache_reuse(cli):
 
 
 def test_simulate_explicit_run_and_diverged_status(cli):
-    art = cli.json("simulate", "--params", "balanced", "--controller", "linear", "--x0", "0,0.8,0,0",
-                   "--amplitude", "0", "--omega", "1", "--offset", "0", "--t-final", "2", "--dt", "0.01", "--quiet")
+    art = cli.json(
+        "simulate",
+        "--params",
+        "balanced",
+        "--controller",
+        "linear",
+        "--x0",
+        "0,0.8,0,0",
+        "--amplitude",
+        "0",
+        "--omega",
+        "1",
+        "--offset",
+        "0",
+        "--t-final",
+        "2",
+        "--dt",
+        "0.01",
+        "--quiet",
+    )
     run = art["controllers"]["linear"]
     assert run["status"] == "diverged" and run["t_end"] < 2 and run["metrics"]["rms_error"] is None
     assert art["meta"]["artifact"].startswith("simulate-custom-")
 
 
-@pytest.mark.parametrize("args, words", [
-    (["--scenario", "tracking", "--controller", "pid"], "unknown controller 'pid'"),
-    (["--scenario", "figure8"], "unknown scenario 'figure8'"),
-    (["--scenario", "tracking-fast"], "unknown scenario 'tracking-fast'"),  # ucb only
-    (["--x0", "0,0.2,0"], "--x0"),
-    (["--x0", "0,a,0,0", "--amplitude", "0", "--omega", "1", "--offset", "0", "--t-final", "1", "--dt", "0.1"],
-     "x0[1]"),
-    (["--scenario", "tracking", "--t-final", "0"], "--t-final: option 't_final' = 0 must be positive"),
-    (["--scenario", "tracking", "--dt", "-0.1"], "--dt: option 'dt' = -0.1 must be positive"),
-    (["--scenario", "tracking", "--omega", "nan"], "finite"),
-    (["--scenario", "tracking", "--csv"], "--csv prints one controller"),
-    (["--amplitude", "1"], "at least --x0"),
-    (["--scenario", "tracking", "--poles", "-1,-2,3,-4"], "left half plane"),
-])
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["--scenario", "tracking", "--controller", "pid"], "unknown controller 'pid'"),
+        (["--scenario", "figure8"], "unknown scenario 'figure8'"),
+        (["--scenario", "tracking-fast"], "unknown scenario 'tracking-fast'"),  # ucb only
+        (["--x0", "0,0.2,0"], "--x0"),
+        (
+            ["--x0", "0,a,0,0", "--amplitude", "0", "--omega", "1", "--offset", "0", "--t-final", "1", "--dt", "0.1"],
+            "x0[1]",
+        ),
+        (["--scenario", "tracking", "--t-final", "0"], "--t-final: option 't_final' = 0 must be positive"),
+        (["--scenario", "tracking", "--dt", "-0.1"], "--dt: option 'dt' = -0.1 must be positive"),
+        (["--scenario", "tracking", "--omega", "nan"], "finite"),
+        (["--scenario", "tracking", "--csv"], "--csv prints one controller"),
+        (["--amplitude", "1"], "at least --x0"),
+        (["--scenario", "tracking", "--poles", "-1,-2,3,-4"], "left half plane"),
+    ],
+)
 def test_simulate_bad_input_is_one_line_exit_2(cli, args, words):
     res = cli("simulate", "--params", "balanced", *args)
     assert res.exit_code == 2, (res.stdout, res.stderr)
@@ -80,8 +104,15 @@ def test_simulate_bad_input_is_one_line_exit_2(cli, args, words):
     assert res.stdout == ""
 
 
-@pytest.mark.parametrize("poles, words", [("-1,-2", "exactly 4"), ("-1,-2,-3,1", "left half plane"),
-                                          ("-1+2j,-1,-2,-3", "conjugate"), ("x,-1,-2,-3", "cannot read")])
+@pytest.mark.parametrize(
+    "poles, words",
+    [
+        ("-1,-2", "exactly 4"),
+        ("-1,-2,-3,1", "left half plane"),
+        ("-1+2j,-1,-2,-3", "conjugate"),
+        ("x,-1,-2,-3", "cannot read"),
+    ],
+)
 def test_synthesize_bad_poles(cli, poles, words):
     res = cli("synthesize", "--params", "balanced", f"--poles={poles}")
     assert res.exit_code == 2 and words in res.stderr and res.stderr.count("\n") == 1
@@ -102,16 +133,17 @@ def test_control_cli_import_is_light():
     import subprocess
     import sys
 
-    code = ("import sys\nimport acrobotctl.cli.control\n"
-            "print(','.join(m for m in ('sympy', 'scipy', 'matplotlib', 'numpy') if m in sys.modules))")
+    code = (
+        "import sys\nimport acrobotctl.cli.control\n"
+        "print(','.join(m for m in ('sympy', 'scipy', 'matplotlib', 'numpy') if m in sys.modules))"
+    )
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert res.returncode == 0 and res.stdout.strip() == "", res.stdout + res.stderr
 
 
 def test_simulate_without_a_scenario_runs_every_scenario(cli, tmp_path):
     """configs/balanced.yaml's two scenarios, shortened (t_final 0.5 s in every scenario through --set)."""
-    res = cli("simulate", "--params", "balanced", "--set", "simulate.t_final=0.5", "--controller", "linear",
-              "--json")
+    res = cli("simulate", "--params", "balanced", "--set", "simulate.t_final=0.5", "--controller", "linear", "--json")
     assert res.exit_code == 0, res.stderr
     arts = __import__("json").loads(res.stdout)
     assert sorted(arts) == ["stability", "tracking"]

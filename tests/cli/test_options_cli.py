@@ -27,6 +27,7 @@ def _params_file(tmp_path: Path, sections: str, name: str = "mine.yaml") -> Path
 
 # ----------------------------------------------------------------------------- resolution (no stage runs)
 
+
 def test_precedence_flag_over_set_over_file_over_default(tmp_path):
     p = load_params(str(_params_file(tmp_path, "roa: {grid: 41, method: grid}\nequilibrium: {samples: 101}\n")))
     assert resolve(p).of("roa").grid == 41 and resolve(p).of("roa").method == "grid"  # file over default
@@ -38,8 +39,14 @@ def test_precedence_flag_over_set_over_file_over_default(tmp_path):
 
 
 def test_set_values_are_yaml(balanced):
-    c = resolve(balanced, sets=["synthesize.poles=[-2, -3, -4, -5]", "roa.window=[-1, 1, -2, 2]",
-                                "simulate.controllers=linear,nonlinear"])
+    c = resolve(
+        balanced,
+        sets=[
+            "synthesize.poles=[-2, -3, -4, -5]",
+            "roa.window=[-1, 1, -2, 2]",
+            "simulate.controllers=linear,nonlinear",
+        ],
+    )
     assert c.of("synthesize").poles == [[-5.0, 0.0], [-4.0, 0.0], [-3.0, 0.0], [-2.0, 0.0]]
     assert c.of("roa").window == [-1.0, 1.0, -2.0, 2.0]
     assert c.of("simulate").controllers == ["linear", "nonlinear"]
@@ -77,6 +84,7 @@ def test_the_roa_grid_reaches_the_computation_from_the_file(tmp_path):
 
 
 # ----------------------------------------------------------------------------- through the CLI
+
 
 def test_bad_set_is_exit_2_with_one_line_per_problem(cli, results):
     res = cli("equilibrium", "--set", "equilibrium.samples=2", "--set", "equilibrium.bogus=1")
@@ -116,8 +124,7 @@ def test_variants_do_not_make_each_other_stale(cli, seeded, tmp_path):
     assert "computing" not in again_rays.stderr
     st = cli("status", "--params", str(path), "--check")
     # controllability, simulate, ... were never run: --check fails and names them
-    assert st.exit_code == 1 and "controllability (missing)" in st.stderr and "roa-linear (" not in st.stderr, \
-        st.stderr
+    assert st.exit_code == 1 and "controllability (missing)" in st.stderr and "roa-linear (" not in st.stderr, st.stderr
     rows = json.loads(cli("status", "--params", str(path), "--json").stdout)["stages"]
     states = {r["artifact"]: r["state"] for r in rows}
     assert states["roa-linear"] == "fresh" and states["synthesize"] == "fresh"

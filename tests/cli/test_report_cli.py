@@ -34,22 +34,33 @@ def test_report_progress_tally_and_quiet(pytestconfig, tmp_path):
     assert res.exit_code == 0, res.stderr
     err = res.stderr
     assert "ucb/equilibrium:" in err and "balanced/controllability:" in err  # per stage, both sets
-    assert "stages computed" in err and "reused from cache" in err           # the closing tally
+    assert "stages computed" in err and "reused from cache" in err  # the closing tally
     assert f"wrote {out}/" in err
     assert (out / "report.html").is_file() and not (out / "report.pdf").exists()
     again = invoke("report", "--params", "ucb", "--results", str(results), "--out", str(out), "--format", "html")
     assert again.exit_code == 0
     assert "12 reused from cache" in again.stderr and f"wrote {out}/" in again.stderr  # drawn again from the cache
-    quiet = invoke("report", "--params", "ucb", "--results", str(results), "--out", str(out), "--format", "html",
-                   "--quiet")
+    quiet = invoke(
+        "report", "--params", "ucb", "--results", str(results), "--out", str(out), "--format", "html", "--quiet"
+    )
     assert quiet.exit_code == 0 and quiet.stderr == ""  # --quiet: nothing on stderr
 
 
 def test_the_formats_are_a_report_option(pytestconfig, tmp_path):
     """--set report.formats=... is the same option as --format (the report's row of the registry)."""
     out = tmp_path / "rep"
-    res = invoke("report", "--params", "ucb", "--results", str(shared_results(pytestconfig)), "--out", str(out),
-                 "--set", "report.formats=[html]", "--quiet")
+    res = invoke(
+        "report",
+        "--params",
+        "ucb",
+        "--results",
+        str(shared_results(pytestconfig)),
+        "--out",
+        str(out),
+        "--set",
+        "report.formats=[html]",
+        "--quiet",
+    )
     assert res.exit_code == 0, res.stderr
     assert (out / "report.html").is_file() and not (out / "report.pdf").exists()
 
@@ -62,8 +73,18 @@ def test_a_drawing_bug_is_one_line_and_exit_3(monkeypatch, pytestconfig, tmp_pat
 
     monkeypatch.setattr(F, "fig_beta", broken)
     out = tmp_path / "rep"
-    res = invoke("report", "--params", "ucb", "--results", str(shared_results(pytestconfig)), "--out", str(out),
-                 "--format", "html", "--quiet")
+    res = invoke(
+        "report",
+        "--params",
+        "ucb",
+        "--results",
+        str(shared_results(pytestconfig)),
+        "--out",
+        str(out),
+        "--format",
+        "html",
+        "--quiet",
+    )
     assert res.exit_code == 3
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: report: figure fig15_beta "), res.stderr
@@ -71,10 +92,13 @@ def test_a_drawing_bug_is_one_line_and_exit_3(monkeypatch, pytestconfig, tmp_pat
     assert "Traceback" not in res.stderr and not out.exists()
 
 
-@pytest.mark.parametrize("args, message", [
-    (["--format", "docx"], "--format: 'docx' is not a format"),
-    (["--params", "nosuchset"], "unknown parameter set 'nosuchset'"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--format", "docx"], "--format: 'docx' is not a format"),
+        (["--params", "nosuchset"], "unknown parameter set 'nosuchset'"),
+    ],
+)
 def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, args, message):
     out = tmp_path / "rep"
     res = invoke("report", "--results", str(tmp_path / "results"), "--out", str(out), *args)
@@ -98,8 +122,17 @@ def test_a_failed_stage_still_writes_the_report_and_exits_3(monkeypatch, pytestc
 
     monkeypatch.setattr(Runner, "run", run)
     out = tmp_path / "rep"
-    res = invoke("report", "--params", "ucb", "--results", str(shared_results(pytestconfig)), "--out", str(out),
-                 "--format", "html")
+    res = invoke(
+        "report",
+        "--params",
+        "ucb",
+        "--results",
+        str(shared_results(pytestconfig)),
+        "--out",
+        str(out),
+        "--format",
+        "html",
+    )
     assert res.exit_code == 3
     assert "error: ucb/output: output: W singular at every sample (test)" in res.stderr
     html = (out / "report.html").read_text(encoding="utf-8")

@@ -18,21 +18,24 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "unit"))
 import roa_support as sup  # noqa: E402
 
 
-@pytest.mark.parametrize("args, message", [
-    (["--grid", "0"], "--grid"),
-    (["--grid", "100000"], "--grid"),
-    (["--grid", "ten"], "--grid"),
-    (["--window", "-3.5,3,-3,3"], "outside [-3, 3]"),
-    (["--window", "0,1"], "4 comma-separated numbers"),
-    (["--window", "1,-1,-1,1"], "theta1min"),
-    (["--controller", "pid"], "unknown controller 'pid'"),
-    (["--method", "spiral"], "--method"),
-    (["--workers", "0"], "--workers"),
-    (["--workers", "two"], "--workers"),
-    (["--rtol", "tight"], "--rtol"),
-    (["--rtol", "1"], "--rtol"),
-    (["--params", "nosuchset"], "unknown parameter set"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--grid", "0"], "--grid"),
+        (["--grid", "100000"], "--grid"),
+        (["--grid", "ten"], "--grid"),
+        (["--window", "-3.5,3,-3,3"], "outside [-3, 3]"),
+        (["--window", "0,1"], "4 comma-separated numbers"),
+        (["--window", "1,-1,-1,1"], "theta1min"),
+        (["--controller", "pid"], "unknown controller 'pid'"),
+        (["--method", "spiral"], "--method"),
+        (["--workers", "0"], "--workers"),
+        (["--workers", "two"], "--workers"),
+        (["--rtol", "tight"], "--rtol"),
+        (["--rtol", "1"], "--rtol"),
+        (["--params", "nosuchset"], "unknown parameter set"),
+    ],
+)
 def test_bad_inputs_exit_2_with_one_line(cli, results, args, message):
     res = cli("roa", *args)
     assert res.exit_code == 2, (res.stdout, res.stderr)
@@ -98,9 +101,23 @@ def test_progress_bar_on_a_terminal(seeded_results):
     master, slave = os.openpty()
     try:
         proc = subprocess.run(
-            [sys.executable, "-m", "acrobotctl", "roa", "--method", "rays", "--controller", "linear",
-             "--results", str(seeded_results)],
-            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=slave, timeout=300)
+            [
+                sys.executable,
+                "-m",
+                "acrobotctl",
+                "roa",
+                "--method",
+                "rays",
+                "--controller",
+                "linear",
+                "--results",
+                str(seeded_results),
+            ],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=slave,
+            timeout=300,
+        )
         os.close(slave)
         slave = None
         chunks = []

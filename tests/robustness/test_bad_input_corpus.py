@@ -23,7 +23,7 @@ CASE_FILES = sorted(CASES.glob("*.yaml"))
 def _expected(path: Path) -> list[str]:
     first = path.read_bytes().split(b"\n", 1)[0].decode("utf-8")
     assert first.startswith("# expect: "), f"{path.name}: first line must be '# expect: ...'"
-    return [f.strip() for f in first[len("# expect: "):].split(" | ")]
+    return [f.strip() for f in first[len("# expect: ") :].split(" | ")]
 
 
 def tree_digest(root: Path) -> str:
@@ -47,8 +47,12 @@ def tree_digest(root: Path) -> str:
 def seeded_results(tmp_path) -> Path:
     """A results dir with something in it (so 'unchanged' means something)."""
     root = tmp_path / "results"
-    for rel, text in {"balanced/equilibrium.json": '{"meta": {}}\n', "balanced/notes.txt": "mine\n",
-                      "set/output.json": "[]\n", "other/sub/keep.json": "{}\n"}.items():
+    for rel, text in {
+        "balanced/equilibrium.json": '{"meta": {}}\n',
+        "balanced/notes.txt": "mine\n",
+        "set/output.json": "[]\n",
+        "other/sub/keep.json": "{}\n",
+    }.items():
         (root / rel).parent.mkdir(parents=True, exist_ok=True)
         (root / rel).write_text(text)
     return root
@@ -90,12 +94,22 @@ def test_bad_parameter_file(path, tmp_path, seeded_results):
     _check_refused(res, seeded_results, before, [str(target), *fragments])
 
 
-@pytest.mark.parametrize("path", [p for p in CASE_FILES if p.stem in ("m1_1e308", "scenario_figure_superscript",
-                                                                      "duplicate_key", "alias_bomb")],
-                         ids=lambda p: p.stem)
-@pytest.mark.parametrize("command", [["status"], ["simulate", "--scenario", "stability"], ["roa"],
-                                     ["synthesize"], ["report", "--format", "html", "--quiet"]],
-                         ids=lambda c: c[0])
+@pytest.mark.parametrize(
+    "path",
+    [p for p in CASE_FILES if p.stem in ("m1_1e308", "scenario_figure_superscript", "duplicate_key", "alias_bomb")],
+    ids=lambda p: p.stem,
+)
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["status"],
+        ["simulate", "--scenario", "stability"],
+        ["roa"],
+        ["synthesize"],
+        ["report", "--format", "html", "--quiet"],
+    ],
+    ids=lambda c: c[0],
+)
 def test_every_command_refuses_a_bad_file(path, command, tmp_path, seeded_results):
     target = tmp_path / "set.yaml"
     target.write_bytes(path.read_bytes())
@@ -124,8 +138,10 @@ OPTION_CASES = [
     (["simulate", "--scenario", "stability", "--t-final", "1e300"], ["--t-final", "1e+300"]),
     (["simulate", "--scenario", "stability", "--dt", "1e-9"], ["--dt", "1e-09", "minimum"]),
     (["simulate", "--scenario", "stability", "--dt", "100"], ["--dt", "100", "longer than --t-final 5"]),
-    (["simulate", "--scenario", "tracking", "--t-final", "1e5", "--dt", "0.1"], ["--dt", "--t-final", "1e+06",
-                                                                                "4 controller", "cap"]),
+    (
+        ["simulate", "--scenario", "tracking", "--t-final", "1e5", "--dt", "0.1"],
+        ["--dt", "--t-final", "1e+06", "4 controller", "cap"],
+    ),
     (["simulate", "--scenario", "stability", "--omega", "1e9"], ["--omega", "1e+09"]),
     (["simulate", "--scenario", "stability", "--amplitude", "inf"], ["amplitude", "inf", "finite"]),
     (["simulate", "--scenario", "stability", "--csv", "--json"], ["--csv and --json"]),

@@ -32,13 +32,19 @@ RLO = "\u202e"
 
 def hostile_table() -> T.Table:
     return T.Table(
-        "hostile", f"Title {IMG}", [T.Column(f"name {IMG}"), T.Column("=SUM(A1)"), T.Column("value", "rad")],
-        [[IMG, "=HYPERLINK(\"http://x\",\"y\")", -0.5],
-         [f"abc{RLO}def", "+1+1", {"re": -2.0, "im": 1.0}],
-         ["@cmd", "-x", [-3.5, -3.5]],
-         ["x < 3 and y > 2", "-0.5", -1e-05],
-         ["tab\tstart", "\tcmd", float("-inf")]],
-        caption=f"caption {IMG}", notes=[f"note {IMG} {RLO}"])
+        "hostile",
+        f"Title {IMG}",
+        [T.Column(f"name {IMG}"), T.Column("=SUM(A1)"), T.Column("value", "rad")],
+        [
+            [IMG, '=HYPERLINK("http://x","y")', -0.5],
+            [f"abc{RLO}def", "+1+1", {"re": -2.0, "im": 1.0}],
+            ["@cmd", "-x", [-3.5, -3.5]],
+            ["x < 3 and y > 2", "-0.5", -1e-05],
+            ["tab\tstart", "\tcmd", float("-inf")],
+        ],
+        caption=f"caption {IMG}",
+        notes=[f"note {IMG} {RLO}"],
+    )
 
 
 def test_markdown_escapes_raw_html_and_bidi():
@@ -51,7 +57,7 @@ def test_markdown_escapes_raw_html_and_bidi():
 def test_csv_prefixes_formulas_in_text_cells_only():
     rows = list(csv.reader(io.StringIO(T.to_csv(hostile_table()))))
     assert rows[0] == [f"name {IMG}", "'=SUM(A1)", "value [rad]"]
-    assert rows[1] == [IMG, "'=HYPERLINK(\"http://x\",\"y\")", "-0.5"]
+    assert rows[1] == [IMG, '\'=HYPERLINK("http://x","y")', "-0.5"]
     assert rows[2] == ["abc[U+202E]def", "'+1+1", "-2+1j"]
     assert rows[3] == ["'@cmd", "'-x", "[-3.5, -3.5]"]
     assert rows[4] == ["x < 3 and y > 2", "-0.5", "-1e-05"]  # a number written as text stays a number
@@ -61,8 +67,22 @@ def test_csv_prefixes_formulas_in_text_cells_only():
 def test_neutralize_shows_every_layout_character():
     from acrobotctl.report.formatting import neutralize
 
-    for ch in ("\u202e", "\u202a", "\u2066", "\u2069", "\u200e", "\u200f", "\u061c", "\u200b", "\ufeff",
-               "\x00", "\x1b", "\r", "\x85", "\u2028"):
+    for ch in (
+        "\u202e",
+        "\u202a",
+        "\u2066",
+        "\u2069",
+        "\u200e",
+        "\u200f",
+        "\u061c",
+        "\u200b",
+        "\ufeff",
+        "\x00",
+        "\x1b",
+        "\r",
+        "\x85",
+        "\u2028",
+    ):
         assert neutralize(f"a{ch}b") == f"a[U+{ord(ch):04X}]b"
     assert neutralize("θ1 ≤ π/2, ² – x\ty\n") == "θ1 ≤ π/2, ² – x\ty\n"  # ordinary text untouched
 
@@ -70,8 +90,13 @@ def test_neutralize_shows_every_layout_character():
 def minimal_report(description: str, cell: str = "ok"):
     p = dataclasses.replace(load_params("balanced"), description=description)
     t = T.Table("hostile", "Hostile", [T.Column("name")], [[cell]])
-    sec = B.Section("s", f"Section {RLO}", "ref", items=[B.TableItem(t, t.id, t.title)],
-                    facts=[(f"fact {IMG}", f"{RLO}<script>alert(1)</script>")])
+    sec = B.Section(
+        "s",
+        f"Section {RLO}",
+        "ref",
+        items=[B.TableItem(t, t.id, t.title)],
+        facts=[(f"fact {IMG}", f"{RLO}<script>alert(1)</script>")],
+    )
     return B.ReportResult(Path("/tmp/unused"), p, [], [sec], ("html",), [], ["hostile"])
 
 

@@ -77,8 +77,17 @@ def test_the_payload_would_run_if_executed(tmp_path):
 
 def test_simulate_never_executes_the_artifacts_source(clean, tmp_path):
     _, clean_results = clean
-    args = ("simulate", "--params", "balanced", "--scenario", "stability", "--controller", "linear,schedule",
-            "--json", "--quiet")
+    args = (
+        "simulate",
+        "--params",
+        "balanced",
+        "--scenario",
+        "stability",
+        "--controller",
+        "linear,schedule",
+        "--json",
+        "--quiet",
+    )
     reference = invoke(*args, "--results", str(copy(clean_results, tmp_path / "reference")))
     assert reference.exit_code == 0, reference.stderr
     marker = tmp_path / "MARKER"

@@ -26,8 +26,9 @@ def listing(root: Path) -> list[str]:
     return sorted(str(p.relative_to(root)) for p in root.rglob("*"))
 
 
-@pytest.mark.parametrize("file_name", ["...yaml", ".yaml", "..yml", "___.yaml", "-.yaml", "²³.yaml",
-                                       "x" * (MAX_NAME + 1) + ".yaml"])
+@pytest.mark.parametrize(
+    "file_name", ["...yaml", ".yaml", "..yml", "___.yaml", "-.yaml", "²³.yaml", "x" * (MAX_NAME + 1) + ".yaml"]
+)
 def test_names_that_sanitize_to_nothing_are_refused(tmp_path, monkeypatch, file_name):
     work = tmp_path / "work"
     work.mkdir()
@@ -42,14 +43,17 @@ def test_names_that_sanitize_to_nothing_are_refused(tmp_path, monkeypatch, file_
         assert listing(tmp_path) == before  # nothing written, inside or outside the results folder
 
 
-@pytest.mark.parametrize("file_name, name", [
-    ("my set.yaml", "my_set"),
-    ("<img src=x onerror=alert(1)>.yaml", "_img_src_x_onerror_alert_1__"),
-    (".hidden.yml", "hidden"),
-    ("v1.2.yaml", "v1.2"),
-    ("a..b.yaml", "a..b"),
-    ("ünï.yaml", "_n_"),
-])
+@pytest.mark.parametrize(
+    "file_name, name",
+    [
+        ("my set.yaml", "my_set"),
+        ("<img src=x onerror=alert(1)>.yaml", "_img_src_x_onerror_alert_1__"),
+        (".hidden.yml", "hidden"),
+        ("v1.2.yaml", "v1.2"),
+        ("a..b.yaml", "a..b"),
+        ("ünï.yaml", "_n_"),
+    ],
+)
 def test_odd_names_are_sanitized(tmp_path, file_name, name):
     shutil.copy(BALANCED, tmp_path / file_name)
     assert params_name_for(tmp_path / file_name) == name

@@ -29,8 +29,15 @@ CORNERS = {
     "tip-100x-heavier": (0.5, 1.0, 1.0, MR_HI, 10.0),
 }
 
-COMMANDS = [["equilibrium"], ["controllability"], ["exact-check"], ["output"], ["synthesize"],
-            ["simulate", "--scenario", "stability"], ["roa", "--method", "rays"]]
+COMMANDS = [
+    ["equilibrium"],
+    ["controllability"],
+    ["exact-check"],
+    ["output"],
+    ["synthesize"],
+    ["simulate", "--scenario", "stability"],
+    ["roa", "--method", "rays"],
+]
 
 
 @pytest.mark.slow
@@ -40,12 +47,15 @@ def test_every_stage_is_clean_at_a_corner(name, tmp_path):
 
     l1, l2, m1, m2, g = CORNERS[name]
     path = tmp_path / f"{name}.yaml"
-    path.write_text(f"l1: {l1!r}\nl2: {l2!r}\nm1: {m1!r}\nm2: {m2!r}\ng: {g!r}\nscenarios:\n  stability:\n"
-                    "    x0: [0.0, 0.2, 0.0, 0.0]\n    t_final: 5.0\n    dt: 0.02\n")
+    path.write_text(
+        f"l1: {l1!r}\nl2: {l2!r}\nm1: {m1!r}\nm2: {m2!r}\ng: {g!r}\nscenarios:\n  stability:\n"
+        "    x0: [0.0, 0.2, 0.0, 0.0]\n    t_final: 5.0\n    dt: 0.02\n"
+    )
     config.load_params(str(path))  # inside the ranges
     for command in COMMANDS:
-        res = CliRunner().invoke(app, [*command, "--params", str(path), "--results", str(tmp_path / "r"), "-q"],
-                                 catch_exceptions=True)
+        res = CliRunner().invoke(
+            app, [*command, "--params", str(path), "--results", str(tmp_path / "r"), "-q"], catch_exceptions=True
+        )
         assert res.exception is None or isinstance(res.exception, SystemExit), (command, repr(res.exception))
         assert res.exit_code in (0, 1, 3), (command, res.exit_code, res.stderr[-1000:])
         assert "Traceback" not in res.stderr

@@ -35,8 +35,9 @@ def snapshot(root: Path) -> dict:
             out[os.path.relpath(os.path.join(dirpath, d), root)] = None
         for f in filenames:
             p = os.path.join(dirpath, f)
-            out[os.path.relpath(p, root)] = (hashlib.sha256(Path(p).read_bytes()).hexdigest()
-                                             if not os.path.islink(p) else os.readlink(p))
+            out[os.path.relpath(p, root)] = (
+                hashlib.sha256(Path(p).read_bytes()).hexdigest() if not os.path.islink(p) else os.readlink(p)
+            )
     return out
 
 
@@ -139,8 +140,18 @@ def test_a_folder_that_cannot_be_created_leaves_nothing_behind(pytestconfig, tmp
         raise OSError(30, "Read-only file system")
 
     monkeypatch.setattr(B.tempfile, "mkdtemp", fail)
-    res = invoke("report", "--params", "ucb", "--results", str(results), "--out", str(tmp_path / "new" / "deeper" / "rep"),
-                 "--format", "html", "--quiet")
+    res = invoke(
+        "report",
+        "--params",
+        "ucb",
+        "--results",
+        str(results),
+        "--out",
+        str(tmp_path / "new" / "deeper" / "rep"),
+        "--format",
+        "html",
+        "--quiet",
+    )
     refused(res, "cannot create the report folder", "Read-only file system")
     assert sorted(p.name for p in tmp_path.iterdir()) == []
 
@@ -183,8 +194,18 @@ def test_the_committed_reports_carry_the_mark():
 def test_a_results_folder_that_cannot_be_written_is_exit_4_and_no_report(tmp_path):
     """A results-store problem stops the report (exit 4, one sentence) instead of writing a report made of
     failure boxes; nothing is left in the output folder's place."""
-    res = invoke("report", "--params", "balanced", "--results", "/proc/acrobotctl-test-results",
-                 "--out", str(tmp_path / "rep"), "--format", "html", "--quiet")
+    res = invoke(
+        "report",
+        "--params",
+        "balanced",
+        "--results",
+        "/proc/acrobotctl-test-results",
+        "--out",
+        str(tmp_path / "rep"),
+        "--format",
+        "html",
+        "--quiet",
+    )
     assert res.exit_code == 4, res.stderr
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: cannot write /proc/acrobotctl-test-results/"), res.stderr

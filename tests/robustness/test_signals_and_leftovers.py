@@ -51,12 +51,12 @@ def test_artifact_temporaries_of_dead_processes_are_removed(tmp_path, pids):
     folder = tmp_path / "results" / "balanced"
     folder.mkdir(parents=True)
     planted = {
-        f".equilibrium.{dead}.ab12cd_x.tmp": False,      # a SIGKILLed write: 0 bytes, removed
+        f".equilibrium.{dead}.ab12cd_x.tmp": False,  # a SIGKILLed write: 0 bytes, removed
         f".simulate-tracking.{dead}.zz99zz99.tmp": False,
         f".report-stamp.{dead}.abcdefgh.tmp": False,
-        f".equilibrium.{live}.ab12cd_x.tmp": True,       # a live process is still writing it: kept
-        ".equilibrium.ab12cd_x.tmp": True,                # no pid (not our pattern): kept
-        f"equilibrium.{dead}.ab12cd_x.tmp": True,         # not hidden: not ours
+        f".equilibrium.{live}.ab12cd_x.tmp": True,  # a live process is still writing it: kept
+        ".equilibrium.ab12cd_x.tmp": True,  # no pid (not our pattern): kept
+        f"equilibrium.{dead}.ab12cd_x.tmp": True,  # not hidden: not ours
         f".equilibrium.{dead}.ab12cd_x.tmp.bak": True,
         "notes.txt": True,
     }
@@ -76,17 +76,18 @@ def test_report_temporaries_of_dead_processes_are_removed(pytestconfig, tmp_path
     dead, live = pids
     results = shared_results(pytestconfig)
     planted = {
-        f".rep.tmp-{dead}-abcdefgh": False,   # a killed report's build folder
-        f".rep.old-{dead}-abcdefgh": False,   # a killed swap's previous report
-        f".rep.tmp-{live}-abcdefgh": True,    # a report being built right now
-        ".rep.tmp-abcdefgh": True,            # no pid: not our pattern
+        f".rep.tmp-{dead}-abcdefgh": False,  # a killed report's build folder
+        f".rep.old-{dead}-abcdefgh": False,  # a killed swap's previous report
+        f".rep.tmp-{live}-abcdefgh": True,  # a report being built right now
+        ".rep.tmp-abcdefgh": True,  # no pid: not our pattern
         f".other.tmp-{dead}-abcdefgh": True,  # another report's
     }
     for name in planted:
         (tmp_path / name / "figures").mkdir(parents=True)
         (tmp_path / name / "figures" / "a.svg").write_text("<svg/>")
-    res = invoke("report", "--params", "ucb", "--results", str(results), "--out", str(tmp_path / "rep"),
-                 "--format", "html")
+    res = invoke(
+        "report", "--params", "ucb", "--results", str(results), "--out", str(tmp_path / "rep"), "--format", "html"
+    )
     assert res.exit_code == 0, res.stderr
     for name, kept in planted.items():
         assert (tmp_path / name).exists() == kept, name
@@ -99,13 +100,39 @@ def _tmp_folders(folder: Path) -> list[str]:
 
 def test_sigterm_during_report_stops_cleanly_with_143(pytestconfig, tmp_path):
     results = shared_results(pytestconfig)
-    warm = invoke("report", "--params", "ucb", "--results", str(results), "--out", str(tmp_path / "warm"),
-                  "--format", "html", "--quiet")  # every artifact cached: the run below goes straight to drawing
+    warm = invoke(
+        "report",
+        "--params",
+        "ucb",
+        "--results",
+        str(results),
+        "--out",
+        str(tmp_path / "warm"),
+        "--format",
+        "html",
+        "--quiet",
+    )  # every artifact cached: the run below goes straight to drawing
     assert warm.exit_code == 0, warm.stderr
     out = tmp_path / "rep"
-    proc = subprocess.Popen([sys.executable, "-m", "acrobotctl", "report", "--params", "ucb", "--results",
-                             str(results), "--out", str(out), "--format", "html"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "acrobotctl",
+            "report",
+            "--params",
+            "ucb",
+            "--results",
+            str(results),
+            "--out",
+            str(out),
+            "--format",
+            "html",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     deadline = time.monotonic() + 300
     while not _tmp_folders(tmp_path) and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)

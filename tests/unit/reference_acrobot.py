@@ -24,10 +24,13 @@ def xdot(p, x, u) -> np.ndarray:
     """f(x) + g(x) u for x = (th1, th2, th1dot, th2dot)."""
     k = coefficients(p)
     th1, th2, w1, w2 = x
-    M = np.array([[k["a"] + k["b"] + 2 * k["c"] * np.cos(th2), k["b"] + k["c"] * np.cos(th2)],
-                  [k["b"] + k["c"] * np.cos(th2), k["b"]]])
-    C = np.array([[-k["c"] * np.sin(th2) * w2, -k["c"] * np.sin(th2) * (w1 + w2)],
-                  [k["c"] * np.sin(th2) * w1, 0.0]])
+    M = np.array(
+        [
+            [k["a"] + k["b"] + 2 * k["c"] * np.cos(th2), k["b"] + k["c"] * np.cos(th2)],
+            [k["b"] + k["c"] * np.cos(th2), k["b"]],
+        ]
+    )
+    C = np.array([[-k["c"] * np.sin(th2) * w2, -k["c"] * np.sin(th2) * (w1 + w2)], [k["c"] * np.sin(th2) * w1, 0.0]])
     G = np.array([-k["d"] * np.sin(th1) - k["e"] * np.sin(th1 + th2), -k["e"] * np.sin(th1 + th2)])
     acc = np.linalg.solve(M, np.array([0.0, u]) - C @ np.array([w1, w2]) - G)
     return np.array([w1, w2, acc[0], acc[1]])

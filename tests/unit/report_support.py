@@ -14,12 +14,35 @@ from pathlib import Path
 _BUILT: dict = {}
 
 # What the memo's figures and tables become for ucb (file stems; see acrobotctl/report/build.py).
-UCB_FIGURES = ["fig01_acrobot", "fig02_poses", "fig04_equilibria", "fig06_ctrb_det", "fig09_stability",
-               "fig10_roa", "fig10b_roa_grid", "fig11_tracking", "fig12_tracking-fast", "fig13_tracking-slow",
-               "fig15_beta"]
-UCB_TABLES = ["table01_parameters", "linearization", "transfer_function", "involutivity", "output_function",
-              "controllers", "closed_loop", "controller_approximations", "metrics", "roa_rays", "roa_areas",
-              "errata", "reproduced", "checks"]
+UCB_FIGURES = [
+    "fig01_acrobot",
+    "fig02_poses",
+    "fig04_equilibria",
+    "fig06_ctrb_det",
+    "fig09_stability",
+    "fig10_roa",
+    "fig10b_roa_grid",
+    "fig11_tracking",
+    "fig12_tracking-fast",
+    "fig13_tracking-slow",
+    "fig15_beta",
+]
+UCB_TABLES = [
+    "table01_parameters",
+    "linearization",
+    "transfer_function",
+    "involutivity",
+    "output_function",
+    "controllers",
+    "closed_loop",
+    "controller_approximations",
+    "metrics",
+    "roa_rays",
+    "roa_areas",
+    "errata",
+    "reproduced",
+    "checks",
+]
 
 
 def shared_results(config) -> Path:
@@ -101,8 +124,11 @@ def typed(cls, meta: dict | None = None, claims=(), **fields):
 
     unknown = set(fields) - set(cls.field_names())
     assert not unknown, f"{cls.__name__} has no field {sorted(unknown)}"
-    return cls(meta=meta or {"artifact": cls.STAGE, "stage": cls.STAGE}, claims=tuple(claims),
-               **{name: fields.get(name, ABSENT) for name in cls.field_names()})
+    return cls(
+        meta=meta or {"artifact": cls.STAGE, "stage": cls.STAGE},
+        claims=tuple(claims),
+        **{name: fields.get(name, ABSENT) for name in cls.field_names()},
+    )
 
 
 def positions(theta1, theta2, l1: float, l2: float) -> dict:

@@ -11,7 +11,7 @@ import math
 # state decays, for |theta0| > r it blows up in finite time (and meets the |theta| >= 3 guard).
 TOY_R = 0.5
 
-TOY_SOURCE = f'''
+TOY_SOURCE = f"""
 import math
 
 R2 = {TOY_R!r} * {TOY_R!r}
@@ -31,7 +31,7 @@ def rhs(t, x, ref, out):
     out[1] = -x[1] + x[1] * x[1] * x[1] / R2
     out[2] = -x[2]
     out[3] = -x[3]
-'''
+"""
 
 
 def toy_theta(theta0: float, t: float, r: float = TOY_R) -> float:
@@ -49,7 +49,7 @@ def toy_converged_bound(horizon: float = 10.0, tol: float = 1e-3, r: float = TOY
 
 # A linear closed loop with a closed-form solution: two damped oscillators
 #   theta_k'' = -w^2 theta_k - 2 zeta w theta_k',  w = 2, zeta = 0.3 (x = (theta1, theta2, theta1', theta2')).
-OSC_SOURCE = '''
+OSC_SOURCE = """
 import math
 
 
@@ -66,7 +66,7 @@ def rhs(t, x, ref, out):
     out[1] = x[3]
     out[2] = control(t, x, ref)
     out[3] = -ref[3] * x[1] - ref[4] * x[3]
-'''
+"""
 OSC_W = 2.0
 OSC_ZETA = 0.3
 OSC_REF = [0.0, 1.0, 0.0, OSC_W**2, 2 * OSC_ZETA * OSC_W, 0.0, 0.0]

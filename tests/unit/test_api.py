@@ -12,8 +12,9 @@ from acrobotctl.errors import ConfigError
 def test_run_reads_what_the_cli_wrote(cli, results):
     printed = cli.json("equilibrium", "--params", "balanced", "--set", "equilibrium.samples=21")
     lines = []
-    art = api.run("equilibrium", api.load("balanced", overrides={"equilibrium.samples": 21}), results=results,
-                  log=lines.append)
+    art = api.run(
+        "equilibrium", api.load("balanced", overrides={"equilibrium.samples": 21}), results=results, log=lines.append
+    )
     assert isinstance(art, EquilibriumManifold)
     assert any("reused" in m for m in lines) and not any("computing" in m for m in lines), lines
     assert art.to_dict() == printed

@@ -21,9 +21,9 @@ from typing import Any, Callable, Iterator
 
 import pytest
 
+from acrobotctl import pipeline
 from acrobotctl.artifacts import CLAIM_KINDS, get_path
 from acrobotctl.config import load_params
-from acrobotctl import pipeline
 from acrobotctl.options import OPTIONS
 
 STAGES = ["equilibrium", "controllability", "exact-check", "output", "synthesize", "simulate", "roa"]
@@ -41,9 +41,12 @@ def _scenario(params, name):
     return {"scenario": name} if name in params.scenarios else None
 
 
-CASES = [pytest.param(stage, name, options, id=f"{stage}-{name}" + (f"-{i}" if i else ""))
-         for stage in STAGES for name in PARAM_SETS
-         for i, options in enumerate(STAGE_OPTIONS.get(stage, [{}]))]
+CASES = [
+    pytest.param(stage, name, options, id=f"{stage}-{name}" + (f"-{i}" if i else ""))
+    for stage in STAGES
+    for name in PARAM_SETS
+    for i, options in enumerate(STAGE_OPTIONS.get(stage, [{}]))
+]
 
 
 def _artifact(stage_artifact, name, stage, options):
@@ -64,6 +67,7 @@ def _judge(stage: str, name: str, artifact: dict, data: dict) -> list:
 
 
 # ------------------------------------------------------------------ generic perturbations
+
 
 def _tolerances(claim: dict) -> list[float]:
     tol = claim.get("tolerance")
@@ -126,7 +130,7 @@ def perturbations(value: Any, tols: list[float]) -> Iterator[Any]:
         if len(value) <= SHORT:
             for i, item in enumerate(value):
                 for new in perturbations(item, tols):
-                    yield value[:i] + [new] + value[i + 1:]
+                    yield value[:i] + [new] + value[i + 1 :]
     elif isinstance(value, dict) and len(value) <= SHORT:
         for k, item in value.items():
             for new in perturbations(item, tols):
@@ -162,6 +166,7 @@ def perturbed_datas(data: dict, basis: tuple, tols: list[float]) -> Iterator[dic
 
 
 # ------------------------------------------------------------------ the checks
+
 
 @pytest.mark.parametrize("stage, name, options", CASES)
 def test_judge_reproduces_the_stored_claims(stage_artifact, stage, name, options):
@@ -217,6 +222,7 @@ def test_every_memo_claim_can_fail(stage_artifact, stage, name, options):
 
 
 # ------------------------------------------------------------------ the perturbation machinery itself
+
 
 def test_perturbations_cover_the_generic_set():
     values = list(perturbations(2.0, [1e-6]))

@@ -48,17 +48,20 @@ def _run_bad(cli, results: Path, *params_args: str):
     return errors
 
 
-@pytest.mark.parametrize("text, key, fragments", [
-    (GOOD + "m3: 1.0\n", "m3", ["unknown key", "allowed"]),
-    (GOOD.replace("g: 10.0\n", ""), "g", ["missing key"]),
-    (GOOD.replace("m1: 8.0", "m1: heavy"), "m1", ["'heavy'", "must be a number"]),
-    (GOOD.replace("m1: 8.0", "m1: -8.0"), "m1", ["-8.0", "positive"]),
-    (GOOD.replace("m2: 8.0", "m2: 0"), "m2", ["= 0", "positive"]),
-    (GOOD.replace("l2: 1.0", "l2: .inf"), "l2", ["inf", "finite"]),
-    (GOOD.replace("m1: 8.0", "m1: .inf"), "m1", ["inf", "finite"]),
-    (GOOD.replace("m2: 8.0", "m2: -.inf"), "m2", ["inf", "positive"]),
-    (GOOD.replace("g: 10.0", "g: true"), "g", ["True", "must be a number"]),
-])
+@pytest.mark.parametrize(
+    "text, key, fragments",
+    [
+        (GOOD + "m3: 1.0\n", "m3", ["unknown key", "allowed"]),
+        (GOOD.replace("g: 10.0\n", ""), "g", ["missing key"]),
+        (GOOD.replace("m1: 8.0", "m1: heavy"), "m1", ["'heavy'", "must be a number"]),
+        (GOOD.replace("m1: 8.0", "m1: -8.0"), "m1", ["-8.0", "positive"]),
+        (GOOD.replace("m2: 8.0", "m2: 0"), "m2", ["= 0", "positive"]),
+        (GOOD.replace("l2: 1.0", "l2: .inf"), "l2", ["inf", "finite"]),
+        (GOOD.replace("m1: 8.0", "m1: .inf"), "m1", ["inf", "finite"]),
+        (GOOD.replace("m2: 8.0", "m2: -.inf"), "m2", ["inf", "positive"]),
+        (GOOD.replace("g: 10.0", "g: true"), "g", ["True", "must be a number"]),
+    ],
+)
 def test_bad_value_through_cli(cli, results, tmp_path, text, key, fragments):
     path = _write(tmp_path, text)
     errors = _run_bad(cli, results, "--params", str(path))

@@ -12,11 +12,10 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-
-from acrobotctl.artifact_types import Linearization
+import reference_acrobot as ref
 import sympy as sp
 
-import reference_acrobot as ref
+from acrobotctl.artifact_types import Linearization
 from acrobotctl.config import load_params
 from acrobotctl.stages import controllability
 
@@ -37,9 +36,15 @@ def _claim(artifact, cid):
 def printed_A_b(p):
     """Section 3.1 as printed, evaluated for a parameter set."""
     l1, l2, m1, m2, g = p.l1, p.l2, p.m1, p.m2, p.g
-    A = np.array([[0, 0, 1, 0], [0, 0, 0, 1],
-                  [g / l1, -g * m2 / (l1 * m1), 0, 0],
-                  [-g / l1, g * (l1 * m1 + l1 * m2 + l2 * m2) / (l1 * l2 * m1), 0, 0]], dtype=float)
+    A = np.array(
+        [
+            [0, 0, 1, 0],
+            [0, 0, 0, 1],
+            [g / l1, -g * m2 / (l1 * m1), 0, 0],
+            [-g / l1, g * (l1 * m1 + l1 * m2 + l2 * m2) / (l1 * l2 * m1), 0, 0],
+        ],
+        dtype=float,
+    )
     b = np.array([0, 0, -(l1 + l2) / (l1**2 * l2 * m1), (l1**2 * m1 + (l1 + l2) ** 2 * m2) / (l1**2 * l2**2 * m1 * m2)])
     return A, b
 
@@ -71,10 +76,17 @@ def test_symbolic_A_b_strings_equal_printed_formulas(art):
     loc = {"l1": l1, "l2": l2, "m1": m1, "m2": m2, "g": g}
     A = sp.Matrix([[sp.sympify(v, locals=loc) for v in row] for row in art["ucb"]["A_symbolic"]])
     b = sp.Matrix([sp.sympify(v, locals=loc) for v in art["ucb"]["b_symbolic"]])
-    A_memo = sp.Matrix([[0, 0, 1, 0], [0, 0, 0, 1], [g / l1, -g * m2 / (l1 * m1), 0, 0],
-                        [-g / l1, g * (l1 * m1 + l1 * m2 + l2 * m2) / (l1 * l2 * m1), 0, 0]])
-    b_memo = sp.Matrix([0, 0, -(l1 + l2) / (l1**2 * l2 * m1),
-                        (l1**2 * m1 + (l1 + l2) ** 2 * m2) / (l1**2 * l2**2 * m1 * m2)])
+    A_memo = sp.Matrix(
+        [
+            [0, 0, 1, 0],
+            [0, 0, 0, 1],
+            [g / l1, -g * m2 / (l1 * m1), 0, 0],
+            [-g / l1, g * (l1 * m1 + l1 * m2 + l2 * m2) / (l1 * l2 * m1), 0, 0],
+        ]
+    )
+    b_memo = sp.Matrix(
+        [0, 0, -(l1 + l2) / (l1**2 * l2 * m1), (l1**2 * m1 + (l1 + l2) ** 2 * m2) / (l1**2 * l2**2 * m1 * m2)]
+    )
     assert sp.simplify(A - A_memo) == sp.zeros(4, 4)
     assert sp.simplify(b - b_memo) == sp.zeros(4, 1)
 
@@ -85,7 +97,7 @@ def test_ctrb_det_from_block_structure(art, name):
     A, b = np.asarray(art[name]["A"]), np.asarray(art[name]["b"])
     K, beta = A[2:, :2], b[2:]
     Kb = K @ beta
-    expected = -(beta[0] * Kb[1] - beta[1] * Kb[0]) ** 2
+    expected = -((beta[0] * Kb[1] - beta[1] * Kb[0]) ** 2)
     assert art[name]["ctrb_det"] == pytest.approx(expected, rel=1e-12)
     assert art[name]["ctrb_det"] != 0
     assert _claim(art[name], "controllability.controllable_upright")["agrees"] is True
@@ -309,5 +321,6 @@ def test_hanging_component(art):
     assert art["balanced"]["hanging_manifold"]["det_zeros_theta2"] == pytest.approx([-math.pi, math.pi])
     # Same det as the inverted curve at the same theta2 (G changes sign under theta1 -> theta1 + pi).
     for name in ("balanced", "ucb"):
-        np.testing.assert_allclose(art[name]["hanging_manifold"]["det"], art[name]["manifold"]["det"],
-                                   rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(
+            art[name]["hanging_manifold"]["det"], art[name]["manifold"]["det"], rtol=1e-9, atol=1e-12
+        )

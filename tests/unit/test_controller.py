@@ -7,14 +7,13 @@ import math
 
 import numpy as np
 import pytest
-
-from acrobotctl.options import parse
 import sympy as sp
 
 from acrobotctl.errors import ConfigError
 from acrobotctl.model import acrobot as ac
 from acrobotctl.model import codegen
 from acrobotctl.model import controllers as MC
+from acrobotctl.options import parse
 
 # Memo, Section 5 and the listings: Params[{K1=150.0625, K2=171.5, K3=73.5, K4=14}] for poles at -3.5.
 MEMO_GAINS = {"K1": 150.0625, "K2": 171.5, "K3": 73.5, "K4": 14.0}
@@ -90,14 +89,17 @@ def test_poles_order_does_not_change_the_options():
     assert again == parse("synthesize", {"poles": "-2+1j,-2-1j,-3,-4"})
 
 
-@pytest.mark.parametrize("spec, words", [
-    ("-1,-2,-3", "exactly 4"),
-    ("-1,-2,-3,0.5", "left half plane"),
-    ("-1,-2,-3,0", "left half plane"),
-    ("-1+1j,-2,-3,-4", "conjugate"),
-    ("-1,-2,-3,abc", "cannot read"),
-    ("-1,-2,-3,nan", "not finite"),
-])
+@pytest.mark.parametrize(
+    "spec, words",
+    [
+        ("-1,-2,-3", "exactly 4"),
+        ("-1,-2,-3,0.5", "left half plane"),
+        ("-1,-2,-3,0", "left half plane"),
+        ("-1+1j,-2,-3,-4", "conjugate"),
+        ("-1,-2,-3,abc", "cannot read"),
+        ("-1,-2,-3,nan", "not finite"),
+    ],
+)
 def test_bad_poles_are_config_errors(spec, words):
     with pytest.raises(ConfigError, match=words):
         parse("synthesize", {"poles": spec})
@@ -202,7 +204,7 @@ def test_linear_effective_gain_matches_an_independent_derivation(synth, params_n
     params, art = synth[params_name]
     ref = _independent_linear_law(params, parts=True)
     prof = art["linear_effective_gain"]["profile"]
-    for x1, ratio in list(zip(prof["x1"], prof["gain_ratio"]))[::10]:
+    for x1, ratio in list(zip(prof["x1"], prof["gain_ratio"], strict=False))[::10]:
         x_e = np.array([-ref["beta"](x1), x1, 0.0, 0.0])
         g_e = ref["field"](x_e, 1.0) - ref["field"](x_e, 0.0)
         assert ratio == pytest.approx((ref["rows"][3] @ g_e) / (ref["rows"][3] @ ref["b0"]), rel=1e-5, abs=1e-8)
@@ -386,8 +388,11 @@ def test_any_hurwitz_poles_are_placed(synth):
     @settings(max_examples=15, deadline=None, derandomize=True)
     @given(re, re, re, st.floats(min_value=0.0, max_value=3.0), st.booleans())
     def check(a, b, c, imag, pair):
-        poles = [complex(a, imag), complex(a, -imag), complex(b), complex(c)] if pair else \
-            [complex(a), complex(b), complex(c), complex((a + b) / 2)]
+        poles = (
+            [complex(a, imag), complex(a, -imag), complex(b), complex(c)]
+            if pair
+            else [complex(a), complex(b), complex(c), complex((a + b) / 2)]
+        )
         opts = parse("synthesize", {"poles": [[p.real, p.imag] for p in poles]})
         g = MC.gains_from_poles(opts.poles)
         wanted = np.real(np.poly(np.array(poles, dtype=complex)))
@@ -401,5 +406,9 @@ def test_any_hurwitz_poles_are_placed(synth):
 
 def test_generated_code_computes_the_balancing_coordinates_as_section_4_2():
     """The generated prologue is x1 = theta2, x2 = theta1 + beta, x3 = theta2dot, x4 = theta1dot + beta' theta2dot."""
-    assert MC._balancing_lines() == ["    x1 = theta2", "    x2 = theta1 + beta_0", "    x3 = theta2dot",
-                                     "    x4 = theta1dot + beta_1*theta2dot"]
+    assert MC._balancing_lines() == [
+        "    x1 = theta2",
+        "    x2 = theta1 + beta_0",
+        "    x3 = theta2dot",
+        "    x4 = theta1dot + beta_1*theta2dot",
+    ]

@@ -11,14 +11,12 @@ import math
 
 import numpy as np
 import pytest
+import reference_acrobot as ref
 
 from acrobotctl.artifact_types import EquilibriumManifold
-
-from acrobotctl.options import parse
-
-import reference_acrobot as ref
 from acrobotctl.config import load_params
 from acrobotctl.errors import ConfigError
+from acrobotctl.options import parse
 from acrobotctl.stages import equilibrium
 
 RESIDUAL_ATOL = 1e-10  # f is O(100); roundoff of the numpy reference
@@ -45,7 +43,7 @@ def test_components_are_equilibria_with_the_trim(art, name):
         c = a[comp]
         assert len(c["theta2"]) == 361
         assert c["theta2"][0] == pytest.approx(-math.pi) and c["theta2"][-1] == pytest.approx(math.pi)
-        for th1, th2, u in zip(c["theta1"], c["theta2"], c["trim"]):
+        for th1, th2, u in zip(c["theta1"], c["theta2"], c["trim"], strict=False):
             assert u == pytest.approx(-e * math.sin(th1 + th2), abs=1e-12)
             assert np.max(np.abs(ref.xdot(p, [th1, th2, 0, 0], u))) < RESIDUAL_ATOL
     assert a["residual_max"] < RESIDUAL_ATOL
@@ -56,7 +54,7 @@ def test_inverted_has_centre_of_mass_above_hanging_below(art, name):
     p = load_params(name)
     for comp, sign in (("inverted", 1), ("hanging", -1)):
         c = art[name][comp]
-        for th1, th2 in zip(c["theta1"][1:-1], c["theta2"][1:-1]):
+        for th1, th2 in zip(c["theta1"][1:-1], c["theta2"][1:-1], strict=False):
             x, y = ref.centre_of_mass(p, th1, th2)
             assert abs(x) < 1e-12 and sign * y > 0
 
@@ -147,8 +145,9 @@ def test_beta_is_eq20(art, name):
     p = load_params(name)
     th2 = np.asarray(art[name]["beta"]["theta2"])
     beta = np.asarray(art[name]["beta"]["beta"])
-    den = np.sqrt(p.l2**2 * p.m2**2 + (p.m1 + p.m2) ** 2 * p.l1**2
-                  + 2 * p.l1 * p.l2 * p.m2 * (p.m1 + p.m2) * np.cos(th2))
+    den = np.sqrt(
+        p.l2**2 * p.m2**2 + (p.m1 + p.m2) ** 2 * p.l1**2 + 2 * p.l1 * p.l2 * p.m2 * (p.m1 + p.m2) * np.cos(th2)
+    )
     ok = den > 1e-9
     eq20 = np.arcsin(p.m2 * p.l2 * np.sin(th2[ok]) / den[ok])
     # arcsin is ill-conditioned near +-1 (balanced, th2 -> +-pi): 1e-12 away from there, 1e-9 overall
@@ -175,7 +174,7 @@ def test_beta_slope(art, name):
 def test_ucb_beta_fit_reproduces_the_listing(art):
     fit = art["ucb"]["beta_fit"]
     got = (fit["alpha1"], fit["alpha3"], fit["alpha5"])
-    for g, want in zip(got, LISTING_ALPHA):
+    for g, want in zip(got, LISTING_ALPHA, strict=False):
         assert g == pytest.approx(want, rel=1e-3)
     assert fit["range"][0] == pytest.approx(-fit["range"][1])
     # An independent continuous least-squares fit over the recorded range: exact Gram matrix of
@@ -188,8 +187,9 @@ def test_ucb_beta_fit_reproduces_the_listing(art):
     powers = (1, 3, 5)
     gram = np.array([[2 * R ** (i + j + 1) / (i + j + 1) for j in powers] for i in powers])
     beta = lambda x: math.atan2(k["e"] * math.sin(x), k["d"] + k["e"] * math.cos(x))
-    rhs = np.array([quad(lambda x, i=i: x**i * beta(x), -R, R, epsabs=1e-14, epsrel=1e-13, limit=200)[0]
-                    for i in powers])
+    rhs = np.array(
+        [quad(lambda x, i=i: x**i * beta(x), -R, R, epsabs=1e-14, epsrel=1e-13, limit=200)[0] for i in powers]
+    )
     np.testing.assert_allclose(got, np.linalg.solve(gram, rhs), rtol=1e-9)
     assert _claim(art["ucb"], "equilibrium.beta_fit_listing")["agrees"] is True
 
@@ -219,8 +219,9 @@ def test_artifact_is_strict_json_and_claims_are_complete(art, name):
     assert "equilibrium" in equilibrium.summarize(EquilibriumManifold.from_dict(art[name]))
 
 
-@pytest.mark.parametrize("bad", [{"samples": 2}, {"samples": "x"}, {"fit_range": 4.0}, {"fit_range": -1},
-                                 {"sample": 3}])
+@pytest.mark.parametrize(
+    "bad", [{"samples": 2}, {"samples": "x"}, {"fit_range": 4.0}, {"fit_range": -1}, {"sample": 3}]
+)
 def test_bad_options(bad):
     with pytest.raises(ConfigError):
         parse("equilibrium", bad)
@@ -255,8 +256,10 @@ def test_components_counted_on_the_samples(art):
     assert art["ucb"]["components"]["count"] == 2
     assert art["balanced"]["connected"] is True and art["ucb"]["connected"] is False
     # ucb: each component is one closed curve (plus the line's isolated equilibria at theta1 = 0 and pi)
-    assert sorted(map(tuple, art["ucb"]["components"]["curves"])) == [("hanging", "theta2 = pi line"),
-                                                                      ("inverted", "theta2 = pi line")]
+    assert sorted(map(tuple, art["ucb"]["components"]["curves"])) == [
+        ("hanging", "theta2 = pi line"),
+        ("inverted", "theta2 = pi line"),
+    ]
 
 
 def test_theta1_gap_is_measured(art, ucb):

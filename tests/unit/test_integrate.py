@@ -11,13 +11,12 @@ import math
 
 import numpy as np
 import pytest
-
-from acrobotctl.options import RoaOptions
+import roa_support as sup
 from scipy.integrate import RK45
 
-import roa_support as sup
 from acrobotctl import integrate as I
 from acrobotctl.config import load_params
+from acrobotctl.options import RoaOptions
 
 RTOL_EXACT = 1e-7  # rtol 1e-10 / atol 1e-12 over 10 s of a damped oscillator: global error ~1e-9
 ATOL_STEP_MATCH = 1e-12  # same tableau and step sequence as scipy: only summation order differs
@@ -52,8 +51,9 @@ def test_damped_oscillator_matches_closed_form(osc):
             for j in range(2):
                 expected = sup.osc_position(x0[i, j], t)
                 assert res.samples[i, k, j] == pytest.approx(expected, abs=RTOL_EXACT), (i, t, j)
-        np.testing.assert_allclose(res.x_final[i, :2], [sup.osc_position(x0[i, j], 10.0) for j in range(2)],
-                                   atol=RTOL_EXACT)
+        np.testing.assert_allclose(
+            res.x_final[i, :2], [sup.osc_position(x0[i, j], 10.0) for j in range(2)], atol=RTOL_EXACT
+        )
     assert np.all(res.t_end == 10.0)
 
 
@@ -97,8 +97,9 @@ def rhs(t, x, ref, out):
 """
     bi = I.batch_integrator(src)
     # theta1 = 0.01 e^t reaches 3 at t = ln 300 = 5.70; the first accepted step at or beyond it stops.
-    res = bi.integrate([[0.01, 0.0, 0.0, 0.0], [-0.01, 0.0, 0.0, 0.0], [0.0, 3.0, 0.0, 0.0]],
-                       ref=np.zeros(7), t_final=10.0)
+    res = bi.integrate(
+        [[0.01, 0.0, 0.0, 0.0], [-0.01, 0.0, 0.0, 0.0], [0.0, 3.0, 0.0, 0.0]], ref=np.zeros(7), t_final=10.0
+    )
     for i in (0, 1):
         assert res.status[i] == I.STATUS_GUARD
         assert abs(res.x_final[i, 0]) >= 3.0
@@ -110,8 +111,7 @@ def rhs(t, x, ref, out):
     # the end of the step that crosses it (checks are at accepted steps, as in the reference below).
     res = bi.integrate([[0.0, 0.0, 0.0, 0.0]], ref=[1.0, 0, 0, 0, 0, 0, 0], t_final=10.0)
     ns = I.python_closed_loop(src)
-    xf, st, te, _ = I.solve_ivp_trajectory(ns["rhs"], [0.0, 0.0, 0.0, 0.0], ref=[1.0, 0, 0, 0, 0, 0, 0],
-                                           t_final=10.0)
+    xf, st, te, _ = I.solve_ivp_trajectory(ns["rhs"], [0.0, 0.0, 0.0, 0.0], ref=[1.0, 0, 0, 0, 0, 0, 0], t_final=10.0)
     assert res.status[0] == st == I.STATUS_GUARD and res.t_end[0] == pytest.approx(te, abs=1e-12)
 
 
@@ -178,6 +178,7 @@ def test_jit_cache_is_content_addressed(osc):
 
 # ------------------------------------------------------------------ the real closed loops
 
+
 def _sample_initial_conditions(n: int, seed: int, band: float = 0.4) -> np.ndarray:
     """Around the equilibrium manifold theta1 = -theta2/2 (balanced), where both outcomes occur; a
     quarter with nonzero velocities."""
@@ -191,24 +192,40 @@ def _sample_initial_conditions(n: int, seed: int, band: float = 0.4) -> np.ndarr
 
 
 def _agreement(synth: dict, controller: str, n: int, seed: int, horizon_classify: bool, band: float = 0.4):
-    from acrobotctl.stages import roa
     from acrobotctl.model.controllers import closed_loop_source
+    from acrobotctl.stages import roa
 
     src = closed_loop_source(_BALANCED, controller)
     ref = roa.regulation_ref(roa._gains(synth, controller))
     bi = I.batch_integrator(src)
     x0 = _sample_initial_conditions(n, seed, band)
     t_final = roa.HORIZON if horizon_classify else 1.0
-    res = bi.integrate(x0, ref=ref, t_final=t_final, rtol=RoaOptions().rtol, atol=RoaOptions().atol,
-                       guard=roa.GUARD, sample_times=[1.0])
+    res = bi.integrate(
+        x0,
+        ref=ref,
+        t_final=t_final,
+        rtol=RoaOptions().rtol,
+        atol=RoaOptions().atol,
+        guard=roa.GUARD,
+        sample_times=[1.0],
+    )
     ours = roa.classify(res.status, res.x_final)
     # Reference: scipy DOP853 at rtol 1e-11 on the compiled rhs (the rhs itself is checked against
     # the Python text in test_compiled_rhs_matches_python).
     scaled_errors = []
     mismatches = []
     for i in range(n):
-        xf, st, te, smp = I.solve_ivp_trajectory(bi.rhs, x0[i], ref=ref, t_final=t_final, rtol=1e-11, atol=1e-13,
-                                                 method="DOP853", guard=roa.GUARD, sample_times=[1.0])
+        xf, st, te, smp = I.solve_ivp_trajectory(
+            bi.rhs,
+            x0[i],
+            ref=ref,
+            t_final=t_final,
+            rtol=1e-11,
+            atol=1e-13,
+            method="DOP853",
+            guard=roa.GUARD,
+            sample_times=[1.0],
+        )
         if horizon_classify:
             theirs = roa.classify(np.array([st]), xf[None])[0]
             if theirs != ours[i]:
@@ -254,8 +271,8 @@ def test_classification_agrees_with_solve_ivp_200(synth, controller):
 
 @pytest.mark.parametrize("controller", ["linear", "nonlinear"])
 def test_compiled_rhs_matches_python(synth, controller):
-    from acrobotctl.stages import roa
     from acrobotctl.model.controllers import closed_loop_source
+    from acrobotctl.stages import roa
 
     src = closed_loop_source(_BALANCED, controller)
     ref = np.array(roa.regulation_ref(roa._gains(synth, controller)))
@@ -271,8 +288,8 @@ def test_compiled_rhs_matches_python(synth, controller):
 
 def test_scipy_backend_is_the_same_contract(synth):
     """The fallback (a Python loop over scipy's RK45) gives the same exit codes, steps and states."""
-    from acrobotctl.stages import roa
     from acrobotctl.model.controllers import closed_loop_source
+    from acrobotctl.stages import roa
 
     src = closed_loop_source(_BALANCED, "nonlinear")
     ref = roa.regulation_ref(roa._gains(synth, "nonlinear"))
@@ -304,7 +321,7 @@ def test_integrate_many_equals_separate_calls(osc):
     ka = {"ref": sup.OSC_REF, "t_final": 5.0, "sample_times": [1.0]}
     kb = {"ref": np.zeros(7), "t_final": 5.0, "sample_times": [1.0]}
     many = I.integrate_many([(osc, xa, ka), (toy, xb, kb)])
-    for res, (integ, x0, kw) in zip(many, [(osc, xa, ka), (toy, xb, kb)]):
+    for res, (integ, x0, kw) in zip(many, [(osc, xa, ka), (toy, xb, kb)], strict=False):
         alone = integ.integrate(x0, **kw)
         assert np.array_equal(res.status, alone.status) and np.array_equal(res.x_final, alone.x_final)
         assert np.array_equal(res.samples, alone.samples, equal_nan=True)

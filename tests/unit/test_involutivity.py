@@ -12,16 +12,14 @@ import json
 
 import mpmath
 import pytest
-
-from acrobotctl.artifact_types import InvolutivityCheck
-
-from acrobotctl.options import parse
 import sympy as sp
 
+from acrobotctl.artifact_types import InvolutivityCheck
 from acrobotctl.config import load_params
-from acrobotctl.model.system import ControlAffineSystem
-from acrobotctl.stages import involutivity
 from acrobotctl.model.linearization import system_for
+from acrobotctl.model.system import ControlAffineSystem
+from acrobotctl.options import parse
+from acrobotctl.stages import involutivity
 
 REQUIRED_POINTS = ([0.1, 0.2, 0.3, 0.4], [0.3, -0.2, 0.1, 0.5])  # from the issue
 
@@ -39,8 +37,9 @@ def _claim(artifact, cid):
 
 def _bracket(a, b, x):
     # [a, b] = (db/dx) a - (da/dx) b, written out here
-    return sp.Matrix([sum(sp.diff(b[i], x[k]) * a[k] - sp.diff(a[i], x[k]) * b[k] for k in range(len(x)))
-                      for i in range(len(x))])
+    return sp.Matrix(
+        [sum(sp.diff(b[i], x[k]) * a[k] - sp.diff(a[i], x[k]) * b[k] for k in range(len(x))) for i in range(len(x))]
+    )
 
 
 def _projection_residuals(system, point, labels=("d1", "d2", "d3")):
@@ -48,7 +47,7 @@ def _projection_residuals(system, point, labels=("d1", "d2", "d3")):
     g = system.g
     c2 = _bracket(system.f, g, x)
     c3 = _bracket(system.f, c2, x)
-    subs = {s: sp.Rational(str(v)) for s, v in zip(x, point)}
+    subs = {s: sp.Rational(str(v)) for s, v in zip(x, point, strict=False)}
     mpmath.mp.dps = 60
 
     def ev(vec):
@@ -127,11 +126,12 @@ def test_artifact_small_and_strict_json(art, name):
     g = sp.Matrix(sp.sympify(art[name]["fields"]["g"]["expr"]))
     x = sp.symbols("theta1 theta2 theta1dot theta2dot", real=True)
     g_model = system_for(load_params(name)).g
-    at = {s: v for s, v in zip(x, (0.3, -0.2, 0.1, 0.5))}
-    at_model = {s: v for s, v in zip(system_for(load_params(name)).states, (0.3, -0.2, 0.1, 0.5))}
+    at = {s: v for s, v in zip(x, (0.3, -0.2, 0.1, 0.5), strict=False)}
+    at_model = {s: v for s, v in zip(system_for(load_params(name)).states, (0.3, -0.2, 0.1, 0.5), strict=False)}
     for i in range(4):
         assert float(g[i].subs({sp.Symbol(str(k)): v for k, v in at.items()})) == pytest.approx(
-            float(g_model[i].subs(at_model)), rel=1e-12)
+            float(g_model[i].subs(at_model)), rel=1e-12
+        )
     assert "exact-check" in involutivity.summarize(InvolutivityCheck.from_dict(art[name]))
 
 
@@ -170,8 +170,9 @@ def test_generic_system_that_is_not():
     assert data["linearizable"] is False
 
 
-@pytest.mark.parametrize("bad", [{"points": []}, {"points": [[1, 2, 3]]}, {"dps": 5}, {"dps": True},
-                                 {"max_expr_chars": -1}, {"foo": 1}])
+@pytest.mark.parametrize(
+    "bad", [{"points": []}, {"points": [[1, 2, 3]]}, {"dps": 5}, {"dps": True}, {"max_expr_chars": -1}, {"foo": 1}]
+)
 def test_bad_options(bad):
     from acrobotctl.errors import ConfigError
 

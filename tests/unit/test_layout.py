@@ -43,16 +43,22 @@ def test_the_import_reader_sees_every_form(tmp_path):
     stages = tmp_path / "acrobotctl" / "stages"
     stages.mkdir(parents=True)
     probe = stages / "probe.py"
-    probe.write_text("import acrobotctl.stages.roa\nfrom acrobotctl.stages import controller\n"
-                     "def f():\n    from .equilibrium import beta\n    from acrobotctl import stages\n")
+    probe.write_text(
+        "import acrobotctl.stages.roa\nfrom acrobotctl.stages import controller\n"
+        "def f():\n    from .equilibrium import beta\n    from acrobotctl import stages\n"
+    )
     global PACKAGE
     saved, PACKAGE = PACKAGE, tmp_path / "acrobotctl"
     try:
         found = imported_modules(probe)
     finally:
         PACKAGE = saved
-    assert {"acrobotctl.stages.roa", "acrobotctl.stages.controller", "acrobotctl.stages.equilibrium",
-            "acrobotctl.stages"} <= found
+    assert {
+        "acrobotctl.stages.roa",
+        "acrobotctl.stages.controller",
+        "acrobotctl.stages.equilibrium",
+        "acrobotctl.stages",
+    } <= found
 
 
 def _stage_imports(found: set[str]) -> set[str]:
@@ -73,5 +79,6 @@ def test_the_model_imports_no_stage(path):
 
 
 def test_there_are_stages_to_check():
-    assert {"equilibrium", "controllability", "involutivity", "output_function", "controller", "simulation",
-            "roa"} <= {p.stem for p in STAGE_FILES}
+    assert {"equilibrium", "controllability", "involutivity", "output_function", "controller", "simulation", "roa"} <= {
+        p.stem for p in STAGE_FILES
+    }

@@ -56,8 +56,9 @@ def _euler_lagrange():
     # Hip and tip positions, theta1 from the upright vertical, theta2 relative (Fig. 1), y up.
     xh, yh = l1 * sp.sin(q1), l1 * sp.cos(q1)
     xt, yt = xh + l2 * sp.sin(q1 + q2), yh + l2 * sp.cos(q1 + q2)
-    T = sp.Rational(1, 2) * m1 * (sp.diff(xh, t) ** 2 + sp.diff(yh, t) ** 2) \
-        + sp.Rational(1, 2) * m2 * (sp.diff(xt, t) ** 2 + sp.diff(yt, t) ** 2)
+    T = sp.Rational(1, 2) * m1 * (sp.diff(xh, t) ** 2 + sp.diff(yh, t) ** 2) + sp.Rational(1, 2) * m2 * (
+        sp.diff(xt, t) ** 2 + sp.diff(yt, t) ** 2
+    )
     V = m1 * g * yh + m2 * g * yt
     L = T - V
     eqs = [sp.diff(sp.diff(L, sp.diff(q, t)), t) - sp.diff(L, q) for q in (q1, q2)]
@@ -119,8 +120,12 @@ def test_jacobian_linearization_matches_finite_differences(name, request):
     for x0 in (np.zeros(4), np.array([th1, th2, 0.0, 0.0])):
         u0 = -e * np.sin(x0[0] + x0[1])
         assert np.max(np.abs(fields.rhs(x0, u0))) < 1e-12, "not an equilibrium"
-        A_fd = np.column_stack([(fields.rhs(x0 + FD_STEP * ei, u0) - fields.rhs(x0 - FD_STEP * ei, u0)) / (2 * FD_STEP)
-                                for ei in np.eye(4)])
+        A_fd = np.column_stack(
+            [
+                (fields.rhs(x0 + FD_STEP * ei, u0) - fields.rhs(x0 - FD_STEP * ei, u0)) / (2 * FD_STEP)
+                for ei in np.eye(4)
+            ]
+        )
         A, b = fields.linearization(x0, u0)
         np.testing.assert_allclose(A, A_fd, rtol=FD_RTOL, atol=1e-6)
         # and the sympy route (system.jacobian_linearization) gives the same at the upright point
@@ -266,11 +271,17 @@ def test_symbolic_upright_linearization_is_the_printed_A_b():
     """Section 3.1's A and b (typed in from the memo; symbolic in l1, l2, m1, m2, g)."""
     A, b = ac.symbolic_upright_linearization()
     l1, l2, m1, m2, g = ac.l1, ac.l2, ac.m1, ac.m2, ac.grav
-    A_memo = sp.Matrix([[0, 0, 1, 0], [0, 0, 0, 1],
-                        [g / l1, -g * m2 / (l1 * m1), 0, 0],
-                        [-g / l1, g * (l1 * m1 + l1 * m2 + l2 * m2) / (l1 * l2 * m1), 0, 0]])
-    b_memo = sp.Matrix([0, 0, -(l1 + l2) / (l1**2 * l2 * m1),
-                        (l1**2 * m1 + (l1 + l2) ** 2 * m2) / (l1**2 * l2**2 * m1 * m2)])
+    A_memo = sp.Matrix(
+        [
+            [0, 0, 1, 0],
+            [0, 0, 0, 1],
+            [g / l1, -g * m2 / (l1 * m1), 0, 0],
+            [-g / l1, g * (l1 * m1 + l1 * m2 + l2 * m2) / (l1 * l2 * m1), 0, 0],
+        ]
+    )
+    b_memo = sp.Matrix(
+        [0, 0, -(l1 + l2) / (l1**2 * l2 * m1), (l1**2 * m1 + (l1 + l2) ** 2 * m2) / (l1**2 * l2**2 * m1 * m2)]
+    )
     assert all(sp.simplify(v) == 0 for v in A - A_memo)
     assert all(sp.simplify(v) == 0 for v in b - b_memo)
 
@@ -286,6 +297,7 @@ def test_symbolic_upright_linearization_matches_the_numeric_model(name, request)
 
 
 # ----------------------------------------------------------------- the memo's Table 1, by value
+
 
 def test_table1_columns_are_recognised_by_their_values(balanced, ucb):
     from dataclasses import replace
@@ -308,9 +320,12 @@ def test_claims_summary_lists_every_claim_in_one_style():
     from acrobotctl.artifacts import Claim
     from acrobotctl.summary import WIDTH, claims_summary
 
-    claims = [Claim("a", 1, 1, True), Claim("b", {"K1": 150.0625}, {"K1": 150.0}, False,
-                                              note="The memo prints 150.0625. It is a typo." + "x" * 200),
-              Claim("c", None, None, False), Claim("d", 1, 1, True, kind="check")]
+    claims = [
+        Claim("a", 1, 1, True),
+        Claim("b", {"K1": 150.0625}, {"K1": 150.0}, False, note="The memo prints 150.0625. It is a typo." + "x" * 200),
+        Claim("c", None, None, False),
+        Claim("d", 1, 1, True, kind="check"),
+    ]
     text = claims_summary(claims)
     assert text.splitlines()[0] == "  claims: 2 agree, 2 disagree"
     assert "    ✓ a" in text and "    ✓ d" in text

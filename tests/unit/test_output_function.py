@@ -30,8 +30,7 @@ def _c2_independent(params, theta2: float) -> float:
     """
     l1, l2, m1, m2 = params.l1, params.l2, params.m1, params.m2
     a, b, c = (m1 + m2) * l1**2, m2 * l2**2, m2 * l1 * l2
-    M = np.array([[a + b + 2 * c * math.cos(theta2), b + c * math.cos(theta2)],
-                  [b + c * math.cos(theta2), b]])
+    M = np.array([[a + b + 2 * c * math.cos(theta2), b + c * math.cos(theta2)], [b + c * math.cos(theta2), b]])
     q = np.linalg.solve(M, [0.0, 1.0])
 
     def com_angle(th2):  # theta1 = 0: angle of the centre of mass from the vertical
@@ -62,8 +61,9 @@ def test_artifact_keys_and_claims(stage_artifact, ucb):
     assert row[0] == 1.0
     assert row[1] == pytest.approx(_c2_independent(ucb, 0.0), rel=1e-8)
     # Every claim but the eq. (14) typo (test_eq14_printed_b0_is_a_typo) is reproduced.
-    assert all(c["agrees"] for c in art["claims"] if c["id"] != "output.eq14_b0_typo"), \
-        [c for c in art["claims"] if not c["agrees"]]
+    assert all(c["agrees"] for c in art["claims"] if c["id"] != "output.eq14_b0_typo"), [
+        c for c in art["claims"] if not c["agrees"]
+    ]
     assert {c["kind"] for c in art["claims"]} <= {"memo", "check"}
 
 

@@ -115,7 +115,8 @@ def test_upstream_change_propagates(balanced):
     """controllability's key is chained through the equilibrium key."""
     assert key_of(balanced, "controllability") != key_of(replace(balanced, g=9.0), "controllability")
     assert stage_key("controllability", resolve(balanced)) != stage_key(
-        "controllability", resolve(balanced, sets=["equilibrium.samples=101"]))
+        "controllability", resolve(balanced, sets=["equilibrium.samples=101"])
+    )
 
 
 def test_force_recomputes(runner_for, balanced, spy):
@@ -132,8 +133,15 @@ def test_damaged_artifact_is_recomputed_with_warning(runner_for, balanced, spy, 
     foreign = json.loads(text)
     foreign["not_an_equilibrium_key"] = 1
     foreign["meta"]["content_sha256"] = content_hash(foreign)  # intact hash, wrong shape
-    path.write_text({"garbage": "not json {", "truncated": text[: len(text) // 2], "empty": "",
-                     "no_meta": json.dumps({"inverted": []}), "foreign_keys": json.dumps(foreign)}[damage])
+    path.write_text(
+        {
+            "garbage": "not json {",
+            "truncated": text[: len(text) // 2],
+            "empty": "",
+            "no_meta": json.dumps({"inverted": []}),
+            "foreign_keys": json.dumps(foreign),
+        }[damage]
+    )
     lines, log = _logger()
     art = runner_for(balanced, log=log).run("equilibrium", SMALL)
     assert len(spy) == 2
@@ -304,7 +312,8 @@ def test_status_lists_the_other_variants(balanced, results):
     pipeline.Runner(params=balanced, store=store).run("equilibrium", SMALL)
     rows = pipeline.status(resolve(balanced), store)
     assert {r["stage"]: r["state"] for r in rows if r["stage"] == "equilibrium" and r["key"]} == {
-        "equilibrium": "stale"}
+        "equilibrium": "stale"
+    }
     assert [r for r in rows if r["state"] == "other variant" and r["stage"] == "equilibrium"]
 
 
@@ -321,7 +330,8 @@ def test_gc_removes_only_unreached_artifacts_of_ours(balanced, results):
     kept = store.path("equilibrium", stage_key("equilibrium", config))
     assert kept not in doomed
     assert sorted(p.name for p in doomed) == sorted(
-        [store.path("equilibrium", key_of(balanced, "equilibrium", {"samples": 13})).name, "equilibrium.json"])
+        [store.path("equilibrium", key_of(balanced, "equilibrium", {"samples": 13})).name, "equilibrium.json"]
+    )
     for p in doomed:
         store.remove(p)
     assert kept.exists()

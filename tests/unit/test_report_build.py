@@ -9,7 +9,6 @@ import shutil
 from pathlib import Path
 
 import pytest
-
 from report_support import UCB_FIGURES, UCB_TABLES, parse_html, shared_results, ucb_report
 
 
@@ -82,8 +81,7 @@ def test_pdf_has_text_with_every_table_title(built):
     text = " ".join(page.extract_text() for page in reader.pages)
     text = " ".join(text.split())  # line breaks inside titles
     assert len(reader.pages) > 5
-    titles = [it.table.title for s in result.sections for it in s.items
-              if getattr(it, "table", None) is not None]
+    titles = [it.table.title for s in result.sections for it in s.items if getattr(it, "table", None) is not None]
     assert len(titles) == len(UCB_TABLES)
     for title in titles:
         assert " ".join(title.split()) in text, f"table title not in the PDF text: {title!r}"
@@ -141,8 +139,10 @@ def test_hostile_name_and_description_are_escaped(pytestconfig, tmp_path, built)
 
     hostile = "<img src=x onerror=alert(1)>"
     src = Path(load_params("ucb").source).read_text(encoding="utf-8")
-    src = src.replace('description: "UC Berkeley acrobot (Table 1, actual values)"',
-                      "description: \"<script>alert(1)</script> & 'quotes'\"")
+    src = src.replace(
+        'description: "UC Berkeley acrobot (Table 1, actual values)"',
+        "description: \"<script>alert(1)</script> & 'quotes'\"",
+    )
     assert "<script>" in src
     path = tmp_path / f"{hostile}.yaml"
     path.write_text(src, encoding="utf-8")
@@ -253,6 +253,7 @@ def test_an_artifact_without_a_key_a_figure_reads_is_boxed_as_failed(monkeypatch
 
 # --------------------------------------------------------------------------- the section table
 
+
 def test_the_section_table_declares_every_item_once():
     from acrobotctl import pipeline
     from acrobotctl.report import sections as S
@@ -289,24 +290,45 @@ def test_the_table_gives_the_memos_figures_and_tables_in_order(built):
 
 def test_a_section_table_of_ones_own_renders_with_the_same_loop(tmp_path, built):
     """plan_sections renders any table of items: inputs decide availability, draw decides the content."""
+    from report_support import typed
+
     from acrobotctl.artifact_types import EquilibriumManifold
     from acrobotctl.config import load_params
     from acrobotctl.report import sections as S
     from acrobotctl.report import tables as T
     from acrobotctl.report.build import Gathered, Outcome, plan_sections
-    from report_support import typed
 
     p = load_params("balanced")
     eq = typed(EquilibriumManifold, coefficients={"d": 80.0, "e": 80.0})
-    gathered = Gathered(p, [p], {("balanced", "equilibrium"): Outcome("equilibrium", "equilibrium", "balanced",
-                                                                      "reused", artifact=eq),
-                                 ("balanced", "roa"): Outcome("roa", "roa", "balanced", "failed", reason="boom")})
-    table = (S.SectionSpec("s", "S", "ref", items=(
-        S.table("d_and_e", "d and e", ["equilibrium"], lambda c: T.Table(
-            "d_and_e", "d and e", [T.Column("d"), T.Column("e")],
-            [[c.get("equilibrium").coefficients["d"], c.get("equilibrium").coefficients["e"]]])),
-        S.table("needs_roa", "needs roa", ["roa"], lambda c: 1 / 0),  # never drawn: its input failed
-    )),)
+    gathered = Gathered(
+        p,
+        [p],
+        {
+            ("balanced", "equilibrium"): Outcome("equilibrium", "equilibrium", "balanced", "reused", artifact=eq),
+            ("balanced", "roa"): Outcome("roa", "roa", "balanced", "failed", reason="boom"),
+        },
+    )
+    table = (
+        S.SectionSpec(
+            "s",
+            "S",
+            "ref",
+            items=(
+                S.table(
+                    "d_and_e",
+                    "d and e",
+                    ["equilibrium"],
+                    lambda c: T.Table(
+                        "d_and_e",
+                        "d and e",
+                        [T.Column("d"), T.Column("e")],
+                        [[c.get("equilibrium").coefficients["d"], c.get("equilibrium").coefficients["e"]]],
+                    ),
+                ),
+                S.table("needs_roa", "needs roa", ["roa"], lambda c: 1 / 0),  # never drawn: its input failed
+            ),
+        ),
+    )
     (sec,) = plan_sections(gathered, tmp_path, table)
     assert sec.items[0].table.cells() == [["80", "80"]]
     assert sec.items[1].table is None and sec.items[1].unavailable.failed
@@ -314,6 +336,7 @@ def test_a_section_table_of_ones_own_renders_with_the_same_loop(tmp_path, built)
 
 
 # --------------------------------------------------------------------------- module layout
+
 
 def _imports(path: Path) -> set[str]:
     """Every module a file imports (top level or inside functions), as absolute names."""

@@ -10,11 +10,11 @@ import math
 
 import numpy as np
 import pytest
+from report_support import typed
 
 from acrobotctl.artifact_types import EquilibriumManifold, RegionOfAttraction, Simulation
 from acrobotctl.report import figures as F
 from acrobotctl.report.tables import MissingData
-from report_support import typed
 
 
 def _sim(names, n=50, diverge=(), amplitude=1.0):
@@ -24,9 +24,17 @@ def _sim(names, n=50, diverge=(), amplitude=1.0):
         x = np.vstack([0.1 * k * np.exp(-t), 0.2 * np.exp(-t), -0.1 * np.exp(-t), -0.2 * np.exp(-t)])
         xb = np.vstack([x[1], x[0] + x[1] / 2, x[3], x[2] + x[3] / 2])  # balanced set: beta = theta2/2
         y, yd = np.sin(t) + 0.01 * k, np.sin(t)
-        out[name] = {"t": t.tolist(), "x": x.tolist(), "x_balancing": xb.tolist(), "y": y.tolist(),
-                     "y_d": yd.tolist(), "error": (y - yd).tolist(), "u": (3 * np.cos(t)).tolist(),
-                     "status": "diverged" if name in diverge else "ok", "t_end": 5.0}
+        out[name] = {
+            "t": t.tolist(),
+            "x": x.tolist(),
+            "x_balancing": xb.tolist(),
+            "y": y.tolist(),
+            "y_d": yd.tolist(),
+            "error": (y - yd).tolist(),
+            "u": (3 * np.cos(t)).tolist(),
+            "status": "diverged" if name in diverge else "ok",
+            "t_end": 5.0,
+        }
     return typed(Simulation, controllers=out, amplitude=amplitude, t_final=5.0)
 
 
@@ -70,11 +78,20 @@ def test_tracking_error_panel_is_the_recorded_error():
 
 def _roa(radius: dict, capped: dict | None = None, **extra):
     angles = [i * 2 * math.pi / 16 for i in range(16)]
-    boundary = {n: [[r * math.cos(a), r * math.sin(a)] for r, a in zip(rs, angles)] for n, rs in radius.items()}
+    boundary = {
+        n: [[r * math.cos(a), r * math.sin(a)] for r, a in zip(rs, angles, strict=False)] for n, rs in radius.items()
+    }
     # a regular 16-gon of radius r has area (16/2) r^2 sin(2 pi/16); the figures only show the stored number
     area = {n: 8 * rs[0] ** 2 * math.sin(math.pi / 8) for n, rs in radius.items()}
-    rays = {"angles": angles, "radius": radius, "boundary": boundary, "polygon_area": area, "s_max": 1.0,
-            "eps": 0.01, "capped": capped or {n: [False] * 16 for n in radius}}
+    rays = {
+        "angles": angles,
+        "radius": radius,
+        "boundary": boundary,
+        "polygon_area": area,
+        "s_max": 1.0,
+        "eps": 0.01,
+        "capped": capped or {n: [False] * 16 for n in radius},
+    }
     return typed(RegionOfAttraction, controllers=list(radius), rays=rays, **extra)
 
 
@@ -145,8 +162,11 @@ def test_rays_the_stage_marks_as_capped_are_circled():
     assert len(marks) == 1 and len(marks[0].get_offsets()) == 2
     angles = np.arange(16) * 2 * math.pi / 16
     np.testing.assert_allclose(marks[0].get_offsets()[0], [r[5] * math.cos(angles[5]), r[5] * math.sin(angles[5])])
-    assert not [c for c in F.fig_roa_rays(_roa({"linear": [0.2] * 16}), None).axes[0].collections
-                if c.get_label().startswith("capped")]
+    assert not [
+        c
+        for c in F.fig_roa_rays(_roa({"linear": [0.2] * 16}), None).axes[0].collections
+        if c.get_label().startswith("capped")
+    ]
 
 
 def test_poses_are_drawn_where_the_artifact_puts_them(balanced):
@@ -155,9 +175,11 @@ def test_poses_are_drawn_where_the_artifact_puts_them(balanced):
     th2 = np.linspace(-2.4, 2.4, 7)
     th1 = -th2 / 2  # balanced: beta = theta2/2
     pos = positions(th1, th2, balanced.l1, balanced.l2)
-    com = ((balanced.m1 * np.array(pos["hip"]) + balanced.m2 * np.array(pos["tip"])) / (balanced.m1 + balanced.m2))
-    eq = typed(EquilibriumManifold, poses={"theta2": th2.tolist(), "theta1": th1.tolist(), **pos,
-                                           "centre_of_mass": com.tolist()})
+    com = (balanced.m1 * np.array(pos["hip"]) + balanced.m2 * np.array(pos["tip"])) / (balanced.m1 + balanced.m2)
+    eq = typed(
+        EquilibriumManifold,
+        poses={"theta2": th2.tolist(), "theta1": th1.tolist(), **pos, "centre_of_mass": com.tolist()},
+    )
     fig = F.fig_poses(balanced, eq)
     sticks = [ln for ln in fig.axes[0].get_lines() if len(ln.get_xdata()) == 3]
     assert len(sticks) == 7

@@ -9,29 +9,32 @@ import pytest
 from acrobotctl.report.formatting import format_complex, format_float, format_value
 
 
-@pytest.mark.parametrize("value, expected", [
-    (0.0, "0"),
-    (-0.0, "0"),                      # -0 printed as 0
-    (-1e-13, "0"),                    # below the default zero floor (1e-12): round-off noise
-    (2.0, "2"),                       # integers without trailing zeros
-    (-22.4, "-22.4"),
-    (1 / 3, "0.333333"),              # 6 significant digits
-    (2 / 3, "0.666667"),              # rounded, not truncated
-    (-0.952380952380952, "-0.952381"),
-    (150.0625, "150.062"),            # exact decimal tie: half to even
-    (150.06250000090327, "150.062"),  # a computed tie with noise above it ...
-    (150.06249999569198, "150.062"),  # ... or below it prints the same
-    (150.0626, "150.063"),            # a genuine difference in the 7th digit still rounds up
-    (123456.7, "123457"),
-    (1234567.0, "1.23457e+06"),       # exponent style: explicit sign, two digits
-    (0.0001, "0.0001"),
-    (0.00001234567, "1.23457e-05"),
-    (-6.19457e-20, "0"),
-    (math.nan, "nan"),
-    (math.inf, "inf"),
-    (-math.inf, "-inf"),
-    (None, "nan"),                    # JSON null is how artifacts store NaN/inf
-])
+@pytest.mark.parametrize(
+    "value, expected",
+    [
+        (0.0, "0"),
+        (-0.0, "0"),  # -0 printed as 0
+        (-1e-13, "0"),  # below the default zero floor (1e-12): round-off noise
+        (2.0, "2"),  # integers without trailing zeros
+        (-22.4, "-22.4"),
+        (1 / 3, "0.333333"),  # 6 significant digits
+        (2 / 3, "0.666667"),  # rounded, not truncated
+        (-0.952380952380952, "-0.952381"),
+        (150.0625, "150.062"),  # exact decimal tie: half to even
+        (150.06250000090327, "150.062"),  # a computed tie with noise above it ...
+        (150.06249999569198, "150.062"),  # ... or below it prints the same
+        (150.0626, "150.063"),  # a genuine difference in the 7th digit still rounds up
+        (123456.7, "123457"),
+        (1234567.0, "1.23457e+06"),  # exponent style: explicit sign, two digits
+        (0.0001, "0.0001"),
+        (0.00001234567, "1.23457e-05"),
+        (-6.19457e-20, "0"),
+        (math.nan, "nan"),
+        (math.inf, "inf"),
+        (-math.inf, "-inf"),
+        (None, "nan"),  # JSON null is how artifacts store NaN/inf
+    ],
+)
 def test_format_float(value, expected):
     assert format_float(value) == expected
 
@@ -52,7 +55,7 @@ def test_complex_and_structured_values():
     assert format_complex(-3.5, 0.0) == "-3.5"
     assert format_complex(-1.0, 2.0) == "-1+2j"
     assert format_complex(-1.0, -2.0) == "-1-2j"
-    assert format_complex(1.0, 1e-15) == "1"          # noise in the imaginary part
+    assert format_complex(1.0, 1e-15) == "1"  # noise in the imaginary part
     assert format_value({"re": 0.5, "im": -0.25}) == "0.5-0.25j"
     assert format_value([[1.0, -0.0], [1 / 3, 2]]) == "[[1, 0], [0.333333, 2]]"
     assert format_value({"a": 1.5, "b": "x"}) == "a: 1.5; b: x"

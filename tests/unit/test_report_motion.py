@@ -7,11 +7,11 @@ import math
 
 import numpy as np
 import pytest
+from report_support import positions, typed
 
 from acrobotctl.artifact_types import Simulation
 from acrobotctl.config import load_params
 from acrobotctl.report import motion as M
-from report_support import positions, typed
 
 BALANCED = load_params("balanced")
 
@@ -20,8 +20,13 @@ def _run(t, theta1, theta2, status="ok"):
     t = np.asarray(t, dtype=float)
     theta1, theta2 = np.broadcast_to(theta1, t.shape), np.broadcast_to(theta2, t.shape)
     x = np.vstack([theta1, theta2, np.zeros_like(t), np.zeros_like(t)])
-    return {"status": status, "t": t.tolist(), "x": x.tolist(), "t_end": float(t[-1]),
-            "positions": positions(theta1, theta2, BALANCED.l1, BALANCED.l2)}
+    return {
+        "status": status,
+        "t": t.tolist(),
+        "x": x.tolist(),
+        "t_end": float(t[-1]),
+        "positions": positions(theta1, theta2, BALANCED.l1, BALANCED.l2),
+    }
 
 
 @pytest.fixture
@@ -29,9 +34,14 @@ def sim():
     t = np.linspace(0.0, 5.0, 251)
     swing = 0.2 * np.exp(-t) * np.cos(3 * t)
     t_div = t[t <= 0.8]
-    return typed(Simulation, t_final=5.0, controllers={
-        "linear": _run(t, -swing / 2, swing),
-        "nonlinear": _run(t_div, np.linspace(0, 2.9, t_div.size), np.zeros(t_div.size), status="diverged")})
+    return typed(
+        Simulation,
+        t_final=5.0,
+        controllers={
+            "linear": _run(t, -swing / 2, swing),
+            "nonlinear": _run(t_div, np.linspace(0, 2.9, t_div.size), np.zeros(t_div.size), status="diverged"),
+        },
+    )
 
 
 def test_filmstrip_has_one_row_per_controller_and_marks_the_divergence(sim):

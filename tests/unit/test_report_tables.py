@@ -5,17 +5,26 @@ from __future__ import annotations
 import math
 
 import pytest
+from report_support import typed
 
-from acrobotctl.artifact_types import (ControllerSet, EquilibriumManifold, Linearization, OutputFunction,
-                                       RegionOfAttraction)
+from acrobotctl.artifact_types import (
+    ControllerSet,
+    EquilibriumManifold,
+    Linearization,
+    OutputFunction,
+    RegionOfAttraction,
+)
 from acrobotctl.artifacts import Claim
 from acrobotctl.report import tables as T
-from report_support import typed
 
 
 def test_csv_header_units_fixed_order_newlines():
-    t = T.Table("x", "X", [T.Column("theta", "rad"), T.Column("name"), T.Column("value")],
-                [[-0.0, "a,b", 1 / 3], [math.pi, 'say "hi"', None]])
+    t = T.Table(
+        "x",
+        "X",
+        [T.Column("theta", "rad"), T.Column("name"), T.Column("value")],
+        [[-0.0, "a,b", 1 / 3], [math.pi, 'say "hi"', None]],
+    )
     text = T.to_csv(t)
     assert text == 'theta [rad],name,value\n0,"a,b",0.333333\n3.14159,"say ""hi""",nan\n'
     assert "\r" not in text and text.endswith("\n")
@@ -37,8 +46,13 @@ def test_missing_key_names_artifact_and_path():
     with pytest.raises(T.MissingData, match=r"controllability.json has no key 'transfer_function'"):
         T.transfer_function_table(typed(Linearization, meta={"artifact": "controllability"}, A=[], b=[]))
     with pytest.raises(T.MissingData, match=r"controllability.json has no key 'transfer_function.gain'"):
-        T.transfer_function_table(typed(Linearization, meta={"artifact": "controllability"}, transfer_function={
-            "num": [1.0], "den": [1.0, 0.0], "zeros": [], "poles": [0.0]}))
+        T.transfer_function_table(
+            typed(
+                Linearization,
+                meta={"artifact": "controllability"},
+                transfer_function={"num": [1.0], "den": [1.0, 0.0], "zeros": [], "poles": [0.0]},
+            )
+        )
 
 
 def test_transfer_function_rows_sorted_and_gain():
@@ -48,8 +62,16 @@ def test_transfer_function_rows_sorted_and_gain():
     p2 = [30 - math.sqrt(500), 30 + math.sqrt(500)]
     poles = [math.sqrt(p2[1]), -math.sqrt(p2[0]), math.sqrt(p2[0]), -math.sqrt(p2[1])]
     # gain: the leading coefficient of num over that of den, -3/4 / 1
-    art = typed(Linearization, transfer_function={"num": [-0.75, 0.0, 5.0], "den": [1.0, 0.0, -60.0, 0.0, 400.0],
-                                                  "zeros": [z, -z], "poles": poles, "gain": -3 / 4})
+    art = typed(
+        Linearization,
+        transfer_function={
+            "num": [-0.75, 0.0, 5.0],
+            "den": [1.0, 0.0, -60.0, 0.0, 400.0],
+            "zeros": [z, -z],
+            "poles": poles,
+            "gain": -3 / 4,
+        },
+    )
     t = T.transfer_function_table(art)
     cells = t.cells()
     zeros = [r for r in cells if r[0] == "zero"]
@@ -62,10 +84,16 @@ def test_transfer_function_rows_sorted_and_gain():
 def test_areas_are_the_roa_artifacts_not_recomputed():
     """The polygon column shows rays.polygon_area as stored (here deliberately not the area of the radii),
     the grid columns grid.area and grid.counts."""
-    roa = typed(RegionOfAttraction, rays={"angles": [0.0, math.pi], "radius": {"linear": [0.1, 0.1]},
-                                          "polygon_area": {"linear": 1.25}},
-                grid={"area": {"linear": 2.5}, "counts": {"linear": {"converged": 3, "undecided": 1, "diverged": 5}},
-                      "n": 3, "window": [-3.0, 3.0, -3.0, 3.0]})
+    roa = typed(
+        RegionOfAttraction,
+        rays={"angles": [0.0, math.pi], "radius": {"linear": [0.1, 0.1]}, "polygon_area": {"linear": 1.25}},
+        grid={
+            "area": {"linear": 2.5},
+            "counts": {"linear": {"converged": 3, "undecided": 1, "diverged": 5}},
+            "n": 3,
+            "window": [-3.0, 3.0, -3.0, 3.0],
+        },
+    )
     assert T.roa_area_table(roa).cells() == [["linear", "1.25", "2.5", "3", "1", "5"]]
 
 
@@ -86,15 +114,36 @@ def _claim(**kw):
 
 def _claims_artifacts():
     return {
-        "ucb/equilibrium": typed(EquilibriumManifold, claims=[
-            _claim(id="b.second", memo="x", computed="y", agrees=True, where="S2", tolerance=1e-9),
-            _claim(id="a.first", memo={"u0": "e sin"}, computed={"u0": "-e sin"}, agrees=False,
-                   note="sign of G2", where="S2", tolerance=None, affects="Fig. 4"),
-        ]),
-        "ucb/roa": typed(RegionOfAttraction, claims=[
-            _claim(id="roa.area", memo="small decrease", computed=[0.3, 0.15], agrees=False,
-                   note="larger decrease", where="S5.4", affects="Fig. 10"),
-        ]),
+        "ucb/equilibrium": typed(
+            EquilibriumManifold,
+            claims=[
+                _claim(id="b.second", memo="x", computed="y", agrees=True, where="S2", tolerance=1e-9),
+                _claim(
+                    id="a.first",
+                    memo={"u0": "e sin"},
+                    computed={"u0": "-e sin"},
+                    agrees=False,
+                    note="sign of G2",
+                    where="S2",
+                    tolerance=None,
+                    affects="Fig. 4",
+                ),
+            ],
+        ),
+        "ucb/roa": typed(
+            RegionOfAttraction,
+            claims=[
+                _claim(
+                    id="roa.area",
+                    memo="small decrease",
+                    computed=[0.3, 0.15],
+                    agrees=False,
+                    note="larger decrease",
+                    where="S5.4",
+                    affects="Fig. 10",
+                ),
+            ],
+        ),
     }
 
 
@@ -115,13 +164,31 @@ def test_reproduced_has_exactly_the_agreeing_claims():
 
 def test_only_memo_claims_count_and_checks_get_their_own_table():
     arts = _claims_artifacts()
-    arts["ucb/output"] = typed(OutputFunction, claims=[
-        _claim(id="output.svd", memo="(check) two routes", computed="2e-14", agrees=True, where="S4.3",
-               tolerance=1e-9, kind="check", basis=["d"]),
-        _claim(id="output.broken", memo="(check) two routes", computed="3", agrees=False, note="bug",
-               where="S4.3", kind="check"),
-        _claim(id="output.h", memo="h", computed="h", agrees=True, where="S4.3", kind="memo", basis=["h"]),
-    ])
+    arts["ucb/output"] = typed(
+        OutputFunction,
+        claims=[
+            _claim(
+                id="output.svd",
+                memo="(check) two routes",
+                computed="2e-14",
+                agrees=True,
+                where="S4.3",
+                tolerance=1e-9,
+                kind="check",
+                basis=["d"],
+            ),
+            _claim(
+                id="output.broken",
+                memo="(check) two routes",
+                computed="3",
+                agrees=False,
+                note="bug",
+                where="S4.3",
+                kind="check",
+            ),
+            _claim(id="output.h", memo="h", computed="h", agrees=True, where="S4.3", kind="memo", basis=["h"]),
+        ],
+    )
     assert [r[0] for r in T.errata_table(arts).cells()] == ["a.first", "roa.area"]
     assert [r[0] for r in T.reproduced_table(arts).cells()] == ["b.second", "output.h"]
     checks = T.checks_table(arts)
@@ -138,7 +205,7 @@ def test_output_function_table_samples_include_both_ends_and_null_rows():
     cells = t.cells()
     assert len(cells) == 13
     assert cells[0] == ["-3.14159", "nan", "nan", "nan", "nan"]
-    assert cells[6][0] == "0" and cells[6][2] == "10"        # 6 + 4 cos 0
+    assert cells[6][0] == "0" and cells[6][2] == "10"  # 6 + 4 cos 0
     assert cells[-1][0] == "3.14159" and cells[-1][2] == "2"  # 6 + 4 cos pi
 
 
@@ -153,13 +220,22 @@ def test_claim_values_hide_round_off_digits_but_keep_real_numbers():
 
 def test_controllers_in_the_memo_order_then_by_name():
     assert T.controller_order(["nonlinear-listing", "nonlinear", "schedule", "linear", "aa"]) == [
-        "linear", "schedule", "nonlinear", "aa", "nonlinear-listing"]
-    roa = typed(RegionOfAttraction, rays={"angles": [0.0, 3.14159],
-                                          "radius": {"nonlinear": [0.1, 0.2], "linear": [0.3, 0.4]}})
+        "linear",
+        "schedule",
+        "nonlinear",
+        "aa",
+        "nonlinear-listing",
+    ]
+    roa = typed(
+        RegionOfAttraction, rays={"angles": [0.0, 3.14159], "radius": {"nonlinear": [0.1, 0.2], "linear": [0.3, 0.4]}}
+    )
     assert T.roa_rays_table(roa).headers == ["ray", "angle [rad]", "radius linear [rad]", "radius nonlinear [rad]"]
 
 
 def test_controller_names_are_the_stages_order():
-    synth = typed(ControllerSet, controller_names=["linear", "schedule", "nonlinear", "nonlinear-listing"],
-                  controllers={"nonlinear": {}, "linear": {}})
+    synth = typed(
+        ControllerSet,
+        controller_names=["linear", "schedule", "nonlinear", "nonlinear-listing"],
+        controllers={"nonlinear": {}, "linear": {}},
+    )
     assert T.controller_names(synth) == ["linear", "schedule", "nonlinear", "nonlinear-listing"]

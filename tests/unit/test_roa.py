@@ -11,15 +11,14 @@ import math
 
 import numpy as np
 import pytest
-
-from acrobotctl.options import parse
-
 import roa_support as sup
+
 from acrobotctl.errors import ConfigError
+from acrobotctl.options import parse
 from acrobotctl.stages import roa
 
-
 # ------------------------------------------------------------------ the bisection itself
+
 
 def test_bisection_trial_sequence_is_the_listings():
     """For(scale = 0; bad - good > 0.01; scale = good + (bad - good)/2) with stable iff s < 0.3,
@@ -73,6 +72,7 @@ def test_polygon_area_of_a_circle_approximation():
 
 # ------------------------------------------------------------------ the toy system (closed form)
 
+
 def _expected_ray(phi: float, bound: float) -> float:
     """The listing's answer for stable(s) <=> s |cos phi| < bound and s |sin phi| < bound."""
     c, s = abs(math.cos(phi)), abs(math.sin(phi))
@@ -98,16 +98,22 @@ def test_grid_on_toy_system_matches_closed_form():
     n = 9
     mid = 0.5 * (bound + sup.TOY_R)
     lo = -mid * 4 / 3  # axis points: lo + k (2|lo|)/8 = ... contains +-mid at k = 1, 7
-    data = roa.estimate_region_of_attraction({"toy": sup.TOY_SOURCE}, {"toy": [0.0] * 7}, method="grid",
-                                             grid=n, window=(lo, -lo, lo, -lo))
+    data = roa.estimate_region_of_attraction(
+        {"toy": sup.TOY_SOURCE}, {"toy": [0.0] * 7}, method="grid", grid=n, window=(lo, -lo, lo, -lo)
+    )
     t1 = np.asarray(data["grid"]["theta1"])
     assert np.any(np.isclose(np.abs(t1), mid, rtol=0, atol=1e-12))
     status = np.asarray(data["grid"]["status"]["toy"])
     for i, a in enumerate(t1):
         for j, b in enumerate(t1):
             worst = max(abs(a), abs(b))
-            expected = (roa.STATUS_CONVERGED if worst < bound else
-                        roa.STATUS_UNDECIDED if worst < sup.TOY_R else roa.STATUS_DIVERGED)
+            expected = (
+                roa.STATUS_CONVERGED
+                if worst < bound
+                else roa.STATUS_UNDECIDED
+                if worst < sup.TOY_R
+                else roa.STATUS_DIVERGED
+            )
             assert status[i, j] == expected, (a, b)
     counts = data["grid"]["counts"]["toy"]
     assert counts["undecided"] > 0 and counts["converged"] > 0 and counts["diverged"] > 0
@@ -118,8 +124,9 @@ def test_grid_on_toy_system_matches_closed_form():
 def test_toy_closed_form_solution_is_what_the_integrator_computes():
     from acrobotctl.integrate import batch_integrator
 
-    res = batch_integrator(sup.TOY_SOURCE).integrate([[0.3, -0.45, 0.0, 0.0]], ref=np.zeros(7), t_final=4.0,
-                                                     rtol=1e-10, atol=1e-12, sample_times=[1.0, 4.0])
+    res = batch_integrator(sup.TOY_SOURCE).integrate(
+        [[0.3, -0.45, 0.0, 0.0]], ref=np.zeros(7), t_final=4.0, rtol=1e-10, atol=1e-12, sample_times=[1.0, 4.0]
+    )
     for k, t in enumerate([1.0, 4.0]):
         assert res.samples[0, k, 0] == pytest.approx(sup.toy_theta(0.3, t), abs=1e-8)
         assert res.samples[0, k, 1] == pytest.approx(sup.toy_theta(-0.45, t), abs=1e-8)
@@ -127,19 +134,23 @@ def test_toy_closed_form_solution_is_what_the_integrator_computes():
 
 # ------------------------------------------------------------------ options
 
-@pytest.mark.parametrize("options, message", [
-    ({"grid": 0}, "--grid"),
-    ({"grid": 10**6}, "--grid"),
-    ({"grid": "many"}, "--grid"),
-    ({"window": [-3.5, 3, -3, 3]}, "outside"),
-    ({"window": [1, -1, -3, 3]}, "theta1min"),
-    ({"window": [1, 2, 3]}, "4 comma-separated numbers"),
-    ({"window": "a,b,c,d"}, "window"),
-    ({"controllers": "linear,bogus"}, "unknown controller 'bogus'"),
-    ({"method": "circles"}, "--method"),
-    ({"rtol": 0.5}, "--rtol"),
-    ({"workers": 2}, "unknown option 'roa.workers'"),
-])
+
+@pytest.mark.parametrize(
+    "options, message",
+    [
+        ({"grid": 0}, "--grid"),
+        ({"grid": 10**6}, "--grid"),
+        ({"grid": "many"}, "--grid"),
+        ({"window": [-3.5, 3, -3, 3]}, "outside"),
+        ({"window": [1, -1, -3, 3]}, "theta1min"),
+        ({"window": [1, 2, 3]}, "4 comma-separated numbers"),
+        ({"window": "a,b,c,d"}, "window"),
+        ({"controllers": "linear,bogus"}, "unknown controller 'bogus'"),
+        ({"method": "circles"}, "--method"),
+        ({"rtol": 0.5}, "--rtol"),
+        ({"workers": 2}, "unknown option 'roa.workers'"),
+    ],
+)
 def test_bad_options(options, message):
     with pytest.raises(ConfigError) as exc:
         parse("roa", options)
@@ -148,15 +159,26 @@ def test_bad_options(options, message):
 
 def test_options_defaults_and_grid_only_keys():
     opts = parse("roa", {}).to_dict()
-    assert opts == {"controllers": ["all"], "method": "both", "rtol": 1e-8, "atol": 1e-10, "grid": 101,
-                    "window": [-3.0, 3.0, -3.0, 3.0]}
+    assert opts == {
+        "controllers": ["all"],
+        "method": "both",
+        "rtol": 1e-8,
+        "atol": 1e-10,
+        "grid": 101,
+        "window": [-3.0, 3.0, -3.0, 3.0],
+    }
     # rays do not depend on the grid settings, so they stay out of the key
     assert parse("roa", {"method": "rays", "grid": 51}).to_dict() == {
-        "controllers": ["all"], "method": "rays", "rtol": 1e-8, "atol": 1e-10}
+        "controllers": ["all"],
+        "method": "rays",
+        "rtol": 1e-8,
+        "atol": 1e-10,
+    }
     assert parse("roa", {"controllers": "nonlinear,linear"}).controllers == ["linear", "nonlinear"]
 
 
 # ------------------------------------------------------------------ the acrobot (stage through the pipeline)
+
 
 @pytest.fixture(scope="module")
 def roa_artifact(request, tmp_path_factory):
@@ -165,8 +187,9 @@ def roa_artifact(request, tmp_path_factory):
 
     sup.balanced_synth(sup.results_dir_for(request))
     runner = Runner(params=load_params("balanced"), store=Store(sup.synth_results_folder(), "balanced"))
-    return runner.run("roa", {"method": "both", "grid": 21, "controllers": "linear,schedule,nonlinear"},
-                      force=True).to_dict()
+    return runner.run(
+        "roa", {"method": "both", "grid": 21, "controllers": "linear,schedule,nonlinear"}, force=True
+    ).to_dict()
 
 
 def test_artifact_keys(roa_artifact):
@@ -180,8 +203,12 @@ def test_artifact_keys(roa_artifact):
         assert a["grid"]["area"][c] >= 0
     assert a["criterion"]["guard"] == 3.0 and a["criterion"]["converged_tol"] == 1e-3
     assert a["integrator"]["rtol"] == 1e-8 and a["tolerances"]["atol"] == 1e-10
-    assert {c["id"] for c in a["claims"]} == {"roa.not_noticeably_different", "roa.small_decrease",
-                                              "roa.two_descriptions", "roa.uniform_about_manifold"}
+    assert {c["id"] for c in a["claims"]} == {
+        "roa.not_noticeably_different",
+        "roa.small_decrease",
+        "roa.two_descriptions",
+        "roa.uniform_about_manifold",
+    }
     assert "workers" not in a["meta"]["options"]
 
 

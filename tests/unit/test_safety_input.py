@@ -77,14 +77,17 @@ def test_full_alias_bomb_in_a_memory_limited_process(tmp_path):
     assert "not allowed" in proc.stderr and str(path) in proc.stderr
 
 
-@pytest.mark.parametrize("value", [
-    list(range(10 ** 5)),
-    "x" * 10 ** 6,
-    10 ** 400,
-    {str(i): i for i in range(1000)},
-    [[[[[[[[1]]]]]]]],
-    1.0e308,
-])
+@pytest.mark.parametrize(
+    "value",
+    [
+        list(range(10**5)),
+        "x" * 10**6,
+        10**400,
+        {str(i): i for i in range(1000)},
+        [[[[[[[[1]]]]]]]],
+        1.0e308,
+    ],
+)
 def test_short_repr_is_bounded(value):
     assert len(config.short_repr(value)) <= 60 + 30
 
@@ -107,11 +110,14 @@ def test_deeply_nested_yaml_is_a_config_error(tmp_path):
 # ----------------------------------------------------------------------------- item 9: duplicate keys, 1e-3
 
 
-@pytest.mark.parametrize("text, line", [
-    (GOOD + "m1: 9.0\n", 6),
-    (GOOD + "scenarios:\n  s:\n    dt: 0.1\n    dt: 0.2\n", 9),
-    (GOOD + "scenarios:\n  s: {dt: 0.1}\n  s: {dt: 0.2}\n", 8),
-])
+@pytest.mark.parametrize(
+    "text, line",
+    [
+        (GOOD + "m1: 9.0\n", 6),
+        (GOOD + "scenarios:\n  s:\n    dt: 0.1\n    dt: 0.2\n", 9),
+        (GOOD + "scenarios:\n  s: {dt: 0.1}\n  s: {dt: 0.2}\n", 8),
+    ],
+)
 def test_duplicate_keys_are_an_error(tmp_path, text, line):
     path = _write(tmp_path, text)
     with pytest.raises(ConfigError) as info:
@@ -120,17 +126,25 @@ def test_duplicate_keys_are_an_error(tmp_path, text, line):
     assert "duplicate key" in msg and f"line {line}" in msg and str(path) in msg, msg
 
 
-@pytest.mark.parametrize("text, key, value", [
-    ("1e-3", "l1", 1e-3), ("1E+1", "g", 10.0), ("8e0", "m1", 8.0), (".5e1", "g", 5.0), ("-1e-2", "x0", -0.01),
-])
+@pytest.mark.parametrize(
+    "text, key, value",
+    [
+        ("1e-3", "l1", 1e-3),
+        ("1E+1", "g", 10.0),
+        ("8e0", "m1", 8.0),
+        (".5e1", "g", 5.0),
+        ("-1e-2", "x0", -0.01),
+    ],
+)
 def test_exponent_without_dot_is_a_number(tmp_path, text, key, value):
     if key == "x0":
         path = _write(tmp_path, GOOD + f"scenarios:\n  s:\n    x0: [0, {text}, 0, 0]\n")
         assert load_params(str(path)).scenarios["s"].x0[1] == value
         return
     base = GOOD.replace("l2: 1.0", "l2: 0.005") if key == "l1" else GOOD
-    path = _write(tmp_path, base.replace(f"{key}: {'0.5' if key == 'l1' else '8.0' if key == 'm1' else '10.0'}",
-                                         f"{key}: {text}"))
+    path = _write(
+        tmp_path, base.replace(f"{key}: {'0.5' if key == 'l1' else '8.0' if key == 'm1' else '10.0'}", f"{key}: {text}")
+    )
     assert getattr(load_params(str(path)), key) == value
 
 
@@ -143,16 +157,19 @@ def test_quoted_number_is_refused_with_the_reason(tmp_path):
 # ----------------------------------------------------------------------------- item 5: parameter ranges
 
 
-@pytest.mark.parametrize("replace, key", [
-    (("m1: 8.0", "m1: 1.0e+308"), "m1"),
-    (("l1: 0.5", "l1: 1.0e+200"), "l1"),
-    (("g: 10.0", "g: 1.0e-300"), "g"),
-    (("l2: 1.0", "l2: 1.0e-4"), "l2"),
-    (("m1: 8.0", "m1: 1.0e-6"), "m1"),
-    (("m2: 8.0", "m2: " + "9" * 400), "m2"),
-    (("l1: 0.5", "l1: 1.0e-3"), "l2/l1"),  # in range, but l2/l1 = 1000
-    (("m2: 8.0", "m2: 1000.0"), "m2/m1"),  # in range, but m2/m1 = 125
-])
+@pytest.mark.parametrize(
+    "replace, key",
+    [
+        (("m1: 8.0", "m1: 1.0e+308"), "m1"),
+        (("l1: 0.5", "l1: 1.0e+200"), "l1"),
+        (("g: 10.0", "g: 1.0e-300"), "g"),
+        (("l2: 1.0", "l2: 1.0e-4"), "l2"),
+        (("m1: 8.0", "m1: 1.0e-6"), "m1"),
+        (("m2: 8.0", "m2: " + "9" * 400), "m2"),
+        (("l1: 0.5", "l1: 1.0e-3"), "l2/l1"),  # in range, but l2/l1 = 1000
+        (("m2: 8.0", "m2: 1000.0"), "m2/m1"),  # in range, but m2/m1 = 125
+    ],
+)
 def test_extreme_parameters_are_refused(tmp_path, replace, key):
     path = _write(tmp_path, GOOD.replace(*replace))
     with pytest.raises(ConfigError) as info:
@@ -181,7 +198,7 @@ def test_range_ends_are_accepted():
             else:
                 raw["g"] = v
             assert validate_params(raw, name="t").physical()[key] == v
-    for (num, den), (lo, hi) in config.RATIO_RANGES.items():
+    for (num, _den), (lo, hi) in config.RATIO_RANGES.items():
         for r in (lo, hi):
             raw = {"l1": 1.0, "l2": 1.0, "m1": 1.0, "m2": 1.0, "g": 10.0, num: r}
             validate_params(raw, name="t")
@@ -206,24 +223,27 @@ def test_numeric_failure_inside_a_stage_is_a_stage_error(cli, results, monkeypat
 # ----------------------------------------------------------------------------- item 8: scenario fields
 
 
-@pytest.mark.parametrize("scenario, key, fragment", [
-    ("  s:\n    dt: 20\n    t_final: 10\n", "scenarios.s.dt", "longer than t_final"),
-    ("  s:\n    t_final: 1e300\n", "scenarios.s.t_final", "(0, 1e+06]"),
-    ("  s:\n    t_final: .inf\n", "scenarios.s.t_final", "finite"),
-    ("  s:\n    dt: 1.0e-7\n", "scenarios.s.dt", "at least"),
-    ("  s:\n    t_final: 1000\n    dt: 0.001\n", "scenarios.s.dt", "per controller"),
-    ("  s:\n    figure: \"\u00b2\"\n", "scenarios.s.figure", "memo figure number"),
-    ("  s:\n    figure: \"../x\"\n", "scenarios.s.figure", "memo figure number"),
-    ("  s:\n    x0: [0, 3.5, 0, 0]\n", "scenarios.s.x0", "guard"),
-    ("  s:\n    x0: [0, 0, 1000, 0]\n", "scenarios.s.x0", "rad/s"),
-    ("  s:\n    omega: 1e9\n", "scenarios.s.omega", "[-1000, 1000]"),
-    ("  s:\n    description: 12\n", "scenarios.s.description", "string"),
-    ("  ../x:\n    dt: 0.1\n", "../x", "scenario name"),
-    ("  a/b:\n    dt: 0.1\n", "a/b", "scenario name"),
-    ("  ..:\n    dt: 0.1\n", "..", "scenario name"),
-    ("  \"\":\n    dt: 0.1\n", "''", "scenario name"),
-    ("  7:\n    dt: 0.1\n", "7", "scenario name"),
-])
+@pytest.mark.parametrize(
+    "scenario, key, fragment",
+    [
+        ("  s:\n    dt: 20\n    t_final: 10\n", "scenarios.s.dt", "longer than t_final"),
+        ("  s:\n    t_final: 1e300\n", "scenarios.s.t_final", "(0, 1e+06]"),
+        ("  s:\n    t_final: .inf\n", "scenarios.s.t_final", "finite"),
+        ("  s:\n    dt: 1.0e-7\n", "scenarios.s.dt", "at least"),
+        ("  s:\n    t_final: 1000\n    dt: 0.001\n", "scenarios.s.dt", "per controller"),
+        ('  s:\n    figure: "\u00b2"\n', "scenarios.s.figure", "memo figure number"),
+        ('  s:\n    figure: "../x"\n', "scenarios.s.figure", "memo figure number"),
+        ("  s:\n    x0: [0, 3.5, 0, 0]\n", "scenarios.s.x0", "guard"),
+        ("  s:\n    x0: [0, 0, 1000, 0]\n", "scenarios.s.x0", "rad/s"),
+        ("  s:\n    omega: 1e9\n", "scenarios.s.omega", "[-1000, 1000]"),
+        ("  s:\n    description: 12\n", "scenarios.s.description", "string"),
+        ("  ../x:\n    dt: 0.1\n", "../x", "scenario name"),
+        ("  a/b:\n    dt: 0.1\n", "a/b", "scenario name"),
+        ("  ..:\n    dt: 0.1\n", "..", "scenario name"),
+        ('  "":\n    dt: 0.1\n', "''", "scenario name"),
+        ("  7:\n    dt: 0.1\n", "7", "scenario name"),
+    ],
+)
 def test_scenario_fields_are_checked_on_load(tmp_path, scenario, key, fragment):
     path = _write(tmp_path, GOOD + "scenarios:\n" + scenario)
     with pytest.raises(ConfigError) as info:
@@ -235,7 +255,7 @@ def test_scenario_fields_are_checked_on_load(tmp_path, scenario, key, fragment):
 
 
 def test_every_scenario_problem_at_once(tmp_path):
-    path = _write(tmp_path, GOOD + "scenarios:\n  a:\n    dt: 20\n  b:\n    figure: \"\u00b2\"\n  c/d: {}\n")
+    path = _write(tmp_path, GOOD + 'scenarios:\n  a:\n    dt: 20\n  b:\n    figure: "\u00b2"\n  c/d: {}\n')
     with pytest.raises(ConfigError) as info:
         load_params(str(path))
     assert len(info.value.problems) == 3
@@ -283,8 +303,9 @@ def test_a_deeply_nested_artifact_is_recomputed(tmp_path, balanced, monkeypatch)
     toy.STAGE_VERSION = 1
     toy.compute = lambda params, *, options, inputs: StageResult(data={"answer": 42})
     monkeypatch.setitem(sys.modules, toy.__name__, toy)
-    monkeypatch.setitem(pipeline.STAGES, "toy", pipeline.Stage("toy", toy.__name__, "compute", {}, "a toy",
-                                                                ControllabilityOptions, Toy))
+    monkeypatch.setitem(
+        pipeline.STAGES, "toy", pipeline.Stage("toy", toy.__name__, "compute", {}, "a toy", ControllabilityOptions, Toy)
+    )
     store = pipeline.Store(tmp_path, balanced.name)
     path = store.path("toy", pipeline.stage_key("toy", resolve(balanced), ControllabilityOptions()))
     path.parent.mkdir(parents=True)
@@ -328,8 +349,9 @@ def _decay_namespace():
 def test_simulation_stopped_at_the_step_cap_after_converging_is_not_diverged():
     from acrobotctl.stages.simulation import simulate_closed_loop
 
-    run = simulate_closed_loop(_decay_namespace(), x0=[0.0, 0.2, 0.0, 0.0], ref=(), t_final=1e6, dt=1000.0,
-                               max_steps=400)
+    run = simulate_closed_loop(
+        _decay_namespace(), x0=[0.0, 0.2, 0.0, 0.0], ref=(), t_final=1e6, dt=1000.0, max_steps=400
+    )
     assert run["status"] == "step-cap", run["status"]
     assert run["t_end"] < 1e6 and run["n_steps"] == 400
     assert "step" in run["reason"] and "converged to the upright point" in run["reason"], run["reason"]
@@ -339,8 +361,9 @@ def test_simulation_reaching_t_final_at_the_cap_is_ok():
     from acrobotctl.stages.simulation import simulate_closed_loop
 
     first = simulate_closed_loop(_decay_namespace(), x0=[0.0, 0.2, 0.0, 0.0], ref=(), t_final=2.0, dt=0.5)
-    again = simulate_closed_loop(_decay_namespace(), x0=[0.0, 0.2, 0.0, 0.0], ref=(), t_final=2.0, dt=0.5,
-                                 max_steps=first["n_steps"])
+    again = simulate_closed_loop(
+        _decay_namespace(), x0=[0.0, 0.2, 0.0, 0.0], ref=(), t_final=2.0, dt=0.5, max_steps=first["n_steps"]
+    )
     assert first["status"] == again["status"] == "ok"
 
 
@@ -349,14 +372,17 @@ def _sim_opts(**kw):
     return {**base, **kw}
 
 
-@pytest.mark.parametrize("kw, fragment", [
-    ({"t_final": 1e5, "dt": 0.1}, "exceeds the cap"),  # 10^6 samples x 4 controllers: ~0.9 GB
-    ({"t_final": 1e5, "dt": 1.0, "controllers": "linear,schedule"}, "exceeds the cap"),
-    ({"t_final": 2e6, "dt": 100.0}, "--t-final"),
-    ({"t_final": 1.0, "dt": 1e-8}, "minimum"),
-    ({"x0": [0.0, 3.0, 0.0, 0.0]}, "--x0"),
-    ({"omega": 1e6}, "--omega"),
-])
+@pytest.mark.parametrize(
+    "kw, fragment",
+    [
+        ({"t_final": 1e5, "dt": 0.1}, "exceeds the cap"),  # 10^6 samples x 4 controllers: ~0.9 GB
+        ({"t_final": 1e5, "dt": 1.0, "controllers": "linear,schedule"}, "exceeds the cap"),
+        ({"t_final": 2e6, "dt": 100.0}, "--t-final"),
+        ({"t_final": 1.0, "dt": 1e-8}, "minimum"),
+        ({"x0": [0.0, 3.0, 0.0, 0.0]}, "--x0"),
+        ({"omega": 1e6}, "--omega"),
+    ],
+)
 def test_simulate_option_caps(kw, fragment, balanced):
     with pytest.raises(ConfigError) as info:
         _sim_resolved(balanced, _sim_opts(**kw))
@@ -385,8 +411,12 @@ def test_roa_step_cap_is_undecided_not_diverged():
 
     status = np.array([STATUS_MAX_STEPS, STATUS_FINISHED, STATUS_FINISHED, STATUS_GUARD])
     x = np.array([[0.0] * 4, [0.0] * 4, [0.5] * 4, [3.0] * 4])
-    assert roa.classify(status, x).tolist() == [roa.STATUS_UNDECIDED, roa.STATUS_CONVERGED, roa.STATUS_UNDECIDED,
-                                                roa.STATUS_DIVERGED]
+    assert roa.classify(status, x).tolist() == [
+        roa.STATUS_UNDECIDED,
+        roa.STATUS_CONVERGED,
+        roa.STATUS_UNDECIDED,
+        roa.STATUS_DIVERGED,
+    ]
 
 
 def test_roa_runs_use_the_per_trajectory_cap(monkeypatch):
@@ -420,7 +450,7 @@ def test_roa_says_how_long_a_long_grid_will_take(monkeypatch):
     assert len(notices) == 1, notices
     assert "grid for toy: 73 more runs" in notices[0] and "pilot of 8 runs" in notices[0], notices
     # The pilot runs first, but every point is computed once and the map is the same as without it.
-    monkeypatch.setattr(roa, "PILOT_RUNS", 10 ** 6)
+    monkeypatch.setattr(roa, "PILOT_RUNS", 10**6)
     again = roa.estimate_region_of_attraction({"toy": sup.TOY_SOURCE}, {"toy": [0.0] * 7}, method="grid", grid=9)
     assert np.array_equal(np.asarray(data["grid"]["status"]["toy"]), np.asarray(again["grid"]["status"]["toy"]))
     assert data["runs"]["toy"]["trajectories"] == again["runs"]["toy"]["trajectories"] == 81

@@ -35,8 +35,15 @@ def test_stability_linear_trajectory_matches_an_independent_integration(sims):
     assert run["status"] == "ok"
     u, field = _independent_linear_law(params)
     K = [150.0625, 171.5, 73.5, 14.0]
-    sol = solve_ivp(lambda t, x: field(x, u(t, x, 0.0, 1.0, 0.0, K)), (0, 5), [0.0, 0.2, 0.0, 0.0],
-                    method="RK45", rtol=1e-11, atol=1e-13, t_eval=run["t"])
+    sol = solve_ivp(
+        lambda t, x: field(x, u(t, x, 0.0, 1.0, 0.0, K)),
+        (0, 5),
+        [0.0, 0.2, 0.0, 0.0],
+        method="RK45",
+        rtol=1e-11,
+        atol=1e-13,
+        t_eval=run["t"],
+    )
     np.testing.assert_allclose(np.array(run["x"]), sol.y, atol=X_ATOL)
 
 
@@ -136,8 +143,13 @@ def test_the_guard_stops_a_run_at_three_radians(sims):
     params, runner, _ = sims
     synth = runner.run("synthesize", {})
     g = synth.gains
-    run = S.simulate_closed_loop(load_closed_loop(params, "linear"), x0=[0.0, 0.8, 0.0, 0.0],
-                                 ref=(0.0, 1.0, 0.0, g["K1"], g["K2"], g["K3"], g["K4"]), t_final=5.0, dt=0.02)
+    run = S.simulate_closed_loop(
+        load_closed_loop(params, "linear"),
+        x0=[0.0, 0.8, 0.0, 0.0],
+        ref=(0.0, 1.0, 0.0, g["K1"], g["K2"], g["K3"], g["K4"]),
+        t_final=5.0,
+        dt=0.02,
+    )
     assert run["status"] == "diverged" and "guard" in run["reason"]
     assert max(abs(run["x_end"][0]), abs(run["x_end"][1])) == pytest.approx(3.0, abs=1e-8)
     assert np.max(np.abs(run["x"][:2])) < 3.0
@@ -167,8 +179,10 @@ def test_printed_metric_digits_are_stable_under_tighter_tolerances(sims):
     tight = runner.run("simulate", {"scenario": "tracking", "rtol": 1e-12, "atol": 1e-14}).to_dict()
     for name, run in arts["tracking"]["controllers"].items():
         for key in ("rms_error", "max_error"):
-            assert run["metrics"][key] == pytest.approx(tight["controllers"][name]["metrics"][key],
-                                                        rel=METRIC_RTOL), (name, key)
+            assert run["metrics"][key] == pytest.approx(tight["controllers"][name]["metrics"][key], rel=METRIC_RTOL), (
+                name,
+                key,
+            )
 
 
 def _resolved(params, **options):
@@ -195,8 +209,13 @@ def test_scenario_options_and_names(balanced):
         _resolved(balanced)
     # Without a scenario, everything but x0 takes the documented defaults (config.SCENARIO_DEFAULTS).
     defaulted = _resolved(balanced, x0=[0, 0, 0, 0])
-    assert (defaulted.amplitude, defaulted.omega, defaulted.offset, defaulted.t_final, defaulted.dt) \
-        == (0.0, 1.0, 0.0, 10.0, 0.02)
+    assert (defaulted.amplitude, defaulted.omega, defaulted.offset, defaulted.t_final, defaulted.dt) == (
+        0.0,
+        1.0,
+        0.0,
+        10.0,
+        0.02,
+    )
     with pytest.raises(ConfigError, match="unknown controller"):
         _resolved(balanced, scenario="tracking", controllers="pid")
     with pytest.raises(ConfigError, match="must be positive"):
@@ -223,8 +242,10 @@ def test_ucb_scenarios_claims_and_digit_stability(tmp_path, ucb, scenario):
         if run["status"] != "ok":
             continue
         for key in ("rms_error", "max_error"):
-            assert run["metrics"][key] == pytest.approx(tight["controllers"][name]["metrics"][key],
-                                                        rel=METRIC_RTOL), (name, key)
+            assert run["metrics"][key] == pytest.approx(tight["controllers"][name]["metrics"][key], rel=METRIC_RTOL), (
+                name,
+                key,
+            )
     if scenario.startswith("tracking"):
         lin = art["controllers"]["linear"]["metrics"]["rms_error"]
         assert all(lin > art["controllers"][n]["metrics"]["rms_error"] for n in ("schedule", "nonlinear"))

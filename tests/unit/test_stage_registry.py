@@ -35,8 +35,16 @@ SLOW = {"synthesize", "controllability"}  # tens of seconds per recomputation (f
 
 
 def test_the_registry_is_the_pipeline_order_and_complete():
-    assert STAGES == ["equilibrium", "controllability", "exact-check", "output", "synthesize", "simulate", "roa",
-                      "report"]
+    assert STAGES == [
+        "equilibrium",
+        "controllability",
+        "exact-check",
+        "output",
+        "synthesize",
+        "simulate",
+        "roa",
+        "report",
+    ]
     assert CACHED == STAGES[:-1]
     for name, st in pipeline.STAGES.items():
         assert st.options is OPTIONS[name] and st.artifact is ARTIFACTS.get(name)
@@ -65,8 +73,9 @@ def test_docstrings(stage):
 def test_documented_artifact(stage):
     cls = ARTIFACTS[stage]
     page = DOCS / f"{stage}.md"
-    assert page.read_text(encoding="utf-8") == document(cls), (
-        f"{page} is stale: run python -m acrobotctl.artifact_types docs/artifacts")
+    assert page.read_text(encoding="utf-8") == document(
+        cls
+    ), f"{page} is stale: run python -m acrobotctl.artifact_types docs/artifacts"
     doc = cls.__doc__
     for name in cls.field_names():
         assert f"`{name}`" in doc or f"`{name}." in doc, f"{cls.__name__}.{name} is not documented"
