@@ -593,7 +593,25 @@ class Config:
 
 
 def parse(stage: str, raw: dict[str, Any]) -> StageOptions:
-    """One stage's options from plain values, each labelled by its flag in messages (ConfigError, exit 2)."""
+    """One stage's options from plain values.
+
+    Parameters
+    ----------
+    stage : str
+        A stage with options (:data:`OPTIONS`).
+    raw : dict
+        ``{key: value}``; values may be flag text (``"41"``, ``"-3,3,-3,3"``).
+
+    Returns
+    -------
+    StageOptions
+        The stage's options object (defaults for the keys not given).
+
+    Raises
+    ------
+    ConfigError
+        Every problem, each labelled by the key's flag (exit 2).
+    """
     if stage not in OPTIONS:
         raise ConfigError(f"unknown stage '{stage}' (known: {', '.join(OPTIONS)})")
     cls = OPTIONS[stage]
@@ -635,10 +653,27 @@ def parse_set(items: list[str] | tuple[str, ...], problems: list[str]) -> dict[s
 def resolve(
     params: Params, *, sets: list[str] | tuple[str, ...] = (), flags: dict[str, dict[str, Any]] | None = None
 ) -> Config:
-    """The configuration: flags > ``--set`` > the parameter file's sections > defaults; every problem
-    at once (exit 2).
+    """The configuration: flags > ``--set`` > the parameter file's sections > defaults.
 
-    ``flags`` maps a stage to ``{key: value}`` of the flags actually given (None = not given).
+    Parameters
+    ----------
+    params : Params
+        The parameter set (its ``sections`` are the file's stage sections).
+    sets : sequence of str, optional
+        ``--set STAGE.KEY=VALUE`` items (VALUE read as YAML).
+    flags : dict, optional
+        ``{stage: {key: value}}`` of the command's own flags (None: not given).
+
+    Returns
+    -------
+    Config
+        The parameter set and every stage's options.
+
+    Raises
+    ------
+    ConfigError
+        Every problem at once, one line each naming where the value came from, the value and the
+        constraint (exit 2).
     """
     raw: dict[str, dict[str, tuple[Any, str]]] = {s: {} for s in OPTIONS}
     problems: list[str] = []

@@ -141,7 +141,23 @@ def stage(name: str) -> Stage:
 
 
 def stage_key(name: str, config: Config, options: StageOptions | None = None) -> str:
-    """The expected key of a stage under this configuration, chained through its inputs' keys."""
+    """The expected key of a stage under this configuration, chained through its inputs' keys.
+
+    Parameters
+    ----------
+    name : str
+        A stage of :data:`STAGES`.
+    config : Config
+        The parameter set and every stage's options; the inputs' keys use their options from it.
+    options : StageOptions, optional
+        This stage's resolved options (default: ``config.resolved(name)``).
+
+    Returns
+    -------
+    str
+        The SHA-256 (hex) of the stage, its version, the hash scheme, the physical parameters, the
+        options and the inputs' keys.
+    """
     st = stage(name)
     options = config.resolved(name) if options is None else options
     inputs = {inp: stage_key(up, config) for inp, up in sorted(st.inputs.items())}
@@ -307,7 +323,24 @@ class Runner:
         return self.config.with_options(name, **options)
 
     def run(self, name: str, options: dict | StageOptions | None = None, *, force: bool | None = None) -> Artifact:
-        """The artifact of stage ``name``: reused when its key is stored and intact, else computed."""
+        """The artifact of stage ``name``: reused when its key is stored and intact, else computed.
+
+        Parameters
+        ----------
+        name : str
+            A stage of :data:`STAGES` (not the report, which renders and stores nothing).
+        options : dict or StageOptions, optional
+            This stage's options for this run: raw values (validated like ``--set``) or an options
+            object; the others come from the runner's configuration.
+        force : bool, optional
+            Recompute this stage even when a fresh artifact is stored (default: the runner's ``force``);
+            its inputs are reused when fresh.
+
+        Returns
+        -------
+        Artifact
+            The typed artifact (``acrobotctl.artifact_types``), as stored.
+        """
         return self._run(name, self.configured(name, options), force=self.force if force is None else force)
 
     def _run(self, name: str, config: Config, *, force: bool) -> Artifact:
@@ -388,8 +421,18 @@ class Runner:
 
 
 def needed(config: Config) -> list[tuple[str, Config]]:
-    """Every (stage, configuration) the full report of this configuration runs: each stage once,
-    simulate once per scenario of the parameter file."""
+    """Every (stage, configuration) the full report of this configuration runs.
+
+    Parameters
+    ----------
+    config : Config
+        The configuration.
+
+    Returns
+    -------
+    list of (str, Config)
+        Each cached stage once, ``simulate`` once per scenario of the parameter file.
+    """
     out = []
     for name in cached_stages():
         if name == "simulate":
@@ -401,8 +444,24 @@ def needed(config: Config) -> list[tuple[str, Config]]:
 
 
 def status(config: Config, store: Store, entries: list[tuple[str, Config]] | None = None) -> list[dict[str, Any]]:
-    """fresh / stale / missing / damaged for each (stage, configuration) needed; and the other
-    variants stored. ``stale``: no artifact for the current key, but one for other inputs."""
+    """The state of each (stage, configuration) the configuration needs, and the other variants stored.
+
+    Parameters
+    ----------
+    config : Config
+        The configuration whose needs are listed (:func:`needed`).
+    store : Store
+        The results folder of its parameter set.
+    entries : list of (str, Config), optional
+        Check these instead of :func:`needed`.
+
+    Returns
+    -------
+    list of dict
+        ``stage``, ``artifact`` (the variant's label), ``state`` (``fresh``; ``stale``: no artifact for
+        the current key but one for other inputs; ``missing``; ``damaged``; ``unavailable``; or
+        ``other variant`` for stored files no entry needs), ``key``, ``path``, ``detail``.
+    """
     out = []
     wanted = set()
     for name, cfg in entries if entries is not None else needed(config):

@@ -58,7 +58,7 @@ def register(app: typer.Typer) -> None:
         """HTML and PDF report with every figure and table of the memo, and its errata."""
         from acrobotctl.report.build import build_report, check_out
 
-        config = make_config(params, set_, flags={"report": {"formats": formats}})
+        config = make_config(params, set_, flags={"report": {"formats": formats}}, quiet=quiet)
         p = config.params
         fmt = tuple(config.of("report").formats)
         check_out(out if out is not None else Path("reports") / p.name, results)  # refused: nothing runs
@@ -88,6 +88,10 @@ def register(app: typer.Typer) -> None:
                 f"{computed} stages computed, {reused} reused from cache, {len(not_impl)} not implemented, "
                 f"{len(failed)} failed; {len(unavailable)} figures/tables not available"
             )
+        # Data on stdout: the documents written, one path per line (for scripts: `open "$(acrobotctl report)"`).
+        for name in ["report.html"] * ("html" in fmt) + ["report.pdf"] * ("pdf" in fmt):
+            if (result.out / name).is_file():
+                typer.echo(str(result.out / name))
         if result.any_failure:
             for o in failed:
                 err(f"error: {o.params_name}/{o.artifact_name}: {o.reason}")

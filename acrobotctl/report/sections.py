@@ -424,7 +424,7 @@ SECTIONS: tuple[SectionSpec, ...] = (
                 "10b",
                 "Region of attraction (dθ/dt = 0 slice): dense map",
                 "Each point of an N × N grid of initial states (θ1, θ2, 0, 0) classified as converged, undecided or "
-                "diverged (criterion in roa.json), with the controller's 16-ray polygon and the inverted manifold.",
+                "diverged (the criterion is recorded in the roa artifact), with the controller's 16-ray polygon and the inverted manifold.",
                 "Not in the memo (an extension asked for in its Section 5.4): it shows the whole slice, long and thin "
                 "along the equilibrium manifold, which 16 rays sample coarsely.",
                 ["roa"],

@@ -44,6 +44,7 @@ def test_report_progress_tally_and_quiet(pytestconfig, tmp_path):
         "report", "--params", "ucb", "--results", str(results), "--out", str(out), "--format", "html", "--quiet"
     )
     assert quiet.exit_code == 0 and quiet.stderr == ""  # --quiet: nothing on stderr
+    assert quiet.stdout.splitlines() == [str(out / "report.html")]  # data on stdout: the document written
 
 
 def test_the_formats_are_a_report_option(pytestconfig, tmp_path):
