@@ -62,7 +62,8 @@ __all__ = [
     "plan_sections",
 ]
 
-MEMO_SETS = ("balanced", "ucb")  # the two columns of Table 1, in the memo's order (left, right)
+# The two columns of Table 1, in the memo's order (left, right), and the shipped set holding each.
+MEMO_SETS = (("Balanced Value", "balanced"), ("Actual Value", "ucb"))
 FORMATS = ("html", "pdf")
 
 
@@ -126,15 +127,13 @@ class Collector:
 
 
 def comparison_sets(params: Params) -> list[Params]:
-    """The sets drawn side by side in Figs. 4 and 6: the memo's two (balanced left, ucb right), and this
-    set first when it is neither."""
-    others = []
-    for name in MEMO_SETS:
-        if name == params.name:
-            others.append(params)
-        else:
-            others.append(load_params(name))
-    if params.name not in MEMO_SETS:
+    """The sets drawn side by side in Figs. 4 and 6: the memo's two Table 1 columns (balanced left, ucb
+    right; this set in its column when it has those values), and this set first when it has neither."""
+    from acrobotctl.model.memo import table1_column
+
+    column = table1_column(params)
+    others = [params if col == column else load_params(shipped) for col, shipped in MEMO_SETS]
+    if column is None:
         others.insert(0, params)
     return others
 

@@ -32,7 +32,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from acrobotctl.model.memo import is_table1_actual  # noqa: E402
+from acrobotctl.model.memo import is_table1_actual, table1_column  # noqa: E402
 from acrobotctl.report.tables import MissingData, need  # noqa: E402
 
 WIDTH_IN = 6.5  # text width of A4 with 2 cm margins (170 mm)
@@ -63,7 +63,7 @@ CONTROLLER_STYLE: dict[str, dict[str, Any]] = {
 }
 EXTRA_COLOURS = ("#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf")
 REFERENCE_STYLE = {"color": "0.25", "linestyle": ":", "linewidth": 1.2, "label": "reference y_d"}
-SET_COLOURS = {"balanced": "#444444", "ucb": "#7b3294"}
+SET_COLOURS = {"Balanced Value": "#444444", "Actual Value": "#7b3294"}  # by Table 1 column (values, not names)
 
 
 def controller_style(name: str, all_names: Iterable[str] = ()) -> dict[str, Any]:
@@ -309,7 +309,7 @@ def fig_ctrb_det(sets: list[tuple[Any, Any]]) -> Figure:
     for ax, (params, ctrb) in zip(axes[0], sets, strict=False):
         man = need(ctrb, "manifold")
         t2, det = arr(man["theta2"]), arr(man["det"])
-        ax.plot(t2, det, color=SET_COLOURS.get(params.name, "k"))
+        ax.plot(t2, det, color=SET_COLOURS.get(table1_column(params), "k"))
         for z in ctrb.det_zeros_theta2 or []:
             if z is not None:
                 ax.axvline(z, color="#d62728", lw=0.8, ls="--")
@@ -400,7 +400,10 @@ def fig_linear_gain(sets: list[tuple[Any, Any]]) -> Figure:
     for params, synth in sets:
         prof = need(synth, "linear_effective_gain", "profile")
         ax.plot(
-            arr(prof["x1"]), arr(prof["gain_ratio"]), color=SET_COLOURS.get(params.name, "k"), label=plain(params.name)
+            arr(prof["x1"]),
+            arr(prof["gain_ratio"]),
+            color=SET_COLOURS.get(table1_column(params), "k"),
+            label=plain(params.name),
         )
     ax.axhline(1.0, color="0.4", lw=0.6)
     ax.set_xlabel("x1 = θ2 on the equilibrium manifold [rad]")

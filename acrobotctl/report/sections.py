@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable
 
-from acrobotctl.model.memo import is_table1_actual
+from acrobotctl.model.memo import is_table1_actual, table1_column
 from acrobotctl.report import tables as T
 
 EXTRA_CONTROLLERS = (
@@ -31,7 +31,9 @@ EXTRA_CONTROLLERS = (
 
 # The parameter set each of the memo's Section 5 figures uses ("except as noted, ... the special set of
 # parameters": balanced; Figs. 12-13 and 15 are for the UC Berkeley acrobot).
+# The Table 1 column each memo figure was drawn for (and the shipped set that holds it).
 MEMO_FIGURE_SET = {"9": "balanced", "10": "balanced", "11": "balanced", "12": "ucb", "13": "ucb", "15": "ucb"}
+_COLUMN_OF_SET = {"balanced": "Balanced Value", "ucb": "Actual Value"}
 
 
 @dataclass
@@ -118,7 +120,7 @@ def text(value, ctx: Context) -> str:
 
 def other_set_note(number: str, params) -> str:
     memo_set = MEMO_FIGURE_SET.get(number)
-    if memo_set is None or memo_set == params.name:
+    if memo_set is None or _COLUMN_OF_SET[memo_set] == table1_column(params):  # decided by value, not name
         return ""
     return f" The memo's Fig. {number} is for the {memo_set} set; this is the same computation for {params.name}."
 

@@ -392,3 +392,17 @@ def test_the_report_row_has_typed_options_and_is_never_run_by_the_runner(tmp_pat
         pipeline.Runner(config=config, store=pipeline.Store(tmp_path, "ucb")).run("report")
     assert "report" not in [name for name, _ in pipeline.needed(config)]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_side_by_side_sets_are_chosen_by_value_not_by_name(balanced, ucb):
+    """Figs. 4 and 6 draw Table 1's two columns; a set with the ucb column's values (whatever its name) stands
+    in that column, a set with other values is drawn first beside both."""
+    from dataclasses import replace
+
+    from acrobotctl.report.build import comparison_sets
+
+    renamed = replace(ucb, name="my-copy")
+    assert [p.name for p in comparison_sets(renamed)] == ["balanced", "my-copy"]
+    other = replace(ucb, name="ucb", m1=6.0)  # named like the shipped set, different values
+    assert [p.name for p in comparison_sets(other)] == ["ucb", "balanced", "ucb"]
+    assert comparison_sets(other)[0] is other and comparison_sets(other)[2].m1 == 7.0
