@@ -71,11 +71,19 @@ def test_status_missing_fresh_stale(cli, tmp_path):
     assert any(line.split()[:2] == ["equilibrium", "fresh"] for line in text.stdout.splitlines())
 
     # The same parameter-set name with a different mass: the stored artifact is stale for it.
-    changed = tmp_path / "cfg" / "balanced.yaml"
-    changed.parent.mkdir()
-    changed.write_text("l1: 0.5\nl2: 1.0\nm1: 9.0\nm2: 8.0\ng: 10.0\n")
-    st = cli.json("status", "--params", str(changed))
+    mine = tmp_path / "cfg" / "mine.yaml"
+    mine.parent.mkdir()
+    mine.write_text("l1: 0.5\nl2: 1.0\nm1: 8.0\nm2: 8.0\ng: 10.0\n")
+    assert cli("equilibrium", "--params", str(mine), "-q").exit_code == 0
+    assert _state(cli.json("status", "--params", str(mine)), "equilibrium") == "fresh"
+    mine.write_text("l1: 0.5\nl2: 1.0\nm1: 9.0\nm2: 8.0\ng: 10.0\n")
+    st = cli.json("status", "--params", str(mine))
     assert _state(st, "equilibrium") == "stale"
+    # A file named like a shipped set keeps its own folder: nothing of the shipped set's is stale for it.
+    named = tmp_path / "cfg2" / "balanced.yaml"
+    named.parent.mkdir()
+    named.write_text("l1: 0.5\nl2: 1.0\nm1: 9.0\nm2: 8.0\ng: 10.0\n")
+    assert _state(cli.json("status", "--params", str(named)), "equilibrium") == "missing"
 
 
 def test_stage_json_reuse_and_force(cli):

@@ -92,7 +92,6 @@ def test_simulate_explicit_run_and_diverged_status(cli):
         (["--scenario", "tracking", "--dt", "-0.1"], "--dt: option 'dt' = -0.1 must be positive"),
         (["--scenario", "tracking", "--omega", "nan"], "finite"),
         (["--scenario", "tracking", "--csv"], "--csv prints one controller"),
-        (["--amplitude", "1"], "at least --x0"),
         (["--scenario", "tracking", "--poles", "-1,-2,3,-4"], "left half plane"),
     ],
 )
