@@ -96,7 +96,7 @@ def test_a_drawing_bug_is_one_line_and_exit_3(monkeypatch, pytestconfig, tmp_pat
 @pytest.mark.parametrize(
     "args, message",
     [
-        (["--format", "docx"], "--format: 'docx' is not a format"),
+        (["--format", "docx"], "--format: option 'formats' = 'docx' is not a format"),
         (["--params", "nosuchset"], "unknown parameter set 'nosuchset'"),
     ],
 )

@@ -220,9 +220,9 @@ def test_scenario_options_and_names(balanced):
         _resolved(balanced, scenario="tracking", controllers="pid")
     with pytest.raises(ConfigError, match="must be positive"):
         _resolved(balanced, scenario="tracking", t_final=0.0)
-    with pytest.raises(ConfigError, match="must be a number"):
+    with pytest.raises(ConfigError, match="must be a finite number"):
         _resolved(balanced, scenario="tracking", omega=float("nan"))
-    with pytest.raises(ConfigError, match="must be 4 numbers"):
+    with pytest.raises(ConfigError, match="must be 4 comma-separated numbers"):
         _resolved(balanced, scenario="tracking", x0="1,2")
 
 

@@ -66,7 +66,7 @@ def test_docstrings(stage):
     assert (getattr(mod, st.function).__doc__ or "").strip(), f"{st.module}.{st.function} has no docstring"
     assert (st.options.__doc__ or "").strip()
     assert st.artifact is None or (st.artifact.__doc__ or "").strip()
-    assert st.summary and isinstance(mod.STAGE_VERSION, int)
+    assert st.summary and (not st.cached or isinstance(mod.STAGE_VERSION, int))
 
 
 @pytest.mark.parametrize("stage", CACHED)
