@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 from acrobotctl.artifacts import ABSENT, Artifact
+from acrobotctl.errors import StageError
 
 
 @dataclass(frozen=True)
@@ -335,8 +336,8 @@ class ControllerSet(Artifact):
     | `poles` | list of `[re, im]` | the requested closed-loop poles, sorted |
     | `characteristic_polynomial` | list of 5 float | `[1, alpha_3, alpha_2, alpha_1, alpha_0]` of prod (s - p), eq. (18) |
     | `gains` | object | `K1 = alpha_0`, `K2 = alpha_1`, `K3 = alpha_2`, `K4 = alpha_3` (listings: `v = h5 - K . (z - h)`; default 150.0625, 171.5, 73.5, 14) |
-    | `controllers` | object | one entry per controller: `linear`, `schedule`, `nonlinear`, `nonlinear-listing` (below) |
-    | `controller_names` | list of string | the same names in canonical order |
+    | `controllers` | object | one entry per controller: `linear`, `schedule`, `nonlinear`, `nonlinear-listing`, and the baseline `lqr` (below) |
+    | `controller_names` | list of string | the memo's four in canonical order (what `--controller all` runs) |
     | `output` | string | h(x) in balancing coordinates, beta(x1) abstract |
     | `linearization` | object | `A0` (4 x 4), `b0` (4), `c0` (4): the upright-point linearization in original coordinates used by `linear`; `c0_A0_3_b0` = c0 A0^3 b0 |
     | `beta` | object | `used` (statement) and `memo_fit_comparison`: `max_abs_beta_minus_fit`, `max_abs_dbeta_minus_dfit` on `range` = [-pi/2, pi/2], `slope_at_0_exact`, `slope_at_0_fit`, `fit` (the listings' alpha1, alpha3, alpha5) |
@@ -364,6 +365,8 @@ class ControllerSet(Artifact):
     | `closed_loop_checks` | list | at each `check_x1`: `x1`, `offset` (= h(x_e)), `equilibrium_residual` (max abs rhs(x_e)), `charpoly` and `eigenvalues` (`[re, im]`) of the numerical closed-loop Jacobian (reference at rest) |
     | `source` | string | generated Python module (math functions only; also compiles under numba); documentation only, never executed |
     | `source_sha256` | string | hash of `source` |
+    | `gains` | object | `lqr` only: its K1..K4 in the law (17) (the other controllers use the top-level `gains`) |
+    | `lqr` | object | `lqr` only: `Q`, `R` (options), `K` (u = -K x, state order theta1, theta2, theta1dot, theta2dot, as Drake and python-control), `P` (Riccati solution), `riccati_residual` (relative), `eigenvalues` of A0 - b0 K (`[re, im]`), `characteristic_polynomial` |
 
     The controllers:
 
@@ -376,6 +379,11 @@ class ControllerSet(Artifact):
     * `nonlinear-listing` (approximate.m as printed): the same phi; `horule` also on `ay` and `by`; `by`
       corrected to L_f phi4 (the listing computes `LieD[gy, phi4]`, i.e. `ay` again). No memo claim is judged
       on it.
+    * `lqr` (not in the memo; `--controller lqr`): the LQR gain of the upright linearization for the options `Q`
+      (default I) and `R` (default 1), tracking through the same output: u = u_d - K (x - x_d) with
+      x_d = T^-1 (y_d, .., y_d^(3)), T the rows c0 A0^k. That law is the linear controller's (17) with K1..K4 the
+      coefficients of det(sI - (A0 - b0 K)), so its code is the linear controller's (derivation:
+      `acrobotctl.model.controllers.lqr_design`).
 
     No text read from a results folder is ever executed: the artifact's hashes are unkeyed, so anyone who can
     write the folder could rewrite `source` and fix them up. What `simulate` and `roa` run is regenerated from
@@ -400,7 +408,7 @@ class ControllerSet(Artifact):
     Claims (memo): `synthesize.gains`, `synthesize.linear_no_trim`, `synthesize.input_never_appears`,
     `synthesize.section5_truncations`, `synthesize.nonlinear_text_vs_listing`, `synthesize.listing_by`, `synthesize.beta_exact_vs_fit`,
     `synthesize.lg_phi4_nonzero_on_manifold`, `synthesize.linear_reduced_gain`. Checks:
-    `synthesize.poles.<controller>`, `synthesize.Lg_phi4_upright`.
+    `synthesize.poles.<controller>`, `synthesize.lqr`, `synthesize.Lg_phi4_upright`.
 
     ```sh
     acrobotctl synthesize --params ucb --json | jq .gains
@@ -426,6 +434,27 @@ class ControllerSet(Artifact):
     poles: Any
     readings_difference: Any
     velocity_position_terms: Any
+
+    def gains_for(self, controller: str) -> tuple[float, float, float, float]:
+        """K1..K4 of the law (17) for one controller: its own (``lqr``) or the poles' (every other).
+
+        Parameters
+        ----------
+        controller : str
+            A name in ``controllers``.
+
+        Returns
+        -------
+        tuple of 4 float
+            (K1, K2, K3, K4), the order of ``codegen.ref_fields[3:]``.
+        """
+        entry = self.controllers.get(controller) if isinstance(self.controllers, dict) else None
+        gains = entry.get("gains", self.gains) if isinstance(entry, dict) else self.gains
+        try:
+            values = tuple(float(gains[k]) for k in ("K1", "K2", "K3", "K4"))
+        except (KeyError, TypeError, ValueError):
+            raise StageError(f"synthesize artifact: no gains K1..K4 for controller '{controller}'") from None
+        return values
 
 
 @dataclass(frozen=True)

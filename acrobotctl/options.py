@@ -38,7 +38,9 @@ from acrobotctl.config import (
 )
 from acrobotctl.errors import ConfigError
 
-CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")
+CONTROLLERS = ("linear", "schedule", "nonlinear", "nonlinear-listing")  # the memo's, and what "all" means
+BASELINES = ("lqr",)  # not in the memo: on request only (--controller lqr), so "all" stays the memo's runs
+KNOWN_CONTROLLERS = CONTROLLERS + BASELINES
 GUARD = 3.0  # rad: |theta1| or |theta2| at or beyond this, a run is over (the listings' exit(3))
 
 
@@ -139,19 +141,50 @@ def one_of(*choices: str) -> Callable[[Any], str]:
 
 
 def controllers(v) -> list[str]:
-    """'all', one name, a comma list or a list -> names in the canonical order, or ["all"]."""
+    """'all' (the memo's four), one name, a comma list or a list -> names in the canonical order, or ["all"]."""
+    known = ", ".join(KNOWN_CONTROLLERS)
     items = v.split(",") if isinstance(v, str) else v
     if not isinstance(items, (list, tuple)):
-        raise Invalid(f"must name controllers: {', '.join(CONTROLLERS)} (comma-separated) or all")
+        raise Invalid(f"must name controllers: {known} (comma-separated) or all")
     items = [str(s).strip() for s in items if str(s).strip()]
     if not items:
-        raise Invalid(f"names no controller (use one or more of {', '.join(CONTROLLERS)}, comma-separated, or all)")
-    if "all" in items:
+        raise Invalid(f"names no controller (use one or more of {known}, comma-separated, or all)")
+    if "all" in items and len(items) == 1:
         return ["all"]
-    unknown = [s for s in items if s not in CONTROLLERS]
+    unknown = [s for s in items if s not in KNOWN_CONTROLLERS and s != "all"]
     if unknown:
-        raise Invalid(f"unknown controller {short_repr(unknown[0])} (known: {', '.join(CONTROLLERS)}, or all)")
-    return [c for c in CONTROLLERS if c in items]
+        raise Invalid(f"unknown controller {short_repr(unknown[0])} (known: {known}, or all)")
+    if "all" in items:  # all,lqr: the memo's four and a baseline
+        items = [*CONTROLLERS, *items]
+    return [c for c in KNOWN_CONTROLLERS if c in items]
+
+
+def weight_matrix(v) -> list[list[float]]:
+    """The LQR state weight Q: four numbers (a diagonal) or a 4 x 4 matrix, symmetric positive
+    semi-definite, finite -> the full matrix as lists."""
+    rows = v
+    if isinstance(v, (list, tuple)) and len(v) == 4 and all(_is_number(q) for q in v):
+        rows = [[float(v[i]) if i == j else 0.0 for j in range(4)] for i in range(4)]
+    if not (
+        isinstance(rows, (list, tuple))
+        and len(rows) == 4
+        and all(isinstance(r, (list, tuple)) and len(r) == 4 and all(_is_number(q) for q in r) for r in rows)
+    ):
+        raise Invalid("must be 4 numbers (a diagonal) or a 4 x 4 matrix")
+    Q = [[float(q) for q in r] for r in rows]
+    if not all(math.isfinite(q) and abs(q) <= MAX_WEIGHT for r in Q for q in r):
+        raise Invalid(f"must have finite entries of size at most {MAX_WEIGHT:g}")
+    if any(Q[i][j] != Q[j][i] for i in range(4) for j in range(i)):
+        raise Invalid("must be symmetric")
+    if min(_eigvalsh(Q)) < -1e-12 * max(1.0, max(abs(q) for r in Q for q in r)):
+        raise Invalid("must be positive semi-definite")
+    return Q
+
+
+def _eigvalsh(Q) -> list[float]:
+    import numpy as np  # light enough here: only when a Q is given
+
+    return [float(e) for e in np.linalg.eigvalsh(np.array(Q, dtype=float))]
 
 
 def vector(n: int, what: str, name: str = "") -> Callable[[Any], list[float]]:
@@ -358,16 +391,23 @@ class OutputOptions(StageOptions):
 
 
 DEFAULT_POLES = [[-3.5, 0.0]] * 4  # Section 5: "We placed all poles ... at -3.5"
+MAX_WEIGHT = 1e12  # LQR weights beyond this only make the Riccati equation ill-conditioned
 
 
 @dataclass(frozen=True)
 class SynthesizeOptions(StageOptions):
-    """synthesize: the closed-loop poles of every controller."""
+    """synthesize: the closed-loop poles of the memo's controllers; Q and R of the LQR baseline."""
 
     STAGE: ClassVar[str] = "synthesize"
     poles: list = option(
         DEFAULT_POLES, poles, "four closed-loop poles (negative real parts, conjugate pairs)", flag="--poles"
     )
+    Q: list = option(
+        [[1.0 if i == j else 0.0 for j in range(4)] for i in range(4)],
+        weight_matrix,
+        "LQR state weight: 4 numbers (diagonal) or a 4 x 4 matrix, PSD",
+    )
+    R: float = option(1.0, number(0.0, MAX_WEIGHT, open_lo=True), "LQR input weight (positive)")
 
 
 SIM_RTOL, SIM_ATOL = 1e-10, 1e-12  # DOP853 for the memo's runs: 100x tighter than the region-of-attraction grid
@@ -385,7 +425,10 @@ class SimulateOptions(StageOptions):
     STAGE: ClassVar[str] = "simulate"
     scenario: str | None = option(None, optional(scenario_name), "a scenario of the parameter file", flag="--scenario")
     controllers: list = option(
-        ["all"], controllers, "linear, schedule, nonlinear, nonlinear-listing, or all", flag="--controller"
+        ["all"],
+        controllers,
+        "linear, schedule, nonlinear, nonlinear-listing, lqr, or all (the memo's four)",
+        flag="--controller",
     )
     x0: list | None = option(
         None, optional(vector(4, "theta1,theta2,theta1dot,theta2dot", "x0")), "initial state [rad, rad/s]", flag="--x0"
@@ -491,7 +534,10 @@ class RoaOptions(StageOptions):
 
     STAGE: ClassVar[str] = "roa"
     controllers: list = option(
-        ["all"], controllers, "linear, schedule, nonlinear, nonlinear-listing, or all", flag="--controller"
+        ["all"],
+        controllers,
+        "linear, schedule, nonlinear, nonlinear-listing, lqr, or all (the memo's four)",
+        flag="--controller",
     )
     method: str = option("both", one_of("rays", "grid", "both"), "rays (attraction.m), grid, or both", flag="--method")
     grid: int = option(101, integer(2, 1001), "grid points per axis", flag="--grid")

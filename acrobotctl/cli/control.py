@@ -23,6 +23,7 @@ from acrobotctl.cli.common import (
     wrap_lines,
 )
 from acrobotctl.errors import ConfigError
+from acrobotctl.options import KNOWN_CONTROLLERS
 
 CSV_COLUMNS = ("t", "theta1", "theta2", "theta1dot", "theta2dot", "x1", "x2", "x3", "x4", "u", "y", "y_d", "error")
 
@@ -77,7 +78,8 @@ def register(app: typer.Typer) -> None:
             "--controller",
             "-c",
             metavar="NAMES",
-            help="linear, schedule, nonlinear, nonlinear-listing, a comma list, " "or all (default).",
+            help="linear, schedule, nonlinear, nonlinear-listing, lqr (the baseline), a comma list, "
+            "or all (default: the memo's four).",
         ),
         scenario: Optional[str] = typer.Option(
             None,
@@ -145,7 +147,7 @@ def register(app: typer.Typer) -> None:
         if csv and len(opts.controller_names) != 1:
             raise ConfigError(
                 "--csv prints one controller's time series: choose one with --controller NAME "
-                f"(one of {', '.join(simulation.CONTROLLERS)})"
+                f"(one of {', '.join(KNOWN_CONTROLLERS)})"
             )
         artifact = runner.run("simulate")
         if csv:

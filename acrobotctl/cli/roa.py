@@ -76,7 +76,8 @@ def register(app: typer.Typer) -> None:
             "--controller",
             "-c",
             metavar="NAMES",
-            help="Controller(s): linear, schedule, nonlinear, nonlinear-listing " "(comma-separated) or all (default).",
+            help="Controller(s): linear, schedule, nonlinear, nonlinear-listing, lqr (the baseline) "
+            "(comma-separated) or all (default: the memo's four).",
         ),
         method: Optional[str] = typer.Option(
             None, "--method", "-m", metavar="rays|grid|both", help="rays (attraction.m), grid, or both (default)."

@@ -44,7 +44,7 @@ from acrobotctl.model import codegen
 from acrobotctl.model.acrobot import params_from_key, physical_key
 from acrobotctl.model.linearization import system_for
 from acrobotctl.model.output import output_expression
-from acrobotctl.options import CONTROLLERS  # noqa: E402  (one list, light to import)
+from acrobotctl.options import CONTROLLERS, KNOWN_CONTROLLERS  # noqa: E402, F401  (one list; re-exported)
 
 REF_FIELDS = ("amplitude", "omega", "offset", "K1", "K2", "K3", "K4")
 LG_MIN = 1e-9  # |L_g phi4| below this: the law (17) is undefined; rhs returns NaN (diverged)
@@ -72,6 +72,74 @@ def gains_from_poles(poles: list) -> dict[str, float]:
     """K1 = alpha_0, ..., K4 = alpha_3 (the listings' v = h5 - K . (z - h))."""
     coeffs = characteristic_polynomial(poles)
     return {"K1": coeffs[4], "K2": coeffs[3], "K3": coeffs[2], "K4": coeffs[1]}
+
+
+def lqr_design(A0, b0, Q, R) -> dict:
+    r"""The LQR baseline on the Jacobian linearization at the upright point, as the law (17).
+
+    Parameters
+    ----------
+    A0, b0 : array_like
+        The upright-point linearization x' = A0 x + b0 u in the original coordinates
+        (theta1, theta2, theta1dot, theta2dot), 4 x 4 and 4.
+    Q : array_like
+        4 x 4 state weight, symmetric positive semi-definite.
+    R : float
+        Input weight, positive.
+
+    Returns
+    -------
+    dict
+        ``K`` (the state gain, u = -K x, the convention of Drake and python-control), ``P`` (the
+        stabilizing solution of A0' P + P A0 - P b0 R^-1 b0' P + Q = 0), ``riccati_residual`` (max abs of
+        that equation's left side, relative to its largest term), ``eigenvalues`` of A0 - b0 K as ``[re, im]``,
+        ``characteristic_polynomial`` and ``gains`` (K1..K4 of the law (17), below).
+
+    Notes
+    -----
+    Tracking goes through the same output as ``linear``: with T the matrix of rows c0 A0^k (k = 0..3),
+    z = T x and Y_d = (y_d, y_d', y_d'', y_d'''), the reference state is x_d = T^-1 Y_d with input
+    u_d = (y_d'''' - c0 A0^4 x_d) / gamma, gamma = c0 A0^3 b0, and the law is u = u_d - K (x - x_d).
+    Written in z, with a = c0 A0^4 T^-1 (so z4' = a z + gamma u), this is
+
+        u = (y_d'''' - a Y_d - gamma K T^-1 (z - Y_d)) / gamma
+          = (y_d'''' + sum_i alpha_i (Y_d,i - z_i) - a z) / gamma,   alpha = gamma K T^-1 - a,
+
+    the linear controller's law (17) with gains alpha. In z the closed loop is the companion matrix
+    whose last row is a - gamma K T^-1 = -alpha, similar to A0 - b0 K; so alpha_0..alpha_3 are the
+    coefficients of det(sI - (A0 - b0 K)): the LQR baseline is the linear controller with its poles at
+    the LQR closed-loop eigenvalues, and its executable code is the linear controller's.
+    """
+    import scipy.linalg
+
+    A = np.asarray(A0, dtype=float).reshape(4, 4)
+    b = np.asarray(b0, dtype=float).reshape(4, 1)
+    Qm = np.asarray(Q, dtype=float).reshape(4, 4)
+    Rm = np.array([[float(R)]])
+    try:
+        P = scipy.linalg.solve_continuous_are(A, b, Qm, Rm)
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        raise StageError(
+            f"synthesize: the LQR Riccati equation has no stabilizing solution for this Q and R ({exc}); "
+            "Q must weigh every unstable mode of the upright linearization"
+        ) from None
+    K = (b.T @ P / float(R)).ravel()
+    terms = (A.T @ P, P @ A, P @ b @ b.T @ P / float(R), Qm)
+    residual = terms[0] + terms[1] - terms[2] + terms[3]
+    scale = max(float(np.max(np.abs(t))) for t in terms)  # relative to the equation's largest term
+    eig = np.linalg.eigvals(A - b @ K[None, :])
+    if not (np.all(np.isfinite(K)) and np.all(eig.real < 0)):
+        raise StageError("synthesize: the LQR closed loop is not stable for this Q and R (the Riccati solve failed)")
+    eig = sorted(eig, key=lambda z: (round(z.real, 12), round(z.imag, 12)))
+    charpoly = [float(c) for c in np.real(np.poly(eig))]
+    return {
+        "K": [float(k) for k in K],
+        "P": P.tolist(),
+        "riccati_residual": float(np.max(np.abs(residual)) / scale),
+        "eigenvalues": [[float(z.real), float(z.imag)] for z in eig],
+        "characteristic_polynomial": charpoly,
+        "gains": {"K1": charpoly[4], "K2": charpoly[3], "K3": charpoly[2], "K4": charpoly[1]},
+    }
 
 
 # --------------------------------------------------------------------------- derivation
@@ -240,6 +308,13 @@ def _designs_cached(key: tuple) -> dict[str, ControllerDesign]:
         "nonlinear": derive_nonlinear(bs.f, bs.g, h, phi),
         "nonlinear-listing": derive_nonlinear_listing(bs.f, bs.g, h, phi),
     }
+    # The LQR baseline is the linear controller with other gains (lqr_design): the same code.
+    designs["lqr"] = dataclasses.replace(
+        designs["linear"],
+        name="lqr",
+        reading="LQR baseline on the upright linearization (not in the memo)",
+        drops=designs["linear"].drops.replace("(linear.m)", "(gains from the LQR closed loop, lqr_design)"),
+    )
     # approximate.m exactly as printed: by = LieD[gy, phi4] (= ay) in place of L_f phi4 (diagnostic only).
     listing = designs["nonlinear-listing"]
     designs["nonlinear-listing-printed"] = dataclasses.replace(
@@ -399,7 +474,7 @@ def closed_loop_module_source(params: Params, design: ControllerDesign, h) -> st
 
 
 # Generated modules that may be executed: every controller of the stage and the two diagnostic readings.
-EXECUTABLE_CONTROLLERS = (*CONTROLLERS, "nonlinear-listing-printed")
+EXECUTABLE_CONTROLLERS = (*KNOWN_CONTROLLERS, "nonlinear-listing-printed")
 
 # The executable closed loop is never read from an artifact (artifacts are data: anyone who can write a
 # results folder can rewrite one and recompute its unkeyed hashes). It is regenerated from the derivation
@@ -530,7 +605,7 @@ def closed_loop_source(params: Params, controller: str) -> str:
             f"the parameters, never taken from an artifact (got {type(params).__name__})"
         )
     if controller not in EXECUTABLE_CONTROLLERS:
-        raise ConfigError(f"unknown controller '{controller}' (known: {', '.join(CONTROLLERS)})")
+        raise ConfigError(f"unknown controller '{controller}' (known: {', '.join(KNOWN_CONTROLLERS)})")
     key = _code_key(params, controller)
     source = _SOURCES.get(key)
     if source is None:

@@ -82,6 +82,7 @@ from acrobotctl.model.acrobot import physical_key as _pkey
 from acrobotctl.model.controllers import (
     BAL,
     CONTROLLERS,
+    KNOWN_CONTROLLERS,
     LG_MIN,
     ORIG,
     REF_FIELDS,
@@ -94,12 +95,13 @@ from acrobotctl.model.controllers import (
     generated_source,
     lie_along,
     linearization_at_upright,
+    lqr_design,
     remember_source,
 )
 from acrobotctl.model.linearization import system_for as acrobot_system
 from acrobotctl.model.memo import LISTING_BETA_FIT
 
-STAGE_VERSION = 9
+STAGE_VERSION = 10  # 10: the LQR baseline (controllers.lqr)
 
 CHECK_X1 = (0.0, 0.5, 1.0)  # equilibria x_e(x1) at which the closed-loop poles are measured
 POLE_TOL = 1e-5  # relative error of characteristic-polynomial coefficients (central differences, h = 1e-6)
@@ -374,8 +376,13 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
     h = output_expression(params)
     designs = derive_controllers(params)
 
+    A0, b0, c0 = linearization_at_upright(params, h)
+    lqr = lqr_design(np.array(A0.tolist(), dtype=float), np.array(b0.tolist(), dtype=float), options.Q, options.R)
+    gains_of = {"lqr": lqr["gains"]}  # every other controller: the requested poles
+    wanted_of = {"lqr": lqr["characteristic_polynomial"]}
+
     controllers, checks, namespaces = {}, {}, {}
-    for name in (*CONTROLLERS, "nonlinear-listing-printed"):
+    for name in (*KNOWN_CONTROLLERS, "nonlinear-listing-printed"):
         design = designs[name]
         try:
             source = generated_source(params, name)
@@ -384,9 +391,10 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
         remember_source(params, name, source)
         ns = codegen.exec_source(source, functions=("output", "control", "rhs"))
         namespaces[name] = ns
-        checks[name] = [_safe_pole_check(params, ns, gains, x1) for x1 in CHECK_X1]
-        if name in CONTROLLERS:
-            pts = checks[name] if name != "linear" else checks[name][:1]
+        checks[name] = [_safe_pole_check(params, ns, gains_of.get(name, gains), x1) for x1 in CHECK_X1]
+        if name in KNOWN_CONTROLLERS:
+            # The upright linearization's controllers place their poles at the upright point only.
+            pts = checks[name] if design.coordinates == "balancing" else checks[name][:1]
             controllers[name] = {
                 "coordinates": design.coordinates,
                 "reading": design.reading,
@@ -398,14 +406,16 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
                 "Lg_phi4": _sstr(design.Lg_phi4),
                 "drops": design.drops,
                 "closed_loop_checks": checks[name],
-                "charpoly_error": max(_charpoly_error(c["charpoly"], charpoly) for c in pts),
+                "charpoly_error": max(_charpoly_error(c["charpoly"], wanted_of.get(name, charpoly)) for c in pts),
                 "lg_phi4_nearest_zero": _lg_zero_cached(_pkey(params), name),
                 "lg_phi4_on_manifold": lg_phi4_along_manifold(params, design),
                 "source": source,
                 "source_sha256": codegen.source_sha256(source),
             }
+            if name in gains_of:
+                controllers[name]["gains"] = gains_of[name]
+    controllers["lqr"]["lqr"] = {"Q": options.Q, "R": options.R, **lqr}
 
-    A0, b0, c0 = linearization_at_upright(params, h)
     printed = checks["nonlinear-listing-printed"][0]
     data = {
         "poles": poles,
@@ -447,6 +457,33 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
         "linear_effective_gain": linear_effective_gain(params, h, checks["linear"]),
     }
     return StageResult(data=data, claims=judge(params, options, to_jsonable(data)))
+
+
+LQR_RICCATI_TOL = 1e-9  # relative residual of the algebraic Riccati equation
+
+
+def _lqr_claim(entry: dict) -> Claim:
+    """The LQR baseline: a stabilizing Riccati solution, and the generated closed loop has its poles."""
+    lqr = entry["lqr"]
+    residual, err = _finite_or_inf(lqr["riccati_residual"]), _finite_or_inf(entry["charpoly_error"])
+    stable = all(re < 0 for re, _ in lqr["eigenvalues"])
+    return Claim(
+        id="synthesize.lqr",
+        kind="check",
+        memo="not in the memo: an LQR baseline on the upright linearization (u = -K x, Q, R), tracking through h",
+        computed=f"K = [{', '.join(f'{k:.6g}' for k in lqr['K'])}]; closed-loop poles {_fmt_eigs(lqr['eigenvalues'])}; "
+        f"Riccati residual {residual:.1e}; generated closed loop's characteristic polynomial off by {err:.1e}",
+        agrees=bool(stable and residual < LQR_RICCATI_TOL and err < POLE_TOL),
+        tolerance=f"Riccati residual < {LQR_RICCATI_TOL:g}; characteristic polynomial < {POLE_TOL:g}",
+        where="(baseline)",
+        note="The LQR law u = u_d - K (x - x_d), x_d = T^-1 (y_d, y_d', y_d'', y_d^(3)), is the linear controller's "
+        "law (17) with K1..K4 the coefficients of det(sI - (A0 - b0 K)) (acrobotctl.model.controllers.lqr_design).",
+        basis=(
+            "controllers.lqr.lqr.riccati_residual",
+            "controllers.lqr.charpoly_error",
+            "controllers.lqr.lqr.eigenvalues",
+        ),
+    )
 
 
 def _fmt_eigs(eigs) -> str:
@@ -497,6 +534,9 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
                 basis=(f"controllers.{name}.charpoly_error",),
             )
         )
+
+    if "lqr" in ctrls:
+        claims.append(_lqr_claim(ctrls["lqr"]))
 
     lin = ctrls["linear"]["closed_loop_checks"]
     lin_off = [i for i, c in enumerate(lin) if c["x1"] != 0]

@@ -59,7 +59,7 @@ import numpy as np
 
 from acrobotctl.artifacts import Claim, StageResult, to_jsonable
 from acrobotctl.config import Params
-from acrobotctl.errors import ConfigError, StageError
+from acrobotctl.errors import ConfigError
 from acrobotctl.model.controllers import CONTROLLERS as KNOWN_CONTROLLERS
 from acrobotctl.options import RoaOptions
 
@@ -353,7 +353,8 @@ def _controller_names(synth) -> list[str]:
     """The controllers a synthesize artifact holds (its ``controller_names``, else its ``controllers``)."""
     listed = synth.controller_names
     if isinstance(listed, list) and all(isinstance(c, str) for c in listed):
-        return list(listed)
+        extra = [c for c in synth.controllers if c not in listed] if isinstance(synth.controllers, dict) else []
+        return list(listed) + extra  # the memo's, then the baselines (lqr)
     ctrls = synth.controllers
     if isinstance(ctrls, dict):
         return [c for c in KNOWN_CONTROLLERS if c in ctrls] + [c for c in ctrls if c not in KNOWN_CONTROLLERS]
@@ -361,14 +362,8 @@ def _controller_names(synth) -> list[str]:
 
 
 def _gains(synth, controller: str) -> list[float]:
-    """K1..K4 of the tracking law (one set for every controller: all poles at -3.5 in Brunovsky form)."""
-    entry = (synth.controllers or {}).get(controller) or {}
-    gains = entry.get("gains", synth.gains) if isinstance(entry, dict) else synth.gains
-    if isinstance(gains, dict):
-        gains = [gains.get(k) for k in ("K1", "K2", "K3", "K4")]
-    if not (isinstance(gains, (list, tuple)) and len(gains) == 4 and all(isinstance(g, (int, float)) for g in gains)):
-        raise StageError(f"synthesize artifact: no gains K1..K4 for controller '{controller}' (key 'gains')")
-    return [float(g) for g in gains]
+    """K1..K4 of the tracking law: the poles' for the memo's controllers, its own for ``lqr``."""
+    return list(synth.gains_for(controller))
 
 
 def regulation_ref(gains: Sequence[float]) -> list[float]:
@@ -616,7 +611,7 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
 
     synth = inputs["synthesize"]
     available = _controller_names(synth)
-    wanted = available if options.controllers == ["all"] else options.controllers
+    wanted = options.controller_names  # "all": the memo's four
     missing = [c for c in wanted if c not in available]
     if missing:
         raise ConfigError(

@@ -265,8 +265,7 @@ def run_controller(params: Params, synth, controller: str, options) -> dict:
     from acrobotctl.model.controllers import load_closed_loop
 
     ns = load_closed_loop(params, controller)  # regenerated from the parameters, never the artifact's text
-    g = synth.gains
-    ref = (options.amplitude, options.omega, options.offset, g["K1"], g["K2"], g["K3"], g["K4"])
+    ref = (options.amplitude, options.omega, options.offset, *synth.gains_for(controller))
     run = simulate_closed_loop(
         ns, x0=options.x0, ref=ref, t_final=options.t_final, dt=options.dt, rtol=options.rtol, atol=options.atol
     )
@@ -313,15 +312,14 @@ def _batch_runs(params: Params, synth, controllers, cases: list[dict]) -> dict:
     """Compiled batch runs (acrobotctl.integrate): for each controller and case, y - y_d at the case's samples.
 
     A case is {"ref": (amplitude, omega, offset), "x0", "t_final", "samples"}; the gains are the
-    synthesize artifact's. Returns {controller: [{"status", "t", "e", "x_end"}, ...]}.
+    synthesize artifact's for each controller. Returns {controller: [{"status", "t", "e", "x_end"}, ...]}.
     """
     from acrobotctl.integrate import STATUS_FINISHED, batch_integrator, integrate_many, python_closed_loop
     from acrobotctl.model.controllers import closed_loop_source  # from the derivation, never the artifact
 
-    g = synth.gains
-    gains = (g["K1"], g["K2"], g["K3"], g["K4"])
     jobs, where = [], []
     for c in controllers:
+        gains = synth.gains_for(c)
         integ = batch_integrator(closed_loop_source(params, c))
         for i, case in enumerate(cases):
             jobs.append(
