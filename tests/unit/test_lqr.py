@@ -1,9 +1,12 @@
 """The LQR baseline of ``synthesize``: Drake's gain, the tracking law written out independently, options.
 
-Expected values: Drake's LQR gain for the balanced set with Q = I, R = 1 (computed with Drake's
-``LinearQuadraticRegulator`` on its acrobot with these parameters: K = [-1603.62, -801.83, -561.28, -320.71]
-in the state order theta1, theta2, theta1dot, theta2dot, u = -K x); the tracking law u = u_d - K (x - x_d)
-written here from its definition on an independent upright linearization (``reference_acrobot``).
+Expected values: Drake's LQR gain for the balanced set with Q = I, R = 1, in the state order theta1, theta2,
+theta1dot, theta2dot, u = -K x (printed to 2 decimals as K = [-1603.62, -801.83, -561.28, -320.71]; the digits
+below were computed with pydrake 1.51.1: ``AcrobotPlant`` with m1 = m2 = 8, l1 = lc1 = 0.5, lc2 = 1, Ic1 = Ic2 = 0,
+b1 = b2 = 0, gravity 10, ``Linearize`` at the state (pi, 0, 0, 0) with input 0, then
+``LinearQuadraticRegulator(A, B, eye(4), eye(1))``; Drake's theta1 is ours + pi, which leaves the deviations
+and so K unchanged); the tracking law u = u_d - K (x - x_d) written here from its definition on an
+independent upright linearization (``reference_acrobot``).
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ from acrobotctl.errors import ConfigError
 from acrobotctl.options import parse
 from tests.unit import reference_acrobot as ref_model
 
-DRAKE_K_BALANCED = [-1603.62, -801.83, -561.28, -320.71]  # Drake, 2 decimals as printed
+DRAKE_K_BALANCED = [-1603.6226578639, -801.8269508798, -561.2816476336, -320.7092678434]  # pydrake (above)
 
 
 @pytest.fixture(scope="module")
@@ -28,8 +31,7 @@ def synth_balanced(stage_artifact):
 
 def test_gain_agrees_with_drake(synth_balanced):
     K = synth_balanced["controllers"]["lqr"]["lqr"]["K"]
-    # Drake's gain is printed to 2 decimals: agreement to that precision, and the exact ARE below to 1e-6.
-    assert np.allclose(K, DRAKE_K_BALANCED, rtol=0, atol=0.005)  # half a unit of the last printed digit
+    assert np.allclose(K, DRAKE_K_BALANCED, rtol=1e-6, atol=0)
 
 
 def test_gain_solves_the_riccati_equation_of_an_independent_linearization(balanced, synth_balanced):
