@@ -20,7 +20,7 @@ from typing import Any, Callable, Mapping
 from acrobotctl.artifacts import Artifact
 from acrobotctl.options import Config
 
-__all__ = ["load", "run", "stages", "Config", "Artifact"]
+__all__ = ["load", "run", "stages", "statespace", "Config", "Artifact"]
 
 
 def load(params: str = "balanced", overrides: Mapping[str, Any] | None = None, **flags: Any) -> Config:
@@ -109,3 +109,61 @@ def stages() -> list[tuple[str, str]]:
     from acrobotctl.pipeline import STAGES
 
     return [(s.name, s.summary) for s in STAGES.values()]
+
+
+def statespace(config: Config | str = "balanced", x1: float = 0.0):
+    """The linearization at a point of the inverted equilibrium manifold as a python-control system.
+
+    Parameters
+    ----------
+    config : Config or str
+        From :func:`load`, or a parameter-set name or path.
+    x1 : float, optional
+        The manifold parameter theta2 (rad): the operating point is x_e = (-beta(x1), x1, 0, 0) with
+        the torque u_e that holds it. Default 0, the upright point.
+
+    Returns
+    -------
+    control.StateSpace
+        x' = A x + B u, y = C x + D u in deviations from (x_e, u_e): states ``theta1, theta2,
+        theta1dot, theta2dot`` (rad, rad/s), input ``tau`` (N m), output ``y``, the artificial output
+        h of Section 4.3. A keeps the trim term u_e dg/dx (Section 3.1).
+
+    Raises
+    ------
+    ImportError
+        When python-control is not installed (``pip install 'acrobotctl[control]'``).
+
+    Examples
+    --------
+    >>> import control                                   # doctest: +SKIP
+    >>> sys = api.statespace("ucb", x1=0.5)              # doctest: +SKIP
+    >>> control.poles(sys)                               # doctest: +SKIP
+    """
+    import math
+
+    try:
+        import control
+    except ImportError:
+        raise ImportError(
+            "api.statespace needs python-control: pip install 'acrobotctl[control]' (or pip install control)"
+        ) from None
+    from acrobotctl.errors import ConfigError
+    from acrobotctl.model.acrobot import STATE_NAMES
+    from acrobotctl.model.linearization import linearization_on_manifold
+
+    if isinstance(config, str):
+        config = load(config)
+    if isinstance(x1, bool) or not isinstance(x1, (int, float)) or not math.isfinite(x1) or abs(x1) > math.pi:
+        raise ConfigError(f"x1 = {x1!r} must be a finite angle in [-pi, pi] (rad)")
+    lin = linearization_on_manifold(config.params, float(x1))
+    return control.ss(
+        lin.A,
+        lin.B,
+        lin.C,
+        lin.D,
+        states=list(STATE_NAMES),
+        inputs=["tau"],
+        outputs=["y"],
+        name="acrobot_" + config.params.name.replace(".", "_"),  # python-control names have no dots
+    )

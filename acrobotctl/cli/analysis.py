@@ -58,10 +58,32 @@ def register(app: typer.Typer) -> None:
         json_: bool = JsonOpt,
         quiet: bool = QuietOpt,
         set_: Optional[List[str]] = SetOpt,
+        export_mat: Optional[Path] = typer.Option(
+            None,
+            "--export-mat",
+            metavar="FILE",
+            help="Also write A, B, C, D of the upright linearization (output h of Section 4.3) to FILE: "
+            ".npz (numpy) or .mat (MATLAB). An existing file is replaced only if acrobotctl wrote it.",
+        ),
     ):
         """Jacobian linearization at the upright point, transfer function, and the controllability
         determinant along the inverted equilibrium manifold (Section 3.1, Fig. 6)."""
+        from acrobotctl.export import check_target, export_linearization
+
+        if export_mat is not None:
+            check_target(export_mat)  # before any work: a user's file there is never overwritten
         run_stage_command("controllability", params, results, force, json_, quiet, set_)
+        if export_mat is not None:
+            from acrobotctl import __version__
+            from acrobotctl.config import load_params
+            from acrobotctl.model.linearization import linearization_on_manifold
+
+            p = load_params(params)
+            written = export_linearization(
+                export_mat, linearization_on_manifold(p, 0.0), params_name=p.name, version=__version__
+            )
+            if not quiet:
+                sys.stderr.write(f"controllability: A, B, C, D written to {written} (x1 = 0)\n")
 
     @app.command("exact-check")
     @handle_errors

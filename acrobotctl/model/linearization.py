@@ -136,3 +136,73 @@ def count_components(curves: list[dict], *, coincide_tol: float = 1e-9) -> dict:
         "coincide_tol": coincide_tol,
         "method": "union-find: neighbours along each curve, and coincident points of the torus",
     }
+
+
+@dataclass(frozen=True)
+class OperatingPointLinearization:
+    """x' = A dx + B du, dy = C dx + D du about a point x_e(x1) of the inverted equilibrium manifold.
+
+    States (theta1, theta2, theta1dot, theta2dot) in rad and rad/s, input the hip torque tau (N m),
+    output y = h(x), the artificial output of Section 4.3 (rad).
+    """
+
+    x1: float
+    x_e: np.ndarray
+    u_e: float
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+
+
+_FIELDS: dict = {}
+_OUTPUT_GRADIENTS: dict = {}
+
+
+def linearization_on_manifold(params, x1: float = 0.0) -> OperatingPointLinearization:
+    """The Jacobian linearization with its trim at the point x_e(x1) of the inverted equilibrium manifold.
+
+    Parameters
+    ----------
+    params : Params
+        A parameter set.
+    x1 : float, optional
+        The manifold parameter theta2 (rad); x_e = (-beta(x1), x1, 0, 0). Default 0, the upright point.
+
+    Returns
+    -------
+    OperatingPointLinearization
+        A = df/dx + u_e dg/dx (the trim term of Section 3.1 kept), B = g(x_e), C = dh/dx (x_e) with h
+        composed with the balancing transform, D = 0; u_e = -e sin(theta1 + theta2) holds x_e.
+    """
+    from acrobotctl.model import acrobot as ac
+
+    key = ac.physical_key(params)
+    if key not in _FIELDS:
+        _FIELDS[key] = numeric_fields(system_for(params))
+    fields = _FIELDS[key]
+    x_e = np.array(ac.inverted_equilibrium(params, float(x1)), dtype=float)
+    u_e = float(ac.trim(params, x_e[0], x_e[1]))
+    A, B = fields.linearization(x_e, u_e)
+    C = _output_gradient(params)(x_e)
+    return OperatingPointLinearization(
+        x1=float(x1), x_e=x_e, u_e=u_e, A=A, B=B.reshape(4, 1), C=C.reshape(1, 4), D=np.zeros((1, 1))
+    )
+
+
+def _output_gradient(params) -> Callable[[np.ndarray], np.ndarray]:
+    """dh/dx in the original coordinates (h of Section 4.3 composed with the balancing transform)."""
+    from acrobotctl.model import acrobot as ac
+    from acrobotctl.model.output import output_expression
+
+    key = ac.physical_key(params)
+    if key not in _OUTPUT_GRADIENTS:
+        orig = (ac.theta1, ac.theta2, ac.theta1dot, ac.theta2dot)
+        beta0 = ac.beta_closed_form(params, ac.theta2)
+        to_bal = dict(
+            zip((ac.x1, ac.x2, ac.x3, ac.x4), ac.to_balancing(*orig, beta0, sp.diff(beta0, ac.theta2)), strict=False)
+        )
+        h = ac.substitute_beta(output_expression(params), params).xreplace(to_bal)
+        grad = sp.lambdify(orig, [sp.diff(h, s) for s in orig], modules="numpy", cse=True)
+        _OUTPUT_GRADIENTS[key] = lambda x: np.asarray(grad(*np.asarray(x, dtype=float)), dtype=float)
+    return _OUTPUT_GRADIENTS[key]
