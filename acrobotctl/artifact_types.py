@@ -564,8 +564,8 @@ class RegionOfAttraction(Artifact):
     configuration's `synthesize` options (its poles). The region of attraction of the upright point x = 0 (reference y_d = 0), slice
     θ̇1 = θ̇2 = 0, for each controller.
 
-    Options (they enter the key): `controllers` (`["all"]` or a list from `linear`, `schedule`,
-    `nonlinear`, `nonlinear-listing`), `method` (`rays`, `grid`, `both`), `rtol` (default 1e-8), `atol`
+    Options (they enter the key): `controllers` (`["all"]`, the memo's four, or a list from `linear`, `schedule`,
+    `nonlinear`, `nonlinear-listing`, `lqr`), `method` (`rays`, `grid`, `both`, `montecarlo`), `rtol` (default 1e-8), `atol`
     (default 1e-10), and, only when a grid is computed, `grid` (N, 2..1001, default 101) and `window`
     (`[θ1min, θ1max, θ2min, θ2max]` within ±3, default `[-3, 3, -3, 3]`). The thread count (`--workers`)
     is not an option: it never changes a result.
@@ -592,6 +592,22 @@ class RegionOfAttraction(Artifact):
     | `criterion` | object | `horizon` 10 s, `guard` 3 (on `guard_states` θ1, θ2), `converged_tol` 1e-3, `max_steps` 5000 (per run), and the text of `converged`, `diverged`, `undecided`, `ray_stable`, `memo` (how attraction.m's own test differs) |
     | `integrator` | object | `method`, `implementation`, `kernel_version`, `rtol`, `atol`, `max_step` (null: unbounded) |
     | `tolerances` | object | `rtol`, `atol`, `converged_tol`, `bisection_eps` |
+
+    With `method: montecarlo` (options `samples`, default 100000, up to 10^7; `box`, half-widths in θ1, θ2 [rad],
+    θ̇1, θ̇2 [rad/s], default `[1, 1, 2, 2]`; `seed`, default 0) the artifact has `montecarlo` instead of `rays`
+    and `grid`: the 4-D region of attraction (the same 10 s criterion) inside the box.
+
+    | key | type | meaning |
+    |---|---|---|
+    | `montecarlo.box`, `samples`, `seed`, `sampling` | | the sampling (uniform in the box, numpy `default_rng(seed)`, chunks of 16384; the same states for every controller) |
+    | `montecarlo.box_volume` | float | prod (2 box_i) [rad² (rad/s)²] |
+    | `montecarlo.counts` | {controller: {converged, undecided, diverged}} | outcomes |
+    | `montecarlo.fraction`, `fraction_ci95` | {controller: float}, {controller: [lo, hi]} | converged share and its Wilson 95 % interval |
+    | `montecarlo.volume`, `volume_ci95` | {controller: float}, {controller: [lo, hi]} | share × box volume |
+    | `montecarlo.ratio` | object | `reference` (`linear` when computed), `value` and `ci95` of volume / the reference's (delta method on the log ratio with the paired covariance), `both_converged` (states converged under both) |
+    | `montecarlo.interval_rule` | string | how the intervals are computed |
+
+    Check: `roa.montecarlo.precision` (every controller's 95 % half-width within 10 % of its volume).
 
     Classification of one 10 s run: **diverged** when |θ1| ≥ 3 or |θ2| ≥ 3 at an accepted step, or the
     integrator fails (non-finite derivative, i.e. a singular control law; step-size underflow);
@@ -634,6 +650,7 @@ class RegionOfAttraction(Artifact):
     tolerances: Any
     grid: Any = ABSENT
     rays: Any = ABSENT
+    montecarlo: Any = ABSENT
 
 
 ARTIFACTS: dict[str, type[Artifact]] = {

@@ -265,6 +265,26 @@ def state_points(v) -> list[list[float]]:
     return [[float(x) for x in p] for p in v]
 
 
+MC_SAMPLES = 100_000  # per controller: a 95 % interval of about +-1 % of the volume at the shipped sets' fractions
+MAX_MC_SAMPLES = 10_000_000
+MC_BOX = [1.0, 1.0, 2.0, 2.0]  # rad, rad, rad/s, rad/s: holds the slice's core and the rates that return to it
+
+
+def box4(v) -> list[float]:
+    """Four half-widths: positive, finite, the angles inside the guard (|theta| < 3)."""
+    vals = vector(4, "theta1,theta2,theta1dot,theta2dot", "box")(v)
+    if not all(x > 0 for x in vals):
+        raise Invalid("must have four positive half-widths")
+    if max(vals[:2]) >= GUARD:
+        raise Invalid(f"must keep the angles inside the guard (half-widths < {GUARD:g} rad)")
+    if max(vals[2:]) > MAX_RATE_BOX:
+        raise Invalid(f"must have rate half-widths of at most {MAX_RATE_BOX:g} rad/s")
+    return vals
+
+
+MAX_RATE_BOX = 50.0  # rad/s
+
+
 def window4(v) -> list[float]:
     vals = vector(4, "theta1min,theta1max,theta2min,theta2max", "window")(v)
     for x in vals:
@@ -530,7 +550,8 @@ class SimulateOptions(StageOptions):
 
 @dataclass(frozen=True)
 class RoaOptions(StageOptions):
-    """roa: which controllers, which method (attraction.m's rays, a grid, both), grid and tolerances."""
+    """roa: which controllers, which method (attraction.m's rays, a grid, both; or a 4-D Monte-Carlo
+    volume), the grid, the sampled box, and tolerances."""
 
     STAGE: ClassVar[str] = "roa"
     controllers: list = option(
@@ -539,11 +560,23 @@ class RoaOptions(StageOptions):
         "linear, schedule, nonlinear, nonlinear-listing, lqr, or all (the memo's four)",
         flag="--controller",
     )
-    method: str = option("both", one_of("rays", "grid", "both"), "rays (attraction.m), grid, or both", flag="--method")
+    method: str = option(
+        "both",
+        one_of("rays", "grid", "both", "montecarlo"),
+        "rays (attraction.m), grid, both (the theta-dot = 0 slice), or montecarlo (the 4-D volume)",
+        flag="--method",
+    )
     grid: int = option(101, integer(2, 1001), "grid points per axis", flag="--grid")
     window: list = option(
         [-3.0, 3.0, -3.0, 3.0], window4, "grid window theta1min,theta1max,theta2min,theta2max [rad]", flag="--window"
     )
+    samples: int = option(
+        MC_SAMPLES, integer(100, MAX_MC_SAMPLES), "montecarlo: initial states per controller", flag="--samples"
+    )
+    box: list = option(
+        MC_BOX, box4, "montecarlo: half-widths of the sampled box in theta1, theta2 [rad], theta1dot, theta2dot [rad/s]"
+    )
+    seed: int = option(0, integer(0, 2**32 - 1), "montecarlo: seed of the sampled states", flag="--seed")
     rtol: float = option(1e-8, number(1e-13, 1e-2, open_hi=True), "integrator relative tolerance", flag="--rtol")
     atol: float = option(
         1e-10, number(0.0, 1e-2, open_lo=True, open_hi=True), "integrator absolute tolerance", flag="--atol"
@@ -553,6 +586,8 @@ class RoaOptions(StageOptions):
         d = {"controllers": self.controllers, "method": self.method, "rtol": self.rtol, "atol": self.atol}
         if self.method in ("grid", "both"):  # grid settings enter the key only when a grid is computed
             d["grid"], d["window"] = self.grid, self.window
+        if self.method == "montecarlo":  # and the sampling only for the Monte-Carlo volume
+            d["samples"], d["box"], d["seed"] = self.samples, self.box, self.seed
         return d
 
     @property

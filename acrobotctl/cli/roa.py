@@ -80,8 +80,17 @@ def register(app: typer.Typer) -> None:
             "(comma-separated) or all (default: the memo's four).",
         ),
         method: Optional[str] = typer.Option(
-            None, "--method", "-m", metavar="rays|grid|both", help="rays (attraction.m), grid, or both (default)."
+            None,
+            "--method",
+            "-m",
+            metavar="rays|grid|both|montecarlo",
+            help="rays (attraction.m), grid, or both (default): the theta-dot = 0 slice; montecarlo: the 4-D "
+            "volume in a box (roa.box), by uniform sampling.",
         ),
+        samples: Optional[str] = typer.Option(
+            None, "--samples", metavar="N", help="montecarlo: initial states per controller (default 100000)."
+        ),
+        seed: Optional[str] = typer.Option(None, "--seed", metavar="N", help="montecarlo: seed (default 0)."),
         grid: Optional[str] = typer.Option(
             None, "--grid", "-n", metavar="N", help="Grid points per axis (2 to 1001; default 101)."
         ),
@@ -111,7 +120,8 @@ def register(app: typer.Typer) -> None:
         set_: Optional[List[str]] = SetOpt,
     ):
         """Region of attraction (theta-dot = 0 slice): attraction.m's 16-ray bisection and an N x N map
-        (Sections 5.1, 5.4; Fig. 10). Ctrl-C stops cleanly without writing a partial artifact."""
+        (Sections 5.1, 5.4; Fig. 10); or its 4-D volume by Monte-Carlo sampling (--method montecarlo).
+        Ctrl-C stops cleanly without writing a partial artifact."""
         from acrobotctl.cli.common import make_runner, print_artifact
         from acrobotctl.stages import roa as stage
 
@@ -122,6 +132,8 @@ def register(app: typer.Typer) -> None:
             "window": window,
             "rtol": rtol,
             "atol": atol,
+            "samples": samples,
+            "seed": seed,
         }
         # Bad options fail here, before anything is computed or compiled.
         runner = make_runner(params, results, force, quiet, set_, {"roa": flags})

@@ -53,7 +53,7 @@ from __future__ import annotations
 
 import contextvars
 import math
-from typing import Callable, Sequence
+from typing import Callable, Iterator, Sequence
 
 import numpy as np
 
@@ -65,7 +65,7 @@ from acrobotctl.options import RoaOptions
 
 _DEFAULTS = RoaOptions()  # the defaults are written once, in acrobotctl/options.py
 
-STAGE_VERSION = 5  # 5: rays.capped
+STAGE_VERSION = 6  # 5: rays.capped; 6: montecarlo (the 4-D volume), lqr
 
 # attraction.m / the issue: fixed by the memo's procedure, not options.
 N_RAYS = 16
@@ -346,6 +346,103 @@ def grid_map(
     return status.reshape(T1.shape)
 
 
+# ------------------------------------------------------------------------------- the 4-D volume
+
+MC_CHUNK = 16384  # states per integrator call (the samples are drawn in chunks of this size: part of the result)
+Z95 = 1.959963984540054  # the 97.5 % point of the standard normal
+
+
+def wilson_interval(k: int, n: int, z: float = Z95) -> tuple[float, float]:
+    """The Wilson score interval of a binomial proportion k / n (95 % by default)."""
+    if n <= 0:
+        return (math.nan, math.nan)
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    # The end points are exact where the share is 0 or 1 (the formula leaves a rounding residue there).
+    return (0.0 if k == 0 else max(0.0, centre - half), 1.0 if k == n else min(1.0, centre + half))
+
+
+def paired_ratio_interval(k_a: int, k_b: int, k_ab: int, n: int, z: float = Z95) -> tuple[float, float, float]:
+    """(p_a / p_b, 95 % interval) for two proportions measured on the same n samples.
+
+    Delta method on log(p_a / p_b) with the covariance of paired indicators:
+    var = (1 - p_a)/(n p_a) + (1 - p_b)/(n p_b) - 2 (p_ab - p_a p_b)/(n p_a p_b), p_ab the share of samples
+    in both sets. Common random numbers make the ratio much tighter than two independent estimates.
+    """
+    if k_a == 0 or k_b == 0 or n <= 0:
+        return (math.nan if k_b == 0 else 0.0, math.nan, math.nan)
+    pa, pb, pab = k_a / n, k_b / n, k_ab / n
+    var = (1 - pa) / (n * pa) + (1 - pb) / (n * pb) - 2 * (pab - pa * pb) / (n * pa * pb)
+    ratio = pa / pb
+    sd = math.sqrt(max(var, 0.0))
+    return (ratio, ratio * math.exp(-z * sd), ratio * math.exp(z * sd))
+
+
+def sample_box(box: Sequence[float], samples: int, seed: int) -> Iterator[np.ndarray]:
+    """Uniform initial states in prod [-box_i, box_i], chunk by chunk (numpy default_rng(seed))."""
+    rng = np.random.default_rng(seed)
+    half = np.asarray(box, dtype=float)
+    for start in range(0, samples, MC_CHUNK):
+        n = min(MC_CHUNK, samples - start)
+        yield (2.0 * rng.random((n, 4)) - 1.0) * half
+
+
+def montecarlo_volume(
+    runners: dict[str, ClosedLoopRunner],
+    *,
+    box: Sequence[float],
+    samples: int,
+    seed: int,
+    progress: Callable[[float], None] | None = None,
+) -> dict:
+    """The 4-D region of attraction's volume inside the box, by uniform sampling, for every controller.
+
+    Every controller is run from the same states (common random numbers), so the ratio between two
+    controllers is estimated from paired outcomes.
+    """
+    names = list(runners)
+    reference = next((c for c in MEMO_COMPARED if c in names), names[0])
+    converged = {c: np.zeros(samples, dtype=bool) for c in names}
+    counts = {c: dict.fromkeys(STATUS_CODES, 0) for c in names}
+    done = 0
+    for x0s in sample_box(box, samples, seed):
+        classes = run_many([(runners[c], x0s) for c in names])
+        for c, cls in zip(names, classes, strict=False):
+            converged[c][done : done + len(x0s)] = cls == STATUS_CONVERGED
+            for k, v in STATUS_CODES.items():
+                counts[c][k] += int(np.sum(cls == v))
+        done += len(x0s)
+        if progress is not None:
+            progress(done / samples)
+    box_volume = float(np.prod(2.0 * np.asarray(box, dtype=float)))
+    k = {c: counts[c]["converged"] for c in names}
+    both = {c: int(np.sum(converged[c] & converged[reference])) for c in names}
+    fraction_ci = {c: list(wilson_interval(k[c], samples)) for c in names}
+    ratios = {c: paired_ratio_interval(k[c], k[reference], both[c], samples) for c in names}
+    return {
+        "box": list(box),
+        "samples": samples,
+        "seed": seed,
+        "sampling": "uniform in prod [-box_i, box_i] over (theta1, theta2, theta1dot, theta2dot), numpy "
+        f"default_rng(seed), {MC_CHUNK} states per draw; the same states for every controller",
+        "box_volume": box_volume,
+        "counts": counts,
+        "fraction": {c: k[c] / samples for c in names},
+        "fraction_ci95": fraction_ci,
+        "volume": {c: box_volume * k[c] / samples for c in names},
+        "volume_ci95": {c: [box_volume * v for v in fraction_ci[c]] for c in names},
+        "ratio": {
+            "reference": reference,
+            "value": {c: ratios[c][0] for c in names},
+            "ci95": {c: [ratios[c][1], ratios[c][2]] for c in names},
+            "both_converged": both,
+        },
+        "interval_rule": "fraction: Wilson score interval; ratio to the reference: delta method on the log ratio "
+        "with the paired covariance (same states)",
+    }
+
+
 # ------------------------------------------------------------------------------- the stage
 
 
@@ -380,15 +477,40 @@ def estimate_region_of_attraction(
     window: Sequence[float] = tuple(_DEFAULTS.window),
     rtol: float = _DEFAULTS.rtol,
     atol: float = _DEFAULTS.atol,
+    samples: int = _DEFAULTS.samples,
+    box: Sequence[float] = tuple(_DEFAULTS.box),
+    seed: int = _DEFAULTS.seed,
 ) -> dict:
-    """Rays and/or grid for every closed loop in ``sources`` (name -> closed-loop source)."""
+    """Rays and/or grid (the slice), or the 4-D Monte-Carlo volume, for every closed loop in ``sources``.
+
+    Parameters
+    ----------
+    sources : dict of str to str
+        Controller name -> closed-loop module text (``acrobotctl.model.controllers.closed_loop_source``).
+    refs : dict of str to sequence of float
+        Controller name -> ``ref`` of the generated code (the regulation reference and K1..K4).
+    method : {"rays", "grid", "both", "montecarlo"}
+        What to estimate.
+    grid, window : int, sequence of 4 float
+        The slice's grid (``grid``, ``both``).
+    rtol, atol : float
+        Integrator tolerances.
+    samples, box, seed : int, sequence of 4 float, int
+        The Monte-Carlo sampling (``montecarlo``).
+
+    Returns
+    -------
+    dict
+        ``controllers``, ``rays`` / ``grid`` / ``montecarlo`` as computed, ``runs`` and ``backend``.
+    """
     runners = {name: ClosedLoopRunner(src, refs[name], rtol=rtol, atol=atol) for name, src in sources.items()}
     do_rays = method in ("rays", "both")
     do_grid = method in ("grid", "both")
     # Progress weights: a ray level is 16 runs per controller, the grid N^2.
     n_ray_runs = trials_per_ray() * N_RAYS * len(runners) if do_rays else 0
     n_grid_runs = grid * grid * len(runners) if do_grid else 0
-    total = max(1, n_ray_runs + n_grid_runs)
+    n_mc_runs = samples * len(runners) if method == "montecarlo" else 0
+    total = max(1, n_ray_runs + n_grid_runs + n_mc_runs)
     names = list(runners)
     data: dict = {"controllers": names}
     _report(0.0, "compiling")
@@ -464,6 +586,11 @@ def estimate_region_of_attraction(
             },
             "width_along_manifold": width_along_manifold(theta1, theta2, statuses),
         }
+    if n_mc_runs:
+        _montecarlo_notice(runners, samples, box)
+        data["montecarlo"] = montecarlo_volume(
+            runners, box=box, samples=samples, seed=seed, progress=lambda f: _report(f, "4-D volume")
+        )
     data["runs"] = {
         c: {"trajectories": runners[c].n_trajectories, "exits": dict(sorted(runners[c].exit_counts.items()))}
         for c in names
@@ -471,6 +598,22 @@ def estimate_region_of_attraction(
     data["backend"] = sorted({runners[c].integrator.backend for c in names})
     _report(1.0, "done")
     return data
+
+
+def _montecarlo_notice(runners: dict[str, ClosedLoopRunner], samples: int, box: Sequence[float]) -> None:
+    """Time a pilot (other states than the sample's; not part of the result) and say how long it will take."""
+    import time
+
+    pilot = next(sample_box(box, min(PILOT_RUNS, samples), seed=2**32 - 1))
+    start = time.perf_counter()
+    for r in runners.values():
+        r.integrator.integrate(pilot, **r._kwargs())
+    eta = (time.perf_counter() - start) / len(pilot) * samples
+    if eta >= ESTIMATE_NOTICE_SECONDS:
+        _notice(
+            f"roa: 4-D volume: {samples} states x {len(runners)} controllers, about {_duration(eta)} at the rate "
+            f"of a pilot of {len(pilot)} runs each; Ctrl-C stops cleanly"
+        )
 
 
 def _duration(seconds: float) -> str:
@@ -513,6 +656,46 @@ def _areas(data: dict) -> tuple[str, dict, dict]:
 
 
 def judge(params: Params, options: dict, data: dict) -> list[Claim]:
+    """The stage's claims, judged from its artifact data alone: the memo's statements on the slice, and the
+    precision of a 4-D volume."""
+    claims = _slice_claims(data)
+    if "montecarlo" in data:
+        claims.append(_montecarlo_claim(data["montecarlo"]))
+    return claims
+
+
+MC_REL_HALF_WIDTH = 0.10  # the 4-D volume is "measured" when its 95 % interval is within +-10 % of it
+
+
+def _montecarlo_claim(mc: dict) -> Claim:
+    """Enough samples: every controller's 95 % interval of the volume within +-10 % of the estimate."""
+    rel = {}
+    for c, (lo, hi) in mc["fraction_ci95"].items():
+        f = mc["fraction"][c]
+        rel[c] = (hi - lo) / (2 * f) if f > 0 else math.inf
+    worst = max(rel.values()) if rel else math.inf
+    return Claim(
+        id="roa.montecarlo.precision",
+        kind="check",
+        memo="not in the memo (its Fig. 10 is the theta-dot = 0 slice): the 4-D volume of the region of "
+        "attraction in the sampled box, estimated to +-10 % at 95 %",
+        computed="; ".join(
+            f"{c}: {mc['volume'][c]:.4g} ({100 * mc['fraction'][c]:.2f} % of the box), half-width "
+            f"{100 * rel[c]:.1f} %"
+            if math.isfinite(rel[c])
+            else f"{c}: no sample converged"
+            for c in rel
+        ),
+        agrees=bool(worst <= MC_REL_HALF_WIDTH),
+        tolerance=f"95 % half-width / estimate <= {MC_REL_HALF_WIDTH:g} for every controller",
+        where="Section 5.4 (the slice only); the 4-D question is the memo's open one",
+        note=f"{mc['samples']} uniform states in the box {mc['box']} (seed {mc['seed']}); Wilson intervals. "
+        "When it fails, raise --samples or shrink the box.",
+        basis=tuple(f"montecarlo.fraction_ci95.{c}" for c in rel) + tuple(f"montecarlo.fraction.{c}" for c in rel),
+    )
+
+
+def _slice_claims(data: dict) -> list[Claim]:
     """The memo's region-of-attraction statements, judged on the controllers it compared (linear, nonlinear)."""
     names = data["controllers"]
     if not all(c in names for c in MEMO_COMPARED):
@@ -628,6 +811,9 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
         window=options.window,
         rtol=options.rtol,
         atol=options.atol,
+        samples=options.samples,
+        box=options.box,
+        seed=options.seed,
     )
     data["criterion"] = {
         "horizon": HORIZON,
@@ -670,8 +856,9 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
 
 
 def summarize(artifact) -> str:
+    what = "4-D, sampled" if artifact.montecarlo else "theta-dot = 0 slice"
     lines = [
-        f"region of attraction ({artifact.meta['params_name']}), theta-dot = 0 slice, "
+        f"region of attraction ({artifact.meta['params_name']}), {what}, "
         f"{artifact.criterion['horizon']:g} s runs, guard |theta| >= {artifact.criterion['guard']:g}"
     ]
     names = artifact.controllers
@@ -693,6 +880,20 @@ def summarize(artifact) -> str:
                 f"  {c:<18} area {g['area'][c]:.4f} rad^2   converged {k['converged']}, "
                 f"undecided {k['undecided']}, diverged {k['diverged']}{edge}"
             )
+    if artifact.montecarlo:
+        mc = artifact.montecarlo
+        b = mc["box"]
+        lines.append(
+            f"4-D volume: {mc['samples']} uniform states in |theta1| <= {b[0]:g}, |theta2| <= {b[1]:g} rad, "
+            f"|theta1dot| <= {b[2]:g}, |theta2dot| <= {b[3]:g} rad/s (box volume {mc['box_volume']:.4g}), "
+            f"seed {mc['seed']}:"
+        )
+        ref = mc["ratio"]["reference"]
+        for c in names:
+            lo, hi = mc["volume_ci95"][c]
+            rlo, rhi = mc["ratio"]["ci95"][c]
+            ratio = "" if c == ref else f"   / {ref} {mc['ratio']['value'][c]:.4f} [{rlo:.4f}, {rhi:.4f}]"
+            lines.append(f"  {c:<18} volume {mc['volume'][c]:.4g} [{lo:.4g}, {hi:.4g}] (95 %){ratio}")
     from acrobotctl.summary import claims_summary
 
     lines.append(claims_summary(artifact.claims))
