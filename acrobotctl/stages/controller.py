@@ -366,6 +366,39 @@ def linear_effective_gain(params: Params, h, checks: list[dict]) -> dict:
     }
 
 
+def _closed_loop(params: Params, name: str) -> tuple[str, dict]:
+    """The generated closed-loop module of one controller: its text (remembered for simulate and roa) and namespace."""
+    try:
+        source = generated_source(params, name)
+    except ValueError as exc:
+        raise StageError(f"synthesize: cannot generate code for controller '{name}': {exc}") from None
+    remember_source(params, name, source)
+    return source, codegen.exec_source(source, functions=("output", "control", "rhs"))
+
+
+def _controller_entry(params: Params, design: ControllerDesign, source: str, checks: list, wanted: list) -> dict:
+    """``controllers.<name>``: the design as text, its pole checks, where L_g phi4 vanishes, and the code."""
+    # The upright linearization's controllers place their poles at the upright point only.
+    pts = checks if design.coordinates == "balancing" else checks[:1]
+    return {
+        "coordinates": design.coordinates,
+        "reading": design.reading,
+        "phi1": _sstr(design.phi[0]),
+        "phi2": _sstr(design.phi[1]),
+        "phi3": _sstr(design.phi[2]),
+        "phi4": _sstr(design.phi[3]),
+        "Lf_phi4": _sstr(design.Lf_phi4),
+        "Lg_phi4": _sstr(design.Lg_phi4),
+        "drops": design.drops,
+        "closed_loop_checks": checks,
+        "charpoly_error": max(_charpoly_error(c["charpoly"], wanted) for c in pts),
+        "lg_phi4_nearest_zero": _lg_zero_cached(_pkey(params), design.name),
+        "lg_phi4_on_manifold": lg_phi4_along_manifold(params, design),
+        "source": source,
+        "source_sha256": codegen.source_sha256(source),
+    }
+
+
 def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
     """Derive every controller, generate its closed-loop code, and check the closed-loop poles."""
     from acrobotctl.model.output import output_expression
@@ -383,35 +416,11 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
 
     controllers, checks, namespaces = {}, {}, {}
     for name in (*KNOWN_CONTROLLERS, "nonlinear-listing-printed"):
-        design = designs[name]
-        try:
-            source = generated_source(params, name)
-        except ValueError as exc:
-            raise StageError(f"synthesize: cannot generate code for controller '{name}': {exc}") from None
-        remember_source(params, name, source)
-        ns = codegen.exec_source(source, functions=("output", "control", "rhs"))
-        namespaces[name] = ns
-        checks[name] = [_safe_pole_check(params, ns, gains_of.get(name, gains), x1) for x1 in CHECK_X1]
+        source, namespaces[name] = _closed_loop(params, name)
+        checks[name] = [_safe_pole_check(params, namespaces[name], gains_of.get(name, gains), x1) for x1 in CHECK_X1]
         if name in KNOWN_CONTROLLERS:
-            # The upright linearization's controllers place their poles at the upright point only.
-            pts = checks[name] if design.coordinates == "balancing" else checks[name][:1]
-            controllers[name] = {
-                "coordinates": design.coordinates,
-                "reading": design.reading,
-                "phi1": _sstr(design.phi[0]),
-                "phi2": _sstr(design.phi[1]),
-                "phi3": _sstr(design.phi[2]),
-                "phi4": _sstr(design.phi[3]),
-                "Lf_phi4": _sstr(design.Lf_phi4),
-                "Lg_phi4": _sstr(design.Lg_phi4),
-                "drops": design.drops,
-                "closed_loop_checks": checks[name],
-                "charpoly_error": max(_charpoly_error(c["charpoly"], wanted_of.get(name, charpoly)) for c in pts),
-                "lg_phi4_nearest_zero": _lg_zero_cached(_pkey(params), name),
-                "lg_phi4_on_manifold": lg_phi4_along_manifold(params, design),
-                "source": source,
-                "source_sha256": codegen.source_sha256(source),
-            }
+            wanted = wanted_of.get(name, charpoly)
+            controllers[name] = _controller_entry(params, designs[name], source, checks[name], wanted)
             if name in gains_of:
                 controllers[name]["gains"] = gains_of[name]
     controllers["lqr"]["lqr"] = {"Q": options.Q, "R": options.R, **lqr}
@@ -491,9 +500,14 @@ def _fmt_eigs(eigs) -> str:
 
 
 def judge(params: Params, options: dict, data: dict) -> list[Claim]:
-    """The stage's claims, judged from its artifact data alone."""
-    gains, ctrls = data["gains"], data["controllers"]
-    claims = []
+    """The stage's claims, judged from its artifact data alone, in the order of the memo's sections."""
+    return [claim for part in CLAIM_PARTS for claim in part(data)]
+
+
+def _memo_gains_claims(data: dict) -> list[Claim]:
+    """The listings' K1..K4 for the memo's poles (only when the poles are the memo's)."""
+    gains = data["gains"]
+    claims: list[Claim] = []
     if all(abs(complex(*p) - (-3.5)) == 0 for p in data["poles"]):
         memo_K = {"K1": 150.0625, "K2": 171.5, "K3": 73.5, "K4": 14.0}
         err = max(abs(gains[k] - memo_K[k]) for k in memo_K)
@@ -510,8 +524,13 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
                 basis=tuple(f"gains.{k}" for k in memo_K),
             )
         )
+    return claims
 
-    # Closed-loop poles along the manifold: a design check (the gains were chosen to place them).
+
+def _pole_claims(data: dict) -> list[Claim]:
+    """Closed-loop poles along the manifold: a design check (the gains were chosen to place them)."""
+    ctrls = data["controllers"]
+    claims: list[Claim] = []
     for name in CONTROLLERS:
         pts = ctrls[name]["closed_loop_checks"] if name != "linear" else ctrls[name]["closed_loop_checks"][:1]
         worst = _finite_or_inf(ctrls[name]["charpoly_error"])
@@ -534,10 +553,22 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
                 basis=(f"controllers.{name}.charpoly_error",),
             )
         )
+    return claims
 
+
+def _lqr_claims(data: dict) -> list[Claim]:
+    """The LQR baseline (when the artifact has it)."""
+    ctrls = data["controllers"]
+    claims: list[Claim] = []
     if "lqr" in ctrls:
         claims.append(_lqr_claim(ctrls["lqr"]))
+    return claims
 
+
+def _linear_no_trim_claims(data: dict) -> list[Claim]:
+    """Section 5.2: the linear controller has no trim."""
+    ctrls = data["controllers"]
+    claims: list[Claim] = []
     lin = ctrls["linear"]["closed_loop_checks"]
     lin_off = [i for i, c in enumerate(lin) if c["x1"] != 0]
     others = [(n, i) for n in CONTROLLERS[1:] for i in range(len(ctrls[n]["closed_loop_checks"]))]
@@ -565,7 +596,12 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
             + tuple(f"controllers.{n}.closed_loop_checks.{i}.equilibrium_residual" for n, i in others),
         )
     )
+    return claims
 
+
+def _input_never_appears_claims(data: dict) -> list[Claim]:
+    """End of Section 4.4: the input never appears before phi4."""
+    claims: list[Claim] = []
     appear = data["input_appears"]
     claims.append(
         Claim(
@@ -589,7 +625,12 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
             basis=("input_appears.schedule", "input_appears.nonlinear"),
         )
     )
+    return claims
 
+
+def _truncation_claims(data: dict) -> list[Claim]:
+    """Section 5: what each approximation keeps and drops."""
+    claims: list[Claim] = []
     vp = data["velocity_position_terms"]
     claims.append(
         Claim(
@@ -613,7 +654,12 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
             basis=("velocity_position_terms.schedule", "velocity_position_terms.nonlinear"),
         )
     )
+    return claims
 
+
+def _text_vs_listing_claims(data: dict) -> list[Claim]:
+    """The nonlinear controller read from the text against approximate.m."""
+    claims: list[Claim] = []
     rd = data["readings_difference"]
     claims.append(
         Claim(
@@ -634,7 +680,12 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
             basis=("readings_difference.relative",),
         )
     )
+    return claims
 
+
+def _listing_by_claims(data: dict) -> list[Claim]:
+    """approximate.m's by = LieD[gy, phi4] as printed."""
+    claims: list[Claim] = []
     lp = data["listing_printed"]
     claims.append(
         Claim(
@@ -653,7 +704,12 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
             basis=("listing_printed.charpoly_error",),
         )
     )
+    return claims
 
+
+def _beta_fit_claims(data: dict) -> list[Claim]:
+    """The exact beta against the listings' quintic fit."""
+    claims: list[Claim] = []
     fit = data["beta"]["memo_fit_comparison"]
     claims.append(
         Claim(
@@ -675,7 +731,13 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
             basis=("beta.memo_fit_comparison.max_abs_beta_minus_fit",),
         )
     )
+    return claims
 
+
+def _lg_phi4_manifold_claims(data: dict) -> list[Claim]:
+    """L_g phi4 along the manifold and at the upright point."""
+    ctrls = data["controllers"]
+    claims: list[Claim] = []
     bal = [n for n in CONTROLLERS if ctrls[n]["coordinates"] == "balancing"]
     man = {n: ctrls[n]["lg_phi4_on_manifold"] for n in bal}
     near = {n: ctrls[n]["lg_phi4_nearest_zero"] for n in bal}
@@ -726,7 +788,12 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
             note="At x = 0 every approximation keeps the linear terms, so L_g phi4(0) = c0 A0^3 b0 for all of them.",
         )
     )
+    return claims
 
+
+def _reduced_gain_claims(data: dict) -> list[Claim]:
+    """Section 5.1: the linear controller's reduced effective gain."""
+    claims: list[Claim] = []
     eff = data["linear_effective_gain"]
     off = [i for i, x in enumerate(eff["x1"]) if x != 0]
     at0 = eff["x1"].index(0.0)
@@ -751,6 +818,21 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
         )
     )
     return claims
+
+
+CLAIM_PARTS = (
+    _memo_gains_claims,
+    _pole_claims,
+    _lqr_claims,
+    _linear_no_trim_claims,
+    _input_never_appears_claims,
+    _truncation_claims,
+    _text_vs_listing_claims,
+    _listing_by_claims,
+    _beta_fit_claims,
+    _lg_phi4_manifold_claims,
+    _reduced_gain_claims,
+)
 
 
 def _finite_or_inf(v) -> float:
