@@ -468,6 +468,88 @@ def regulation_ref(gains: Sequence[float]) -> list[float]:
     return [0.0, 1.0, 0.0, *[float(g) for g in gains]]
 
 
+def _rays_data(runners: dict[str, ClosedLoopRunner], progress: Callable[[float], None]) -> dict:
+    """``rays``: attraction.m's 16-ray bisection for every controller, and the polygon outline."""
+    names = list(runners)
+    angles, dirs, radii = ray_radii(runners, progress=progress)
+    return {
+        "angles": angles,
+        "directions": dirs,
+        "radius": {c: radii[c] for c in names},
+        "boundary": {c: radii[c][:, None] * dirs for c in names},
+        "polygon_area": {c: polygon_area(radii[c], angles) for c in names},
+        # Trials sit on multiples of 1/128: radius >= s_max - eps only when no trial of the ray failed.
+        "capped": {c: radii[c] >= S_MAX - BISECTION_EPS for c in names},
+        "s_min": S_MIN,
+        "s_max": S_MAX,
+        "eps": BISECTION_EPS,
+        "trials_per_ray": trials_per_ray(),
+    }
+
+
+def _grid_data(
+    runners: dict[str, ClosedLoopRunner], grid: int, window: Sequence[float], progress: Callable[[float, str], None]
+) -> dict:
+    """``grid``: the N x N map of every controller over the window, its areas and counts.
+
+    ``progress(runs_done, label)`` receives the runs done so far in this grid (all controllers)."""
+    names = list(runners)
+    theta1, theta2 = grid_axes(window, grid)
+    statuses, areas, counts = {}, {}, {}
+    cell = (window[1] - window[0]) * (window[3] - window[2]) / (grid * grid)
+    done = 0
+
+    def estimate(name: str, runs: int, seconds: float, capped: int) -> None:
+        # After each controller's pilot: its rate times the runs left, said when it is long.
+        left = grid * grid - runs
+        if runs == 0 or seconds <= 0 or left <= 0:
+            return
+        eta = seconds / runs * left
+        if eta >= ESTIMATE_NOTICE_SECONDS:
+            share = f"; {100 * capped / runs:.0f} % of them stopped at the {MAX_STEPS}-step cap" if capped else ""
+            _notice(
+                f"roa: grid for {name}: {left} more runs, about {_duration(eta)} at the rate of a pilot of "
+                f"{runs} runs ({runs / seconds:.1f} runs/s{share}); Ctrl-C stops cleanly"
+            )
+
+    for name in names:
+        st = grid_map(
+            runners[name],
+            theta1,
+            theta2,
+            progress=lambda f, d=done, name=name: progress(d + f * grid * grid, f"grid {name}"),
+            after_pilot=lambda runs, secs, capped, name=name: estimate(name, runs, secs, capped),
+        )
+        done += grid * grid
+        statuses[name] = st
+        n_conv = int(np.sum(st == STATUS_CONVERGED))
+        areas[name] = n_conv * cell
+        counts[name] = {k: int(np.sum(st == v)) for k, v in STATUS_CODES.items()}
+    return {
+        "theta1": theta1,
+        "theta2": theta2,
+        "window": list(window),
+        "n": grid,
+        "status": statuses,
+        "status_codes": dict(STATUS_CODES),
+        "area": areas,
+        "counts": counts,
+        "area_rule": "area = (number of converged points / N^2) x window area",
+        "layout": "status[controller][i][j] is the initial state (theta1[i], theta2[j], 0, 0)",
+        "symmetric": {c: bool(np.array_equal(statuses[c], statuses[c][::-1, ::-1])) for c in names}
+        if np.allclose(window, [-window[1], window[1], -window[3], window[3]])
+        else None,
+        "touches_window_edge": {
+            c: bool(
+                np.any(statuses[c][[0, -1], :] == STATUS_CONVERGED)
+                or np.any(statuses[c][:, [0, -1]] == STATUS_CONVERGED)
+            )
+            for c in names
+        },
+        "width_along_manifold": width_along_manifold(theta1, theta2, statuses),
+    }
+
+
 def estimate_region_of_attraction(
     sources: dict[str, str],
     refs: dict[str, Sequence[float]],
@@ -517,75 +599,11 @@ def estimate_region_of_attraction(
     for name in names:
         runners[name].integrator.compile()
     if do_rays:
-        angles, dirs, radii = ray_radii(runners, progress=lambda f: _report(f * n_ray_runs / total, "rays"))
-        data["rays"] = {
-            "angles": angles,
-            "directions": dirs,
-            "radius": {c: radii[c] for c in names},
-            "boundary": {c: radii[c][:, None] * dirs for c in names},
-            "polygon_area": {c: polygon_area(radii[c], angles) for c in names},
-            # Trials sit on multiples of 1/128: radius >= s_max - eps only when no trial of the ray failed.
-            "capped": {c: radii[c] >= S_MAX - BISECTION_EPS for c in names},
-            "s_min": S_MIN,
-            "s_max": S_MAX,
-            "eps": BISECTION_EPS,
-            "trials_per_ray": trials_per_ray(),
-        }
+        data["rays"] = _rays_data(runners, progress=lambda f: _report(f * n_ray_runs / total, "rays"))
     if do_grid:
-        theta1, theta2 = grid_axes(window, grid)
-        statuses, areas, counts = {}, {}, {}
-        cell = (window[1] - window[0]) * (window[3] - window[2]) / (grid * grid)
-        done = n_ray_runs
-
-        def estimate(name: str, runs: int, seconds: float, capped: int) -> None:
-            # After each controller's pilot: its rate times the runs left, said when it is long.
-            left = grid * grid - runs
-            if runs == 0 or seconds <= 0 or left <= 0:
-                return
-            eta = seconds / runs * left
-            if eta >= ESTIMATE_NOTICE_SECONDS:
-                share = f"; {100 * capped / runs:.0f} % of them stopped at the {MAX_STEPS}-step cap" if capped else ""
-                _notice(
-                    f"roa: grid for {name}: {left} more runs, about {_duration(eta)} at the rate of a pilot of "
-                    f"{runs} runs ({runs / seconds:.1f} runs/s{share}); Ctrl-C stops cleanly"
-                )
-
-        for name in names:
-            st = grid_map(
-                runners[name],
-                theta1,
-                theta2,
-                progress=lambda f, d=done, name=name: _report((d + f * grid * grid) / total, f"grid {name}"),
-                after_pilot=lambda runs, secs, capped, name=name: estimate(name, runs, secs, capped),
-            )
-            done += grid * grid
-            statuses[name] = st
-            n_conv = int(np.sum(st == STATUS_CONVERGED))
-            areas[name] = n_conv * cell
-            counts[name] = {k: int(np.sum(st == v)) for k, v in STATUS_CODES.items()}
-        data["grid"] = {
-            "theta1": theta1,
-            "theta2": theta2,
-            "window": list(window),
-            "n": grid,
-            "status": statuses,
-            "status_codes": dict(STATUS_CODES),
-            "area": areas,
-            "counts": counts,
-            "area_rule": "area = (number of converged points / N^2) x window area",
-            "layout": "status[controller][i][j] is the initial state (theta1[i], theta2[j], 0, 0)",
-            "symmetric": {c: bool(np.array_equal(statuses[c], statuses[c][::-1, ::-1])) for c in names}
-            if np.allclose(window, [-window[1], window[1], -window[3], window[3]])
-            else None,
-            "touches_window_edge": {
-                c: bool(
-                    np.any(statuses[c][[0, -1], :] == STATUS_CONVERGED)
-                    or np.any(statuses[c][:, [0, -1]] == STATUS_CONVERGED)
-                )
-                for c in names
-            },
-            "width_along_manifold": width_along_manifold(theta1, theta2, statuses),
-        }
+        data["grid"] = _grid_data(
+            runners, grid, window, progress=lambda runs, label: _report((n_ray_runs + runs) / total, label)
+        )
     if n_mc_runs:
         _montecarlo_notice(runners, samples, box)
         data["montecarlo"] = montecarlo_volume(
