@@ -12,7 +12,8 @@ import pytest
 def test_synthesize_json_shape(cli):
     art = cli.json("synthesize", "--params", "balanced", "--quiet")
     assert art["gains"] == {"K1": 150.0625, "K2": 171.5, "K3": 73.5, "K4": 14.0}  # memo, Section 5 listings
-    assert set(art["controllers"]) == {"linear", "schedule", "nonlinear", "nonlinear-listing"}
+    assert set(art["controllers"]) == {"linear", "schedule", "nonlinear", "nonlinear-listing", "lqr"}
+    assert art["controller_names"] == ["linear", "schedule", "nonlinear", "nonlinear-listing"]  # what 'all' runs
     for c in art["controllers"].values():
         for key in ("phi1", "phi2", "phi3", "phi4", "Lf_phi4", "Lg_phi4", "drops", "source"):
             assert isinstance(c[key], str) and c[key], key
