@@ -70,7 +70,15 @@ SYMBOLIC_NOTE = "symbolic in l1, l2, m1, m2, g (sympy.simplify of the difference
 
 
 def printed_A_b():
-    """The A and b printed in Section 3.1 (symbolic in l1, l2, m1, m2, g)."""
+    """The A and b printed in Section 3.1 (symbolic in l1, l2, m1, m2, g).
+
+    Returns
+    -------
+    A : sympy.Matrix, shape (4, 4)
+        The printed linearization at theta = 0, thetadot = 0, u0 = 0.
+    b : sympy.Matrix, shape (4, 1)
+        The printed input vector g(0).
+    """
     import sympy as sp
 
     from acrobotctl.model.acrobot import grav as g
@@ -91,7 +99,15 @@ def printed_A_b():
 
 
 def printed_transfer_function():
-    """The memo's theta1/tau for the balanced values: 3 (s + 2 sqrt(5/3))(s - 2 sqrt(5/3)) / (4 (s^4 - 60 s^2 + 400))."""
+    """The memo's theta1/tau for the balanced values: 3 (s + 2 sqrt(5/3))(s - 2 sqrt(5/3)) / (4 (s^4 - 60 s^2 + 400)).
+
+    Returns
+    -------
+    s : sympy.Symbol
+        The Laplace variable.
+    tf : sympy.Expr
+        The printed transfer function (numerator expanded), as printed, sign included.
+    """
     import sympy as sp
 
     s = sp.Symbol("s")
@@ -103,7 +119,25 @@ def printed_transfer_function():
 
 
 def transfer_function(A, b, c):
-    """c (sI - A)^{-1} b for exact sympy A, b, c: (num coeffs, den coeffs), den monic, highest power first."""
+    """The transfer function c (sI - A)^{-1} b, exactly.
+
+    Parameters
+    ----------
+    A : sympy.Matrix, shape (n, n)
+        State matrix (exact entries).
+    b : sympy.Matrix, shape (n, 1)
+        Input vector.
+    c : sympy.Matrix, shape (1, n)
+        Output row.
+
+    Returns
+    -------
+    num : list of sympy.Expr
+        Numerator coefficients, highest power of s first (from the adjugate of sI - A).
+    den : list of sympy.Expr
+        Denominator coefficients of det(sI - A), highest power first, divided by its leading
+        coefficient (monic).
+    """
     import sympy as sp
 
     s = sp.Symbol("s")
@@ -123,7 +157,25 @@ def _roots(coeffs: list[float]) -> list[dict]:
 
 
 def find_det_zeros(theta2: np.ndarray, det: np.ndarray, det_fn) -> list[float]:
-    """Zeros of det(theta2): sign changes (Brent) and local minima of |det| below DET_ZERO_REL * max |det|."""
+    """Zeros of det(theta2): sign changes (Brent) and local minima of |det| below DET_ZERO_REL * max |det|.
+
+    Parameters
+    ----------
+    theta2 : ndarray, shape (n,)
+        Increasing samples of theta2 [rad].
+    det : ndarray, shape (n,)
+        The determinant at those samples.
+    det_fn : callable
+        ``det_fn(theta2) -> float``, the same determinant anywhere (refines each zero).
+
+    Returns
+    -------
+    list of float
+        The zeros [rad], sorted, those closer than 1e-6 merged: each bracketed sign change refined
+        by Brent's method, and each local minimum of |det| (refined by a bounded scalar minimization
+        between its neighbours; at the ends, the sample itself) whose value is at most
+        ``DET_ZERO_REL`` times max |det|.
+    """
     from scipy.optimize import brentq, minimize_scalar
 
     scale = float(np.max(np.abs(det))) or 1.0
@@ -155,75 +207,204 @@ def find_det_zeros(theta2: np.ndarray, det: np.ndarray, det_fn) -> list[float]:
     return out
 
 
-def compute_controllability(params: Params, *, options: dict, inputs: dict) -> StageResult:
-    """A, b, ctrb det and theta1/tau at the upright point; ctrb det along the inverted manifold (Fig. 6)."""
-    import sympy as sp
+def compute_controllability(params: Params, *, options, inputs: dict) -> StageResult:
+    """Linearize the acrobot at the upright point and along its equilibrium set (Section 3.1, Fig. 6).
 
-    from acrobotctl.model.acrobot import (
-        grav,
-        memo_coefficients,
-        param_subs,
-        symbolic_upright_linearization,
-        theta1,
-        theta1dot,
-        theta2,
-        theta2dot,
-    )
-    from acrobotctl.model.linearization import count_components, ctrb_det, numeric_fields, system_for
-    from acrobotctl.model.system import controllability_matrix
+    Parameters
+    ----------
+    params : Params
+        The physical parameters (a Table 1 column or a custom set).
+    options : ControllabilityOptions
+        This stage's options (it has none); passed on to :func:`judge`.
+    inputs : dict
+        ``{"equilibrium": EquilibriumManifold}``: the sampled inverted and hanging components with
+        their trim, and the line theta2 = pi.
+
+    Returns
+    -------
+    StageResult
+        ``data``: A, b, det W and theta1/tau, theta2/tau at the upright point, exact and symbolic,
+        against the printed A and b; det W along the inverted and hanging components and the line
+        theta2 = pi (the own manifold and linearize.m's variant); the controllable set E and its
+        components; the rank of DF; Lemma 1; the g^2 scaling. ``claims``: :func:`judge` of that data.
+
+    Raises
+    ------
+    StageError
+        If det W is not finite somewhere on the inverted manifold.
+    """
+    from acrobotctl.model.acrobot import beta_function, memo_coefficients
+    from acrobotctl.model.linearization import numeric_fields, system_for
 
     system = system_for(params)
-    origin = {theta1: 0, theta2: 0, theta1dot: 0, theta2dot: 0}
-    u_up = -memo_coefficients(params)["e"] * sp.sin(0)  # trim at the upright point: 0
-    A_exact, b_exact = system.jacobian_linearization(origin, u_up)
-    A_exact, b_exact = sp.nsimplify(A_exact), sp.nsimplify(b_exact)
-    W = controllability_matrix(A_exact, b_exact)
-    det_exact = sp.nsimplify(W.det())
+    up = _upright_linearization(params, system)
+    A_num, b_num = up["A"], up["b"]
+    symbolic = _symbolic_linearization(params, A_num, b_num)
 
-    c = sp.Matrix([[1, 0, 0, 0]])
+    # Along the equilibrium set: A(x_e) = df/dx + u_e dg/dx with the trim u_e = -e sin(th1 + th2).
+    eq = inputs["equilibrium"]
+    th2 = np.asarray(eq.inverted["theta2"], dtype=float)
+    fields = numeric_fields(system)
+    e = float(memo_coefficients(params)["e"])
+    beta = beta_function(params)
+    inv = _inverted_manifold(fields, e, beta, eq, th2)
+    hang = _hanging_manifold(fields, e, beta, eq, th2)
+    line = _theta2_pi_line(fields, e, eq)
+    E = _controllable_equilibria(inv, hang, line, th2)
+    df_rank = _df_rank(fields, inv, hang, E, th2)
+
+    # Lemma 1: span{b, A b, .., A^(j-2) b} = span{b, Abar b, .., Abar^(j-2) b}, Abar = A + b du_c/dx.
+    lemma1 = _lemma1(
+        fields, e, [(inv["theta1"], inv["trim"], E["ctrl_inv"]), (hang["theta1"], hang["trim"], E["ctrl_hang"])], th2
+    )
+
+    listing = _listing_parameters(params)
+    gravity = _gravity_scaling(params, e, inv, th2, E["scale"], listing)
+    det_manifold = inv["det"]
+
+    data = {
+        "point": {"theta1": 0.0, "theta2": 0.0, "theta1dot": 0.0, "theta2dot": 0.0, "u0": 0.0},
+        "A": A_num,
+        "b": b_num,
+        "A_exact": [[str(v) for v in row] for row in up["A_exact"].tolist()],
+        "b_exact": [str(v) for v in up["b_exact"]],
+        "A_symbolic": symbolic["A_symbolic"],
+        "b_symbolic": symbolic["b_symbolic"],
+        "printed_A_b": symbolic["printed_A_b"],
+        "ctrb_det": float(up["det_exact"]),
+        "ctrb_det_exact": str(up["det_exact"]),
+        "ctrb_det_symbolic": symbolic["ctrb_det_symbolic"],
+        "transfer_function": up["transfer_function"],
+        "transfer_function_theta2": up["transfer_function_theta2"],
+        "open_loop_unstable": any(p["re"] > 1e-9 for p in up["transfer_function"]["poles"]),
+        "zero_dynamics": {
+            "theta1": zero_dynamics(A_num, b_num, np.array([1.0, 0, 0, 0])),
+            "theta2": zero_dynamics(A_num, b_num, np.array([0, 1.0, 0, 0])),
+        },
+        "gravity_free": symbolic["gravity_free"],
+        "manifold": {
+            "theta2": th2,
+            "theta1": inv["theta1"],
+            "det": det_manifold,
+            "method": "A = df/dx + u_e dg/dx at (theta1, theta2) = (-beta(theta2), theta2), this set's inverted manifold",
+        },
+        "det_zeros_theta2": inv["det_zeros_theta2"],
+        # |det| at theta2 = -pi and +pi over max |det| on the manifold (the memo's zeros, Fig. 6).
+        "det_at_theta2_pm_pi_rel": [
+            float(abs(det_manifold[0]) / np.max(np.abs(det_manifold))),
+            float(abs(det_manifold[-1]) / np.max(np.abs(det_manifold))),
+        ],
+        "manifold_listing": _manifold_listing(params, inv, gravity),
+        "hanging_manifold": {
+            "theta2": th2,
+            "theta1": hang["theta1"],
+            "det": hang["det"],
+            "det_zeros_theta2": hang["det_zeros_theta2"],
+            "method": "A = df/dx + u_e dg/dx at (pi - beta(theta2), theta2), the hanging component",
+        },
+        "theta2_pi_line": {"theta1": line["theta1"], "is_equilibrium": line["is_equilibrium"], "det": line["det"]},
+        "controllable_equilibria": E["components"],
+        "DF_rank": df_rank,
+        "lemma1": lemma1,
+        "gravity_scaling": gravity["gravity_scaling"],
+        "listing_parameters": listing,
+        "A_with_printed_eq3": _A_with_printed_eq3(params, A_num),
+    }
+    if is_table1_balanced(params):  # the printed transfer function is for these values only
+        data["transfer_function_memo"] = _printed_transfer_function_coefficients()
+    data = stored_form(data)
+    return StageResult(data=data, claims=judge(params, options, data))
+
+
+def _transfer_function_data(A_exact, b_exact, output: str, *, exact_coefficients: bool) -> dict:
+    """``output``/tau at the upright point: coefficients, zeros, poles, gain and a factored string."""
+    import sympy as sp
+
+    c = sp.Matrix([[1, 0, 0, 0]]) if output == "theta1" else sp.Matrix([[0, 1, 0, 0]])
     num_exact, den_exact = transfer_function(A_exact, b_exact, c)
     num = [float(v) for v in num_exact]
     den = [float(v) for v in den_exact]
     nz = np.trim_zeros(np.asarray(num), "f")
-    gain = float(nz[0]) if nz.size else 0.0
-    zeros = _roots(num)
-    poles = _roots(den)
     s = sp.Symbol("s")
-    tf_string = (f"({sp.factor(sp.Poly(num_exact, s).as_expr())}) / " f"({sp.Poly(den_exact, s).as_expr()})").replace(
+    out = {
+        "num": num,
+        "den": den,
+        "zeros": _roots(num),
+        "poles": _roots(den),
+        "gain": float(nz[0]) if nz.size else 0.0,
+    }
+    if exact_coefficients:
+        out["num_exact"] = [str(v) for v in num_exact]
+        out["den_exact"] = [str(v) for v in den_exact]
+    out["string"] = (f"({sp.factor(sp.Poly(num_exact, s).as_expr())}) / ({sp.Poly(den_exact, s).as_expr()})").replace(
         "**", "^"
     )
+    out["input"] = "tau"
+    out["output"] = output
+    return out
 
-    # theta2/tau as well: Section 3.2 says both obvious outputs have unstable zero dynamics.
-    num2_exact, den2_exact = transfer_function(A_exact, b_exact, sp.Matrix([[0, 1, 0, 0]]))
-    num2 = [float(v) for v in num2_exact]
-    tf2 = {
-        "num": num2,
-        "den": [float(v) for v in den2_exact],
-        "zeros": _roots(num2),
-        "poles": _roots([float(v) for v in den2_exact]),
-        "gain": float(np.trim_zeros(np.asarray(num2), "f")[0]),
-        "string": (
-            f"({sp.factor(sp.Poly(num2_exact, s).as_expr())}) / " f"({sp.Poly(den2_exact, s).as_expr()})"
-        ).replace("**", "^"),
-        "input": "tau",
-        "output": "theta2",
+
+def _upright_linearization(params: Params, system) -> dict:
+    """A, b, det W exactly (rationals) at the upright point, and the transfer functions to theta1, theta2."""
+    import sympy as sp
+
+    from acrobotctl.model.acrobot import memo_coefficients, theta1, theta1dot, theta2, theta2dot
+    from acrobotctl.model.system import controllability_matrix
+
+    origin = {theta1: 0, theta2: 0, theta1dot: 0, theta2dot: 0}
+    u_up = -memo_coefficients(params)["e"] * sp.sin(0)  # trim at the upright point: 0
+    A_exact, b_exact = system.jacobian_linearization(origin, u_up)
+    A_exact, b_exact = sp.nsimplify(A_exact), sp.nsimplify(b_exact)
+    return {
+        "A_exact": A_exact,
+        "b_exact": b_exact,
+        "A": np.array(A_exact, dtype=float),
+        "b": np.array(b_exact, dtype=float).ravel(),
+        "det_exact": sp.nsimplify(controllability_matrix(A_exact, b_exact).det()),
+        "transfer_function": _transfer_function_data(A_exact, b_exact, "theta1", exact_coefficients=True),
+        # theta2/tau as well: Section 3.2 says both obvious outputs have unstable zero dynamics.
+        "transfer_function_theta2": _transfer_function_data(A_exact, b_exact, "theta2", exact_coefficients=False),
     }
 
-    # Symbolic A, b, and the printed ones.
+
+def _symbolic_linearization(params: Params, A_num: np.ndarray, b_num: np.ndarray) -> dict:
+    """A, b and det W with symbolic l1, l2, m1, m2, g; compared with the printed A, b; and with g = 0."""
+    import sympy as sp
+
+    from acrobotctl.model.acrobot import param_subs, symbolic_upright_linearization
+    from acrobotctl.model.system import controllability_matrix
+
     A_sym, b_sym = symbolic_upright_linearization()
     A_memo, b_memo = printed_A_b()
-    sym_A_ok = all(sp.simplify(v) == 0 for v in (A_sym - A_memo))
-    sym_b_ok = all(sp.simplify(v) == 0 for v in (b_sym - b_memo))
     subs = param_subs(params)
     A_memo_num = np.array(A_memo.subs(subs), dtype=float)
     b_memo_num = np.array(b_memo.subs(subs), dtype=float).ravel()
-    A_num = np.array(A_exact, dtype=float)
-    b_num = np.array(b_exact, dtype=float).ravel()
-    W_sym = controllability_matrix(A_sym, b_sym)
-    det_sym = sp.factor(sp.simplify(W_sym.det()))
+    det_sym = sp.factor(sp.simplify(controllability_matrix(A_sym, b_sym).det()))
+    return {
+        "A_symbolic": [[str(v) for v in row] for row in A_sym.tolist()],
+        "b_symbolic": [str(v) for v in b_sym],
+        "printed_A_b": {
+            "A_symbolic_equals_printed": bool(all(sp.simplify(v) == 0 for v in (A_sym - A_memo))),
+            "b_symbolic_equals_printed": bool(all(sp.simplify(v) == 0 for v in (b_sym - b_memo))),
+            "A_printed_numeric": A_memo_num,
+            "b_printed_numeric": b_memo_num,
+            "A_max_abs_diff": float(np.max(np.abs(A_num - A_memo_num))),
+            "b_max_abs_diff": float(np.max(np.abs(b_num - b_memo_num))),
+        },
+        "ctrb_det_symbolic": str(det_sym),
+        "gravity_free": _gravity_free(A_sym, b_sym, det_sym),
+    }
+
+
+def _gravity_free(A_sym, b_sym, det_sym) -> dict:
+    """The controllability columns with g = 0 (eq. (5) 'is not satisfied if g = 0')."""
+    import sympy as sp
+
+    from acrobotctl.model.acrobot import grav
+
     A0 = A_sym.subs(grav, 0)
     cols_g0 = [sp.simplify(b_sym), sp.simplify(A0 * b_sym), sp.simplify(A0 * A0 * b_sym), sp.simplify(A0**3 * b_sym)]
-    g0 = {
+    return {
         "Ab": [str(v) for v in cols_g0[1]],
         "Ab_is_zero": all(v == 0 for v in cols_g0[1]),
         "A2b_is_zero": all(v == 0 for v in cols_g0[2]),
@@ -232,16 +413,22 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
         "det": str(sp.simplify(det_sym.subs(grav, 0))),
     }
 
-    # Along the inverted equilibrium manifold (the equilibrium artifact's samples), with the trim term.
-    eq = inputs["equilibrium"]
-    th2 = np.asarray(eq.inverted["theta2"], dtype=float)
-    th1 = np.asarray(eq.inverted["theta1"], dtype=float)
-    trim = np.asarray(eq.inverted["trim"], dtype=float)
-    fields = numeric_fields(system)
-    e = float(memo_coefficients(params)["e"])
-    from acrobotctl.model.acrobot import beta_function
 
-    beta = beta_function(params)
+def _det_along(fields, theta1, theta2, trim) -> np.ndarray:
+    """det W of the linearization with the trim term at the rest states (theta1, theta2, 0, 0)."""
+    from acrobotctl.model.linearization import ctrb_det
+
+    return np.array(
+        [
+            ctrb_det(*fields.linearization(np.array([a1, a2, 0.0, 0.0]), u))
+            for a1, a2, u in zip(theta1, theta2, trim, strict=False)
+        ]
+    )
+
+
+def _inverted_manifold(fields, e: float, beta, eq, th2: np.ndarray) -> dict:
+    """det W on the inverted component (own manifold, with its trim) and linearize.m's variant, with zeros."""
+    from acrobotctl.model.linearization import ctrb_det
 
     def det_own(t2):
         t1 = -float(beta(t2))
@@ -253,56 +440,97 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
         A, b = fields.linearization(np.array([-t2 / 2, t2, 0.0, 0.0]), 0.0)
         return ctrb_det(A, b)
 
-    det_manifold = np.array(
-        [
-            ctrb_det(*fields.linearization(np.array([a1, a2, 0.0, 0.0]), u))
-            for a1, a2, u in zip(th1, th2, trim, strict=False)
-        ]
-    )
+    th1 = np.asarray(eq.inverted["theta1"], dtype=float)
+    trim = np.asarray(eq.inverted["trim"], dtype=float)
+    det_manifold = _det_along(fields, th1, th2, trim)
     det_list = np.array([det_listing(t) for t in th2])
     zeros_own = find_det_zeros(th2, det_manifold, det_own)
     zeros_list = find_det_zeros(th2, det_list, det_listing)
     if not np.all(np.isfinite(det_manifold)):
         raise StageError("controllability: the controllability determinant is not finite on the inverted manifold")
-    det_upright_float = float(det_exact)
+    return {
+        "theta2": th2,
+        "theta1": th1,
+        "trim": trim,
+        "det": det_manifold,
+        "det_listing": det_list,
+        "det_zeros_theta2": zeros_own,
+        "listing_det_zeros_theta2": zeros_list,
+    }
 
-    # The hanging component (centre of mass below the bar), with its trim.
-    h1 = np.asarray(eq.hanging["theta1"], dtype=float)
-    h_trim = np.asarray(eq.hanging["trim"], dtype=float)
+
+def _manifold_listing(params: Params, inv: dict, gravity: dict) -> dict:
+    """linearize.m's curve (balanced manifold for every set, no trim term) beside the own manifold."""
+    det_manifold, det_list = inv["det"], inv["det_listing"]
+    th2 = inv["theta2"]
+    return {
+        "theta2": th2,
+        "det": det_list,
+        "det_zeros_theta2": inv["listing_det_zeros_theta2"],
+        "g": params.g,
+        "g_listing": gravity["g_listing"],
+        "det_with_listing_g": gravity["det_with_listing_g"],
+        "rel_diff_to_manifold": float(
+            np.max(np.abs(det_list - det_manifold)) / max(float(np.max(np.abs(det_manifold))), 1e-300)
+        ),
+        "method": (
+            "linearize.m: theta1 -> -theta2/2 (balanced manifold) for every set, Jac[f] "
+            f"without u0 dg/dx; 'det' with g = {params.g:g} (Table 1), 'det_with_listing_g' "
+            f"with acrobot.m's g = {gravity['g_listing']:g}"
+        ),
+    }
+
+
+def _hanging_manifold(fields, e: float, beta, eq, th2: np.ndarray) -> dict:
+    """det W on the hanging component (centre of mass below the bar), with its trim, and its zeros."""
+    from acrobotctl.model.linearization import ctrb_det
 
     def det_hanging(t2):
         t1 = math.pi - float(beta(t2))
         A, b = fields.linearization(np.array([t1, t2, 0.0, 0.0]), -e * math.sin(t1 + t2))
         return ctrb_det(A, b)
 
-    det_hang = np.array(
-        [
-            ctrb_det(*fields.linearization(np.array([a1, a2, 0.0, 0.0]), u))
-            for a1, a2, u in zip(h1, th2, h_trim, strict=False)
-        ]
-    )
-    zeros_hang = find_det_zeros(th2, det_hang, det_hanging)
+    h1 = np.asarray(eq.hanging["theta1"], dtype=float)
+    h_trim = np.asarray(eq.hanging["trim"], dtype=float)
+    det_hang = _det_along(fields, h1, th2, h_trim)
+    return {
+        "theta1": h1,
+        "trim": h_trim,
+        "det": det_hang,
+        "det_zeros_theta2": find_det_zeros(th2, det_hang, det_hanging),
+    }
 
-    # The line theta2 = +-pi where it is made of equilibria (d = e), with its trim.
+
+def _theta2_pi_line(fields, e: float, eq) -> dict:
+    """det W on the line theta2 = +-pi, where it is made of equilibria (d = e), with its trim."""
+    from acrobotctl.model.linearization import ctrb_det
+
     line = eq.theta2_pi_line or {"theta1": [], "is_equilibrium": []}
     l1_line = np.asarray(line["theta1"], dtype=float)
-    line_eq = np.asarray(line["is_equilibrium"], dtype=bool)
     det_line = np.array(
         [
             ctrb_det(*fields.linearization(np.array([a1, math.pi, 0.0, 0.0]), -e * math.sin(a1 + math.pi)))
             for a1 in l1_line
         ]
     )
+    return {"theta1": l1_line, "is_equilibrium": np.asarray(line["is_equilibrium"], dtype=bool), "det": det_line}
 
-    # E: the controllable equilibria, and its components (Section 4.2).
+
+def _controllable_equilibria(inv: dict, hang: dict, line: dict, th2: np.ndarray) -> dict:
+    """E: the controllable equilibria (|det W| above DET_ZERO_REL of its largest value), and its components."""
+    from acrobotctl.model.linearization import count_components
+
+    det_manifold, det_hang = inv["det"], hang["det"]
+    l1_line, line_eq, det_line = line["theta1"], line["is_equilibrium"], line["det"]
     scale = float(max(np.max(np.abs(det_manifold)), np.max(np.abs(det_hang))))
     ctrl_inv = np.abs(det_manifold) > DET_ZERO_REL * scale
     ctrl_hang = np.abs(det_hang) > DET_ZERO_REL * scale
     ctrl_line = line_eq & (np.abs(det_line) > DET_ZERO_REL * scale) if len(l1_line) else np.zeros(0, bool)
-    comp_E = count_components(
+    # The line closes on itself: its first sample is repeated at theta1 + 2 pi.
+    components = count_components(
         [
-            {"label": "inverted", "theta1": th1, "theta2": th2, "keep": ctrl_inv},
-            {"label": "hanging", "theta1": h1, "theta2": th2, "keep": ctrl_hang},
+            {"label": "inverted", "theta1": inv["theta1"], "theta2": th2, "keep": ctrl_inv},
+            {"label": "hanging", "theta1": hang["theta1"], "theta2": th2, "keep": ctrl_hang},
             {
                 "label": "theta2 = pi line",
                 "theta1": np.append(l1_line, l1_line[:1] + 2 * np.pi),
@@ -311,7 +539,7 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
             },
         ]
     )
-    comp_E.update(
+    components.update(
         {
             "det_zero_rel": DET_ZERO_REL,
             "det_scale": scale,
@@ -321,18 +549,23 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
             "line_max_abs_det": float(np.max(np.abs(det_line[line_eq]))) if line_eq.any() else None,
         }
     )
+    return {"components": components, "scale": scale, "ctrl_inv": ctrl_inv, "ctrl_hang": ctrl_hang}
 
-    # Theorem 2: DF(x0, u0) = (A0, b0), 4 x 5, has rank n = 4 on E.
+
+def _df_rank(fields, inv: dict, hang: dict, E: dict, th2: np.ndarray) -> dict:
+    """Theorem 2: DF(x0, u0) = (A0, b0), 4 x 5, has rank n = 4 on E (sigma_min / sigma_max at every sample)."""
+
     def df_ratio(a1, a2, u):
         A, b = fields.linearization(np.array([a1, a2, 0.0, 0.0]), u)
         s = np.linalg.svd(np.column_stack([A, b]), compute_uv=False)
         return float(s[-1] / s[0])
 
-    ratio_inv = np.array([df_ratio(a1, a2, u) for a1, a2, u in zip(th1, th2, trim, strict=False)])
-    ratio_hang = np.array([df_ratio(a1, a2, u) for a1, a2, u in zip(h1, th2, h_trim, strict=False)])
+    ctrl_inv, ctrl_hang = E["ctrl_inv"], E["ctrl_hang"]
+    ratio_inv = np.array([df_ratio(a1, a2, u) for a1, a2, u in zip(inv["theta1"], th2, inv["trim"], strict=False)])
+    ratio_hang = np.array([df_ratio(a1, a2, u) for a1, a2, u in zip(hang["theta1"], th2, hang["trim"], strict=False)])
     on_E = np.concatenate([ratio_inv[ctrl_inv], ratio_hang[ctrl_hang]])
     off_E = np.concatenate([ratio_inv[~ctrl_inv], ratio_hang[~ctrl_hang]])
-    df_rank = {
+    return {
         "inverted_sigma_ratio": ratio_inv,
         "hanging_sigma_ratio": ratio_hang,
         "min_ratio_on_E": float(on_E.min()) if on_E.size else None,
@@ -341,36 +574,22 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
         "method": "sigma_min / sigma_max of [A, b] (4 x 5) at every sample of both components",
     }
 
-    # Lemma 1: span{b, A b, .., A^(j-2) b} = span{b, Abar b, .., Abar^(j-2) b}, Abar = A + b du_c/dx.
-    lemma1 = _lemma1(fields, e, [(th1, trim, ctrl_inv), (h1, h_trim, ctrl_hang)], th2)
 
-    # g^2: the same curves with g / 10 (for UCB that is acrobot.m's real[] value 98/100).
-    listing = _listing_parameters(params)
+def _gravity_scaling(params: Params, e: float, inv: dict, th2: np.ndarray, scale: float, listing) -> dict:
+    """det W ~ g^2: both inverted curves once more with g / 10 (for UCB, acrobot.m's real[] value 98/100)."""
+    from acrobotctl.model.linearization import ctrb_det, numeric_fields, system_for
+
+    det_manifold, det_list = inv["det"], inv["det_listing"]
     g_alt = params.g / 10
     fields_alt = numeric_fields(system_for(replace(params, g=g_alt)))
-    e_alt = e * g_alt / params.g
-    det_own_alt = np.array(
-        [
-            ctrb_det(*fields_alt.linearization(np.array([a1, a2, 0.0, 0.0]), u * g_alt / params.g))
-            for a1, a2, u in zip(th1, th2, trim, strict=False)
-        ]
-    )
+    # The trim is proportional to g.
+    det_own_alt = _det_along(fields_alt, inv["theta1"], th2, inv["trim"] * g_alt / params.g)
     det_list_alt = np.array([ctrb_det(*fields_alt.linearization(np.array([-t / 2, t, 0.0, 0.0]), 0.0)) for t in th2])
     big = (np.abs(det_manifold) > 1e-6 * scale) & (np.abs(det_own_alt) > 0)
     big_l = (np.abs(det_list) > 1e-6 * float(np.max(np.abs(det_list)))) & (np.abs(det_list_alt) > 0)
     log_ratio = np.concatenate(
         [np.log10(det_manifold[big] / det_own_alt[big]), np.log10(det_list[big_l] / det_list_alt[big_l])]
     )
-    gravity_scaling = {
-        "g": params.g,
-        "g_alt": g_alt,
-        "e_alt": e_alt,
-        "samples": int(log_ratio.size),
-        "exponent_min": float(log_ratio.min()),
-        "exponent_max": float(log_ratio.max()),
-        "method": "log10(det(g) / det(g/10)) on both curves (own manifold and linearize.m's), samples "
-        "with |det| > 1e-6 max |det|",
-    }
     g_listing = listing["listing"]["g"] if listing else params.g
     if math.isclose(g_listing, params.g, rel_tol=1e-12):
         det_listing_g = det_list
@@ -378,104 +597,45 @@ def compute_controllability(params: Params, *, options: dict, inputs: dict) -> S
         det_listing_g = det_list_alt
     else:
         det_listing_g = None
-
-    data = {
-        "point": {"theta1": 0.0, "theta2": 0.0, "theta1dot": 0.0, "theta2dot": 0.0, "u0": 0.0},
-        "A": A_num,
-        "b": b_num,
-        "A_exact": [[str(v) for v in row] for row in A_exact.tolist()],
-        "b_exact": [str(v) for v in b_exact],
-        "A_symbolic": [[str(v) for v in row] for row in A_sym.tolist()],
-        "b_symbolic": [str(v) for v in b_sym],
-        "printed_A_b": {
-            "A_symbolic_equals_printed": bool(sym_A_ok),
-            "b_symbolic_equals_printed": bool(sym_b_ok),
-            "A_printed_numeric": A_memo_num,
-            "b_printed_numeric": b_memo_num,
-            "A_max_abs_diff": float(np.max(np.abs(A_num - A_memo_num))),
-            "b_max_abs_diff": float(np.max(np.abs(b_num - b_memo_num))),
-        },
-        "ctrb_det": det_upright_float,
-        "ctrb_det_exact": str(det_exact),
-        "ctrb_det_symbolic": str(det_sym),
-        "transfer_function": {
-            "num": num,
-            "den": den,
-            "zeros": zeros,
-            "poles": poles,
-            "gain": gain,
-            "num_exact": [str(v) for v in num_exact],
-            "den_exact": [str(v) for v in den_exact],
-            "string": tf_string,
-            "input": "tau",
-            "output": "theta1",
-        },
-        "transfer_function_theta2": tf2,
-        "open_loop_unstable": any(p["re"] > 1e-9 for p in poles),
-        "zero_dynamics": {
-            "theta1": zero_dynamics(A_num, b_num, np.array([1.0, 0, 0, 0])),
-            "theta2": zero_dynamics(A_num, b_num, np.array([0, 1.0, 0, 0])),
-        },
-        "gravity_free": g0,
-        "manifold": {
-            "theta2": th2,
-            "theta1": th1,
-            "det": det_manifold,
-            "method": "A = df/dx + u_e dg/dx at (theta1, theta2) = (-beta(theta2), theta2), this set's inverted manifold",
-        },
-        "det_zeros_theta2": zeros_own,
-        # |det| at theta2 = -pi and +pi over max |det| on the manifold (the memo's zeros, Fig. 6).
-        "det_at_theta2_pm_pi_rel": [
-            float(abs(det_manifold[0]) / np.max(np.abs(det_manifold))),
-            float(abs(det_manifold[-1]) / np.max(np.abs(det_manifold))),
-        ],
-        "manifold_listing": {
-            "theta2": th2,
-            "det": det_list,
-            "det_zeros_theta2": zeros_list,
+    return {
+        "gravity_scaling": {
             "g": params.g,
-            "g_listing": g_listing,
-            "det_with_listing_g": det_listing_g,
-            "rel_diff_to_manifold": float(
-                np.max(np.abs(det_list - det_manifold)) / max(float(np.max(np.abs(det_manifold))), 1e-300)
-            ),
-            "method": (
-                "linearize.m: theta1 -> -theta2/2 (balanced manifold) for every set, Jac[f] "
-                f"without u0 dg/dx; 'det' with g = {params.g:g} (Table 1), 'det_with_listing_g' "
-                f"with acrobot.m's g = {g_listing:g}"
-            ),
+            "g_alt": g_alt,
+            "e_alt": e * g_alt / params.g,
+            "samples": int(log_ratio.size),
+            "exponent_min": float(log_ratio.min()),
+            "exponent_max": float(log_ratio.max()),
+            "method": "log10(det(g) / det(g/10)) on both curves (own manifold and linearize.m's), samples "
+            "with |det| > 1e-6 max |det|",
         },
-        "hanging_manifold": {
-            "theta2": th2,
-            "theta1": h1,
-            "det": det_hang,
-            "det_zeros_theta2": zeros_hang,
-            "method": "A = df/dx + u_e dg/dx at (pi - beta(theta2), theta2), the hanging component",
-        },
-        "theta2_pi_line": {"theta1": l1_line, "is_equilibrium": line_eq, "det": det_line},
-        "controllable_equilibria": comp_E,
-        "DF_rank": df_rank,
-        "lemma1": lemma1,
-        "gravity_scaling": gravity_scaling,
-        "listing_parameters": listing,
+        "g_listing": g_listing,
+        "det_with_listing_g": det_listing_g,
     }
-    # What the printed eq. (3) (G2 = +e sin(th1 + th2)) would give for the lower block of A at the upright point.
+
+
+def _A_with_printed_eq3(params: Params, A_num: np.ndarray) -> np.ndarray:
+    """The upright A with the lower block that the printed eq. (3) (G2 = +e sin(th1 + th2)) would give."""
+    from acrobotctl.model.acrobot import memo_coefficients
+
     co = {k: float(v) for k, v in memo_coefficients(params).items()}
     M0 = np.array([[co["a"] + co["b"] + 2 * co["c"], co["b"] + co["c"]], [co["b"] + co["c"], co["b"]]])
     dG_printed = np.array([[-co["d"] - co["e"], -co["e"]], [co["e"], co["e"]]])
     A_printed_eq3 = np.array(A_num)
     A_printed_eq3[2:, :2] = -np.linalg.solve(M0, dG_printed)
-    data["A_with_printed_eq3"] = A_printed_eq3
-    if is_table1_balanced(params):  # the printed transfer function is for these values only
-        s_, tf_memo = printed_transfer_function()
-        num_m, den_m = sp.fraction(sp.cancel(tf_memo))
-        lead = sp.Poly(den_m, s_).LC()
-        data["transfer_function_memo"] = {
-            "num": [float(v / lead) for v in sp.Poly(num_m, s_).all_coeffs()],
-            "den": [float(v / lead) for v in sp.Poly(den_m, s_).all_coeffs()],
-        }
-    data = stored_form(data)
-    return StageResult(data=data, claims=judge(params, options, data))
+    return A_printed_eq3
+
+
+def _printed_transfer_function_coefficients() -> dict:
+    """The memo's theta1/tau (balanced values) as monic coefficients, highest power first."""
+    import sympy as sp
+
+    s_, tf_memo = printed_transfer_function()
+    num_m, den_m = sp.fraction(sp.cancel(tf_memo))
+    lead = sp.Poly(den_m, s_).LC()
+    return {
+        "num": [float(v / lead) for v in sp.Poly(num_m, s_).all_coeffs()],
+        "den": [float(v / lead) for v in sp.Poly(den_m, s_).all_coeffs()],
+    }
 
 
 compute = compute_controllability
@@ -488,6 +648,22 @@ def zero_dynamics(A: np.ndarray, b: np.ndarray, c: np.ndarray) -> dict:
     gives A_cl = A - b c A^r / (c A^(r-1) b), whose kernel of [c; c A; ..; c A^(r-1)] is invariant: the
     zero dynamics are A_cl restricted to it (orthonormal basis N: N^T A_cl N). Their eigenvalues are
     the closed-loop poles that cancel the transfer function's zeros.
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, n)
+        State matrix.
+    b : ndarray, shape (n,)
+        Input vector.
+    c : ndarray, shape (n,)
+        Output row, y = c x.
+
+    Returns
+    -------
+    dict
+        ``relative_degree`` (None if every Markov parameter c A^k b, k < n, is below 1e-12 of the
+        largest), ``markov`` (c A^k b, k = 0..n-1), ``eigenvalues`` (of the zero dynamics) and
+        ``closed_loop_poles`` (of A_cl), each a sorted list of ``{"re", "im"}``, and ``method`` (when r exists).
     """
     from scipy.linalg import null_space
 
@@ -575,20 +751,41 @@ def _listing_parameters(params: Params) -> dict | None:
     }
 
 
-def judge(params: Params, options: dict, data: dict) -> list[Claim]:
-    """Every claim of the stage, judged from the artifact's data alone (no computation beyond comparisons)."""
+def judge(params: Params, options, data: dict) -> list[Claim]:
+    """Every claim of the stage, judged from the artifact's data alone (no computation beyond comparisons).
+
+    Parameters
+    ----------
+    params : Params
+        The physical parameters (unused: the data holds everything judged).
+    options : ControllabilityOptions
+        This stage's options (unused).
+    data : dict
+        The artifact's data, as :func:`compute_controllability` stores it.
+
+    Returns
+    -------
+    list of Claim
+        In the memo's order: Section 3.1 at the upright point, the transfer functions and zero
+        dynamics (Section 3.2), Fig. 6, the equilibrium set E (Section 4.2, Lemma 1), the listing.
+    """
+    return (
+        _claims_upright(data)
+        + _claims_transfer_function(data)
+        + _zero_dynamics_claims(data)
+        + _claims_printed_transfer_function(data)
+        + _claims_fig6(data)
+        + _manifold_claims(data)
+        + _listing_claims(data)
+    )
+
+
+def _claims_upright(data: dict) -> list[Claim]:
+    """Section 3.1: the printed A and b, controllability at the upright point, and eq. (5) with g = 0."""
     pr = data["printed_A_b"]
     A = data["A"]
-    tf = data["transfer_function"]
     g0 = data["gravity_free"]
-    zeros = data["det_zeros_theta2"]
-    # "Controllable except at theta2 = +-pi": no zero elsewhere, and det vanishes at both ends.
-    at_pi = all(abs(abs(z) - math.pi) < 1e-6 for z in zeros) and all(
-        v < DET_ZERO_REL for v in data["det_at_theta2_pm_pi_rel"]
-    )
-    rhp = [z for z in tf["zeros"] if z["re"] > 1e-9 and abs(z["im"]) < 1e-9]
-    unstable_poles = [p for p in tf["poles"] if p["re"] > 1e-9]
-    claims = [
+    return [
         Claim(
             id="controllability.A_upright",
             memo=[
@@ -660,6 +857,17 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
             kind="memo",
             basis=("gravity_free.Ab_is_zero", "gravity_free.rank"),
         ),
+    ]
+
+
+def _claims_transfer_function(data: dict) -> list[Claim]:
+    """Section 3.1-3.2: theta1/tau's right half plane zero, the open-loop poles, and both outputs' zeros."""
+    tf = data["transfer_function"]
+    rhp = [z for z in tf["zeros"] if z["re"] > 1e-9 and abs(z["im"]) < 1e-9]
+    unstable_poles = [p for p in tf["poles"] if p["re"] > 1e-9]
+    tf2 = data["transfer_function_theta2"]
+    rhp2 = [z for z in tf2["zeros"] if z["re"] > 1e-9 and abs(z["im"]) < 1e-9]
+    return [
         Claim(
             id="controllability.rhp_zero",
             memo="inertial coupling shows as a right half plane zero of theta1/tau",
@@ -682,10 +890,6 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
             kind="memo",
             basis=("transfer_function.poles",),
         ),
-    ]
-    tf2 = data["transfer_function_theta2"]
-    rhp2 = [z for z in tf2["zeros"] if z["re"] > 1e-9 and abs(z["im"]) < 1e-9]
-    claims.append(
         Claim(
             id="controllability.obvious_outputs_unstable_zero_dynamics",
             memo="both of the obvious output functions (theta1 and theta2) have unstable zero dynamics",
@@ -700,54 +904,68 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
             tolerance=1e-9,
             kind="memo",
             basis=("transfer_function.zeros", "transfer_function_theta2.zeros"),
-        )
+        ),
+    ]
+
+
+def _claims_printed_transfer_function(data: dict) -> list[Claim]:
+    """The printed theta1/tau (for Table 1's balanced values only: otherwise no claim)."""
+    if "transfer_function_memo" not in data:
+        return []
+    tf = data["transfer_function"]
+    memo_num, memo_den = data["transfer_function_memo"]["num"], data["transfer_function_memo"]["den"]
+    own_num = tf["num"][-len(memo_num) :]
+    same_den = len(memo_den) == len(tf["den"]) and all(
+        abs(a - b) <= 1e-12 for a, b in zip(memo_den, tf["den"], strict=False)
     )
-    claims += _zero_dynamics_claims(data)
-    if "transfer_function_memo" in data:
-        memo_num, memo_den = data["transfer_function_memo"]["num"], data["transfer_function_memo"]["den"]
-        own_num = tf["num"][-len(memo_num) :]
-        same_den = len(memo_den) == len(tf["den"]) and all(
-            abs(a - b) <= 1e-12 for a, b in zip(memo_den, tf["den"], strict=False)
-        )
-        same_num = all(abs(a - b) <= 1e-12 for a, b in zip(memo_num, own_num, strict=False))
-        flipped = all(abs(a + b) <= 1e-12 for a, b in zip(memo_num, own_num, strict=False))
-        claims.append(
-            Claim(
-                id="controllability.transfer_function",
-                memo={
-                    "string": "3 (s + 2 sqrt(5/3)) (s - 2 sqrt(5/3)) / (4 (s^4 - 60 s^2 + 400))",
-                    "num": memo_num,
-                    "den": memo_den,
-                },
-                computed={"num": tf["num"], "den": tf["den"], "string": tf["string"], "gain": tf["gain"]},
-                agrees=bool(same_den and same_num),
-                note=(
-                    "The poles and zeros agree (zeros +-2 sqrt(5/3) = +-2.582, den s^4 - 60 s^2 + 400) but the printed "
-                    "sign is wrong"
-                    if (same_den and flipped)
-                    else "Compare num and den."
-                )
-                + (
-                    ": theta1/tau = -3 (s^2 - 20/3) / (4 (s^4 - 60 s^2 + 400)). Its high-frequency gain is "
-                    "b3 = (M^{-1})_12 = -(b + c)/det M(0) = -3/4 < 0: a positive hip torque first accelerates link 1 "
-                    "the other way, the very inertial coupling the memo describes in the sentence before. The printed A "
-                    "and b (which the memo and this stage agree on) give the minus sign; DC gain "
-                    "-3 (-20/3)/(4 * 400) = +1/80."
-                    if (same_den and flipped)
-                    else ""
-                ),
-                where="Section 3.1, transfer function (balanced values)",
-                tolerance=1e-12,
-                affects="sign of the theta1 response; report's transfer-function table",
-                kind="memo",
-                basis=("transfer_function.num", "transfer_function.den"),
+    same_num = all(abs(a - b) <= 1e-12 for a, b in zip(memo_num, own_num, strict=False))
+    flipped = all(abs(a + b) <= 1e-12 for a, b in zip(memo_num, own_num, strict=False))
+    return [
+        Claim(
+            id="controllability.transfer_function",
+            memo={
+                "string": "3 (s + 2 sqrt(5/3)) (s - 2 sqrt(5/3)) / (4 (s^4 - 60 s^2 + 400))",
+                "num": memo_num,
+                "den": memo_den,
+            },
+            computed={"num": tf["num"], "den": tf["den"], "string": tf["string"], "gain": tf["gain"]},
+            agrees=bool(same_den and same_num),
+            note=(
+                "The poles and zeros agree (zeros +-2 sqrt(5/3) = +-2.582, den s^4 - 60 s^2 + 400) but the printed "
+                "sign is wrong"
+                if (same_den and flipped)
+                else "Compare num and den."
             )
-        )
+            + (
+                ": theta1/tau = -3 (s^2 - 20/3) / (4 (s^4 - 60 s^2 + 400)). Its high-frequency gain is "
+                "b3 = (M^{-1})_12 = -(b + c)/det M(0) = -3/4 < 0: a positive hip torque first accelerates link 1 "
+                "the other way, the very inertial coupling the memo describes in the sentence before. The printed A "
+                "and b (which the memo and this stage agree on) give the minus sign; DC gain "
+                "-3 (-20/3)/(4 * 400) = +1/80."
+                if (same_den and flipped)
+                else ""
+            ),
+            where="Section 3.1, transfer function (balanced values)",
+            tolerance=1e-12,
+            affects="sign of the theta1 response; report's transfer-function table",
+            kind="memo",
+            basis=("transfer_function.num", "transfer_function.den"),
+        ),
+    ]
+
+
+def _claims_fig6(data: dict) -> list[Claim]:
+    """Fig. 6: linearize.m's curve against the defined one, and where det W vanishes on the inverted manifold."""
+    zeros = data["det_zeros_theta2"]
+    # "Controllable except at theta2 = +-pi": no zero elsewhere, and det vanishes at both ends.
+    at_pi = all(abs(abs(z) - math.pi) < 1e-6 for z in zeros) and all(
+        v < DET_ZERO_REL for v in data["det_at_theta2_pm_pi_rel"]
+    )
     ml = data["manifold_listing"]
     rel_diff = ml["rel_diff_to_manifold"]
     th2 = data["manifold"]["theta2"]
     mid = min(range(len(th2)), key=lambda i: abs(th2[i] - math.pi / 2))
-    claims.append(
+    return [
         Claim(
             id="controllability.fig6_method",
             memo="linearize.m: det of the controllability matrix of Jac[f[x], x] and g[x] at x1 -> -x2/2, x3 = x4 = 0, for both sets",
@@ -776,9 +994,7 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
             affects="Fig. 6",
             kind="memo",
             basis=("manifold_listing.rel_diff_to_manifold",),
-        )
-    )
-    claims.append(
+        ),
         Claim(
             id="controllability.det_zeros_theta2",
             memo="the system is controllable except at points where theta2 = +-pi (Fig. 6, both parameter sets)",
@@ -804,11 +1020,8 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
             affects="Fig. 6 (right)",
             kind="memo",
             basis=("det_zeros_theta2", "det_at_theta2_pm_pi_rel"),
-        )
-    )
-    claims += _manifold_claims(data)
-    claims += _listing_claims(data)
-    return claims
+        ),
+    ]
 
 
 def _zero_dynamics_claims(data: dict) -> list[Claim]:
@@ -885,13 +1098,16 @@ def _zero_dynamics_claims(data: dict) -> list[Claim]:
 
 
 def _manifold_claims(data: dict) -> list[Claim]:
+    """Section 4.2-4.3: the components of E, Theorem 2 and Lemma 1."""
+    return _claims_components(data) + _claims_theorem2_lemma1(data)
+
+
+def _claims_components(data: dict) -> list[Claim]:
+    """Section 4.2: the hanging component is controllable, and E has two components."""
     hang = data["hanging_manifold"]
     E = data["controllable_equilibria"]
-    df = data["DF_rank"]
-    lem = data["lemma1"]
     hz = hang["det_zeros_theta2"]
     hang_ok = all(abs(abs(z) - math.pi) < 1e-6 for z in hz)
-    lemma_ok = all(v < lem["tol"] for v in lem["max_sin_principal_angle"].values())
     return [
         Claim(
             id="controllability.hanging_controllable",
@@ -951,6 +1167,15 @@ def _manifold_claims(data: dict) -> list[Claim]:
             kind="memo",
             basis=("controllable_equilibria.count",),
         ),
+    ]
+
+
+def _claims_theorem2_lemma1(data: dict) -> list[Claim]:
+    """Theorem 2 (DF has full rank on E) and Lemma 1 (the trim feedback leaves the spans unchanged)."""
+    df = data["DF_rank"]
+    lem = data["lemma1"]
+    lemma_ok = all(v < lem["tol"] for v in lem["max_sin_principal_angle"].values())
+    return [
         Claim(
             id="controllability.theorem2_DF_full_rank",
             memo="Theorem 2: at any controllable equilibrium point DF(x0, u0) = (A0, b0) is full rank, so E is a "
@@ -1060,7 +1285,19 @@ def _listing_claims(data: dict) -> list[Claim]:
 
 
 def summarize(artifact) -> str:
-    """Readable summary for stdout."""
+    """Readable summary for stdout.
+
+    Parameters
+    ----------
+    artifact : Linearization
+        This stage's artifact.
+
+    Returns
+    -------
+    str
+        A, b, det W and theta1/tau at the upright point, the range and zeros of det W on the
+        inverted manifold, and the claims' tally (several lines, no final newline).
+    """
     from acrobotctl.summary import claims_summary
 
     tf = artifact.transfer_function

@@ -71,7 +71,21 @@ POSE_THETA2 = np.linspace(-2.4, 2.4, 7)  # Fig. 2: seven poses, theta2 evenly sp
 
 
 def beta_printed_eq20(params: Params, th2: np.ndarray) -> np.ndarray:
-    """Eq. (20) exactly as printed: arcsin(m2 l2 sin th2 / sqrt(...)); NaN where the root vanishes."""
+    """Eq. (20) exactly as printed: arcsin(m2 l2 sin th2 / sqrt(...)); NaN where the root vanishes.
+
+    Parameters
+    ----------
+    params : Params
+        The physical parameters (l1, l2, m1, m2 are used).
+    th2 : ndarray
+        Values of theta2 [rad].
+
+    Returns
+    -------
+    ndarray
+        The printed beta(theta2) [rad], same shape as ``th2``; NaN where the square root is
+        below 1e-12 (d = e at theta2 = +-pi).
+    """
     l1, l2, m1, m2 = params.l1, params.l2, params.m1, params.m2
     den = np.sqrt(l2**2 * m2**2 + (m1 + m2) ** 2 * l1**2 + 2 * l1 * l2 * m2 * (m1 + m2) * np.cos(th2))
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -84,7 +98,22 @@ def _gauss_legendre(nodes: int):
 
 
 def odd_quintic_fit(beta, radius: float, nodes: int = FIT_QUADRATURE_NODES) -> np.ndarray:
-    """Continuous least squares of beta on [-R, R] in the basis (x, x^3, x^5): (alpha1, alpha3, alpha5)."""
+    """Continuous least squares of beta on [-R, R] in the basis (x, x^3, x^5): (alpha1, alpha3, alpha5).
+
+    Parameters
+    ----------
+    beta : callable
+        ``beta(theta2)``, vectorized over a numpy array.
+    radius : float
+        R [rad]: the fit minimizes the integral of (fit - beta)^2 over [-R, R].
+    nodes : int, optional
+        Gauss-Legendre nodes of the quadrature (default ``FIT_QUADRATURE_NODES``).
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        (alpha1, alpha3, alpha5), from the normal equations of the quadrature.
+    """
     t, w = _gauss_legendre(nodes)
     x = radius * t
     basis = np.column_stack([x, x**3, x**5])
@@ -94,7 +123,22 @@ def odd_quintic_fit(beta, radius: float, nodes: int = FIT_QUADRATURE_NODES) -> n
 
 
 def search_fit_range(beta, target=LISTING_BETA_FIT) -> dict[str, Any]:
-    """The R whose odd quintic fit on [-R, R] is closest (max relative error) to ``target``."""
+    """The R whose odd quintic fit on [-R, R] is closest (max relative error) to ``target``.
+
+    Parameters
+    ----------
+    beta : callable
+        ``beta(theta2)``, vectorized over a numpy array.
+    target : sequence of 3 floats, optional
+        (alpha1, alpha3, alpha5) to reproduce (default: the listing's, ``LISTING_BETA_FIT``).
+
+    Returns
+    -------
+    dict
+        ``target``, ``best_range`` (R [rad], from a scan of [0.2, pi] in steps of 0.005 refined by
+        bounded Brent), ``coefficients`` (the fit there), ``rel_errors`` and ``max_rel_error``
+        against the target, and ``scan`` (how R was searched).
+    """
     from scipy.optimize import minimize_scalar
 
     target = np.asarray(target, dtype=float)
@@ -121,12 +165,32 @@ def search_fit_range(beta, target=LISTING_BETA_FIT) -> dict[str, Any]:
     }
 
 
-def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | None = None) -> StageResult:
-    """The inverted and hanging equilibrium components over theta2 in [-pi, pi], beta, its slope and fit."""
+def compute_equilibrium_set(params: Params, *, options, inputs: dict | None = None) -> StageResult:
+    """The equilibrium set of Section 2: both components over theta2 in [-pi, pi], beta, its slope and fit.
+
+    Parameters
+    ----------
+    params : Params
+        The physical parameters (a Table 1 column or a custom set).
+    options : EquilibriumOptions
+        ``samples``: the number of theta2 samples on [-pi, pi]; ``fit_range``: fit beta's odd quintic
+        on [-R, R] (None: the R closest to the listing's alphas, or the whole circle for d = e).
+    inputs : dict, optional
+        Unused (the stage has no upstream).
+
+    Returns
+    -------
+    StageResult
+        ``data``: the inverted and hanging components (theta1, theta2, trim) with their residuals,
+        the line theta2 = pi, the components and connectedness of the set, the theta1 coverage and
+        gap, the symmetry residuals, beta (against eq. (20), its slope, the linear approximation
+        and the odd quintic fit), the printed eqs. (1)-(3) against the model, and what Figs. 2 and
+        15 draw. ``claims``: :func:`judge` of that data.
+    """
     import sympy as sp
 
-    from acrobotctl.model.acrobot import beta_derivatives, beta_function, memo_coefficients, theta2
-    from acrobotctl.model.linearization import count_components, numeric_fields, system_for, wrap_angle
+    from acrobotctl.model.acrobot import beta_function, memo_coefficients
+    from acrobotctl.model.linearization import numeric_fields, system_for, wrap_angle
 
     co_exact = memo_coefficients(params)
     d, e = float(co_exact["d"]), float(co_exact["e"])
@@ -136,6 +200,77 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
 
     th2 = np.linspace(-np.pi, np.pi, options.samples)
     b = np.asarray(beta(th2), dtype=float)
+    components, residuals = _components(fields, e, b, th2)
+    inv, hang = components["inverted"], components["hanging"]
+    line = _theta2_pi_line(fields, d, e, inv, hang)
+    comp_count = _component_count(inv, hang, th2, line)
+    coverage, gap = _theta1_coverage(d, e, inv, line)
+    slope = _beta_slope(params, beta, d, e, b, th2)
+    slope_closed = slope["beta_slope"]["closed_form"]
+    fit = _beta_fit(beta, options, balanced)
+    alpha = fit["alpha"]
+
+    # Centre of mass distance from the bar (the components can only touch where it is 0).
+    mass = params.g * (params.m1 + params.m2)
+    r_cm = np.sqrt(np.maximum(d * d + e * e + 2 * d * e * np.cos(th2), 0.0)) / mass
+    hang_wrapped = wrap_angle(hang["theta1"] + hang["theta2"] / 2 - np.pi)
+
+    # What Figs. 2 and 15 draw: poses on the inverted component, and the polynomials against beta on its grid.
+    pose_th1 = -np.asarray(beta(POSE_THETA2), dtype=float)
+    listing = LISTING_BETA_FIT[0] * th2 + LISTING_BETA_FIT[1] * th2**3 + LISTING_BETA_FIT[2] * th2**5
+    fit_values = alpha[0] * th2 + alpha[1] * th2**3 + alpha[2] * th2**5
+    data = {
+        "inverted": components["inverted"],
+        "hanging": components["hanging"],
+        "residual": residuals,
+        "residual_max": max(residuals.values()),
+        "printed_equations": _printed_equations(d, e, inv, hang, th2),
+        "theta1_range": [float(inv["theta1"].min()), float(inv["theta1"].max())],
+        "theta1_range_closed_form": _theta1_range_closed_form(d, e),
+        "theta1_gap": gap,
+        "theta1_coverage": coverage,
+        "coefficients": {**{k: float(co_exact[k]) for k in ("a", "b", "c")}, "d": d, "e": e},
+        "d_equals_e": bool(balanced),
+        "connected": comp_count["count"] == 1,
+        "components": comp_count,
+        "cm_distance_min": float(r_cm.min()),
+        "cm_distance_min_closed_form": abs(d - e) / mass,
+        "theta2_pi_line_residual": float(line["residual"].max()),
+        "theta2_pi_line": {
+            "theta1": line["theta1"],
+            "residual": line["residual"],
+            "is_equilibrium": line["is_equilibrium"],
+        },
+        "balanced_lines": {
+            "inverted_max_abs_theta1_plus_half_theta2": float(np.max(np.abs(inv["theta1"] + th2 / 2))),
+            "hanging_max_abs_theta1_plus_half_theta2_minus_pi": float(np.max(np.abs(hang_wrapped))),
+        },
+        "symmetry_residuals": _symmetry_residuals(d, e, components),
+        "beta": {"theta2": th2, "beta": b},
+        "beta_slope": slope["beta_slope"],
+        "beta_eq20_max_diff": slope["beta_eq20_max_diff"],
+        "x2_section42_max_diff": slope["x2_section42_max_diff"],
+        "beta_linear": _beta_linear(beta, slope_closed, b, th2),
+        "beta_fit": fit["beta_fit"],
+        "model_equations": _model_equations(),
+        "poses": {"theta2": POSE_THETA2, "theta1": pose_th1, **link_positions(params, pose_th1, POSE_THETA2)},
+        "beta_curves": {
+            "theta2": th2,
+            "tangent": slope_closed * th2,
+            "fit": fit_values,
+            "fit_minus_beta": fit_values - b,
+            "listing": listing,
+            "listing_minus_beta": listing - b,
+        },
+    }
+    data = stored_form(data)
+    return StageResult(data=data, claims=judge(params, options, data))
+
+
+def _components(fields, e: float, b: np.ndarray, th2: np.ndarray) -> tuple[dict, dict]:
+    """theta1 = -beta (inverted) and pi - beta (hanging) with the trim u0 = -e sin(th1 + th2), and max |f + g u0|."""
+    from acrobotctl.model.linearization import wrap_angle
+
     components = {}
     residuals = {}
     for name, th1 in (("inverted", -b), ("hanging", wrap_angle(np.pi - b))):
@@ -146,13 +281,14 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
         )
         components[name] = {"theta2": th2, "theta1": th1, "trim": trim}
         residuals[name] = res
-    residual_max = max(residuals.values())
+    return components, residuals
 
-    # The memo's printed pair (u0 = +e sin(th1 + th2), d sin th2 = -e sin(th1 + th2)) on the computed set.
-    inv, hang = components["inverted"], components["hanging"]
+
+def _printed_equations(d: float, e: float, inv: dict, hang: dict, th2: np.ndarray) -> dict:
+    """The memo's printed pair (u0 = +e sin(th1 + th2), d sin th2 = -e sin(th1 + th2)) on the computed set."""
     both1 = np.concatenate([inv["theta1"], hang["theta1"]])
     both2 = np.concatenate([th2, th2])
-    printed_equations = {
+    return {
         "condition_residual_max": float(np.max(np.abs(d * np.sin(both2) + e * np.sin(both1 + both2)))),
         "trim_difference_max": float(
             np.max(np.abs(e * np.sin(both1 + both2) - np.concatenate([inv["trim"], hang["trim"]])))
@@ -160,18 +296,32 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
         "corrected_condition_residual_max": float(np.max(np.abs(d * np.sin(both1) + e * np.sin(both1 + both2)))),
     }
 
-    # The line theta2 = +-pi, sampled in theta1 (including the curves' end points, so that coincidences are exact).
+
+def _theta2_pi_line(fields, d: float, e: float, inv: dict, hang: dict) -> dict:
+    """The line theta2 = +-pi sampled in theta1: residuals, which samples are equilibria, and V there."""
+    from acrobotctl.model.linearization import wrap_angle
+
+    # The curves' end points are included, so that coincidences with the curves are exact.
     ends = [float(wrap_angle(c["theta1"][k])) for c in (inv, hang) for k in (0, -1)]
     th1_line = np.unique(np.round(np.concatenate([np.linspace(-np.pi, np.pi, 73)[:-1], ends]), 15))
     line_residuals = np.array(
         [float(np.max(np.abs(fields.rhs(np.array([a1, np.pi, 0.0, 0.0]), -e * np.sin(a1 + np.pi))))) for a1 in th1_line]
     )
-    line_res = float(line_residuals.max())
-    line_height = d * np.cos(th1_line) + e * np.cos(th1_line + np.pi)  # V: centre of mass height times g (m1 + m2)
-    line_is_eq = line_residuals < RESIDUAL_TOL
+    return {
+        "theta1": th1_line,
+        "residual": line_residuals,
+        "is_equilibrium": line_residuals < RESIDUAL_TOL,
+        # V: the centre of mass height times g (m1 + m2).
+        "height": d * np.cos(th1_line) + e * np.cos(th1_line + np.pi),
+    }
 
-    # Components of the equilibrium set, counted on the samples (neighbours along each curve + coincident points).
-    comp_count = count_components(
+
+def _component_count(inv: dict, hang: dict, th2: np.ndarray, line: dict) -> dict:
+    """Components of the equilibrium set, counted on the samples (neighbours along each curve + coincident points)."""
+    from acrobotctl.model.linearization import count_components
+
+    th1_line, line_is_eq = line["theta1"], line["is_equilibrium"]
+    return count_components(
         [
             {"label": "inverted", "theta1": inv["theta1"], "theta2": th2, "keep": np.ones_like(th2, bool)},
             {"label": "hanging", "theta1": hang["theta1"], "theta2": th2, "keep": np.ones_like(th2, bool)},
@@ -184,9 +334,16 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
         ]
     )
 
-    # Which theta1 the acrobot can hold with its centre of mass at or above the bar (the "gap" of Section 2):
-    # the inverted curve, and the points of the theta2 = pi line that are equilibria with V >= 0.
-    covered = np.concatenate([inv["theta1"], th1_line[line_is_eq & (line_height >= -RESIDUAL_TOL * max(d, e))]])
+
+def _theta1_coverage(d: float, e: float, inv: dict, line: dict) -> tuple[dict, list]:
+    """The theta1 the acrobot can hold with its centre of mass at or above the bar, and the "gap" of Section 2.
+
+    Covered: the inverted curve, and the points of the theta2 = pi line that are equilibria with V >= 0.
+    """
+    from acrobotctl.model.linearization import wrap_angle
+
+    held = line["is_equilibrium"] & (line["height"] >= -RESIDUAL_TOL * max(d, e))
+    covered = np.concatenate([inv["theta1"], line["theta1"][held]])
     covered = np.sort(wrap_angle(covered))
     spacing = np.diff(np.append(covered, covered[0] + 2 * np.pi))
     k = int(np.argmax(spacing))
@@ -197,24 +354,26 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
         "covered_by": "inverted curve, and points of the theta2 = pi line that are equilibria with the "
         "centre of mass at or above the bar",
     }
-    inv_th1 = inv["theta1"]
-    theta1_range = [float(inv_th1.min()), float(inv_th1.max())]
+    has_gap = coverage["largest_uncovered_width"] > GAP_MIN_WIDTH
+    lo, hi = coverage["largest_uncovered_interval"]
+    # A gap across theta1 = pi is given as its two pieces in [-pi, pi].
+    gap = [[lo, math.pi], [-math.pi, hi - 2 * math.pi]] if has_gap and hi > math.pi else ([[lo, hi]] if has_gap else [])
+    return coverage, gap
+
+
+def _theta1_range_closed_form(d: float, e: float) -> list[float]:
+    """[-w, w], the theta1 of the inverted curve: w = asin(e/d) for d > e, pi/2 for d = e, pi for d < e."""
     if d > e:
         half_width = math.asin(e / d)
     elif d == e:
         half_width = math.pi / 2
     else:
         half_width = math.pi
-    has_gap = coverage["largest_uncovered_width"] > GAP_MIN_WIDTH
-    lo, hi = coverage["largest_uncovered_interval"]
-    gap = [[lo, math.pi], [-math.pi, hi - 2 * math.pi]] if has_gap and hi > math.pi else ([[lo, hi]] if has_gap else [])
+    return [-half_width, half_width]
 
-    # Centre of mass distance from the bar (the components can only touch where it is 0).
-    mass = params.g * (params.m1 + params.m2)
-    r_cm = np.sqrt(np.maximum(d * d + e * e + 2 * d * e * np.cos(th2), 0.0)) / mass
-    r_min_closed = abs(d - e) / mass
 
-    # Symmetries: residual of each candidate map applied to both components.
+def _symmetry_residuals(d: float, e: float, components: dict) -> dict:
+    """The equilibrium condition's residual of each candidate map applied to both components."""
     maps = {
         "(-th1, -th2)": lambda a1, a2: (-a1, -a2),
         "(pi + th1, pi + th2)": lambda a1, a2: (np.pi + a1, np.pi + a2),
@@ -231,8 +390,13 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
             a1, a2 = fn(comp["theta1"], comp["theta2"])
             worst = max(worst, float(np.max(np.abs(-d * np.sin(a1) - e * np.sin(a1 + a2)))))
         symmetry[label] = worst
+    return symmetry
 
-    # beta and its slope at 0.
+
+def _beta_slope(params: Params, beta, d: float, e: float, b: np.ndarray, th2: np.ndarray) -> dict:
+    """beta'(0) three ways (closed form, central difference, the memo's), and beta against eq. (20) and Section 4.2."""
+    from acrobotctl.model.acrobot import beta_derivatives, theta2
+
     derivs = beta_derivatives(params, order=1)
     slope_closed = float(derivs[1].subs(theta2, 0))
     h = 1e-5
@@ -244,13 +408,20 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
     eq20_diff = float(np.max(np.abs(printed20[ok20] - b[ok20]))) if ok20.any() else None
     sec42 = e * np.sin(th2) / np.sqrt(np.maximum(d * d + e * e + 2 * d * e * np.cos(th2), 1e-300))
     sec42_diff = float(np.max(np.abs(np.where(ok20, sec42 - b, 0.0))))
+    return {
+        "beta_slope": {"numeric": slope_numeric, "closed_form": slope_closed, "memo": slope_memo},
+        "beta_eq20_max_diff": eq20_diff,
+        "x2_section42_max_diff": sec42_diff,
+    }
 
-    # Fig. 15: beta against the straight line of slope beta'(0) on |theta2| < pi/2 (and the least-squares line).
+
+def _beta_linear(beta, slope_closed: float, b: np.ndarray, th2: np.ndarray) -> dict:
+    """Fig. 15: beta against the straight line of slope beta'(0) on |theta2| < pi/2 (and the least-squares line)."""
     xl = np.linspace(-np.pi / 2, np.pi / 2, 2001)
     bl = np.asarray(beta(xl), dtype=float)
     lsq_slope = float(np.dot(xl, bl) / np.dot(xl, xl))
     err_tangent = np.abs(bl - slope_closed * xl)
-    beta_linear = {
+    return {
         "range": [-math.pi / 2, math.pi / 2],
         "samples": len(xl),
         "slope": slope_closed,
@@ -262,6 +433,9 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
         "max_abs_error_whole_circle": float(np.max(np.abs(b - slope_closed * th2))),
     }
 
+
+def _beta_fit(beta, options, balanced: bool) -> dict:
+    """The odd quintic alpha1 x + alpha3 x^3 + alpha5 x^5 of beta on [-R, R], and the search for the listing's R."""
     search = search_fit_range(beta)
     if options.fit_range is not None:
         fit_range, range_source = options.fit_range, "option fit_range"
@@ -273,41 +447,8 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
     alpha = odd_quintic_fit(beta, fit_range)
     xf = np.linspace(-fit_range, fit_range, 2001)
     fit_err = np.abs(alpha[0] * xf + alpha[1] * xf**3 + alpha[2] * xf**5 - beta(xf))
-
-    hang_wrapped = wrap_angle(hang["theta1"] + hang["theta2"] / 2 - np.pi)
-
-    # What Figs. 2 and 15 draw: poses on the inverted component, and the polynomials against beta on its grid.
-    pose_th1 = -np.asarray(beta(POSE_THETA2), dtype=float)
-    listing = LISTING_BETA_FIT[0] * th2 + LISTING_BETA_FIT[1] * th2**3 + LISTING_BETA_FIT[2] * th2**5
-    fit_values = alpha[0] * th2 + alpha[1] * th2**3 + alpha[2] * th2**5
-    data = {
-        "inverted": components["inverted"],
-        "hanging": components["hanging"],
-        "residual": residuals,
-        "residual_max": residual_max,
-        "printed_equations": printed_equations,
-        "theta1_range": theta1_range,
-        "theta1_range_closed_form": [-half_width, half_width],
-        "theta1_gap": gap,
-        "theta1_coverage": coverage,
-        "coefficients": {**{k: float(co_exact[k]) for k in ("a", "b", "c")}, "d": d, "e": e},
-        "d_equals_e": bool(balanced),
-        "connected": comp_count["count"] == 1,
-        "components": comp_count,
-        "cm_distance_min": float(r_cm.min()),
-        "cm_distance_min_closed_form": r_min_closed,
-        "theta2_pi_line_residual": line_res,
-        "theta2_pi_line": {"theta1": th1_line, "residual": line_residuals, "is_equilibrium": line_is_eq},
-        "balanced_lines": {
-            "inverted_max_abs_theta1_plus_half_theta2": float(np.max(np.abs(inv["theta1"] + th2 / 2))),
-            "hanging_max_abs_theta1_plus_half_theta2_minus_pi": float(np.max(np.abs(hang_wrapped))),
-        },
-        "symmetry_residuals": symmetry,
-        "beta": {"theta2": th2, "beta": b},
-        "beta_slope": {"numeric": slope_numeric, "closed_form": slope_closed, "memo": slope_memo},
-        "beta_eq20_max_diff": eq20_diff,
-        "x2_section42_max_diff": sec42_diff,
-        "beta_linear": beta_linear,
+    return {
+        "alpha": alpha,
         "beta_fit": {
             "alpha1": float(alpha[0]),
             "alpha3": float(alpha[1]),
@@ -318,19 +459,7 @@ def compute_equilibrium_set(params: Params, *, options: dict, inputs: dict | Non
             "range_source": range_source,
             "search": search,
         },
-        "model_equations": _model_equations(),
-        "poses": {"theta2": POSE_THETA2, "theta1": pose_th1, **link_positions(params, pose_th1, POSE_THETA2)},
-        "beta_curves": {
-            "theta2": th2,
-            "tangent": slope_closed * th2,
-            "fit": fit_values,
-            "fit_minus_beta": fit_values - b,
-            "listing": listing,
-            "listing_minus_beta": listing - b,
-        },
     }
-    data = stored_form(data)
-    return StageResult(data=data, claims=judge(params, options, data))
 
 
 def _model_equations() -> dict:
@@ -388,8 +517,24 @@ MEMO_SYMMETRIES = (
 )
 
 
-def judge(params: Params, options: dict, data: dict) -> list[Claim]:
-    """Every claim of the stage, judged from the artifact's data alone (no computation beyond comparisons)."""
+def judge(params: Params, options, data: dict) -> list[Claim]:
+    """Every claim of the stage, judged from the artifact's data alone (no computation beyond comparisons).
+
+    Parameters
+    ----------
+    params : Params
+        The physical parameters (unused: the data holds everything judged).
+    options : EquilibriumOptions
+        This stage's options (unused).
+    data : dict
+        The artifact's data, as :func:`compute_equilibrium_set` stores it.
+
+    Returns
+    -------
+    list of Claim
+        The printed eqs. (1)-(3), then the equilibrium set (Section 2), then beta (Appendix A,
+        the listings).
+    """
     return _model_claims(data) + _claims(params, data)
 
 
@@ -439,20 +584,21 @@ def _model_claims(data: dict) -> list[Claim]:
 
 
 def _claims(params: Params, data: dict) -> list[Claim]:
+    """The claims on the equilibrium set (Section 2) and on beta (Appendix A, the listings), in that order."""
+    return _claims_equilibrium_set(data) + _claims_theta1(data) + _claims_beta(data) + _claims_beta_fit(data)
+
+
+def _claims_equilibrium_set(data: dict) -> list[Claim]:
+    """Section 2: the equilibrium equations, the set's components, and its symmetries."""
     d, e = data["coefficients"]["d"], data["coefficients"]["e"]
     balanced = bool(data["d_equals_e"])
     sym = data["symmetry_residuals"]
     pe = data["printed_equations"]
     comps = data["components"]
-    cov = data["theta1_coverage"]
     printed_ok = pe["condition_residual_max"] < RESIDUAL_TOL and pe["trim_difference_max"] < RESIDUAL_TOL
     expected_components = 1 if balanced else 2
-    has_gap = cov["largest_uncovered_width"] > cov["gap_min_width"]
     memo_sym_ok = all(sym[k] < SYMMETRY_TOL for k in MEMO_SYMMETRIES)
-    eq20 = data["beta_eq20_max_diff"]
-    slope = data["beta_slope"]
-    bl = data["beta_linear"]
-    claims = [
+    return [
         Claim(
             id="equilibrium.equations",
             memo={"u0": "e sin(theta1 + theta2)", "condition": "d sin theta2 = -e sin(theta1 + theta2)"},
@@ -525,6 +671,13 @@ def _claims(params: Params, data: dict) -> list[Claim]:
             basis=tuple(f"symmetry_residuals.{k}" for k in MEMO_SYMMETRIES),
         ),
     ]
+
+
+def _claims_theta1(data: dict) -> list[Claim]:
+    """Section 2, Fig. 4: the gap in theta1 (UCB) or its absence (balanced), and the sampled theta1 range."""
+    balanced = bool(data["d_equals_e"])
+    cov = data["theta1_coverage"]
+    has_gap = cov["largest_uncovered_width"] > cov["gap_min_width"]
     if balanced:
         gap_memo = (
             "(balanced set) the centre of mass is at the bar on theta2 = +-pi, 'and hence every value of "
@@ -532,7 +685,7 @@ def _claims(params: Params, data: dict) -> list[Claim]:
         )
     else:
         gap_memo = "there is a gap in the range of theta1 for which the 'actual' (UCB) system may be balanced"
-    claims.append(
+    return [
         Claim(
             id="equilibrium.theta1_gap",
             memo=gap_memo,
@@ -555,9 +708,7 @@ def _claims(params: Params, data: dict) -> list[Claim]:
             tolerance=cov["gap_min_width"],
             kind="memo",
             basis=("theta1_coverage.largest_uncovered_width",),
-        )
-    )
-    claims.append(
+        ),
         Claim(
             id="equilibrium.theta1_range_closed_form",
             memo="(check) the sampled theta1 range of the inverted curve equals the closed form +-asin(e/d) (d > e), "
@@ -575,9 +726,18 @@ def _claims(params: Params, data: dict) -> list[Claim]:
             tolerance=1e-3,
             kind="check",
             basis=("theta1_range",),
-        )
-    )
-    claims += [
+        ),
+    ]
+
+
+def _claims_beta(data: dict) -> list[Claim]:
+    """Appendix A and Section 4.2: eq. (20), the printed x2, beta's slope at 0, and Fig. 15's linear beta."""
+    d, e = data["coefficients"]["d"], data["coefficients"]["e"]
+    balanced = bool(data["d_equals_e"])
+    eq20 = data["beta_eq20_max_diff"]
+    slope = data["beta_slope"]
+    bl = data["beta_linear"]
+    return [
         Claim(
             id="equilibrium.beta_eq20",
             memo="beta = asin(m2 l2 sin th2 / sqrt(l2^2 m2^2 + (m1+m2)^2 l1^2 + 2 l1 l2 m2 (m1+m2) cos th2))",
@@ -652,97 +812,116 @@ def _claims(params: Params, data: dict) -> list[Claim]:
             basis=("beta_linear.max_abs_error",),
         ),
     ]
+
+
+def _claims_beta_fit(data: dict) -> list[Claim]:
+    """The listings' beta: linear for the balanced set (balance.m), the odd quintic fit otherwise."""
+    return _claims_balanced(data) if data["d_equals_e"] else _claims_beta_fit_listing(data)
+
+
+def _claims_balanced(data: dict) -> list[Claim]:
+    """Balanced set (d = e): the three lines of equilibria, and beta = theta2/2 (balance.m)."""
     fit = data["beta_fit"]
     search = fit["search"]
-    if balanced:
-        lines = data["balanced_lines"]
-        values = {
-            "inverted max |theta1 + theta2/2|": lines["inverted_max_abs_theta1_plus_half_theta2"],
-            "hanging max |wrap(theta1 + theta2/2 - pi)|": lines["hanging_max_abs_theta1_plus_half_theta2_minus_pi"],
-            "theta2 = pi line residual": data["theta2_pi_line_residual"],
-        }
-        claims.append(
-            Claim(
-                id="equilibrium.balanced_set",
-                memo="balanced values: equilibria are theta1 + theta2/2 = 0, theta1 + theta2/2 = pi, and theta2 = +-pi",
-                computed=values,
-                agrees=all(abs(v) < 1e-9 for v in values.values()),
-                note="For d = e, beta = atan2(sin th2, 1 + cos th2) = th2/2, and on th2 = +-pi every theta1 is an equilibrium.",
-                where="Section 2, after Table 1",
-                tolerance=1e-9,
-                kind="memo",
-                basis=(
-                    "balanced_lines.inverted_max_abs_theta1_plus_half_theta2",
-                    "balanced_lines.hanging_max_abs_theta1_plus_half_theta2_minus_pi",
-                    "theta2_pi_line_residual",
-                ),
-            )
-        )
-        claims.append(
-            Claim(
-                id="equilibrium.beta_linear_balanced",
-                memo="balance.m: for the balanced parameters the balancing angle is linear, beta = l2 m2 th2/(l1 m1 + (l1 + l2) m2) = th2/2",
-                computed={
-                    "alpha1": fit["alpha1"],
-                    "alpha3": fit["alpha3"],
-                    "alpha5": fit["alpha5"],
-                    "fit_max_abs_error": fit["max_abs_error"],
-                },
-                agrees=bool(
-                    abs(fit["alpha1"] - 0.5) < 1e-9 and abs(fit["alpha3"]) < 1e-9 and abs(fit["alpha5"]) < 1e-9
-                ),
-                note=(
-                    "The odd quintic fit of beta returns (1/2, 0, 0) exactly because beta = th2/2 for d = e. The listing's "
-                    "alpha = ({:g}, {:g}, {:g}) are UCB values and are not compared for this set ".format(
-                        *LISTING_BETA_FIT
-                    )
-                    + f"(the closest any range gets is a relative error of {search['max_rel_error']:.3g})."
-                ),
-                where="balance.m; approximate.m, schedule.m",
-                tolerance=1e-9,
-                kind="memo",
-                basis=("beta_fit.alpha1", "beta_fit.alpha3", "beta_fit.alpha5"),
-            )
-        )
-    else:
-        claims.append(
-            Claim(
-                id="equilibrium.beta_fit_listing",
-                memo={
-                    "alpha1": LISTING_BETA_FIT[0],
-                    "alpha3": LISTING_BETA_FIT[1],
-                    "alpha5": LISTING_BETA_FIT[2],
-                    "range": "not stated",
-                },
-                computed={
-                    "alpha1": fit["alpha1"],
-                    "alpha3": fit["alpha3"],
-                    "alpha5": fit["alpha5"],
-                    "range": fit["range"],
-                    "rel_errors": search["rel_errors"],
-                    "exact_slope": slope["closed_form"],
-                },
-                agrees=bool(search["max_rel_error"] < 1e-3),
-                note=(
-                    f"A continuous least-squares odd quintic fit of beta on |theta2| <= {search['best_range']:.6f} rad "
-                    f"({math.degrees(search['best_range']):.2f} deg) reproduces the listing's three coefficients to a relative "
-                    f"error of {search['max_rel_error']:.2g} (alpha1, alpha3, alpha5: "
-                    + ", ".join(f"{v:.2g}" for v in search["rel_errors"])
-                    + "); the memo does not say how the values were "
-                    "obtained. alpha1 is not the slope beta'(0) = e/(d+e): the fit trades slope for range. Only the UCB "
-                    "parameters are expected to match (compare.m uses real[])."
-                ),
-                where="approximate.m and schedule.m, Params alpha1, alpha3, alpha5",
-                tolerance=1e-3,
-                kind="memo",
-                basis=("beta_fit.search.max_rel_error",),
-            )
-        )
-    return claims
+    lines = data["balanced_lines"]
+    values = {
+        "inverted max |theta1 + theta2/2|": lines["inverted_max_abs_theta1_plus_half_theta2"],
+        "hanging max |wrap(theta1 + theta2/2 - pi)|": lines["hanging_max_abs_theta1_plus_half_theta2_minus_pi"],
+        "theta2 = pi line residual": data["theta2_pi_line_residual"],
+    }
+    return [
+        Claim(
+            id="equilibrium.balanced_set",
+            memo="balanced values: equilibria are theta1 + theta2/2 = 0, theta1 + theta2/2 = pi, and theta2 = +-pi",
+            computed=values,
+            agrees=all(abs(v) < 1e-9 for v in values.values()),
+            note="For d = e, beta = atan2(sin th2, 1 + cos th2) = th2/2, and on th2 = +-pi every theta1 is an equilibrium.",
+            where="Section 2, after Table 1",
+            tolerance=1e-9,
+            kind="memo",
+            basis=(
+                "balanced_lines.inverted_max_abs_theta1_plus_half_theta2",
+                "balanced_lines.hanging_max_abs_theta1_plus_half_theta2_minus_pi",
+                "theta2_pi_line_residual",
+            ),
+        ),
+        Claim(
+            id="equilibrium.beta_linear_balanced",
+            memo="balance.m: for the balanced parameters the balancing angle is linear, beta = l2 m2 th2/(l1 m1 + (l1 + l2) m2) = th2/2",
+            computed={
+                "alpha1": fit["alpha1"],
+                "alpha3": fit["alpha3"],
+                "alpha5": fit["alpha5"],
+                "fit_max_abs_error": fit["max_abs_error"],
+            },
+            agrees=bool(abs(fit["alpha1"] - 0.5) < 1e-9 and abs(fit["alpha3"]) < 1e-9 and abs(fit["alpha5"]) < 1e-9),
+            note=(
+                "The odd quintic fit of beta returns (1/2, 0, 0) exactly because beta = th2/2 for d = e. The listing's "
+                "alpha = ({:g}, {:g}, {:g}) are UCB values and are not compared for this set ".format(*LISTING_BETA_FIT)
+                + f"(the closest any range gets is a relative error of {search['max_rel_error']:.3g})."
+            ),
+            where="balance.m; approximate.m, schedule.m",
+            tolerance=1e-9,
+            kind="memo",
+            basis=("beta_fit.alpha1", "beta_fit.alpha3", "beta_fit.alpha5"),
+        ),
+    ]
+
+
+def _claims_beta_fit_listing(data: dict) -> list[Claim]:
+    """d != e: the listing's alpha1, alpha3, alpha5 against a continuous least-squares fit of beta."""
+    fit = data["beta_fit"]
+    search = fit["search"]
+    slope = data["beta_slope"]
+    return [
+        Claim(
+            id="equilibrium.beta_fit_listing",
+            memo={
+                "alpha1": LISTING_BETA_FIT[0],
+                "alpha3": LISTING_BETA_FIT[1],
+                "alpha5": LISTING_BETA_FIT[2],
+                "range": "not stated",
+            },
+            computed={
+                "alpha1": fit["alpha1"],
+                "alpha3": fit["alpha3"],
+                "alpha5": fit["alpha5"],
+                "range": fit["range"],
+                "rel_errors": search["rel_errors"],
+                "exact_slope": slope["closed_form"],
+            },
+            agrees=bool(search["max_rel_error"] < 1e-3),
+            note=(
+                f"A continuous least-squares odd quintic fit of beta on |theta2| <= {search['best_range']:.6f} rad "
+                f"({math.degrees(search['best_range']):.2f} deg) reproduces the listing's three coefficients to a relative "
+                f"error of {search['max_rel_error']:.2g} (alpha1, alpha3, alpha5: "
+                + ", ".join(f"{v:.2g}" for v in search["rel_errors"])
+                + "); the memo does not say how the values were "
+                "obtained. alpha1 is not the slope beta'(0) = e/(d+e): the fit trades slope for range. Only the UCB "
+                "parameters are expected to match (compare.m uses real[])."
+            ),
+            where="approximate.m and schedule.m, Params alpha1, alpha3, alpha5",
+            tolerance=1e-3,
+            kind="memo",
+            basis=("beta_fit.search.max_rel_error",),
+        ),
+    ]
 
 
 def summarize(artifact) -> str:
-    """Readable summary for stdout."""
+    """Readable summary for stdout.
+
+    Parameters
+    ----------
+    artifact : EquilibriumManifold
+        This stage's artifact.
+
+    Returns
+    -------
+    str
+        The sampling, d and e with the component count, the residual, the theta1 range and gap,
+        beta'(0) and the beta fit, and the claims' tally (several lines, no final newline).
+    """
     meta = artifact.meta
     fit = artifact.beta_fit
     slope = artifact.beta_slope

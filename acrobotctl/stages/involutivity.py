@@ -51,8 +51,18 @@ BRACKET_CONVENTION = "[a, b] = (db/dx) a - (da/dx) b;  ad_f g = [f, g],  ad_f^k 
 def bracket_fields(system):
     """The ad-chain g, ad_f g, ..., ad_f^(n-1) g and the brackets of every pair of Delta's generators.
 
-    Returns (chain, brackets): chain[k] = ad_f^k g (k = 0 .. n-1); brackets is a list of
-    (label, (i, j), [ad_f^i g, ad_f^j g]) over 0 <= i < j <= n-2, unsimplified.
+    Parameters
+    ----------
+    system : ControlAffineSystem
+        x' = f(x) + g(x) u, single input, n states.
+
+    Returns
+    -------
+    chain : list of sympy.Matrix
+        ``chain[k]`` = ad_f^k g, k = 0 .. n-1 (column vectors, unsimplified).
+    brackets : list of tuple
+        ``((i, j), [ad_f^i g, ad_f^j g])`` for 0 <= i < j <= n-2, in lexicographic order,
+        unsimplified.
     """
     from acrobotctl.model.system import lie_bracket
 
@@ -89,7 +99,24 @@ def _expr_record(expr, max_chars: int) -> dict:
 
 
 def check_involutivity(params: Params, *, options: dict, inputs: dict | None = None) -> StageResult:
-    """Evaluate d1, d2, d3 (and the rank condition) at the points, in high precision; the ad-chain at equilibria."""
+    """Evaluate d1, d2, d3 (and the rank condition) at the points, in high precision; the ad-chain at equilibria.
+
+    Parameters
+    ----------
+    params : Params
+        The physical parameters (exact rationals in the model).
+    options : ExactCheckOptions
+        ``points`` (the states tested), ``dps`` (working digits) and ``max_expr_chars`` (longer
+        bracket expressions are recorded by length only).
+    inputs : dict, optional
+        Unused (the stage has no upstream).
+
+    Returns
+    -------
+    StageResult
+        ``data``: :func:`involutivity_of` of the acrobot, plus ``ad_chain_at_equilibria``
+        (:func:`ad_chain_at_equilibria`); ``claims``: :func:`judge` of that data.
+    """
     from acrobotctl.model.linearization import system_for
 
     system = system_for(params)
@@ -103,8 +130,33 @@ compute = check_involutivity
 
 
 def involutivity_of(system, *, points, dps: int = EXACT_DPS, max_expr_chars: int = MAX_EXPR_CHARS) -> dict:
-    """The exact-check data for any single-input ControlAffineSystem (n >= 3): see the module docstring."""
-    import mpmath
+    """The exact-check data for any single-input ControlAffineSystem (n >= 3): see the module docstring.
+
+    Parameters
+    ----------
+    system : ControlAffineSystem
+        x' = f(x) + g(x) u with a single input and n >= 3 states (exact sympy expressions).
+    points : sequence of sequences of float
+        The states where the determinants are evaluated, each of length n.
+    dps : int, optional
+        Significant digits of the first evaluation (the second adds ``EXTRA_DPS``).
+    max_expr_chars : int, optional
+        Bracket expressions whose string is longer than this are recorded by length only.
+
+    Returns
+    -------
+    dict
+        ``fields`` and ``brackets`` (the unsimplified expressions), ``determinants`` (what each
+        d_k is), ``points`` (per point: each d_k, its relative value at both precisions and its
+        projection on Delta, the verdict, the rank determinant, the field and bracket values),
+        ``nonzero``, ``rank_condition_holds``, ``linearizable``, ``evidence``, ``route``,
+        ``bracket_convention``, ``state_names``, ``dps`` and ``pairs``.
+
+    Raises
+    ------
+    StageError
+        If n < 3, a point does not have n coordinates, or there are no points.
+    """
     import sympy as sp
 
     n = system.n
@@ -117,68 +169,24 @@ def involutivity_of(system, *, points, dps: int = EXACT_DPS, max_expr_chars: int
     by_pair = dict(brackets)
     order = _bracket_order(list(by_pair))
     labels = [f"d{k + 1}" for k in range(len(order))]
-    xs = list(system.states)
     exprs = chain + [by_pair[p] for p in order]
-    fn = sp.lambdify(xs, sp.Matrix.hstack(*exprs), modules="mpmath", cse=True)
-
-    def evaluate(point, dps):
-        with mpmath.workdps(dps):
-            cols = fn(*[mpmath.mpf(repr(v)) for v in point])
-            cols = mpmath.matrix(cols)
-            vec = [[cols[i, k] for i in range(n)] for k in range(len(exprs))]
-            norm = lambda v: mpmath.sqrt(mpmath.fsum(c * c for c in v))
-            delta = vec[: n - 1]
-            rank_det = mpmath.det(mpmath.matrix([[vec[k][i] for k in range(n)] for i in range(n)]))
-            rank_rel = rank_det / mpmath.fprod(norm(v) for v in vec[:n])
-            dets = []
-            for k in range(len(order)):
-                B = vec[n + k]
-                M = mpmath.matrix([[c[i] for c in delta + [B]] for i in range(n)])
-                d = mpmath.det(M)
-                scale = mpmath.fprod(norm(v) for v in delta) * norm(B)
-                # Least-squares coordinates of B in Delta and the relative residual: B in Delta iff it is 0.
-                D = mpmath.matrix([[c[i] for c in delta] for i in range(n)])
-                Bm = mpmath.matrix(B)
-                coef = mpmath.lu_solve(D.T * D, D.T * Bm)
-                resid = mpmath.norm(Bm - D * coef) / (mpmath.norm(Bm) or 1)
-                dets.append((d, d / scale if scale != 0 else mpmath.mpf(0), [coef[i] for i in range(n - 1)], resid))
-            return vec, rank_det, rank_rel, dets
+    fn = sp.lambdify(list(system.states), sp.Matrix.hstack(*exprs), modules="mpmath", cse=True)
 
     points_out = []
     nonzero_any = {lab: False for lab in labels}
     rank_ok_all = True
     for point in points:
-        vec, rank_det, rank_rel, dets = evaluate(point, dps)
-        _, _, _, dets_hi = evaluate(point, dps + EXTRA_DPS)
-        entry = {"x": point}
-        zero_tol = mpmath.mpf(10) ** (-(dps - 10))
-        verdicts = {}
-        for lab, (d, rel, coef, resid), (_d_hi, rel_hi, _, _) in zip(labels, dets, dets_hi, strict=False):
-            is_zero = abs(rel) < zero_tol and abs(rel_hi) < zero_tol
-            entry[lab] = float(d)
-            entry[f"{lab}_rel"] = float(rel)
-            entry[f"{lab}_digits"] = mpmath.nstr(d, 30)
-            entry[f"{lab}_rel_high_precision"] = float(rel_hi)
-            entry[f"{lab}_projection"] = {"coefficients": [float(c) for c in coef], "residual_rel": float(resid)}
-            verdicts[lab] = "zero" if is_zero else "nonzero"
-            nonzero_any[lab] = nonzero_any[lab] or not is_zero
-        entry["verdict"] = verdicts
-        entry["rank_det"] = float(rank_det)
-        entry["rank_det_rel"] = float(rank_rel)
-        rank_ok = abs(rank_rel) > zero_tol
-        rank_ok_all = rank_ok_all and rank_ok
-        entry["full_rank"] = bool(rank_ok)
-        entry["fields"] = {_name(k): [float(c) for c in vec[k]] for k in range(n)}
-        entry["brackets"] = {
-            f"[{_name(i)}, {_name(j)}]": [float(c) for c in vec[n + k]] for k, (i, j) in enumerate(order)
-        }
+        entry = _point_entry(fn, point, dps, n, labels, order)
+        for lab in labels:
+            nonzero_any[lab] = nonzero_any[lab] or entry["verdict"][lab] == "nonzero"
+        rank_ok_all = rank_ok_all and entry["full_rank"]
         points_out.append(entry)
     if not points_out:
         raise StageError("exact-check: no points to evaluate")
 
     linearizable = bool(rank_ok_all and not any(nonzero_any.values()))
     max_chars = max_expr_chars
-    data = {
+    return {
         "route": (
             f"unsimplified symbolic brackets (exact rational parameters), lambdified with CSE for mpmath, "
             f"evaluated at each point with {dps} and {dps + EXTRA_DPS} significant digits; "
@@ -203,7 +211,63 @@ def involutivity_of(system, *, points, dps: int = EXACT_DPS, max_expr_chars: int
         "dps": dps,
         "pairs": {lab: list(p) for lab, p in zip(labels, order, strict=False)},
     }
-    return data
+
+
+def _evaluate_at(fn, point, dps: int, n: int, n_brackets: int):
+    """The chain and the brackets at ``point`` with ``dps`` digits: the columns, the rank determinant, each d_k.
+
+    Each d_k comes with its relative value d / (product of the column norms), the least-squares
+    coordinates of its bracket B in Delta and the relative residual (B in Delta iff it is 0).
+    """
+    import mpmath
+
+    with mpmath.workdps(dps):
+        cols = fn(*[mpmath.mpf(repr(v)) for v in point])
+        cols = mpmath.matrix(cols)
+        vec = [[cols[i, k] for i in range(n)] for k in range(n + n_brackets)]
+        norm = lambda v: mpmath.sqrt(mpmath.fsum(c * c for c in v))
+        delta = vec[: n - 1]
+        rank_det = mpmath.det(mpmath.matrix([[vec[k][i] for k in range(n)] for i in range(n)]))
+        rank_rel = rank_det / mpmath.fprod(norm(v) for v in vec[:n])
+        dets = []
+        for k in range(n_brackets):
+            B = vec[n + k]
+            M = mpmath.matrix([[c[i] for c in delta + [B]] for i in range(n)])
+            d = mpmath.det(M)
+            scale = mpmath.fprod(norm(v) for v in delta) * norm(B)
+            D = mpmath.matrix([[c[i] for c in delta] for i in range(n)])
+            Bm = mpmath.matrix(B)
+            coef = mpmath.lu_solve(D.T * D, D.T * Bm)
+            resid = mpmath.norm(Bm - D * coef) / (mpmath.norm(Bm) or 1)
+            dets.append((d, d / scale if scale != 0 else mpmath.mpf(0), [coef[i] for i in range(n - 1)], resid))
+        return vec, rank_det, rank_rel, dets
+
+
+def _point_entry(fn, point, dps: int, n: int, labels, order) -> dict:
+    """One point of the artifact: each d_k at both precisions with its verdict, the rank test, the values."""
+    import mpmath
+
+    vec, rank_det, rank_rel, dets = _evaluate_at(fn, point, dps, n, len(order))
+    _, _, _, dets_hi = _evaluate_at(fn, point, dps + EXTRA_DPS, n, len(order))
+    entry = {"x": point}
+    # Zero in exact arithmetic shows as ~10^-dps and shrinks with the precision; 10 digits of margin.
+    zero_tol = mpmath.mpf(10) ** (-(dps - 10))
+    verdicts = {}
+    for lab, (d, rel, coef, resid), (_d_hi, rel_hi, _, _) in zip(labels, dets, dets_hi, strict=False):
+        is_zero = abs(rel) < zero_tol and abs(rel_hi) < zero_tol
+        entry[lab] = float(d)
+        entry[f"{lab}_rel"] = float(rel)
+        entry[f"{lab}_digits"] = mpmath.nstr(d, 30)
+        entry[f"{lab}_rel_high_precision"] = float(rel_hi)
+        entry[f"{lab}_projection"] = {"coefficients": [float(c) for c in coef], "residual_rel": float(resid)}
+        verdicts[lab] = "zero" if is_zero else "nonzero"
+    entry["verdict"] = verdicts
+    entry["rank_det"] = float(rank_det)
+    entry["rank_det_rel"] = float(rank_rel)
+    entry["full_rank"] = bool(abs(rank_rel) > zero_tol)
+    entry["fields"] = {_name(k): [float(c) for c in vec[k]] for k in range(n)}
+    entry["brackets"] = {f"[{_name(i)}, {_name(j)}]": [float(c) for c in vec[n + k]] for k, (i, j) in enumerate(order)}
+    return entry
 
 
 def _evidence(labels, order, nonzero_any, rank_ok_all, points) -> str:
@@ -239,68 +303,35 @@ def ad_chain_at_equilibria(params: Params, system) -> dict:
     untrimmed f, ad_f g(x0) = Dg f(x0) - Df g = -u0 Dg g - Df g = -A b still (the trim term of A is
     exactly Dg f(x0)), but ad_f^2 g(x0) = -u0 D(ad_f g) g - Df ad_f g = A^2 b - u0 [g, ad_f g](x0).
     Evaluated in float64 (numpy lambdify of the unsimplified brackets).
-    """
-    import sympy as sp
-    from scipy.linalg import subspace_angles
 
+    Parameters
+    ----------
+    params : Params
+        The physical parameters (e and beta place the equilibria and their trim).
+    system : ControlAffineSystem
+        The acrobot, x = (theta1, theta2, theta1dot, theta2dot).
+
+    Returns
+    -------
+    dict
+        ``points``: per equilibrium (``MANIFOLD_THETA2`` on the inverted and hanging components),
+        the relative differences per column j for the three drifts, the untrimmed chain's
+        determinant and span differences, the off-g part of [g, ad_f g] and the residual of the
+        j = 2 formula; their maxima over the points (``max_rel_diff``, ``*_max``); ``tol``,
+        ``trim_function`` and ``method``.
+    """
     from acrobotctl.model.acrobot import beta_function, memo_coefficients
     from acrobotctl.model.linearization import numeric_fields
-    from acrobotctl.model.system import lie_bracket
 
-    x, xs = system.x, list(system.states)
-    e = memo_coefficients(params)["e"]
-    U = sp.Symbol("U_trim")
-    u_c = -e * sp.sin(xs[0] + xs[1])
-
-    def chain(f):
-        out = [system.g]
-        for _ in range(system.n - 1):
-            out.append(lie_bracket(f, out[-1], x))
-        return out
-
-    chain_U = chain(system.f + system.g * U)
-    fn_U = sp.lambdify(xs + [U], sp.Matrix.hstack(*chain_U, lie_bracket(system.g, chain_U[1], x)), "numpy", cse=True)
-    fn_bar = sp.lambdify(xs, sp.Matrix.hstack(*chain(system.f + system.g * u_c)), "numpy", cse=True)
+    fn_U, fn_bar = _ad_chain_functions(params, system)
     fields = numeric_fields(system)
     beta = beta_function(params)
-    e = float(e)
-    n = system.n
-
-    def rel(a, b):
-        return float(np.linalg.norm(a - b) / max(np.linalg.norm(b), 1e-300))
-
+    e = float(memo_coefficients(params)["e"])
     points = []
     for component in ("inverted", "hanging"):
         for t2 in MANIFOLD_THETA2:
             t1 = -float(beta(t2)) + (math.pi if component == "hanging" else 0.0)
-            x0 = np.array([t1, t2, 0.0, 0.0])
-            u0 = -e * math.sin(t1 + t2)
-            A, b = fields.linearization(x0, u0)
-            Abar = A + np.outer(b, [-e * math.cos(t1 + t2), -e * math.cos(t1 + t2), 0.0, 0.0])
-            pw = lambda M, j, b=b: np.linalg.matrix_power(-M, j) @ b
-            cols0 = np.asarray(fn_U(*x0, 0.0), dtype=float)
-            untrimmed, g_adfg = cols0[:, :n], cols0[:, n]
-            frozen = np.asarray(fn_U(*x0, u0), dtype=float)[:, :n]
-            bar = np.asarray(fn_bar(*x0), dtype=float)
-            W = np.column_stack([pw(A, j) for j in range(n)])
-            # [g, ad_f g] against g (parallel?) and the j = 2 formula of the docstring.
-            coef = float(g_adfg @ b / (b @ b))
-            points.append(
-                {
-                    "component": component,
-                    "x": x0,
-                    "u0": u0,
-                    "untrimmed_rel_diff": [rel(untrimmed[:, j], pw(A, j)) for j in range(n)],
-                    "frozen_trim_rel_diff": [rel(frozen[:, j], pw(A, j)) for j in range(n)],
-                    "trim_function_rel_diff": [rel(bar[:, j], pw(Abar, j)) for j in range(n)],
-                    "untrimmed_det_rel_diff": abs(np.linalg.det(untrimmed) - np.linalg.det(W)) / abs(np.linalg.det(W)),
-                    "untrimmed_span_sin": [
-                        float(np.sin(np.max(subspace_angles(untrimmed[:, :k], W[:, :k])))) for k in range(1, n)
-                    ],
-                    "g_adfg_off_g_rel": rel(g_adfg, coef * b) if np.linalg.norm(g_adfg) > 0 else 0.0,
-                    "j2_formula_rel_residual": rel(untrimmed[:, 2], pw(A, 2) - u0 * g_adfg),
-                }
-            )
+            points.append(_ad_chain_point(component, t1, t2, e, fields, fn_U, fn_bar, system.n))
     worst = lambda key: [max(p[key][j] for p in points) for j in range(len(points[0][key]))]
     return {
         "points": points,
@@ -320,12 +351,85 @@ def ad_chain_at_equilibria(params: Params, system) -> dict:
     }
 
 
+def _ad_chain_functions(params: Params, system):
+    """numpy functions of the ad-chains: of f + g U (with [g, ad_f g] appended), args (x, U); of f + g u_c, args x."""
+    import sympy as sp
+
+    from acrobotctl.model.acrobot import memo_coefficients
+    from acrobotctl.model.system import lie_bracket
+
+    x, xs = system.x, list(system.states)
+    e = memo_coefficients(params)["e"]
+    U = sp.Symbol("U_trim")
+    u_c = -e * sp.sin(xs[0] + xs[1])
+
+    def chain(f):
+        out = [system.g]
+        for _ in range(system.n - 1):
+            out.append(lie_bracket(f, out[-1], x))
+        return out
+
+    chain_U = chain(system.f + system.g * U)
+    fn_U = sp.lambdify(xs + [U], sp.Matrix.hstack(*chain_U, lie_bracket(system.g, chain_U[1], x)), "numpy", cse=True)
+    fn_bar = sp.lambdify(xs, sp.Matrix.hstack(*chain(system.f + system.g * u_c)), "numpy", cse=True)
+    return fn_U, fn_bar
+
+
+def _ad_chain_point(component: str, t1: float, t2: float, e: float, fields, fn_U, fn_bar, n: int) -> dict:
+    """The three ad-chains at the equilibrium (t1, t2, 0, 0) against (-A)^j b and (-Abar)^j b."""
+    from scipy.linalg import subspace_angles
+
+    def rel(a, b):
+        return float(np.linalg.norm(a - b) / max(np.linalg.norm(b), 1e-300))
+
+    x0 = np.array([t1, t2, 0.0, 0.0])
+    u0 = -e * math.sin(t1 + t2)
+    A, b = fields.linearization(x0, u0)
+    Abar = A + np.outer(b, [-e * math.cos(t1 + t2), -e * math.cos(t1 + t2), 0.0, 0.0])
+    pw = lambda M, j, b=b: np.linalg.matrix_power(-M, j) @ b
+    cols0 = np.asarray(fn_U(*x0, 0.0), dtype=float)
+    untrimmed, g_adfg = cols0[:, :n], cols0[:, n]
+    frozen = np.asarray(fn_U(*x0, u0), dtype=float)[:, :n]
+    bar = np.asarray(fn_bar(*x0), dtype=float)
+    W = np.column_stack([pw(A, j) for j in range(n)])
+    # [g, ad_f g] against g (parallel?) and the j = 2 formula of the docstring.
+    coef = float(g_adfg @ b / (b @ b))
+    return {
+        "component": component,
+        "x": x0,
+        "u0": u0,
+        "untrimmed_rel_diff": [rel(untrimmed[:, j], pw(A, j)) for j in range(n)],
+        "frozen_trim_rel_diff": [rel(frozen[:, j], pw(A, j)) for j in range(n)],
+        "trim_function_rel_diff": [rel(bar[:, j], pw(Abar, j)) for j in range(n)],
+        "untrimmed_det_rel_diff": abs(np.linalg.det(untrimmed) - np.linalg.det(W)) / abs(np.linalg.det(W)),
+        "untrimmed_span_sin": [float(np.sin(np.max(subspace_angles(untrimmed[:, :k], W[:, :k])))) for k in range(1, n)],
+        "g_adfg_off_g_rel": rel(g_adfg, coef * b) if np.linalg.norm(g_adfg) > 0 else 0.0,
+        "j2_formula_rel_residual": rel(untrimmed[:, 2], pw(A, 2) - u0 * g_adfg),
+    }
+
+
 def _is_zero(point: dict, lab: str, zero_tol: float) -> bool:
     return abs(point[f"{lab}_rel"]) < zero_tol and abs(point[f"{lab}_rel_high_precision"]) < zero_tol
 
 
-def judge(params: Params, options: dict, data: dict) -> list[Claim]:
-    """Every claim of the stage, judged from the artifact's data alone (no computation beyond comparisons)."""
+def judge(params: Params, options, data: dict) -> list[Claim]:
+    """Every claim of the stage, judged from the artifact's data alone (no computation beyond comparisons).
+
+    Parameters
+    ----------
+    params : Params
+        The physical parameters (unused).
+    options : ExactCheckOptions
+        This stage's options (unused: ``dps`` is read from the data).
+    data : dict
+        The artifact's data, as :func:`check_involutivity` stores it.
+
+    Returns
+    -------
+    list of Claim
+        The determinants of eq. (8) and linearizability (Section 3.2), then the ad-chain at
+        equilibria (Sections 3.2, 4.3).
+    """
     labels = sorted(data["determinants"])
     order = [tuple(data["pairs"][lab]) for lab in labels]
     return _claims(data, labels, order) + _ad_chain_claims(data)
@@ -412,14 +516,23 @@ def _claims(data: dict, labels, order) -> list[Claim]:
 
 
 def _ad_chain_claims(data: dict) -> list[Claim]:
+    """Section 4.3 and 3.2: the ad-chain at equilibria, with the trim in the drift and without it."""
     ad = data.get("ad_chain_at_equilibria")
     if not ad:
         return []
+    return _claims_ad_chain_trimmed(ad) + _claims_ad_chain_untrimmed(ad)
+
+
+def _ad_fmt(v) -> str:
+    return "[" + ", ".join(f"{x:.2g}" for x in v) + "]"
+
+
+def _claims_ad_chain_trimmed(ad: dict) -> list[Claim]:
+    """Section 4.3: with fbar = f + g u_c (or f + g u0) the ad-chain is (-Abar)^j b (or (-A)^j b)."""
     tol = ad["tol"]
     mx = ad["max_rel_diff"]
     trimmed_ok = max(mx["trim_function"]) < tol and max(mx["frozen_trim"]) < tol
-    rank_ok = ad["untrimmed_det_rel_diff_max"] < tol and max(ad["untrimmed_span_sin_max"]) < tol
-    fmt = lambda v: "[" + ", ".join(f"{x:.2g}" for x in v) + "]"
+    fmt = _ad_fmt
     n_pts = len(ad["points"])
     return [
         Claim(
@@ -446,6 +559,16 @@ def _ad_chain_claims(data: dict) -> list[Claim]:
                 "ad_chain_at_equilibria.max_rel_diff.frozen_trim",
             ),
         ),
+    ]
+
+
+def _claims_ad_chain_untrimmed(ad: dict) -> list[Claim]:
+    """Section 3.2: for the untrimmed f, condition (i) still agrees with the linearization; the j = 2 formula."""
+    tol = ad["tol"]
+    mx = ad["max_rel_diff"]
+    rank_ok = ad["untrimmed_det_rel_diff_max"] < tol and max(ad["untrimmed_span_sin_max"]) < tol
+    fmt = _ad_fmt
+    return [
         Claim(
             id="exact-check.condition_i_agrees_with_linearization",
             memo="(Section 3.2, drift f of eq. (6)) the first condition of Theorem 1 is a controllability test and "
@@ -495,7 +618,19 @@ def _ad_chain_claims(data: dict) -> list[Claim]:
 
 
 def summarize(artifact) -> str:
-    """Readable summary for stdout."""
+    """Readable summary for stdout.
+
+    Parameters
+    ----------
+    artifact : InvolutivityCheck
+        This stage's artifact.
+
+    Returns
+    -------
+    str
+        The bracket convention, what each determinant is, its value and verdict at every point,
+        the conclusion, and the claims' tally (several lines, no final newline).
+    """
     from acrobotctl.summary import claims_summary
 
     labels = sorted(artifact.determinants)

@@ -92,7 +92,25 @@ def _numeric_null_vectors(params: Params, x1_grid: np.ndarray):
 
 
 def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
-    """The output function h along the inverted equilibrium manifold."""
+    """The output function h along the inverted equilibrium manifold (Section 4.3, eq. (14)).
+
+    Parameters
+    ----------
+    params : Params
+        The physical parameters.
+    options : OutputOptions
+        ``samples``: the number of x1 samples on [-pi, pi].
+    inputs : dict
+        Unused (h is derived from the model, not from an upstream artifact).
+
+    Returns
+    -------
+    StageResult
+        ``data``: h (closed form, LaTeX, and with beta abstract), its coefficients c2..c4, c(x1)
+        from an SVD at every sample (None where W is singular) against the symbolic minors, c1 of
+        the unit null vector, the relative-degree test per sample, c3 = c4 = 0, the printed
+        eq. (14) read literally, and (balanced values) the printed h. ``claims``: :func:`judge`.
+    """
     x1_grid = np.linspace(-np.pi, np.pi, options.samples)
     h_abstract = output_expression(params)
     h_closed = output_closed_form(params)
@@ -149,15 +167,35 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
     return StageResult(data=data, claims=judge(params, options, data))
 
 
-def judge(params: Params, options: dict, data: dict) -> list[Claim]:
-    """Every claim of the stage, judged from the artifact's data alone (no computation beyond comparisons)."""
+def judge(params: Params, options, data: dict) -> list[Claim]:
+    """Every claim of the stage, judged from the artifact's data alone (no computation beyond comparisons).
+
+    Parameters
+    ----------
+    params : Params
+        The physical parameters (unused).
+    options : OutputOptions
+        This stage's options (unused).
+    data : dict
+        The artifact's data, as :func:`compute` stores it.
+
+    Returns
+    -------
+    list of Claim
+        The null vector c(x1) of eq. (14) and Lemma 2, then the printed eq. (14) and (for the
+        balanced set) the printed h.
+    """
+    return _claims_null_vector(data) + _claims_printed(data)
+
+
+def _claims_null_vector(data: dict) -> list[Claim]:
+    """Section 4.3: c(x1) by two routes, Lemma 2 (c1 != 0), relative degree 4, and c3 = c4 = 0."""
     worst = data["symbolic_vs_svd_max_diff"]
     n_ctrl = data["controllable_samples"]
     c1 = [v for v in data["c1_unit_null_vector"] if v is not None]
     singular = data["singular_x1"]
     co = data["coefficients"]
-    p14 = data["eq14_printed"]
-    claims = [
+    return [
         Claim(
             id="output.symbolic_vs_svd",
             memo="(check) c(x1) solves c [b, A b, A^2 b] = 0 along the manifold, eq. (14): symbolic minors vs SVD",
@@ -174,7 +212,7 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
         Claim(
             id="output.lemma2_c1_nonzero",
             memo="Lemma 2: c1(x1) != 0 wherever the linearization is controllable",
-            computed=f"min |c1| of the unit null vector = {min(abs(v) for v in c1):.4g}; "
+            computed=f"min |c1| of the unit null vector = {data['c1_min_abs']:.4g}; "
             f"W singular at x1 = {', '.join(f'{v:.6g}' for v in singular) or 'none'}",
             agrees=all(abs(v) > 1e-6 for v in c1),
             where="Section 4.3, Lemma 2",
@@ -206,6 +244,13 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
             kind="memo",
             basis=("c3_is_zero", "c4_is_zero"),
         ),
+    ]
+
+
+def _claims_printed(data: dict) -> list[Claim]:
+    """The printed eq. (14) (b0 for b(x1)) and, for the balanced values, the printed h."""
+    p14 = data["eq14_printed"]
+    claims = [
         Claim(
             id="output.eq14_b0_typo",
             memo="eq. (14): c(x1) [b(x1), A(x1) b0, .., A(x1)^(n-2) b(x1)] = 0",
@@ -251,6 +296,19 @@ def judge(params: Params, options: dict, data: dict) -> list[Claim]:
 
 
 def summarize(artifact) -> str:
+    """Readable summary for stdout.
+
+    Parameters
+    ----------
+    artifact : OutputFunction
+        This stage's artifact.
+
+    Returns
+    -------
+    str
+        h (closed form and with beta abstract), the coordinates, the singular x1 if any, and the
+        claims' tally.
+    """
     lines = [
         f"output function ({artifact.meta['params_name']}), Section 4.3:",
         f"  h(x) = {artifact.h}",

@@ -71,8 +71,20 @@ FIELDS = ("x0", "amplitude", "omega", "offset", "t_final", "dt")
 
 
 def label(options) -> str:
-    """The variant's name in ``status`` and the index: the scenario, a hash of its fields when they
-    differ from the parameter file's (or the poles from the memo's), the controllers when not all."""
+    """The variant's name in ``status`` and the index.
+
+    Parameters
+    ----------
+    options : SimulateOptions
+        The resolved options of one run.
+
+    Returns
+    -------
+    str
+        ``simulate-<scenario>``, with ``-<hash>`` (8 hex digits of the scenario's fields, window,
+        tolerances and poles) when they differ from the parameter file's (or the poles from the
+        memo's), and ``-<c1>+<c2>...`` when not every controller is run.
+    """
     name = options.scenario
     if options.modified:
         fields = {k: getattr(options, k) for k in (*FIELDS, "window", "rtol", "atol", "poles")}
@@ -90,10 +102,42 @@ class _NonFinite(Exception):
 
 
 def reference(t, amplitude: float, omega: float, offset: float):
+    """The desired output y_d(t) = amplitude sin(omega t) + offset.
+
+    Parameters
+    ----------
+    t : float or array_like
+        Time [s].
+    amplitude : float
+        [rad].
+    omega : float
+        [rad/s].
+    offset : float
+        [rad].
+
+    Returns
+    -------
+    ndarray
+        y_d at ``t`` [rad], the shape of ``t``.
+    """
     return amplitude * np.sin(omega * np.asarray(t)) + offset
 
 
 def sample_times(t_final: float, dt: float) -> np.ndarray:
+    """The sampling grid 0, dt, 2 dt, ... of a run, ending exactly at ``t_final``.
+
+    Parameters
+    ----------
+    t_final : float
+        End time [s].
+    dt : float
+        Sampling interval [s].
+
+    Returns
+    -------
+    ndarray
+        k dt for k = 0 .. floor(t_final / dt), with ``t_final`` appended when dt does not divide it.
+    """
     n = int(math.floor(t_final / dt + 1e-9))
     t = np.arange(n + 1) * dt
     if t[-1] < t_final - 1e-9 * dt:
@@ -115,55 +159,51 @@ def simulate_closed_loop(
 ) -> dict:
     """Integrate the generated closed loop; sample at ``dt``; stop at the guard or on failure.
 
-    Returns t, x (4, N), status ("ok" | "diverged" | "step-cap"), t_end, x_end, reason, n_steps, n_rhs.
+    Parameters
+    ----------
+    namespace : dict
+        The generated closed loop (``acrobotctl.model.controllers.load_closed_loop``); its ``rhs(t, x,
+        ref, out)`` writes the closed-loop derivative into ``out``.
+    x0 : sequence of 4 floats
+        Initial state (theta1, theta2, theta1dot, theta2dot) [rad, rad/s].
+    ref : tuple
+        (amplitude, omega, offset, K1, K2, K3, K4): the reference y_d = amplitude sin(omega t) +
+        offset and the gains, passed to ``rhs`` unchanged.
+    t_final : float
+        End time [s].
+    dt : float
+        Sampling interval of the returned time series [s] (dense output; the steps are adaptive).
+    rtol, atol : float, optional
+        DOP853 tolerances.
+    guard : float, optional
+        The run stops as diverged when |theta1| or |theta2| reaches this [rad] (located by Brent's
+        method on the dense output).
+    max_steps : int, optional
+        The run stops with status "step-cap" after this many integrator steps.
+
+    Returns
+    -------
+    dict
+        ``t`` (N,), ``x`` (4, N) up to where the run stopped, ``status`` ("ok" | "diverged" |
+        "step-cap"), ``t_end``, ``x_end``, ``reason`` (empty when ok), ``n_steps`` and ``n_rhs``
+        (derivative evaluations).
     """
     from scipy.integrate import DOP853
-    from scipy.optimize import brentq
 
-    rhs = namespace["rhs"]
     counter = [0]
-
-    def fun(t, y):
-        buf = [0.0, 0.0, 0.0, 0.0]
-        counter[0] += 1
-        try:
-            rhs(float(t), y.tolist(), ref, buf)
-        except (ZeroDivisionError, OverflowError, ValueError):
-            # math.sin(inf), 1/0 in a trial stage far outside the guard: the run has blown up.
-            raise _NonFinite() from None
-        if not (math.isfinite(buf[0]) and math.isfinite(buf[1]) and math.isfinite(buf[2]) and math.isfinite(buf[3])):
-            raise _NonFinite()
-        return np.array(buf)
-
+    fun = _closed_loop_derivative(namespace["rhs"], ref, counter)
     grid = sample_times(t_final, dt)
     xs = [np.array(x0, dtype=float)]
-    k = 1
-    status, reason = "ok", ""
-    t_end, x_end = t_final, None
     if max(abs(x0[0]), abs(x0[1])) >= guard:
-        return {
-            "t": grid[:1],
-            "x": np.array(xs).T,
-            "status": "diverged",
-            "t_end": 0.0,
-            "x_end": list(x0),
-            "reason": f"initial state outside the guard |theta1|, |theta2| < {guard:g}",
-            "n_steps": 0,
-            "n_rhs": 0,
-        }
+        return _not_started(grid, xs, x0, f"initial state outside the guard |theta1|, |theta2| < {guard:g}", 0)
     try:
         solver = DOP853(fun, 0.0, np.array(x0, dtype=float), t_final, rtol=rtol, atol=atol)
     except _NonFinite:
-        return {
-            "t": grid[:1],
-            "x": np.array(xs).T,
-            "status": "diverged",
-            "t_end": 0.0,
-            "x_end": list(x0),
-            "reason": "non-finite derivative at the initial state (|L_g phi4| < 1e-9 or overflow)",
-            "n_steps": 0,
-            "n_rhs": counter[0],
-        }
+        reason = "non-finite derivative at the initial state (|L_g phi4| < 1e-9 or overflow)"
+        return _not_started(grid, xs, x0, reason, counter[0])
+    k = 1
+    status, reason = "ok", ""
+    t_end, x_end = t_final, None
     steps = 0
     while solver.status == "running":
         t_old = solver.t
@@ -172,7 +212,7 @@ def simulate_closed_loop(
         except _NonFinite:
             status, reason = (
                 "diverged",
-                ("non-finite closed-loop derivative (|L_g phi4| < 1e-9, overflow or a " "math domain error)"),
+                "non-finite closed-loop derivative (|L_g phi4| < 1e-9, overflow or a math domain error)",
             )
             t_end, x_end = float(solver.t), solver.y.tolist()
             break
@@ -182,31 +222,15 @@ def simulate_closed_loop(
             t_end, x_end = float(solver.t), solver.y.tolist()
             break
         sol = solver.dense_output()
-        # The guard, checked at the step end and inside the step (dense output).
-        probe = np.linspace(t_old, solver.t, 9)[1:]
-        angles = np.max(np.abs(sol(probe)[:2, :]), axis=0)
-        if np.max(angles) >= guard:
-            j = int(np.argmax(angles >= guard))
-            lo = probe[j - 1] if j > 0 else t_old
-            f = lambda tt, sol=sol: float(np.max(np.abs(sol(tt)[:2]))) - guard
-            t_cross = brentq(f, lo, probe[j], xtol=1e-12) if f(lo) < 0 else lo
-            while k < len(grid) and grid[k] <= t_cross:
-                xs.append(sol(grid[k]))
-                k += 1
+        t_cross = _guard_crossing(sol, t_old, solver.t, guard)
+        if t_cross is not None:
+            k = _sample_until(sol, grid, k, t_cross, xs)
             status, reason = "diverged", f"guard: |theta1| or |theta2| reached {guard:g} rad"
             t_end, x_end = float(t_cross), sol(t_cross).tolist()
             break
-        while k < len(grid) and grid[k] <= solver.t + 1e-12:
-            xs.append(sol(grid[k]))
-            k += 1
+        k = _sample_until(sol, grid, k, solver.t + 1e-12, xs)
         if steps >= max_steps and solver.status == "running":
-            size = float(np.max(np.abs(solver.y)))
-            where = "it had converged to the upright point" if size < STEP_CAP_CONVERGED else "it had not converged"
-            status = "step-cap"
-            reason = (
-                f"stopped at the cap of {max_steps} integrator steps at t = {float(solver.t):.4g} s of "
-                f"{t_final:g} s; max |x_i| there = {size:.3g} ({where})"
-            )
+            status, reason = "step-cap", _step_cap_reason(solver, max_steps, t_final)
             t_end, x_end = float(solver.t), solver.y.tolist()
             break
     if status == "ok":
@@ -224,8 +248,93 @@ def simulate_closed_loop(
     }
 
 
+def _closed_loop_derivative(rhs, ref, counter: list):
+    """x' of the closed loop for the solver; raises _NonFinite where the generated code cannot evaluate it."""
+
+    def fun(t, y):
+        buf = [0.0, 0.0, 0.0, 0.0]
+        counter[0] += 1
+        try:
+            rhs(float(t), y.tolist(), ref, buf)
+        except (ZeroDivisionError, OverflowError, ValueError):
+            # math.sin(inf), 1/0 in a trial stage far outside the guard: the run has blown up.
+            raise _NonFinite() from None
+        if not (math.isfinite(buf[0]) and math.isfinite(buf[1]) and math.isfinite(buf[2]) and math.isfinite(buf[3])):
+            raise _NonFinite()
+        return np.array(buf)
+
+    return fun
+
+
+def _not_started(grid, xs, x0, reason: str, n_rhs: int) -> dict:
+    """The result of a run that diverged before its first step (only the initial sample)."""
+    return {
+        "t": grid[:1],
+        "x": np.array(xs).T,
+        "status": "diverged",
+        "t_end": 0.0,
+        "x_end": list(x0),
+        "reason": reason,
+        "n_steps": 0,
+        "n_rhs": n_rhs,
+    }
+
+
+def _guard_crossing(sol, t_old: float, t_new: float, guard: float):
+    """The first time in (t_old, t_new] where |theta1| or |theta2| reaches ``guard``, or None.
+
+    Checked at the step end and inside the step (dense output at 8 probes), then located by Brent.
+    """
+    from scipy.optimize import brentq
+
+    probe = np.linspace(t_old, t_new, 9)[1:]
+    angles = np.max(np.abs(sol(probe)[:2, :]), axis=0)
+    if not np.max(angles) >= guard:  # (written so that NaN angles do not count as a crossing)
+        return None
+    j = int(np.argmax(angles >= guard))
+    lo = probe[j - 1] if j > 0 else t_old
+    f = lambda tt: float(np.max(np.abs(sol(tt)[:2]))) - guard
+    return brentq(f, lo, probe[j], xtol=1e-12) if f(lo) < 0 else lo
+
+
+def _sample_until(sol, grid, k: int, t_limit: float, xs: list) -> int:
+    """Append the dense-output states at grid[k], grid[k + 1], ... up to ``t_limit``; the next index."""
+    while k < len(grid) and grid[k] <= t_limit:
+        xs.append(sol(grid[k]))
+        k += 1
+    return k
+
+
+def _step_cap_reason(solver, max_steps: int, t_final: float) -> str:
+    """Where the run stood at the step cap, and whether it had converged by then."""
+    size = float(np.max(np.abs(solver.y)))
+    where = "it had converged to the upright point" if size < STEP_CAP_CONVERGED else "it had not converged"
+    return (
+        f"stopped at the cap of {max_steps} integrator steps at t = {float(solver.t):.4g} s of "
+        f"{t_final:g} s; max |x_i| there = {size:.3g} ({where})"
+    )
+
+
 def tracking_metrics(t, e, window, status: str) -> dict:
-    """RMS and max |e| over the samples with window[0] <= t <= window[1] (null if diverged)."""
+    """RMS and max |e| over the samples with window[0] <= t <= window[1] (null if diverged).
+
+    Parameters
+    ----------
+    t : array_like, shape (N,)
+        Sample times [s].
+    e : array_like, shape (N,)
+        The output error y - y_d [rad].
+    window : sequence of 2 floats
+        [start, end] of the window [s] (ends included, to 1e-12).
+    status : str
+        The run's status; only "ok" runs have metrics.
+
+    Returns
+    -------
+    dict
+        ``rms_error`` and ``max_error`` [rad] (NaN if the run is not ok or no sample is in the
+        window), ``window`` and ``samples`` (the number in the window).
+    """
     t = np.asarray(t)
     sel = (t >= window[0] - 1e-12) & (t <= window[1] + 1e-12)
     if status != "ok" or not np.any(sel):
@@ -240,7 +349,23 @@ def tracking_metrics(t, e, window, status: str) -> dict:
 
 
 def settling_time(t, z, fraction: float = SETTLE_FRACTION) -> float:
-    """The last sample time at which |z| exceeds ``fraction`` of max |z| (0 if it never does)."""
+    """The last sample time at which |z| exceeds ``fraction`` of max |z| (0 if it never does).
+
+    Parameters
+    ----------
+    t : array_like, shape (N,)
+        Sample times [s].
+    z : array_like, shape (N,)
+        A state component.
+    fraction : float, optional
+        Of the largest excursion max |z| (default 2 %).
+
+    Returns
+    -------
+    float
+        The sample time after the last one where |z| > fraction max |z| (the last time if that is
+        the final sample); 0 if z is identically 0.
+    """
     z = np.abs(np.asarray(z))
     peak = float(np.max(z)) if z.size else 0.0
     if peak == 0.0:
@@ -260,7 +385,27 @@ def _lg_at(ns: dict, x) -> float:
 
 
 def run_controller(params: Params, synth, controller: str, options) -> dict:
-    """One controller's closed-loop run with its time series and metrics."""
+    """One controller's closed-loop run with its time series and metrics.
+
+    Parameters
+    ----------
+    params : Params
+        The physical parameters (the closed loop is regenerated from them).
+    synth : ControllerSet
+        The synthesize artifact (its gains K1..K4).
+    controller : str
+        A controller name (``linear``, ``schedule``, ``nonlinear``, ...).
+    options : SimulateOptions
+        The scenario (x0, reference, t_final, dt, window) and the integrator's tolerances.
+
+    Returns
+    -------
+    dict
+        The run (:func:`simulate_closed_loop`: status, t_end, x_end, reason, t, x) with x in
+        balancing coordinates, u, y, y_d, the error y - y_d, the link positions, the tracking
+        metrics, the 2 % settling times of x1 and x2, the integral of x1^2 + x2^2, max |u|, the
+        smallest |L_g phi4| along the run and at its end, and the step and evaluation counts.
+    """
     from acrobotctl.model.acrobot import link_positions, to_balancing_numeric
     from acrobotctl.model.controllers import load_closed_loop
 
@@ -364,6 +509,22 @@ def omega_study(params: Params, synth, options) -> dict:
     eps-near the manifold with a small fourth derivative; for y_d = A sin(omega t), eps ~ A omega)
     predicts a log-log slope of about 2 for the approximate-linearization controllers; the linear
     controller's error, dominated by the missing trim, should not shrink.
+
+    Parameters
+    ----------
+    params : Params
+        The physical parameters.
+    synth : ControllerSet
+        The synthesize artifact (its gains).
+    options : SimulateOptions
+        The scenario that the study varies in omega.
+
+    Returns
+    -------
+    dict
+        ``omega``, ``t_final`` per omega, ``rms_error`` per controller and omega (NaN where the run
+        diverged), ``loglog_slope`` per controller (NaN with fewer than two usable points),
+        ``slope_fit``, ``integrator`` and ``window_fraction``.
     """
     w0, T0 = options.omega, options.t_final
     lo, hi = options.window[0] / T0, options.window[1] / T0
@@ -402,7 +563,23 @@ def omega_study(params: Params, synth, options) -> dict:
 
 
 def constant_reference(params: Params, synth, options) -> dict:
-    """Corollary 3.1: y_d = y1 != 0 from rest at the upright point; does the loop settle at xi = (y1, 0, 0, 0)?"""
+    """Corollary 3.1: y_d = y1 != 0 from rest at the upright point; does the loop settle at xi = (y1, 0, 0, 0)?
+
+    Parameters
+    ----------
+    params : Params
+        The physical parameters.
+    synth : ControllerSet
+        The synthesize artifact (its gains).
+    options : SimulateOptions
+        Only ``controller_names`` is used (the memo's controllers among them are run).
+
+    Returns
+    -------
+    dict
+        ``y1`` (COROLLARY_OFFSET), ``t_final``, ``x0`` and ``runs``: per controller its status,
+        |y - y1| and max |velocity| at t_final (NaN if diverged) and the final state.
+    """
     ctrls = [c for c in MEMO_CONTROLLERS if c in options.controller_names]
     case = {
         "ref": (0.0, 1.0, COROLLARY_OFFSET),
@@ -425,7 +602,19 @@ def constant_reference(params: Params, synth, options) -> dict:
 
 
 def fig9_label_check(runs: dict) -> dict:
-    """Fig. 9's right plot is labelled x2 = theta1 + theta2/2: is that this set's centre-of-mass angle there?"""
+    """Fig. 9's right plot is labelled x2 = theta1 + theta2/2: is that this set's centre-of-mass angle there?
+
+    Parameters
+    ----------
+    runs : dict
+        Per controller, a run of :func:`run_controller` (``x`` and ``x_balancing``).
+
+    Returns
+    -------
+    dict
+        ``max_abs_difference`` [rad], max over the runs of |x2 - (theta1 + theta2/2)|, and its
+        ``definition``.
+    """
     worst = 0.0
     for r in runs.values():
         x = np.asarray(r["x"])
@@ -437,7 +626,29 @@ def fig9_label_check(runs: dict) -> dict:
 
 
 def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
-    """Simulate every requested controller on one scenario."""
+    """Simulate every requested controller on one scenario.
+
+    Parameters
+    ----------
+    params : Params
+        The physical parameters and the scenario table.
+    options : SimulateOptions
+        The resolved scenario (x0, reference, t_final, dt, window, tolerances) and the controllers.
+    inputs : dict
+        ``{"synthesize": ControllerSet}``.
+
+    Returns
+    -------
+    StageResult
+        ``data``: the scenario, the integrator, the gains and poles, and per controller its run
+        (:func:`run_controller`); for the memo's stability run also Corollary 3.1 and the Fig. 9
+        label check, for its tracking runs the frequency study. ``claims``: :func:`judge`.
+
+    Raises
+    ------
+    StageError
+        If the synthesize artifact lacks a requested controller.
+    """
     synth = inputs["synthesize"]
     runs = {}
     for name in options.controller_names:
@@ -511,7 +722,23 @@ def _in_order(by_controller: dict) -> list:
 
 
 def judge(params: Params, options: dict, data: dict) -> list[Claim]:
-    """The stage's claims, judged from its artifact data alone (the memo's scenarios, all three controllers)."""
+    """The stage's claims, judged from its artifact data alone (the memo's scenarios, all three controllers).
+
+    Parameters
+    ----------
+    params : Params
+        The physical parameters (unused).
+    options : SimulateOptions
+        This run's options (unused: the data holds the scenario).
+    data : dict
+        The artifact's data (JSON form), as :func:`compute` builds it.
+
+    Returns
+    -------
+    list of Claim
+        Section 5.1's for the stability scenario, Sections 5.2-5.3's and Theorem 3's for the
+        tracking scenarios; none for a modified scenario or without the memo's three controllers.
+    """
     if data["scenario_modified"] or not all(c in data["controllers"] for c in MEMO_CONTROLLERS):
         return []
     if data["scenario"] == "stability":
@@ -601,8 +828,23 @@ def _stability_claims(data: dict) -> list[Claim]:
 
 
 def _tracking_claims(data: dict) -> list[Claim]:
+    """Sections 5.2-5.3 and Theorem 3: the scenario's run, then the claims on the frequency study (if any)."""
+    rms = {n: r["metrics"]["rms_error"] for n, r in _in_order(data["controllers"])}
+    claims = _claims_tracking_run(data, rms)
+    study = data.get("omega_study")
+    if not study:
+        return claims
+    return (
+        claims
+        + _claims_tracking_slow(data, study)
+        + _claims_theorem3(data, study)
+        + _claims_study_matches_run(data, study, rms)
+    )
+
+
+def _claims_tracking_run(data: dict, rms: dict) -> list[Claim]:
+    """Fig. 11 (nonlinear controllers track better) or Fig. 12 (no clear improvement), on the scenario's run."""
     runs, scen, w = data["controllers"], data["scenario"], data["window"]
-    rms = {n: r["metrics"]["rms_error"] for n, r in _in_order(runs)}
     ratios = {n: _ratio(rms["linear"], rms[n]) for n in NONLINEAR if n in runs}
     desc = (
         f"RMS error of y - y_d over t in [{w[0]:g}, {w[1]:g}] s: "
@@ -611,9 +853,8 @@ def _tracking_claims(data: dict) -> list[Claim]:
         + ", ".join(f"{n} {_fmt(v)}" for n, v in ratios.items())
     )
     basis = tuple(f"controllers.{n}.metrics.rms_error" for n in MEMO_CONTROLLERS)
-    claims = []
     if scen == "tracking":
-        claims.append(
+        return [
             Claim(
                 id="simulate.tracking.nonlinear_better",
                 memo="the nonlinear controllers had significantly better output tracking capability (Fig. 11)",
@@ -622,10 +863,10 @@ def _tracking_claims(data: dict) -> list[Claim]:
                 tolerance=f"linear RMS / RMS of each of schedule and nonlinear >= {TRACKING_RATIO_MIN}",
                 where="Section 5.2, Fig. 11 (tracking.m; the memo shows the balanced parameters)",
                 basis=basis,
-            )
-        )
-    elif scen == "tracking-fast":
-        claims.append(
+            ),
+        ]
+    if scen == "tracking-fast":
+        return [
             Claim(
                 id="simulate.tracking_fast.improvement_unclear",
                 memo="UCB parameters, omega = 0.5: it is not clear that the nonlinear controller is improving the "
@@ -639,74 +880,98 @@ def _tracking_claims(data: dict) -> list[Claim]:
                 "errors do shrink (Theorem 3 asks for slowly varying references). We have no explanation for Fig. 12 "
                 "other than a different set-up in the memo (e.g. the listings' quintic beta fit, or lsoda settings).",
                 basis=basis,
-            )
-        )
-    study = data.get("omega_study")
-    if not study:
-        return claims
+            ),
+        ]
+    return []
+
+
+def _claims_tracking_slow(data: dict, study: dict) -> list[Claim]:
+    """Figs. 12-13: slowing the reference makes the nonlinear controller's improvement more apparent."""
+    om, srms = study["omega"], study["rms_error"]
+    if not (data["scenario"] == "tracking-slow" and data["omega"] in om and 2 * data["omega"] in om):
+        return []
+    i, j = om.index(data["omega"]), om.index(2 * data["omega"])
+    r_here = _ratio(srms["linear"][i], srms["nonlinear"][i])
+    r_fast = _ratio(srms["linear"][j], srms["nonlinear"][j])
+    return [
+        Claim(
+            id="simulate.tracking_slow.improvement_more_apparent",
+            memo=f"if we slow down the desired trajectory (omega = {2 * data['omega']:g} -> {data['omega']:g}), the "
+            "nonlinear controller's improvement is more apparent (Figs. 12-13)",
+            computed=f"linear RMS / nonlinear RMS = {_fmt(r_here)} at omega = {data['omega']:g} and {_fmt(r_fast)} at "
+            f"omega = {2 * data['omega']:g} (same run length omega t_final)",
+            agrees=bool(math.isfinite(r_here) and math.isfinite(r_fast) and r_here > r_fast),
+            tolerance="the ratio at the slower frequency is the larger",
+            where="Section 5.3, Figs. 12-13",
+            note="Both runs of the frequency study (same x0, amplitude, run length omega t_final and window "
+            "fraction as the memo's Figs. 12-13); Theorem 3 asks for slowly varying references.",
+            basis=tuple(f"omega_study.rms_error.{n}.{k}" for n in ("linear", "nonlinear") for k in (i, j)),
+        ),
+    ]
+
+
+def _claims_theorem3(data: dict, study: dict) -> list[Claim]:
+    """Theorem 3: the tracking error is O(eps^2), a log-log slope of about 2 against omega."""
+    if data["scenario"] != "tracking":
+        return []
     om, srms, slope = study["omega"], study["rms_error"], study["loglog_slope"]
-    if scen == "tracking-slow" and data["omega"] in om and 2 * data["omega"] in om:
-        i, j = om.index(data["omega"]), om.index(2 * data["omega"])
-        r_here = _ratio(srms["linear"][i], srms["nonlinear"][i])
-        r_fast = _ratio(srms["linear"][j], srms["nonlinear"][j])
-        claims.append(
-            Claim(
-                id="simulate.tracking_slow.improvement_more_apparent",
-                memo=f"if we slow down the desired trajectory (omega = {2 * data['omega']:g} -> {data['omega']:g}), the "
-                "nonlinear controller's improvement is more apparent (Figs. 12-13)",
-                computed=f"linear RMS / nonlinear RMS = {_fmt(r_here)} at omega = {data['omega']:g} and {_fmt(r_fast)} at "
-                f"omega = {2 * data['omega']:g} (same run length omega t_final)",
-                agrees=bool(math.isfinite(r_here) and math.isfinite(r_fast) and r_here > r_fast),
-                tolerance="the ratio at the slower frequency is the larger",
-                where="Section 5.3, Figs. 12-13",
-                note="Both runs of the frequency study (same x0, amplitude, run length omega t_final and window "
-                "fraction as the memo's Figs. 12-13); Theorem 3 asks for slowly varying references.",
-                basis=tuple(f"omega_study.rms_error.{n}.{k}" for n in ("linear", "nonlinear") for k in (i, j)),
-            )
-        )
-    if scen == "tracking":
-        claims.append(
-            Claim(
-                id="simulate.tracking.theorem3_order",
-                memo="approximate tracking with an error of order eps^2 for slowly varying references eps-near the "
-                "manifold (Theorem 3)",
-                computed="log-log slope of the RMS error against omega (omega <= 0.5): "
-                + ", ".join(f"{n} {_fmt(v)}" for n, v in _in_order(slope))
-                + "; RMS at omega = "
-                + ", ".join(f"{o:g}" for o in om)
-                + ": "
-                + "; ".join(f"{n} " + ", ".join(_fmt(v) for v in vs) for n, vs in _in_order(srms)),
-                agrees=bool(all(_num(slope[n]) >= THEOREM3_SLOPE_MIN for n in MEMO_NONLINEAR)),
-                tolerance=f"slope >= {THEOREM3_SLOPE_MIN} for schedule and nonlinear (eps ~ omega for y_d = sin(omega t), "
-                "so O(eps^2) is a slope of 2)",
-                where="Section 4.4, Theorem 3",
-                note="For y_d = A sin(omega t) the desired state xi_d = (y_d, y_d', y_d'', y_d''') lies within about "
-                "A omega of the manifold (omega < 1) and |y_d''''| = A omega^4, so eps ~ omega. The linear "
-                "controller's slope (shown) is near 0: its error is the missing trim, not a tracking lag.",
-                basis=tuple(f"omega_study.loglog_slope.{n}" for n in MEMO_NONLINEAR),
-            )
-        )
-    if data["omega"] in om:
-        i0 = om.index(data["omega"])
-        worst = max(
-            abs(_num(srms[n][i0]) / _num(rms[n]) - 1) if _num(rms[n]) > 0 else math.inf for n in MEMO_CONTROLLERS
-        )
-        claims.append(
-            Claim(
-                id=f"simulate.{scen.replace('-', '_')}.study_matches_run",
-                kind="check",
-                memo="the frequency study's run at the scenario's omega reproduces the scenario's RMS errors",
-                computed=f"max relative difference {worst:.2e} (compiled RK45 on 1001 window samples vs DOP853 every dt)",
-                agrees=bool(worst < 1e-2),
-                tolerance="1e-2 (different integrators and sampling)",
-                note="A disagreement means the study's integration cannot be trusted for the claims built on it.",
-                basis=tuple(f"omega_study.rms_error.{n}.{i0}" for n in MEMO_CONTROLLERS),
-            )
-        )
-    return claims
+    return [
+        Claim(
+            id="simulate.tracking.theorem3_order",
+            memo="approximate tracking with an error of order eps^2 for slowly varying references eps-near the "
+            "manifold (Theorem 3)",
+            computed="log-log slope of the RMS error against omega (omega <= 0.5): "
+            + ", ".join(f"{n} {_fmt(v)}" for n, v in _in_order(slope))
+            + "; RMS at omega = "
+            + ", ".join(f"{o:g}" for o in om)
+            + ": "
+            + "; ".join(f"{n} " + ", ".join(_fmt(v) for v in vs) for n, vs in _in_order(srms)),
+            agrees=bool(all(_num(slope[n]) >= THEOREM3_SLOPE_MIN for n in MEMO_NONLINEAR)),
+            tolerance=f"slope >= {THEOREM3_SLOPE_MIN} for schedule and nonlinear (eps ~ omega for y_d = sin(omega t), "
+            "so O(eps^2) is a slope of 2)",
+            where="Section 4.4, Theorem 3",
+            note="For y_d = A sin(omega t) the desired state xi_d = (y_d, y_d', y_d'', y_d''') lies within about "
+            "A omega of the manifold (omega < 1) and |y_d''''| = A omega^4, so eps ~ omega. The linear "
+            "controller's slope (shown) is near 0: its error is the missing trim, not a tracking lag.",
+            basis=tuple(f"omega_study.loglog_slope.{n}" for n in MEMO_NONLINEAR),
+        ),
+    ]
+
+
+def _claims_study_matches_run(data: dict, study: dict, rms: dict) -> list[Claim]:
+    """(check) the study's run at the scenario's omega reproduces the scenario's RMS errors."""
+    scen, om, srms = data["scenario"], study["omega"], study["rms_error"]
+    if data["omega"] not in om:
+        return []
+    i0 = om.index(data["omega"])
+    worst = max(abs(_num(srms[n][i0]) / _num(rms[n]) - 1) if _num(rms[n]) > 0 else math.inf for n in MEMO_CONTROLLERS)
+    return [
+        Claim(
+            id=f"simulate.{scen.replace('-', '_')}.study_matches_run",
+            kind="check",
+            memo="the frequency study's run at the scenario's omega reproduces the scenario's RMS errors",
+            computed=f"max relative difference {worst:.2e} (compiled RK45 on 1001 window samples vs DOP853 every dt)",
+            agrees=bool(worst < 1e-2),
+            tolerance="1e-2 (different integrators and sampling)",
+            note="A disagreement means the study's integration cannot be trusted for the claims built on it.",
+            basis=tuple(f"omega_study.rms_error.{n}.{i0}" for n in MEMO_CONTROLLERS),
+        ),
+    ]
 
 
 def summary_rows(artifact: dict) -> list[dict]:
+    """One row per controller, in the canonical order: status, t_end, RMS and max error, reason.
+
+    Parameters
+    ----------
+    artifact : Simulation or dict
+        The artifact, or a dict with its ``controllers``.
+
+    Returns
+    -------
+    list of dict
+        ``controller``, ``status``, ``t_end``, ``rms_error``, ``max_error``, ``reason``.
+    """
     rows = []
     ctrls = artifact["controllers"] if isinstance(artifact, dict) else artifact.controllers
     for name in sorted(ctrls, key=lambda n: CONTROLLERS.index(n) if n in CONTROLLERS else len(CONTROLLERS)):
@@ -726,6 +991,18 @@ def summary_rows(artifact: dict) -> list[dict]:
 
 
 def summarize(artifact) -> str:
+    """Readable summary for stdout.
+
+    Parameters
+    ----------
+    artifact : Simulation
+        This stage's artifact.
+
+    Returns
+    -------
+    str
+        The scenario and integrator, a table of :func:`summary_rows`, and the claims' tally.
+    """
     w = artifact.window
     integ = artifact.integrator
     lines = [
