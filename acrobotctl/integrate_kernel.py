@@ -32,6 +32,7 @@ _I1 = _types.Array(_I8, 1, "C")
 RHS_SIG = _types.void(_F8, _A1, _A1, _A1)
 _RHS_T = _types.FunctionType(RHS_SIG)
 _TRAJECTORY_SIG = _types.Tuple((_I8, _F8, _I8, _I8))(_RHS_T, _A1, _A1, _F8, _F8, _F8, _F8, _F8, _A1, _I8, _A1, _A2)
+_INITIAL_STEP_SIG = _F8(_RHS_T, _F8, _A1, _A1, _A1, _F8, _F8, _F8, _A1, _A1, _A1, _A1)
 _ROWS_SIG = _types.void(_RHS_T, _A2, _A1, _F8, _F8, _F8, _F8, _F8, _A1, _I8, _I1, _A2, _I1, _A1, _I1, _I1, _A3)
 
 # Dormand-Prince 5(4): the coefficients of scipy's RK45 (scipy/integrate/_ivp/rk.py).
@@ -87,10 +88,42 @@ def _rms_scaled(v, scale):
     return math.sqrt(s / 4.0)
 
 
+@_njit(_INITIAL_STEP_SIG, cache=True, nogil=True, error_model="numpy")
+def _initial_step(rhs, t0, y, f, ref, rtol, atol, interval, scale, tmp, f1, err):
+    """select_initial_step of scipy (common.py) for an error estimator of order 4: the first |h|.
+
+    ``f`` is rhs(t0, y); ``scale``, ``tmp``, ``f1`` and ``err`` are work arrays (4,) (overwritten).
+    Called once per trajectory, so keeping it out of the kernel costs nothing.
+    """
+    for j in range(4):
+        scale[j] = atol + abs(y[j]) * rtol
+    d0 = _rms_scaled(y, scale)
+    d1 = _rms_scaled(f, scale)
+    if d0 < 1e-5 or d1 < 1e-5:
+        h0 = 1e-6
+    else:
+        h0 = 0.01 * d0 / d1
+    h0 = min(h0, interval)
+    for j in range(4):
+        tmp[j] = y[j] + h0 * f[j]
+    rhs(t0 + h0, tmp, ref, f1)
+    for j in range(4):
+        err[j] = f1[j] - f[j]
+    d2 = _rms_scaled(err, scale) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 5.0)
+    return min(100.0 * h0, h1, interval)
+
+
 @_njit(_TRAJECTORY_SIG, cache=True, nogil=True, error_model="numpy")
 def _trajectory(rhs, x0, ref, t0, t_final, rtol, atol, guard, sample_times, max_steps, y, samples_out):
     """One trajectory; returns (status, t_end, n_accepted, n_rejected); y (4,) ends as the state at
     t_end, samples_out (n_samples, 4) holds the dense-output samples (NaN after an early exit)."""
+    # The step loop (Dormand-Prince stages, error control, dense output) stays in one function on
+    # purpose: it is the hot loop of every region-of-attraction grid, and mirroring scipy's RK45 line
+    # by line is what makes it checkable; the once-per-trajectory initial step is split out.
     y_new = np.empty(4)
     tmp = np.empty(4)
     scale = np.empty(4)
@@ -117,30 +150,10 @@ def _trajectory(rhs, x0, ref, t0, t_final, rtol, atol, guard, sample_times, max_
     for j in range(4):
         if not math.isfinite(f[j]) or not math.isfinite(y[j]):
             return 2, t, 0, 0
-    # select_initial_step (scipy common.py), error estimator order 4.
     interval = abs(t_final - t0)
     if interval == 0.0:
         return 0, t, 0, 0
-    for j in range(4):
-        scale[j] = atol + abs(y[j]) * rtol
-    d0 = _rms_scaled(y, scale)
-    d1 = _rms_scaled(f, scale)
-    if d0 < 1e-5 or d1 < 1e-5:
-        h0 = 1e-6
-    else:
-        h0 = 0.01 * d0 / d1
-    h0 = min(h0, interval)
-    for j in range(4):
-        tmp[j] = y[j] + h0 * f[j]
-    rhs(t0 + h0, tmp, ref, f1)
-    for j in range(4):
-        err[j] = f1[j] - f[j]
-    d2 = _rms_scaled(err, scale) / h0
-    if d1 <= 1e-15 and d2 <= 1e-15:
-        h1 = max(1e-6, h0 * 1e-3)
-    else:
-        h1 = (0.01 / max(d1, d2)) ** (1.0 / 5.0)
-    h_abs = min(100.0 * h0, h1, interval)
+    h_abs = _initial_step(rhs, t0, y, f, ref, rtol, atol, interval, scale, tmp, f1, err)
     if not (h_abs == h_abs):
         return 2, t, 0, 0
     n_acc = 0
@@ -246,8 +259,47 @@ def integrate_rows(
     n_rejected,
     samples,
 ):
-    """The trajectories x0s[rows]; results written in place at the same rows. Releases the GIL, so
-    several threads can run disjoint row sets at once (acrobotctl.integrate does that)."""
+    """The trajectories x0s[rows]; results written in place at the same rows.
+
+    Releases the GIL, so several threads can run disjoint row sets at once (acrobotctl.integrate
+    does that).
+
+    Parameters
+    ----------
+    rhs : FunctionType(RHS_SIG)
+        The closed loop's compiled ``rhs(t, x, ref, out)``.
+    x0s : ndarray, shape (n, 4)
+        Initial states.
+    ref : ndarray, shape (7,)
+        The reference and gains passed to ``rhs``.
+    t0, t_final : float
+        Start and end time [s].
+    rtol, atol : float
+        Tolerances of the Dormand-Prince 5(4) error control (scipy's RK45 rule).
+    guard : float
+        A run stops (status 1) where |theta1| or |theta2| reaches it, at t0 or after an accepted step [rad].
+    sample_times : ndarray, shape (m,)
+        Increasing times of the dense-output samples [s].
+    max_steps : int
+        Accepted steps after which a run stops (status 4).
+    rows : ndarray of int64, shape (k,)
+        The rows of ``x0s`` to integrate.
+    x_final : ndarray, shape (n, 4)
+        Out: the state at t_end.
+    status : ndarray of int64, shape (n,)
+        Out: 0 finished, 1 guard, 2 non-finite, 3 step underflow, 4 max steps.
+    t_end : ndarray, shape (n,)
+        Out: the time of the last accepted step.
+    n_accepted, n_rejected : ndarray of int64, shape (n,)
+        Out: the step counts.
+    samples : ndarray, shape (n, m, 4)
+        Out: the states at ``sample_times``, NaN after an early exit.
+
+    Returns
+    -------
+    None
+        Every result is written into the output arrays at the given rows.
+    """
     for k in range(rows.shape[0]):
         i = rows[k]
         st, te, na, nr = _trajectory(
