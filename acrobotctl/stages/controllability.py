@@ -238,8 +238,7 @@ def compute_controllability(params: Params, *, options, inputs: dict) -> StageRe
 
     system = system_for(params)
     up = _upright_linearization(params, system)
-    A_num, b_num = up["A"], up["b"]
-    symbolic = _symbolic_linearization(params, A_num, b_num)
+    symbolic = _symbolic_linearization(params, up["A"], up["b"])
 
     # Along the equilibrium set: A(x_e) = df/dx + u_e dg/dx with the trim u_e = -e sin(th1 + th2).
     eq = inputs["equilibrium"]
@@ -263,25 +262,7 @@ def compute_controllability(params: Params, *, options, inputs: dict) -> StageRe
     det_manifold = inv["det"]
 
     data = {
-        "point": {"theta1": 0.0, "theta2": 0.0, "theta1dot": 0.0, "theta2dot": 0.0, "u0": 0.0},
-        "A": A_num,
-        "b": b_num,
-        "A_exact": [[str(v) for v in row] for row in up["A_exact"].tolist()],
-        "b_exact": [str(v) for v in up["b_exact"]],
-        "A_symbolic": symbolic["A_symbolic"],
-        "b_symbolic": symbolic["b_symbolic"],
-        "printed_A_b": symbolic["printed_A_b"],
-        "ctrb_det": float(up["det_exact"]),
-        "ctrb_det_exact": str(up["det_exact"]),
-        "ctrb_det_symbolic": symbolic["ctrb_det_symbolic"],
-        "transfer_function": up["transfer_function"],
-        "transfer_function_theta2": up["transfer_function_theta2"],
-        "open_loop_unstable": any(p["re"] > 1e-9 for p in up["transfer_function"]["poles"]),
-        "zero_dynamics": {
-            "theta1": zero_dynamics(A_num, b_num, np.array([1.0, 0, 0, 0])),
-            "theta2": zero_dynamics(A_num, b_num, np.array([0, 1.0, 0, 0])),
-        },
-        "gravity_free": symbolic["gravity_free"],
+        **_upright_data(up, symbolic),
         "manifold": {
             "theta2": th2,
             "theta1": inv["theta1"],
@@ -308,12 +289,38 @@ def compute_controllability(params: Params, *, options, inputs: dict) -> StageRe
         "lemma1": lemma1,
         "gravity_scaling": gravity["gravity_scaling"],
         "listing_parameters": listing,
-        "A_with_printed_eq3": _A_with_printed_eq3(params, A_num),
+        "A_with_printed_eq3": _A_with_printed_eq3(params, up["A"]),
     }
     if is_table1_balanced(params):  # the printed transfer function is for these values only
         data["transfer_function_memo"] = _printed_transfer_function_coefficients()
     data = stored_form(data)
     return StageResult(data=data, claims=judge(params, options, data))
+
+
+def _upright_data(up: dict, symbolic: dict) -> dict:
+    """The artifact's entries at the upright point (Section 3.1-3.2): A, b, det W, the transfer functions."""
+    A_num, b_num = up["A"], up["b"]
+    return {
+        "point": {"theta1": 0.0, "theta2": 0.0, "theta1dot": 0.0, "theta2dot": 0.0, "u0": 0.0},
+        "A": A_num,
+        "b": b_num,
+        "A_exact": [[str(v) for v in row] for row in up["A_exact"].tolist()],
+        "b_exact": [str(v) for v in up["b_exact"]],
+        "A_symbolic": symbolic["A_symbolic"],
+        "b_symbolic": symbolic["b_symbolic"],
+        "printed_A_b": symbolic["printed_A_b"],
+        "ctrb_det": float(up["det_exact"]),
+        "ctrb_det_exact": str(up["det_exact"]),
+        "ctrb_det_symbolic": symbolic["ctrb_det_symbolic"],
+        "transfer_function": up["transfer_function"],
+        "transfer_function_theta2": up["transfer_function_theta2"],
+        "open_loop_unstable": any(p["re"] > 1e-9 for p in up["transfer_function"]["poles"]),
+        "zero_dynamics": {
+            "theta1": zero_dynamics(A_num, b_num, np.array([1.0, 0, 0, 0])),
+            "theta2": zero_dynamics(A_num, b_num, np.array([0, 1.0, 0, 0])),
+        },
+        "gravity_free": symbolic["gravity_free"],
+    }
 
 
 def _transfer_function_data(A_exact, b_exact, output: str, *, exact_coefficients: bool) -> dict:

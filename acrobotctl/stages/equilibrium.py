@@ -208,17 +208,12 @@ def compute_equilibrium_set(params: Params, *, options, inputs: dict | None = No
     slope = _beta_slope(params, beta, d, e, b, th2)
     slope_closed = slope["beta_slope"]["closed_form"]
     fit = _beta_fit(beta, options, balanced)
-    alpha = fit["alpha"]
 
     # Centre of mass distance from the bar (the components can only touch where it is 0).
     mass = params.g * (params.m1 + params.m2)
     r_cm = np.sqrt(np.maximum(d * d + e * e + 2 * d * e * np.cos(th2), 0.0)) / mass
     hang_wrapped = wrap_angle(hang["theta1"] + hang["theta2"] / 2 - np.pi)
 
-    # What Figs. 2 and 15 draw: poses on the inverted component, and the polynomials against beta on its grid.
-    pose_th1 = -np.asarray(beta(POSE_THETA2), dtype=float)
-    listing = LISTING_BETA_FIT[0] * th2 + LISTING_BETA_FIT[1] * th2**3 + LISTING_BETA_FIT[2] * th2**5
-    fit_values = alpha[0] * th2 + alpha[1] * th2**3 + alpha[2] * th2**5
     data = {
         "inverted": components["inverted"],
         "hanging": components["hanging"],
@@ -253,6 +248,18 @@ def compute_equilibrium_set(params: Params, *, options, inputs: dict | None = No
         "beta_linear": _beta_linear(beta, slope_closed, b, th2),
         "beta_fit": fit["beta_fit"],
         "model_equations": _model_equations(),
+        **_figure_data(params, beta, slope_closed, fit["alpha"], b, th2),
+    }
+    data = stored_form(data)
+    return StageResult(data=data, claims=judge(params, options, data))
+
+
+def _figure_data(params: Params, beta, slope_closed: float, alpha, b: np.ndarray, th2: np.ndarray) -> dict:
+    """What Figs. 2 and 15 draw: poses on the inverted component, and the polynomials against beta on its grid."""
+    pose_th1 = -np.asarray(beta(POSE_THETA2), dtype=float)
+    listing = LISTING_BETA_FIT[0] * th2 + LISTING_BETA_FIT[1] * th2**3 + LISTING_BETA_FIT[2] * th2**5
+    fit_values = alpha[0] * th2 + alpha[1] * th2**3 + alpha[2] * th2**5
+    return {
         "poses": {"theta2": POSE_THETA2, "theta1": pose_th1, **link_positions(params, pose_th1, POSE_THETA2)},
         "beta_curves": {
             "theta2": th2,
@@ -263,8 +270,6 @@ def compute_equilibrium_set(params: Params, *, options, inputs: dict | None = No
             "listing_minus_beta": listing - b,
         },
     }
-    data = stored_form(data)
-    return StageResult(data=data, claims=judge(params, options, data))
 
 
 def _components(fields, e: float, b: np.ndarray, th2: np.ndarray) -> tuple[dict, dict]:
