@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -75,16 +76,19 @@ def main() -> int:
     ap.add_argument("--samples", type=int, default=1_000_000)
     ap.add_argument("--subset", type=int, default=200)
     ap.add_argument("--controllers", default="linear,nonlinear")
+    ap.add_argument("--rtol", type=float, default=RoaOptions().rtol)
+    ap.add_argument("--atol", type=float, default=RoaOptions().atol)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
-    opts = RoaOptions()
+    opts = RoaOptions(rtol=args.rtol, atol=args.atol)
     synth = synth_artifact(args.params, args.results)
     rows = [bench_controller(c, synth, args.samples, args.subset, opts) for c in args.controllers.split(",")]
     if args.json:
         print(json.dumps(rows, indent=2))
         return 0
     print(
-        f"4-D Monte-Carlo, {args.params}, box {opts.box}, {I.get_workers()} threads; "
+        f"4-D Monte-Carlo, {args.params}, box {opts.box}, rtol {opts.rtol:g}, atol {opts.atol:g}, "
+        f"{I.get_workers()} threads, load average {os.getloadavg()[0]:.1f}; "
         f"solve_ivp on the first {args.subset} states, extrapolated"
     )
     print(
