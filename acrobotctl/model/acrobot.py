@@ -65,11 +65,35 @@ beta = sp.Function("beta")  # centre-of-mass offset angle beta(theta2), eq. (20)
 
 
 def exact(value: float) -> sp.Rational:
-    """A parameter as an exact rational (0.75 -> 3/4, 9.8 -> 49/5), so closed forms stay exact."""
+    """A parameter as an exact rational (0.75 -> 3/4, 9.8 -> 49/5), so closed forms stay exact.
+
+    Parameters
+    ----------
+    value : float
+        A parameter value; it is read through its shortest float repr, so 9.8 gives 49/5, not
+        the binary expansion of the nearest double.
+
+    Returns
+    -------
+    sympy.Rational
+    """
     return sp.Rational(repr(float(value)))
 
 
 def param_subs(params: Params) -> dict:
+    """Substitutions from the symbols l1, l2, m1, m2, g to a parameter set's exact values.
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set (lengths in m, masses in kg, g in m/s^2).
+
+    Returns
+    -------
+    dict
+        ``{symbol: sympy.Rational}`` for the five physical symbols (see ``exact``), ready for
+        ``expr.subs``.
+    """
     return {
         l1: exact(params.l1),
         l2: exact(params.l2),
@@ -80,17 +104,51 @@ def param_subs(params: Params) -> dict:
 
 
 def physical_key(params: Params) -> tuple:
-    """The five physical parameters as a hashable, order-independent key (for per-parameter-set caches)."""
+    """The five physical parameters as a hashable, order-independent key (for per-parameter-set caches).
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set; its name, description and scenarios do not enter the key.
+
+    Returns
+    -------
+    tuple of (str, float)
+        ``(name, value)`` pairs for l1, l2, m1, m2, g, sorted by name.
+    """
     return tuple(sorted(params.physical().items()))
 
 
 def params_from_key(key: tuple) -> Params:
-    """A parameter set back from ``physical_key`` (unnamed: only the physical values matter to the model)."""
+    """A parameter set back from ``physical_key`` (unnamed: only the physical values matter to the model).
+
+    Parameters
+    ----------
+    key : tuple of (str, float)
+        As returned by ``physical_key``.
+
+    Returns
+    -------
+    Params
+        Named ``"_"``, with no description, scenarios or stage sections.
+    """
     return Params(name="_", **dict(key))
 
 
 def memo_coefficients(params: Params | None = None) -> dict[str, sp.Expr]:
-    """The memo's a, b, c, d, e (Section 2), symbolic or for a parameter set."""
+    """The memo's a, b, c, d, e (Section 2), symbolic or for a parameter set.
+
+    Parameters
+    ----------
+    params : Params, optional
+        The parameter set to substitute. None keeps l1, l2, m1, m2, g symbolic.
+
+    Returns
+    -------
+    dict of str to sympy.Expr
+        ``a = (m1 + m2) l1^2``, ``b = m2 l2^2``, ``c = m2 l1 l2`` [kg m^2] and
+        ``d = g (m1 + m2) l1``, ``e = g m2 l2`` [N m]; exact rationals when ``params`` is given.
+    """
     coeffs = {
         "a": m1 * l1**2 + m2 * l1**2,
         "b": m2 * l2**2,
@@ -136,7 +194,23 @@ def lagrangian_terms() -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
 
 
 def mcg(params: Params | None = None) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
-    """M, C, G, with the parameters substituted when given."""
+    """M, C, G, with the parameters substituted when given.
+
+    Parameters
+    ----------
+    params : Params, optional
+        The parameter set to substitute (exactly, see ``param_subs``). None keeps the symbolic
+        parameters.
+
+    Returns
+    -------
+    M : sympy.Matrix, shape (2, 2)
+        Inertia matrix M(theta).
+    C : sympy.Matrix, shape (2, 2)
+        Coriolis matrix C(theta, thetadot).
+    G : sympy.Matrix, shape (2, 1)
+        Gravity term G(theta) = dV/dtheta.
+    """
     M, C, G = lagrangian_terms()
     if params is None:
         return M, C, G
@@ -177,7 +251,18 @@ def vector_fields(M: sp.Matrix, C: sp.Matrix, G: sp.Matrix, *, simplify: bool = 
 
 
 def acrobot_system(params: Params) -> ControlAffineSystem:
-    """f and g of eq. (4) in the original coordinates x = (theta1, theta2, theta1dot, theta2dot)."""
+    """f and g of eq. (4) in the original coordinates x = (theta1, theta2, theta1dot, theta2dot).
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set, substituted exactly before M is inverted.
+
+    Returns
+    -------
+    ControlAffineSystem
+        x' = f(x) + g(x) tau, simplified, with input tau [N m].
+    """
     return vector_fields(*mcg(params), simplify=True)
 
 
@@ -198,7 +283,20 @@ def symbolic_upright_linearization() -> tuple[sp.Matrix, sp.Matrix]:
 
 
 def trim(params: Params, th1, th2):
-    """The input holding an equilibrium (th1, th2) at rest: u0 = G_2 = -e sin(th1 + th2)."""
+    """The input holding an equilibrium (th1, th2) at rest: u0 = G_2 = -e sin(th1 + th2).
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set (gives e = g m2 l2).
+    th1, th2 : float or sympy.Expr
+        Joint angles of the equilibrium [rad].
+
+    Returns
+    -------
+    sympy.Expr
+        The holding torque u0 [N m] (call ``float`` on it for numeric angles).
+    """
     e = memo_coefficients(params)["e"]
     return -e * sp.sin(th1 + th2)
 
@@ -215,13 +313,38 @@ def beta_closed_form(params: Params, th2=theta2) -> sp.Expr:
     memo's parameter sets (balanced: d = e; UCB: d = 73.5 > e = 58.8), but for a
     parameter set with e > d the printed arcsin takes the wrong branch where
     |th2| > acos(-d/e); atan2 is right everywhere.
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set (gives d and e exactly).
+    th2 : sympy.Expr, optional
+        The argument; the symbol theta2 by default.
+
+    Returns
+    -------
+    sympy.Expr
+        beta(th2) [rad].
     """
     co = memo_coefficients(params)
     return sp.atan2(co["e"] * sp.sin(th2), co["d"] + co["e"] * sp.cos(th2))
 
 
 def beta_derivatives(params: Params, order: int = 4) -> list[sp.Expr]:
-    """[beta, beta', beta'', ...] of theta2, closed forms (rational in sin, cos)."""
+    """[beta, beta', beta'', ...] of theta2, closed forms (rational in sin, cos).
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set (gives d and e exactly).
+    order : int
+        Highest derivative returned.
+
+    Returns
+    -------
+    list of sympy.Expr
+        ``order + 1`` expressions in the symbol theta2: beta and its derivatives up to ``order``.
+    """
     co = memo_coefficients(params)
     d, e = co["d"], co["e"]
     # d/dth2 atan2(e sin, d + e cos) = e (e + d cos) / (d^2 + e^2 + 2 d e cos)
@@ -255,7 +378,22 @@ def beta_numeric(theta2, d: float, e: float, *, backend: str = "numpy"):
 
 
 def beta_prime_numeric(theta2, d: float, e: float, *, backend: str = "numpy"):
-    """beta'(theta2) = e (e + d cos th2) / (d^2 + e^2 + 2 d e cos th2) in floating point (see ``beta_numeric``)."""
+    """beta'(theta2) = e (e + d cos th2) / (d^2 + e^2 + 2 d e cos th2) in floating point (see ``beta_numeric``).
+
+    Parameters
+    ----------
+    theta2 : float or ndarray
+        Relative angle of link 2 [rad].
+    d, e : float
+        The memo's coefficients [N m].
+    backend : "numpy" or "math"
+        As for ``beta_numeric``.
+
+    Returns
+    -------
+    float or ndarray
+        dbeta/dtheta2 (dimensionless).
+    """
     cos = _BACKENDS[backend][1]
     return e * (e + d * cos(theta2)) / (d * d + e * e + 2 * d * e * cos(theta2))
 
@@ -264,13 +402,37 @@ _BACKENDS = {"numpy": (np.sin, np.cos, np.arctan2), "math": (math.sin, math.cos,
 
 
 def coefficients_d_e(params: Params) -> tuple[float, float]:
-    """The memo's d and e for ``params`` as floats [N m]."""
+    """The memo's d and e for ``params`` as floats [N m].
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set.
+
+    Returns
+    -------
+    d, e : float
+        d = g (m1 + m2) l1 and e = g m2 l2 [N m].
+    """
     co = memo_coefficients(params)
     return float(co["d"]), float(co["e"])
 
 
 def beta_function(params: Params, *, backend: str = "numpy"):
-    """beta(theta2) of ``params`` as a function of theta2 alone (``beta_numeric`` with its d, e)."""
+    """beta(theta2) of ``params`` as a function of theta2 alone (``beta_numeric`` with its d, e).
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set.
+    backend : "numpy" or "math"
+        As for ``beta_numeric``.
+
+    Returns
+    -------
+    callable
+        ``beta(th2) -> float or ndarray`` [rad].
+    """
     d, e = coefficients_d_e(params)
     return lambda th2: beta_numeric(th2, d, e, backend=backend)
 
@@ -280,6 +442,18 @@ def inverted_equilibrium(params: Params, x1: float) -> list[float]:
 
     beta is evaluated with the math module, as the generated closed-loop code does, so the
     closed loop is checked exactly at the point its own coordinates call x_e(x1).
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set.
+    x1 : float
+        Position on the manifold: theta2 of the equilibrium [rad].
+
+    Returns
+    -------
+    list of float
+        ``[theta1, theta2, theta1dot, theta2dot]`` = ``[-beta(x1), x1, 0, 0]`` [rad, rad, rad/s, rad/s].
     """
     d, e = coefficients_d_e(params)
     return [-beta_numeric(x1, d, e, backend="math"), x1, 0.0, 0.0]
@@ -292,12 +466,39 @@ def to_balancing(theta1, theta2, theta1dot, theta2dot, beta0, beta1) -> tuple:
 
     with ``beta0`` = beta(theta2) and ``beta1`` = beta'(theta2) given (closed form, abstract or numeric).
     x2 is the angle of the centre of mass from the upright vertical; x4 is its rate.
+
+    Parameters
+    ----------
+    theta1, theta2 : float, ndarray or sympy.Expr
+        Joint angles [rad].
+    theta1dot, theta2dot : float, ndarray or sympy.Expr
+        Joint rates [rad/s].
+    beta0, beta1 : float, ndarray or sympy.Expr
+        beta(theta2) [rad] and beta'(theta2), of the same kind as the angles.
+
+    Returns
+    -------
+    tuple
+        ``(x1, x2, x3, x4)`` [rad, rad, rad/s, rad/s].
     """
     return (theta2, theta1 + beta0, theta2dot, theta1dot + beta1 * theta2dot)
 
 
 def from_balancing(x1_, x2_, x3_, x4_, beta0, beta1) -> tuple:
-    """The inverse of ``to_balancing``: (theta1, theta2, theta1dot, theta2dot), beta0 = beta(x1), beta1 = beta'(x1)."""
+    """The inverse of ``to_balancing``: (theta1, theta2, theta1dot, theta2dot), beta0 = beta(x1), beta1 = beta'(x1).
+
+    Parameters
+    ----------
+    x1_, x2_, x3_, x4_ : float, ndarray or sympy.Expr
+        Balancing coordinates [rad, rad, rad/s, rad/s].
+    beta0, beta1 : float, ndarray or sympy.Expr
+        beta(x1) [rad] and beta'(x1).
+
+    Returns
+    -------
+    tuple
+        ``(theta1, theta2, theta1dot, theta2dot)`` [rad, rad, rad/s, rad/s].
+    """
     return (x2_ - beta0, x1_, x4_ - beta1 * x3_, x3_)
 
 
@@ -309,6 +510,17 @@ def balancing_system(params: Params) -> ControlAffineSystem:
     with beta kept as an abstract function beta(x1) (its derivatives appear as
     Derivative(beta(x1), x1, k)), as the listings do with beta0 ... beta3. The
     inverted equilibrium manifold is {(x1, 0, 0, 0)}.
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set, substituted exactly.
+
+    Returns
+    -------
+    ControlAffineSystem
+        States (x1, x2, x3, x4), input tau [N m]; f and g contain beta(x1) and its derivatives
+        unevaluated (see ``substitute_beta``).
     """
     sys0 = acrobot_system(params)
     B = beta(x1)
@@ -324,7 +536,22 @@ def balancing_system(params: Params) -> ControlAffineSystem:
 
 
 def substitute_beta(expr, params: Params, symbolic_x1=x1):
-    """Replace beta(x1) and its derivatives by their closed forms."""
+    """Replace beta(x1) and its derivatives by their closed forms.
+
+    Parameters
+    ----------
+    expr : sympy.Expr or sympy.Matrix
+        An expression in beta(symbolic_x1) and its derivatives up to the fifth.
+    params : Params
+        The parameter set whose beta is substituted.
+    symbolic_x1 : sympy.Symbol
+        The argument of beta in ``expr``; the symbol x1 by default.
+
+    Returns
+    -------
+    sympy.Expr or sympy.Matrix
+        ``expr`` with beta written out in ``symbolic_x1``.
+    """
     derivs = beta_derivatives(params, order=5)
     reps = {}
     for k in range(5, 0, -1):
@@ -334,7 +561,19 @@ def substitute_beta(expr, params: Params, symbolic_x1=x1):
 
 
 def to_balancing_numeric(params: Params):
-    """A numpy function x (4, ...) -> y (4, ...) mapping original to balancing coordinates."""
+    """A numpy function x (4, ...) -> y (4, ...) mapping original to balancing coordinates.
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set (gives d and e for beta).
+
+    Returns
+    -------
+    callable
+        ``phiB(x) -> ndarray``: x = (theta1, theta2, theta1dot, theta2dot) of shape (4, ...) to
+        (x1, x2, x3, x4) of the same shape (see ``to_balancing``).
+    """
     d, e = coefficients_d_e(params)
 
     def phiB(x):
@@ -350,6 +589,19 @@ def link_positions(params, theta1, theta2) -> dict[str, np.ndarray]:
     p1 = l1 (sin th1, cos th1), p2 = p1 + l2 (sin(th1 + th2), cos(th1 + th2)) (the conventions of
     acrobotctl.model.acrobot); centre of mass (m1 p1 + m2 p2) / (m1 + m2). Each value has shape
     (2,) + shape(theta1): row 0 is x, row 1 is y.
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set (link lengths l1, l2 [m], masses m1, m2 [kg]).
+    theta1, theta2 : float or array_like
+        Joint angles [rad], of equal shape.
+
+    Returns
+    -------
+    dict of str to ndarray
+        ``"hip"``, ``"tip"`` and ``"centre_of_mass"`` positions [m], each of shape
+        (2,) + shape(theta1).
     """
     th1, th2 = np.asarray(theta1, dtype=float), np.asarray(theta2, dtype=float)
     hip = params.l1 * np.array([np.sin(th1), np.cos(th1)])

@@ -32,6 +32,14 @@ def linearization_along_manifold(key: tuple):
     ----------
     key : tuple
         ``acrobot.physical_key(params)``.
+
+    Returns
+    -------
+    system : ControlAffineSystem
+        The balancing system (``acrobot.balancing_system``).
+    A : sympy.Matrix, shape (4, 4)
+        Linearization in x1, beta(x1) and its derivatives.
+    b : sympy.Matrix, shape (4, 1)
     """
     params = ac.params_from_key(key)
     system = ac.balancing_system(params)
@@ -45,7 +53,18 @@ def linearization_along_manifold(key: tuple):
 
 @lru_cache(maxsize=8)
 def coefficients(key: tuple) -> tuple:
-    """(c2/c1, ..., cn/c1) with beta abstract, via the signed minors of W (see the module docstring)."""
+    """(c2/c1, ..., cn/c1) with beta abstract, via the signed minors of W (see the module docstring).
+
+    Parameters
+    ----------
+    key : tuple
+        ``acrobot.physical_key(params)``.
+
+    Returns
+    -------
+    tuple of sympy.Expr
+        c2, c3, c4 (normalized to c1 = 1), functions of x1 through beta(x1) and its derivatives.
+    """
     system, A, b = linearization_along_manifold(key)
     n = system.n
     W = controllability_matrix(A, b)[:, : n - 1]
@@ -59,6 +78,11 @@ def coefficients(key: tuple) -> tuple:
 def output_expression(params: Params) -> sp.Expr:
     """h(x) = x1 + c2(x1) x2 + ... in balancing coordinates, beta(x1) kept abstract.
 
+    Parameters
+    ----------
+    params : Params
+        The parameter set.
+
     Returns
     -------
     sympy.Expr
@@ -69,6 +93,17 @@ def output_expression(params: Params) -> sp.Expr:
 
 
 def output_closed_form(params: Params) -> sp.Expr:
-    """h with beta's closed form substituted and each coefficient simplified."""
+    """h with beta's closed form substituted and each coefficient simplified.
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set.
+
+    Returns
+    -------
+    sympy.Expr
+        In x1..x4 only.
+    """
     coeffs = [sp.simplify(ac.substitute_beta(c, params)) for c in coefficients(ac.physical_key(params))]
     return ac.x1 + sum(c * xi for c, xi in zip(coeffs, (ac.x2, ac.x3, ac.x4), strict=False))
