@@ -59,7 +59,21 @@ _PRINTER = _MathPrinter()
 
 
 def check_printable(expr: sp.Expr, allowed_symbols: Iterable[sp.Symbol]) -> None:
-    """Raise ValueError if ``expr`` has a free symbol or function the generated code cannot evaluate."""
+    """Raise ValueError if ``expr`` has a free symbol or function the generated code cannot evaluate.
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+        The expression to be printed.
+    allowed_symbols : iterable of sympy.Symbol
+        Symbols bound in the generated function.
+
+    Raises
+    ------
+    ValueError
+        When ``expr`` has a free symbol outside ``allowed_symbols``, or a function or Derivative
+        that is not in ``ALLOWED_FUNCTIONS`` (an abstract beta(x1), for example).
+    """
     allowed = set(allowed_symbols)
     extra = expr.free_symbols - allowed
     if extra:
@@ -70,7 +84,18 @@ def check_printable(expr: sp.Expr, allowed_symbols: Iterable[sp.Symbol]) -> None
 
 
 def to_source(expr: sp.Expr) -> str:
-    """One expression as Python source (math functions, float literals)."""
+    """One expression as Python source (math functions, float literals).
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+        An expression that passes ``check_printable``.
+
+    Returns
+    -------
+    str
+        A single Python expression using ``math.`` names and float literals.
+    """
     return _PRINTER.doprint(expr)
 
 
@@ -84,8 +109,23 @@ def assignment_lines(
     targets : sequence of (python name, sympy expression)
         Evaluated in order; a later expression may use an earlier target's *symbol*
         only if the caller puts that symbol in ``inputs``.
-    inputs : symbols that are already bound in the generated function.
-    prefix : name prefix for the common-subexpression temporaries (must not clash).
+    inputs : iterable of sympy.Symbol
+        Symbols that are already bound in the generated function.
+    indent : str
+        Prepended to every line.
+    prefix : str
+        Name prefix for the common-subexpression temporaries (must not clash).
+
+    Returns
+    -------
+    list of str
+        The temporaries' assignments, then one assignment per target, in order.
+
+    Raises
+    ------
+    ValueError
+        When a target's expression is not printable (see ``check_printable``); the message starts
+        with the target's name.
     """
     inputs = list(inputs)
     exprs = [sp.sympify(e) for _, e in targets]
@@ -101,6 +141,18 @@ def assignment_lines(
 
 
 def source_sha256(source: str) -> str:
+    """The sha256 of generated source text.
+
+    Parameters
+    ----------
+    source : str
+        Module text (encoded as UTF-8).
+
+    Returns
+    -------
+    str
+        64 hexadecimal digits.
+    """
     return hashlib.sha256(source.encode("utf-8")).hexdigest()
 
 
@@ -114,6 +166,21 @@ def exec_source(source: str, *, jit: bool = False, functions: Sequence[str] = ()
     *in the namespace* before anything is called, so jitted functions that call
     each other resolve to the jitted versions (numba looks globals up at compile
     time, and compilation is lazy).
+
+    Parameters
+    ----------
+    source : str
+        Generated module text.
+    jit : bool
+        Wrap ``functions`` with ``numba.njit`` (numba is imported only then).
+    functions : sequence of str
+        Names in the namespace to jit; ignored when ``jit`` is False.
+
+    Returns
+    -------
+    dict
+        The module namespace. The same dict is returned for the same (source, jit) pair, so
+        callers must not modify it.
     """
     key = (source_sha256(source), bool(jit))
     cached = _COMPILED.get(key)

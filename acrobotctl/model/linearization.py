@@ -28,11 +28,36 @@ class NumericFields:
     dg: Callable[[np.ndarray], np.ndarray]
 
     def rhs(self, x, u) -> np.ndarray:
-        """f(x) + g(x) u."""
+        """f(x) + g(x) u.
+
+        Parameters
+        ----------
+        x : array_like, shape (n,)
+            State.
+        u : float
+            Input.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+        """
         return self.f(x) + self.g(x) * float(u)
 
     def linearization(self, x, u) -> tuple[np.ndarray, np.ndarray]:
-        """A = df/dx + u dg/dx and b = g at (x, u): the Jacobian linearization of Section 3.1."""
+        """A = df/dx + u dg/dx and b = g at (x, u): the Jacobian linearization of Section 3.1.
+
+        Parameters
+        ----------
+        x : array_like, shape (n,)
+            Operating point.
+        u : float
+            Input there (the trim, for an equilibrium).
+
+        Returns
+        -------
+        A : ndarray, shape (n, n)
+        b : ndarray, shape (n,)
+        """
         return self.df(x) + float(u) * self.dg(x), self.g(x)
 
 
@@ -40,7 +65,18 @@ _SYSTEMS: dict = {}
 
 
 def system_for(params) -> ControlAffineSystem:
-    """``acrobot_system(params)``, built once per physical parameter set (it takes ~1.5 s of sympy)."""
+    """``acrobot_system(params)``, built once per physical parameter set (it takes ~1.5 s of sympy).
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set; sets with the same physical values share one system.
+
+    Returns
+    -------
+    ControlAffineSystem
+        In the original coordinates (theta1, theta2, theta1dot, theta2dot).
+    """
     from acrobotctl.model.acrobot import acrobot_system, physical_key
 
     key = physical_key(params)
@@ -50,7 +86,18 @@ def system_for(params) -> ControlAffineSystem:
 
 
 def numeric_fields(system: ControlAffineSystem) -> NumericFields:
-    """Lambdify f, g and their Jacobians once (numpy backend, common subexpressions shared)."""
+    """Lambdify f, g and their Jacobians once (numpy backend, common subexpressions shared).
+
+    Parameters
+    ----------
+    system : ControlAffineSystem
+        A system with numeric parameters (only the state symbols may remain free).
+
+    Returns
+    -------
+    NumericFields
+        f, g of shape (n,) and df/dx, dg/dx of shape (n, n), as float arrays.
+    """
     xs = list(system.states)
     n = system.n
     fx = sp.lambdify(xs, system.f, modules="numpy", cse=True)
@@ -66,17 +113,51 @@ def numeric_fields(system: ControlAffineSystem) -> NumericFields:
 
 
 def ctrb_det(A: np.ndarray, b: np.ndarray) -> float:
-    """det [b, Ab, ..., A^(n-1) b] (eq. (5) of the memo)."""
+    """det [b, Ab, ..., A^(n-1) b] (eq. (5) of the memo).
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+    b : array_like, shape (n,) or (n, 1)
+
+    Returns
+    -------
+    float
+    """
     return float(np.linalg.det(controllability_matrix(np.asarray(A, float), np.asarray(b, float).reshape(-1))))
 
 
 def wrap_angle(a):
-    """Angles to [-pi, pi) (numpy)."""
+    """Angles to [-pi, pi) (numpy).
+
+    Parameters
+    ----------
+    a : float or array_like
+        Angles [rad].
+
+    Returns
+    -------
+    ndarray
+        Same shape as ``a`` [rad].
+    """
     return (np.asarray(a, dtype=float) + np.pi) % (2 * np.pi) - np.pi
 
 
 def torus_distance(a1, a2, b1, b2):
-    """Distance between (a1, a2) and (b1, b2) on the torus of the two joint angles (numpy, broadcasting)."""
+    """Distance between (a1, a2) and (b1, b2) on the torus of the two joint angles (numpy, broadcasting).
+
+    Parameters
+    ----------
+    a1, a2 : float or array_like
+        (theta1, theta2) of the first point(s) [rad].
+    b1, b2 : float or array_like
+        (theta1, theta2) of the second point(s) [rad].
+
+    Returns
+    -------
+    ndarray
+        Euclidean distance of the wrapped differences [rad], broadcast shape.
+    """
     return np.hypot(wrap_angle(np.asarray(a1) - b1), wrap_angle(np.asarray(a2) - b2))
 
 
@@ -93,6 +174,21 @@ def count_components(curves: list[dict], *, coincide_tol: float = 1e-9) -> dict:
     Neighbours along a curve rather than "closer than some radius": components of the
     controllable set can approach each other arbitrarily closely at a removed point (balanced
     set, theta2 = +-pi), where any radius would join them.
+
+    Parameters
+    ----------
+    curves : list of dict
+        Each with ``"label"`` (str), ``"theta1"``, ``"theta2"`` (array_like of equal length, rad)
+        and ``"keep"`` (bool mask of that length).
+    coincide_tol : float
+        Torus distance [rad] below which two kept samples are the same point.
+
+    Returns
+    -------
+    dict
+        ``"count"`` (int), ``"sizes"`` (list of int, samples per component), ``"curves"`` (sorted
+        labels per component), ``"samples_kept"``, ``"samples_total"``, ``"coincide_tol"`` and
+        ``"method"``. Components are ordered by their first sample.
     """
     th1 = np.concatenate([np.asarray(c["theta1"], float) for c in curves]) if curves else np.zeros(0)
     th2 = np.concatenate([np.asarray(c["theta2"], float) for c in curves]) if curves else np.zeros(0)

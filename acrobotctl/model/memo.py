@@ -28,7 +28,18 @@ LISTING_BETA_FIT = (0.4397, 0.00108799, -0.0018839)
 
 
 def table1_column(params) -> str | None:
-    """The Table 1 column ("Balanced Value" or "Actual Value") whose values ``params`` has exactly, else None."""
+    """The Table 1 column ("Balanced Value" or "Actual Value") whose values ``params`` has exactly, else None.
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set; only its physical values (l1, l2, m1, m2, g) are compared.
+
+    Returns
+    -------
+    str or None
+        The column name, or None when the values match neither column exactly.
+    """
     physical = params.physical()
     for column, values in TABLE1_COLUMNS.items():
         if physical == values:
@@ -37,10 +48,30 @@ def table1_column(params) -> str | None:
 
 
 def is_table1_balanced(params) -> bool:
-    """True when ``params`` is Table 1's balanced column (the set the memo's balanced-only results are for)."""
+    """True when ``params`` is Table 1's balanced column (the set the memo's balanced-only results are for).
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set (physical values compared exactly).
+
+    Returns
+    -------
+    bool
+    """
     return table1_column(params) == "Balanced Value"
 
 
 def is_table1_actual(params) -> bool:
-    """True when ``params`` is Table 1's actual (UCB) column (the set the listings' beta fit is for)."""
+    """True when ``params`` is Table 1's actual (UCB) column (the set the listings' beta fit is for).
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set (physical values compared exactly).
+
+    Returns
+    -------
+    bool
+    """
     return table1_column(params) == "Actual Value"
