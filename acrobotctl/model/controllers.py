@@ -58,18 +58,52 @@ BETA_SYMBOLS = tuple(sp.Symbol(f"beta_{k}", real=True) for k in range(6))
 
 
 def format_complex(p: complex) -> str:
-    """A pole for messages: ``-3.5`` or ``-2+1j``."""
+    """A pole for messages: ``-3.5`` or ``-2+1j``.
+
+    Parameters
+    ----------
+    p : complex
+        The pole [1/s].
+
+    Returns
+    -------
+    str
+        ``g``-formatted real part, and the imaginary part with its sign when it is non-zero.
+    """
     return f"{p.real:g}" if p.imag == 0 else f"{p.real:g}{p.imag:+g}j"
 
 
 def characteristic_polynomial(poles: list) -> list[float]:
-    """[1, alpha_3, alpha_2, alpha_1, alpha_0] of prod (s - p)."""
+    """[1, alpha_3, alpha_2, alpha_1, alpha_0] of prod (s - p).
+
+    Parameters
+    ----------
+    poles : list
+        Four poles [1/s], each a number or a ``[re, im]`` pair; complex poles come in conjugate
+        pairs for the coefficients to be real (the imaginary parts are discarded).
+
+    Returns
+    -------
+    list of float
+        Coefficients in descending powers of s, leading 1.
+    """
     ps = np.array([complex(*p) if isinstance(p, (list, tuple)) else complex(p) for p in poles])
     return [float(c) for c in np.real(np.poly(ps))]
 
 
 def gains_from_poles(poles: list) -> dict[str, float]:
-    """K1 = alpha_0, ..., K4 = alpha_3 (the listings' v = h5 - K . (z - h))."""
+    """K1 = alpha_0, ..., K4 = alpha_3 (the listings' v = h5 - K . (z - h)).
+
+    Parameters
+    ----------
+    poles : list
+        Four closed-loop poles of the z-dynamics [1/s], as for ``characteristic_polynomial``.
+
+    Returns
+    -------
+    dict of str to float
+        ``{"K1": alpha_0, "K2": alpha_1, "K3": alpha_2, "K4": alpha_3}``.
+    """
     coeffs = characteristic_polynomial(poles)
     return {"K1": coeffs[4], "K2": coeffs[3], "K3": coeffs[2], "K4": coeffs[1]}
 
@@ -109,6 +143,12 @@ def lqr_design(A0, b0, Q, R) -> dict:
     whose last row is a - gamma K T^-1 = -alpha, similar to A0 - b0 K; so alpha_0..alpha_3 are the
     coefficients of det(sI - (A0 - b0 K)): the LQR baseline is the linear controller with its poles at
     the LQR closed-loop eigenvalues, and its executable code is the linear controller's.
+
+    Raises
+    ------
+    StageError
+        When the Riccati equation has no stabilizing solution for ``Q`` and ``R``, or the gain found
+        is not finite or does not make A0 - b0 K Hurwitz.
     """
     import scipy.linalg
 
@@ -171,6 +211,18 @@ def truncate_first_order(expr, variables):
 
     This is the eps-series of expr(x_i -> eps x_i) to O(eps), computed as values and
     first derivatives at 0 (no expansion of the trigonometric terms).
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+        The expression to truncate.
+    variables : sequence of sympy.Symbol
+        The small variables (for the controllers, x2, x3, x4).
+
+    Returns
+    -------
+    sympy.Expr
+        expr(0) + sum_v v d expr/dv (0), unsimplified.
     """
     at0 = {v: 0 for v in variables}
     return expr.xreplace(at0) + sum(v * sp.diff(expr, v).xreplace(at0) for v in variables)
@@ -192,6 +244,16 @@ def horule(expr):
     is kept. For the acrobot the velocities enter at most quadratically and the
     polynomial x2 of h is linear, so no pure cube y_i^3 (which the literal rules
     would miss) can occur; dropping every degree >= 2 monomial is then the same.
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+        An expression in balancing coordinates x1..x4 (beta abstract).
+
+    Returns
+    -------
+    sympy.Expr
+        ``expr`` with x2 inside sin/cos kept and first order elsewhere in (x2, x3, x4).
     """
     masked = sp.Dummy("x2_in_trig", real=True)
     e = _mask_trig_x2(expr, masked)
@@ -199,11 +261,40 @@ def horule(expr):
 
 
 def lie_along(expr, field, x=BAL):
-    """L_field expr = sum_i d expr/dx_i field_i over the non-zero components (balancing coordinates by default)."""
+    """L_field expr = sum_i d expr/dx_i field_i over the non-zero components (balancing coordinates by default).
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+        Scalar function of the state.
+    field : sympy.Matrix or sequence of sympy.Expr
+        Vector field, one component per state.
+    x : sequence of sympy.Symbol
+        State symbols, in the order of ``field``; (x1, x2, x3, x4) by default.
+
+    Returns
+    -------
+    sympy.Expr
+        Unsimplified (0 when every component of ``field`` is zero).
+    """
     return sum(sp.diff(expr, xi) * fi for xi, fi in zip(x, field, strict=False) if fi != 0)
 
 
 def derive_schedule(f, g, h) -> ControllerDesign:
+    """The ``schedule`` controller (schedule.m): phi, L_f phi4, L_g phi4 to first order in (x2, x3, x4).
+
+    Parameters
+    ----------
+    f, g : sympy.Matrix, shape (4, 1)
+        Drift and input fields of the balancing system (beta abstract).
+    h : sympy.Expr
+        The artificial output (``output.output_expression``).
+
+    Returns
+    -------
+    ControllerDesign
+        In balancing coordinates.
+    """
     S = (ac.x2, ac.x3, ac.x4)
     phi = [truncate_first_order(h, S)]
     for _ in range(3):
@@ -221,7 +312,20 @@ def derive_schedule(f, g, h) -> ControllerDesign:
 
 
 def horule_coordinates(f, h) -> tuple:
-    """approximate.m's phi1 = h, phi_i = horule(L_f phi_(i-1)) (shared by both readings of approximate.m)."""
+    """approximate.m's phi1 = h, phi_i = horule(L_f phi_(i-1)) (shared by both readings of approximate.m).
+
+    Parameters
+    ----------
+    f : sympy.Matrix, shape (4, 1)
+        Drift field of the balancing system (beta abstract).
+    h : sympy.Expr
+        The artificial output.
+
+    Returns
+    -------
+    tuple of sympy.Expr
+        (phi1, phi2, phi3, phi4).
+    """
     phi = [h]
     for _ in range(3):
         phi.append(horule(lie_along(phi[-1], f)))
@@ -229,6 +333,22 @@ def horule_coordinates(f, h) -> tuple:
 
 
 def derive_nonlinear(f, g, h, phi=None) -> ControllerDesign:
+    """The ``nonlinear`` controller: approximate.m's phi (horule), Section 5's exact L_f phi4, L_g phi4.
+
+    Parameters
+    ----------
+    f, g : sympy.Matrix, shape (4, 1)
+        Drift and input fields of the balancing system (beta abstract).
+    h : sympy.Expr
+        The artificial output.
+    phi : tuple of sympy.Expr, optional
+        ``horule_coordinates(f, h)`` when already computed; None computes it.
+
+    Returns
+    -------
+    ControllerDesign
+        In balancing coordinates.
+    """
     phi = horule_coordinates(f, h) if phi is None else phi
     return ControllerDesign(
         name="nonlinear",
@@ -244,6 +364,22 @@ def derive_nonlinear(f, g, h, phi=None) -> ControllerDesign:
 
 
 def derive_nonlinear_listing(f, g, h, phi=None) -> ControllerDesign:
+    """The ``nonlinear-listing`` controller: approximate.m as printed, horule on L_f phi4 and L_g phi4 too.
+
+    Parameters
+    ----------
+    f, g : sympy.Matrix, shape (4, 1)
+        Drift and input fields of the balancing system (beta abstract).
+    h : sympy.Expr
+        The artificial output.
+    phi : tuple of sympy.Expr, optional
+        ``horule_coordinates(f, h)`` when already computed; None computes it.
+
+    Returns
+    -------
+    ControllerDesign
+        In balancing coordinates, with the listing's ``by`` corrected to L_f phi4.
+    """
     phi = horule_coordinates(f, h) if phi is None else phi
     return ControllerDesign(
         name="nonlinear-listing",
@@ -259,7 +395,24 @@ def derive_nonlinear_listing(f, g, h, phi=None) -> ControllerDesign:
 
 
 def linearization_at_upright(params: Params, h) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
-    """A0, b0 (original coordinates) and c0 = d(h o balancing)/dx at theta = 0, exact (cached)."""
+    """A0, b0 (original coordinates) and c0 = d(h o balancing)/dx at theta = 0, exact (cached).
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set.
+    h : sympy.Expr
+        The artificial output in balancing coordinates (beta abstract); part of the cache key.
+
+    Returns
+    -------
+    A0 : sympy.Matrix, shape (4, 4)
+        df/dx at the upright point (u0 = 0 there).
+    b0 : sympy.Matrix, shape (4, 1)
+        g at the upright point.
+    c0 : sympy.Matrix, shape (1, 4)
+        Gradient of h in (theta1, theta2, theta1dot, theta2dot) at the upright point.
+    """
     return _linearization_cached(physical_key(params), h)
 
 
@@ -278,6 +431,20 @@ def _linearization_cached(key: tuple, h):
 
 
 def derive_linear(params: Params, h) -> ControllerDesign:
+    """The ``linear`` controller (linear.m): z = (c0 x, c0 A0 x, c0 A0^2 x, c0 A0^3 x) at the upright point.
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set.
+    h : sympy.Expr
+        The artificial output in balancing coordinates (beta abstract).
+
+    Returns
+    -------
+    ControllerDesign
+        In the original coordinates; L_f phi4 = c0 A0^4 x and L_g phi4 = c0 A0^3 b0 (a number).
+    """
     A0, b0, c0 = linearization_at_upright(params, h)
     X = sp.Matrix(ORIG)
     rows = [c0]
@@ -327,7 +494,20 @@ def _designs_cached(key: tuple) -> dict[str, ControllerDesign]:
 
 
 def derive_controllers(params: Params) -> dict[str, ControllerDesign]:
-    """All designs (plus the diagnostic 'nonlinear-listing-printed'), cached in-process per parameter set."""
+    """All designs (plus the diagnostic 'nonlinear-listing-printed'), cached in-process per parameter set.
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set (only its physical values are used).
+
+    Returns
+    -------
+    dict of str to ControllerDesign
+        Keyed by controller name: ``linear``, ``schedule``, ``nonlinear``, ``nonlinear-listing``,
+        ``lqr`` (the linear design, whose gains come from ``lqr_design``) and
+        ``nonlinear-listing-printed``.
+    """
     return _designs_cached(physical_key(params))
 
 
@@ -398,7 +578,17 @@ def _balancing_prologue(params: Params, order: int) -> list[str]:
 
 @lru_cache(maxsize=8)
 def balancing_system_cached(key: tuple):
-    """``acrobot.balancing_system`` per ``physical_key`` (beta abstract; seconds of sympy)."""
+    """``acrobot.balancing_system`` per ``physical_key`` (beta abstract; seconds of sympy).
+
+    Parameters
+    ----------
+    key : tuple
+        ``acrobot.physical_key(params)``.
+
+    Returns
+    -------
+    ControlAffineSystem
+    """
     return ac.balancing_system(params_from_key(key))
 
 
@@ -409,7 +599,27 @@ def _source_cached(key: tuple, name: str) -> str:
 
 
 def closed_loop_module_source(params: Params, design: ControllerDesign, h) -> str:
-    """The generated module text: control(t, x, ref), output(x), rhs(t, x, ref, out), coordinates(x)."""
+    """The generated module text: control(t, x, ref), output(x), rhs(t, x, ref, out), coordinates(x).
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set (beta's closed form and the plant's f, g are printed for it).
+    design : ControllerDesign
+        The controller to print.
+    h : sympy.Expr
+        The artificial output in balancing coordinates (beta abstract).
+
+    Returns
+    -------
+    str
+        Python source using only the ``math`` module.
+
+    Raises
+    ------
+    ValueError
+        When an expression cannot be printed (see ``codegen.check_printable``).
+    """
     h_sym = _abstract_to_symbols(h)
     exprs = [_abstract_to_symbols(e) for e in (*design.phi, design.Lf_phi4, design.Lg_phi4)]
     order = _beta_order([h, *design.phi, design.Lf_phi4, design.Lg_phi4])
@@ -584,12 +794,40 @@ def _write_code_cache(key: str, source: str) -> None:
 
 def generated_source(params: Params, controller: str) -> str:
     """The closed-loop module text of one controller, derived now (memoised in-process per parameter set);
-    raises ValueError when an expression cannot be printed (see ``codegen.check_printable``)."""
+    raises ValueError when an expression cannot be printed (see ``codegen.check_printable``).
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set.
+    controller : str
+        A name in ``derive_controllers(params)``.
+
+    Returns
+    -------
+    str
+        The module text.
+
+    Raises
+    ------
+    ValueError
+        When an expression cannot be printed.
+    """
     return _source_cached(physical_key(params), controller)
 
 
 def remember_source(params: Params, controller: str, source: str) -> None:
-    """Called by the stage with the text it has just derived: memoise it in-process and in the code cache."""
+    """Called by the stage with the text it has just derived: memoise it in-process and in the code cache.
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set the text was derived for.
+    controller : str
+        The controller's name.
+    source : str
+        The generated module text; written to the code cache only when it differs from the memo.
+    """
     key = _code_key(params, controller)
     if _SOURCES.get(key) != source:
         _SOURCES[key] = source
@@ -598,7 +836,29 @@ def remember_source(params: Params, controller: str, source: str) -> None:
 
 def closed_loop_source(params: Params, controller: str) -> str:
     """The generated closed-loop module of one controller, derived from the parameters (never read from an
-    artifact): in-process memo, then the code cache, then the derivation (tens of seconds, written to the cache)."""
+    artifact): in-process memo, then the code cache, then the derivation (tens of seconds, written to the cache).
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set; anything else (an artifact's dict, say) is refused.
+    controller : str
+        One of ``EXECUTABLE_CONTROLLERS``.
+
+    Returns
+    -------
+    str
+        The module text.
+
+    Raises
+    ------
+    TypeError
+        When ``params`` is not a ``Params``.
+    ConfigError
+        When ``controller`` is unknown.
+    StageError
+        When the code cannot be generated.
+    """
     if not isinstance(params, Params):
         raise TypeError(
             "closed_loop_source(params, controller): the executable closed loop is regenerated from "
@@ -625,6 +885,25 @@ def load_closed_loop(params: Params, controller: str, *, jit: bool = False) -> d
     control, output, rhs and coordinates (cached in-process by source hash).
 
     With ``jit=True`` the functions are numba.njit-compiled (lazily, at first call).
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set.
+    controller : str
+        One of ``EXECUTABLE_CONTROLLERS``.
+    jit : bool
+        Compile with numba.
+
+    Returns
+    -------
+    dict
+        The module namespace; shared between callers, do not modify it.
+
+    Raises
+    ------
+    TypeError, ConfigError, StageError
+        As for ``closed_loop_source``.
     """
     return codegen.exec_source(
         closed_loop_source(params, controller), jit=jit, functions=("output", "control", "rhs", "coordinates")

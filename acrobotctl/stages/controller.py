@@ -120,7 +120,24 @@ BETA_FIT_RANGE = (-math.pi / 2, math.pi / 2)  # Fig. 15: "for theta2 < pi/2, b i
 
 
 def closed_loop_jacobian(namespace: dict, x: list[float], ref: tuple, h: float = 1e-6) -> np.ndarray:
-    """Central-difference Jacobian of rhs at (t = 0, x)."""
+    """Central-difference Jacobian of rhs at (t = 0, x).
+
+    Parameters
+    ----------
+    namespace : dict
+        A generated closed-loop module (``controllers.load_closed_loop``); its ``rhs`` is used.
+    x : list of float
+        State (theta1, theta2, theta1dot, theta2dot) [rad, rad, rad/s, rad/s].
+    ref : tuple
+        ``(amplitude, omega, offset, K1, K2, K3, K4)`` (see ``controllers.REF_FIELDS``).
+    h : float
+        Difference step in every state component.
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+        d(closed-loop rhs)/dx [1/s].
+    """
     rhs = namespace["rhs"]
     J = np.zeros((4, 4))
     out_p, out_m = [0.0] * 4, [0.0] * 4
@@ -136,7 +153,26 @@ def closed_loop_jacobian(namespace: dict, x: list[float], ref: tuple, h: float =
 
 
 def pole_check(params: Params, namespace: dict, gains: dict, x1: float) -> dict:
-    """Closed-loop linearization at x_e(x1) with the reference at rest (offset = h(x_e) = x1)."""
+    """Closed-loop linearization at x_e(x1) with the reference at rest (offset = h(x_e) = x1).
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set.
+    namespace : dict
+        The controller's generated closed-loop module.
+    gains : dict
+        ``K1``..``K4`` of the law (17).
+    x1 : float
+        Point of the inverted equilibrium manifold [rad].
+
+    Returns
+    -------
+    dict
+        ``x1``; ``offset`` (h(x_e), the reference used); ``equilibrium_residual`` (max |rhs| at x_e);
+        ``charpoly`` (5 coefficients of the Jacobian's characteristic polynomial, NaN if the Jacobian
+        is not finite); ``eigenvalues`` (four ``[re, im]``, sorted).
+    """
     x_e = equilibrium_state(params, x1)
     ref = (0.0, 1.0, float(namespace["output"](x_e)), gains["K1"], gains["K2"], gains["K3"], gains["K4"])
     out = [0.0] * 4
@@ -188,6 +224,19 @@ def lg_phi4_nearest_zero(params: Params, design: ControllerDesign) -> dict:
     For the balancing-coordinate controllers phi4 is linear in the velocities, so L_g phi4
     depends on (x1, x2) only (evaluated at x3 = x4 = 0). Scanned on |x1| <= 1 (41 points) and
     |x2| <= 1 (401 points each side of 0); ``min_abs_x2`` is null when no sign change is found.
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set (beta substituted for it).
+    design : ControllerDesign
+        The controller; for one in original coordinates L_g phi4 is a constant and nothing is scanned.
+
+    Returns
+    -------
+    dict
+        ``min_abs_x2`` (float [rad] or None), ``at_x1`` (the x1 [rad] where it was found, or None) and
+        ``scan`` (the grid, as text).
     """
     if design.coordinates != "balancing":
         return {"min_abs_x2": None, "at_x1": None, "scan": "L_g phi4 = c0 A0^3 b0 is a constant"}
@@ -302,7 +351,21 @@ def _readings_difference(namespaces: dict, gains: dict) -> dict:
 
 
 def lg_phi4_along_manifold(params: Params, design: ControllerDesign) -> dict:
-    """L_g phi4 at x_e(x1) = (x1, 0, 0, 0) for x1 on MANIFOLD_X1: its smallest |value| and sign changes."""
+    """L_g phi4 at x_e(x1) = (x1, 0, 0, 0) for x1 on MANIFOLD_X1: its smallest |value| and sign changes.
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set.
+    design : ControllerDesign
+        The controller (for the linear one, L_g phi4 = c0 A0^3 b0 on the whole manifold).
+
+    Returns
+    -------
+    dict
+        ``x1_range`` [rad], ``points``, ``min_abs``, ``sign_changes`` (int) and ``at_upright``
+        (the value at x1 = 0).
+    """
     x1s = np.linspace(*MANIFOLD_X1)
     if design.coordinates == "balancing":
         fn = sp.lambdify(
@@ -325,6 +388,18 @@ def velocity_position_terms(params: Params, design: ControllerDesign) -> float:
 
     Zero when every term of second order in (x2, x3, x4) was dropped (schedule.m); non-zero when a
     velocity times a trigonometric function of x2 survives (approximate.m's horule, Section 5's example).
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set.
+    design : ControllerDesign
+        A controller in balancing coordinates.
+
+    Returns
+    -------
+    float
+        The largest such mixed second derivative in absolute value.
     """
     worst = 0.0
     for phi in design.phi[1:]:
@@ -341,6 +416,21 @@ def linear_effective_gain(params: Params, h, checks: list[dict]) -> dict:
     Its fourth output derivative is d/dt (c0 A0^3 x) = c0 A0^3 (f(x) + g(x) u), so near x_e(x1)
     the input enters with c0 A0^3 g(x_e(x1)), while the law divides by c0 A0^3 b0 = c0 A0^3 g(0):
     the ratio is the gain the controller actually has there (Section 5.1's "reduced effective gain").
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set.
+    h : sympy.Expr
+        The artificial output in balancing coordinates (beta abstract).
+    checks : list of dict
+        The linear controller's ``pole_check`` results (their ``x1`` and ``eigenvalues`` are used).
+
+    Returns
+    -------
+    dict
+        ``x1`` and ``gain_ratio`` at the checked points; ``slowest_pole`` (largest real part [1/s]
+        at each); ``profile`` (``x1``, ``gain_ratio`` on GAIN_PROFILE_X1); ``definition`` (text).
     """
     A0, b0, c0 = linearization_at_upright(params, h)
     row = c0 * A0**3
@@ -400,7 +490,28 @@ def _controller_entry(params: Params, design: ControllerDesign, source: str, che
 
 
 def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
-    """Derive every controller, generate its closed-loop code, and check the closed-loop poles."""
+    """Derive every controller, generate its closed-loop code, and check the closed-loop poles.
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set.
+    options : SynthesizeOptions
+        ``poles`` (the memo's controllers' closed-loop poles [1/s]), ``Q`` and ``R`` (the LQR baseline).
+    inputs : dict
+        Upstream artifacts by stage name (not read: the output function is derived again here).
+
+    Returns
+    -------
+    StageResult
+        The artifact data (poles, gains, one entry per controller with its code and checks,
+        diagnostics) and its claims (``judge``).
+
+    Raises
+    ------
+    StageError
+        When a controller's code cannot be generated or the LQR design fails.
+    """
     from acrobotctl.model.output import output_expression
 
     poles = options.poles
@@ -500,7 +611,22 @@ def _fmt_eigs(eigs) -> str:
 
 
 def judge(params: Params, options: dict, data: dict) -> list[Claim]:
-    """The stage's claims, judged from its artifact data alone, in the order of the memo's sections."""
+    """The stage's claims, judged from its artifact data alone, in the order of the memo's sections.
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set (not read: the claims depend on ``data`` only).
+    options : SynthesizeOptions
+        The stage's options (not read).
+    data : dict
+        The artifact data in its JSON form (``to_jsonable``).
+
+    Returns
+    -------
+    list of Claim
+        In the order of ``CLAIM_PARTS``.
+    """
     return [claim for part in CLAIM_PARTS for claim in part(data)]
 
 
@@ -840,6 +966,18 @@ def _finite_or_inf(v) -> float:
 
 
 def summarize(artifact) -> str:
+    """A few lines for the terminal: poles, gains, what each controller drops, the claims' tally.
+
+    Parameters
+    ----------
+    artifact : Artifact
+        The synthesize stage's stored artifact.
+
+    Returns
+    -------
+    str
+        Lines joined by newlines, no trailing newline.
+    """
     lines = [
         f"synthesize ({artifact.meta['params_name']}): poles "
         + ", ".join(format_complex(complex(*p)) for p in artifact.poles)
