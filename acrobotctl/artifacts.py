@@ -79,7 +79,19 @@ class StageResult:
 
 
 def to_jsonable(obj: Any) -> Any:
-    """Recursively convert numpy/sympy/tuples to plain JSON types (NaN/inf -> None, -0.0 -> 0.0)."""
+    """Recursively convert numpy/sympy/tuples to plain JSON types (NaN/inf -> None, -0.0 -> 0.0).
+
+    Parameters
+    ----------
+    obj : Any
+        Nested dicts, lists and tuples of numbers, strings, numpy arrays and scalars, sympy numbers.
+
+    Returns
+    -------
+    Any
+        Dicts with str keys, lists, str, bool, int, float and None. Complex numbers become
+        ``{"re", "im"}``; other objects with ``__float__`` become floats; anything else its ``str``.
+    """
     if isinstance(obj, dict):
         return {str(k): to_jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
@@ -106,16 +118,49 @@ def to_jsonable(obj: Any) -> Any:
 
 
 def canonical_json(obj: Any) -> str:
-    """The one serialization that is hashed: sorted keys, no spaces, no NaN."""
+    """The one serialization that is hashed: sorted keys, no spaces, no NaN.
+
+    Parameters
+    ----------
+    obj : Any
+        Anything ``to_jsonable`` accepts.
+
+    Returns
+    -------
+    str
+    """
     return json.dumps(to_jsonable(obj), sort_keys=True, separators=(",", ":"), allow_nan=False)
 
 
 def sha256_of(obj: Any) -> str:
+    """The sha256 of ``canonical_json(obj)``.
+
+    Parameters
+    ----------
+    obj : Any
+        Anything ``to_jsonable`` accepts.
+
+    Returns
+    -------
+    str
+        64 hexadecimal digits.
+    """
     return hashlib.sha256(canonical_json(obj).encode()).hexdigest()
 
 
 def content_hash(artifact: dict) -> str:
-    """Hash of an artifact without its meta block."""
+    """Hash of an artifact without its meta block.
+
+    Parameters
+    ----------
+    artifact : dict
+        An artifact in its stored form (``Artifact.to_dict()``).
+
+    Returns
+    -------
+    str
+        ``sha256_of`` everything but ``"meta"``.
+    """
     return sha256_of({k: v for k, v in artifact.items() if k != "meta"})
 
 
@@ -124,14 +169,47 @@ def _path_parts(path: str) -> list:
 
 
 def get_path(data: Any, path: str) -> Any:
-    """The value at a dotted path (``"controllers.linear.metrics.rms_error"``; list indices as integers)."""
+    """The value at a dotted path (``"controllers.linear.metrics.rms_error"``; list indices as integers).
+
+    Parameters
+    ----------
+    data : Any
+        Nested dicts and lists.
+    path : str
+        Dot-separated keys; parts made of digits (with an optional leading ``-``) index lists.
+        ``""`` is ``data`` itself.
+
+    Returns
+    -------
+    Any
+
+    Raises
+    ------
+    KeyError, IndexError, TypeError
+        When the path does not exist in ``data``.
+    """
     for part in _path_parts(path):
         data = data[part]
     return data
 
 
 def set_path(data: Any, path: str, value: Any) -> None:
-    """Set the value at a dotted path in place (the parent must exist)."""
+    """Set the value at a dotted path in place (the parent must exist).
+
+    Parameters
+    ----------
+    data : Any
+        Nested dicts and lists, modified in place.
+    path : str
+        As for ``get_path``; must not be empty.
+    value : Any
+        The new value.
+
+    Raises
+    ------
+    KeyError, IndexError, TypeError
+        When the parent of ``path`` does not exist in ``data``.
+    """
     parts = _path_parts(path)
     for part in parts[:-1]:
         data = data[part]
@@ -143,6 +221,16 @@ def stored_form(data: Any) -> Any:
 
     A stage's ``judge`` must give the same claims on the data it just computed as on the artifact read
     later, so ``compute`` judges this form.
+
+    Parameters
+    ----------
+    data : Any
+        Anything ``to_jsonable`` accepts.
+
+    Returns
+    -------
+    Any
+        A fresh copy made of JSON types.
     """
     return json.loads(canonical_json(data))
 
@@ -188,6 +276,24 @@ class Artifact:
 
     @classmethod
     def from_dict(cls, data: dict) -> "Artifact":
+        """The typed artifact from its stored form (the inverse of ``to_dict``).
+
+        Parameters
+        ----------
+        data : dict
+            ``meta`` (dict), ``claims`` (list of dict) and the stage's own keys.
+
+        Returns
+        -------
+        Artifact
+            An instance of ``cls``; optional fields absent from ``data`` hold ``ABSENT``.
+
+        Raises
+        ------
+        ArtifactShapeError
+            When ``data`` has a key that is not a field, lacks a required field or ``meta`` or
+            ``claims``, or holds a claim that is not valid.
+        """
         names = cls.field_names()
         unknown = sorted(set(data) - set(names) - {"meta", "claims"})
         if unknown or not isinstance(data.get("meta"), dict) or not isinstance(data.get("claims"), list):
@@ -225,6 +331,22 @@ class Artifact:
         return self.meta.get("options", {})
 
     def claim(self, claim_id: str) -> Claim:
+        """The claim with this id.
+
+        Parameters
+        ----------
+        claim_id : str
+            For example ``"synthesize.gains"``.
+
+        Returns
+        -------
+        Claim
+
+        Raises
+        ------
+        KeyError
+            When the artifact has no such claim.
+        """
         for c in self.claims:
             if c.id == claim_id:
                 return c

@@ -130,7 +130,18 @@ def _report(done: float, label: str) -> None:
 
 
 def label(options) -> str:
-    """The variant's name in ``status`` and the index: roa, the method unless both, the controllers unless all."""
+    """The variant's name in ``status`` and the index: roa, the method unless both, the controllers unless all.
+
+    Parameters
+    ----------
+    options : RoaOptions
+        The stage's options (``method`` and ``controllers`` are read).
+
+    Returns
+    -------
+    str
+        For example ``"roa"``, ``"roa-grid"`` or ``"roa-rays-linear+nonlinear"``.
+    """
     name = "roa" if options.method == "both" else f"roa-{options.method}"
     return name if options.controllers == ["all"] else name + "-" + "+".join(options.controllers)
 
@@ -139,7 +150,20 @@ def label(options) -> str:
 
 
 def ray_directions(n_rays: int = N_RAYS) -> tuple[np.ndarray, np.ndarray]:
-    """(angles (n,), unit directions (n, 2) in (theta1, theta2)); ray i + n/2 is exactly -ray i."""
+    """(angles (n,), unit directions (n, 2) in (theta1, theta2)); ray i + n/2 is exactly -ray i.
+
+    Parameters
+    ----------
+    n_rays : int
+        Number of rays, evenly spaced from angle 0.
+
+    Returns
+    -------
+    angles : ndarray, shape (n_rays,)
+        [rad], from the theta1 axis toward the theta2 axis.
+    directions : ndarray, shape (n_rays, 2)
+        Unit vectors (cos, sin); for even ``n_rays`` the second half is the exact negation of the first.
+    """
     angles = np.array([(i - 1) * 2.0 * math.pi / n_rays for i in range(1, n_rays + 1)])
     dirs = np.column_stack([np.cos(angles), np.sin(angles)])
     if n_rays % 2 == 0:
@@ -162,6 +186,26 @@ def bisect_rays(
     ``stable(scales (k,), ray_index (k,)) -> bool (k,)`` runs the trials of one bisection level for
     the rays still active. Returns (good per ray, number of levels). Floating-point arithmetic is
     the listing's: scale = good + (bad - good)/2.
+
+    Parameters
+    ----------
+    stable : callable
+        ``stable(scales, ray_index) -> bool array``, both arguments of shape (k,).
+    n_rays : int
+        Number of rays.
+    s_min, s_max : float
+        Initial bracket of the radius [rad]; the first trial is at ``s_min``.
+    eps : float
+        Bisection stops for a ray once bad - good <= eps [rad].
+    progress : callable, optional
+        ``progress(levels_done, levels_total)`` after each level.
+
+    Returns
+    -------
+    good : ndarray, shape (n_rays,)
+        Largest radius found stable on each ray [rad] (``s_min`` if none was).
+    levels : int
+        Number of bisection levels run.
     """
     good = np.full(n_rays, float(s_min))
     bad = np.full(n_rays, float(s_max))
@@ -183,7 +227,20 @@ def bisect_rays(
 
 
 def trials_per_ray(s_min: float = S_MIN, s_max: float = S_MAX, eps: float = BISECTION_EPS) -> int:
-    """Trials of one ray when every trial is stable: the first at s_min, then one per halving."""
+    """Trials of one ray when every trial is stable: the first at s_min, then one per halving.
+
+    Parameters
+    ----------
+    s_min, s_max : float
+        Bracket of the radius [rad].
+    eps : float
+        Bisection tolerance [rad].
+
+    Returns
+    -------
+    int
+        0 when the bracket is already no wider than ``eps``.
+    """
     if not s_max - s_min > eps:
         return 0
     width, n = s_max - s_min, 1
@@ -195,7 +252,20 @@ def trials_per_ray(s_min: float = S_MIN, s_max: float = S_MAX, eps: float = BISE
 
 def grid_axes(window: Sequence[float], n: int) -> tuple[np.ndarray, np.ndarray]:
     """theta1 (n,), theta2 (n,): n points each, end points included; point k and n-1-k are exact
-    mirror images when the window is symmetric (lo (n-1-k) + hi k) / (n-1) rounds symmetrically)."""
+    mirror images when the window is symmetric (lo (n-1-k) + hi k) / (n-1) rounds symmetrically).
+
+    Parameters
+    ----------
+    window : sequence of float
+        ``(theta1_lo, theta1_hi, theta2_lo, theta2_hi)`` [rad].
+    n : int
+        Points per axis (at least 2).
+
+    Returns
+    -------
+    theta1, theta2 : ndarray, shape (n,)
+        [rad].
+    """
     k = np.arange(n, dtype=float)
 
     def axis(lo, hi):
@@ -205,7 +275,23 @@ def grid_axes(window: Sequence[float], n: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def classify(status: np.ndarray, x_final: np.ndarray, *, tol: float = CONVERGED_TOL) -> np.ndarray:
-    """converged (1) / undecided (0) / diverged (-1) from integrator exit codes and final states."""
+    """converged (1) / undecided (0) / diverged (-1) from integrator exit codes and final states.
+
+    Parameters
+    ----------
+    status : ndarray of int, shape (k,)
+        Integrator exit codes (``acrobotctl.integrate.STATUS_NAMES``).
+    x_final : ndarray, shape (k, 4)
+        States at the end of each run.
+    tol : float
+        A finished run converged when max_i |x_i| < tol.
+
+    Returns
+    -------
+    ndarray of int64, shape (k,)
+        A finished run is converged or undecided by ``tol``; a run stopped at the step cap is
+        undecided; any other exit (guard, integrator failure) is diverged.
+    """
     from acrobotctl.integrate import STATUS_FINISHED, STATUS_MAX_STEPS
 
     finished = status == STATUS_FINISHED
@@ -215,7 +301,20 @@ def classify(status: np.ndarray, x_final: np.ndarray, *, tol: float = CONVERGED_
 
 
 def polygon_area(radius: Sequence[float], angles: Sequence[float]) -> float:
-    """Area of the star polygon with vertices r_i (cos phi_i, sin phi_i) (the plotted Fig. 10 outline)."""
+    """Area of the star polygon with vertices r_i (cos phi_i, sin phi_i) (the plotted Fig. 10 outline).
+
+    Parameters
+    ----------
+    radius : sequence of float
+        Vertex radii [rad], one per ray.
+    angles : sequence of float
+        Ray angles [rad], increasing, covering one turn.
+
+    Returns
+    -------
+    float
+        [rad^2].
+    """
     r = np.asarray(radius, dtype=float)
     a = np.asarray(angles, dtype=float)
     r2 = np.roll(r, -1)
@@ -262,14 +361,50 @@ class ClosedLoopRunner:
         return classify(res.status, res.x_final), res
 
     def run(self, x0s: np.ndarray):
+        """Integrate a batch for ``HORIZON`` s and classify it (the runner's counters are updated).
+
+        Parameters
+        ----------
+        x0s : ndarray, shape (k, 4)
+            Initial states.
+
+        Returns
+        -------
+        classes : ndarray of int64, shape (k,)
+            See ``classify``.
+        result
+            The integrator's batch result.
+        """
         return self._account(self.integrator.integrate(x0s, **self._kwargs()))
 
     def stable(self, x0s: np.ndarray) -> np.ndarray:
+        """Which initial states converge.
+
+        Parameters
+        ----------
+        x0s : ndarray, shape (k, 4)
+            Initial states.
+
+        Returns
+        -------
+        ndarray of bool, shape (k,)
+        """
         return self.run(x0s)[0] == STATUS_CONVERGED
 
 
 def run_many(batches: Sequence[tuple[ClosedLoopRunner, np.ndarray]]) -> list[np.ndarray]:
-    """Classes of several closed loops' batches, integrated in one call (they share the threads)."""
+    """Classes of several closed loops' batches, integrated in one call (they share the threads).
+
+    Parameters
+    ----------
+    batches : sequence of (ClosedLoopRunner, ndarray)
+        Each runner with its initial states, shape (k_i, 4).
+
+    Returns
+    -------
+    list of ndarray
+        The classes of each batch (see ``classify``), in order.
+    """
     from acrobotctl.integrate import integrate_many
 
     results = integrate_many([(r.integrator, x0s, r._kwargs()) for r, x0s in batches])
@@ -280,7 +415,25 @@ def ray_radii(
     runners: dict[str, ClosedLoopRunner], *, n_rays: int = N_RAYS, progress: Callable[[float], None] | None = None
 ) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
     """The bisection of every ray for every controller, level by level: one batch call (all
-    controllers' active rays) per level. Returns (angles, directions, {controller: radius (n_rays,)})."""
+    controllers' active rays) per level. Returns (angles, directions, {controller: radius (n_rays,)}).
+
+    Parameters
+    ----------
+    runners : dict of str to ClosedLoopRunner
+        One per controller.
+    n_rays : int
+        Number of rays.
+    progress : callable, optional
+        ``progress(fraction_done)``.
+
+    Returns
+    -------
+    angles : ndarray, shape (n_rays,)
+        [rad] (``ray_directions``).
+    directions : ndarray, shape (n_rays, 2)
+    radius : dict of str to ndarray
+        Each of shape (n_rays,) [rad].
+    """
     angles, dirs = ray_directions(n_rays)
     names = list(runners)
     m = len(names)
@@ -320,6 +473,23 @@ def grid_map(
     A pilot of ``PILOT_RUNS`` points spread over the grid runs first; ``after_pilot(runs, seconds,
     capped)`` gets its timing (the stage's estimate of the rest). Every trajectory is computed alone,
     so the order never changes a result.
+
+    Parameters
+    ----------
+    runner : ClosedLoopRunner
+        The closed loop.
+    theta1, theta2 : ndarray, shape (n1,), (n2,)
+        Grid axes [rad].
+    progress : callable, optional
+        ``progress(fraction_done)`` after each chunk.
+    after_pilot : callable, optional
+        ``after_pilot(runs, seconds, capped)`` after the pilot (only when the grid has more than
+        4 ``PILOT_RUNS`` points).
+
+    Returns
+    -------
+    ndarray of int64, shape (n1, n2)
+        ``STATUS_CONVERGED``, ``STATUS_UNDECIDED`` or ``STATUS_DIVERGED``.
     """
     T1, T2 = np.meshgrid(theta1, theta2, indexing="ij")
     x0s = np.zeros((T1.size, 4))
@@ -353,7 +523,22 @@ Z95 = 1.959963984540054  # the 97.5 % point of the standard normal
 
 
 def wilson_interval(k: int, n: int, z: float = Z95) -> tuple[float, float]:
-    """The Wilson score interval of a binomial proportion k / n (95 % by default)."""
+    """The Wilson score interval of a binomial proportion k / n (95 % by default).
+
+    Parameters
+    ----------
+    k : int
+        Successes.
+    n : int
+        Trials.
+    z : float
+        Standard-normal quantile of the interval.
+
+    Returns
+    -------
+    lo, hi : float
+        Within [0, 1]; exactly 0 when k = 0 and 1 when k = n; NaN when n <= 0.
+    """
     if n <= 0:
         return (math.nan, math.nan)
     p = k / n
@@ -369,6 +554,23 @@ def paired_ratio_interval(k_a: int, k_b: int, k_ab: int, n: int, z: float = Z95)
     Delta method on log(p_a / p_b) with the covariance of paired indicators:
     var = (1 - p_a)/(n p_a) + (1 - p_b)/(n p_b) - 2 (p_ab - p_a p_b)/(n p_a p_b), p_ab the share of samples
     in both sets. Common random numbers make the ratio much tighter than two independent estimates.
+
+    Parameters
+    ----------
+    k_a, k_b : int
+        Samples in set a and in set b.
+    k_ab : int
+        Samples in both.
+    n : int
+        Samples drawn.
+    z : float
+        Standard-normal quantile of the interval.
+
+    Returns
+    -------
+    ratio, lo, hi : float
+        p_a / p_b and its interval. When k_a or k_b is 0 (or n <= 0) the interval is NaN and the
+        ratio is 0 (k_a = 0 < k_b) or NaN (k_b = 0).
     """
     if k_a == 0 or k_b == 0 or n <= 0:
         return (math.nan if k_b == 0 else 0.0, math.nan, math.nan)
@@ -380,7 +582,22 @@ def paired_ratio_interval(k_a: int, k_b: int, k_ab: int, n: int, z: float = Z95)
 
 
 def sample_box(box: Sequence[float], samples: int, seed: int) -> Iterator[np.ndarray]:
-    """Uniform initial states in prod [-box_i, box_i], chunk by chunk (numpy default_rng(seed))."""
+    """Uniform initial states in prod [-box_i, box_i], chunk by chunk (numpy default_rng(seed)).
+
+    Parameters
+    ----------
+    box : sequence of float
+        Half-widths of (theta1, theta2, theta1dot, theta2dot) [rad, rad, rad/s, rad/s].
+    samples : int
+        Total number of states.
+    seed : int
+        Seed of the generator.
+
+    Yields
+    ------
+    ndarray, shape (m, 4)
+        ``MC_CHUNK`` states per chunk (fewer in the last).
+    """
     rng = np.random.default_rng(seed)
     half = np.asarray(box, dtype=float)
     for start in range(0, samples, MC_CHUNK):
@@ -400,6 +617,27 @@ def montecarlo_volume(
 
     Every controller is run from the same states (common random numbers), so the ratio between two
     controllers is estimated from paired outcomes.
+
+    Parameters
+    ----------
+    runners : dict of str to ClosedLoopRunner
+        One per controller.
+    box : sequence of float
+        Half-widths of the box (see ``sample_box``).
+    samples : int
+        Number of initial states.
+    seed : int
+        Seed of the sampler.
+    progress : callable, optional
+        ``progress(fraction_done)`` after each chunk.
+
+    Returns
+    -------
+    dict
+        The sample (``box``, ``samples``, ``seed``, ``sampling``, ``box_volume``), per controller
+        ``counts``, ``fraction`` with ``fraction_ci95``, ``volume`` with ``volume_ci95``
+        [rad^2 (rad/s)^2], and ``ratio`` (to the ``reference`` controller: ``value``, ``ci95``,
+        ``both_converged``), with ``interval_rule``.
     """
     names = list(runners)
     reference = next((c for c in MEMO_COMPARED if c in names), names[0])
@@ -464,7 +702,18 @@ def _gains(synth, controller: str) -> list[float]:
 
 
 def regulation_ref(gains: Sequence[float]) -> list[float]:
-    """ref = (amplitude, omega, offset, K1, K2, K3, K4) for regulation to y_d = 0 (Parm[..., amplitude->0])."""
+    """ref = (amplitude, omega, offset, K1, K2, K3, K4) for regulation to y_d = 0 (Parm[..., amplitude->0]).
+
+    Parameters
+    ----------
+    gains : sequence of float
+        K1..K4 of the law (17).
+
+    Returns
+    -------
+    list of float
+        ``[0, 1, 0, K1, K2, K3, K4]``.
+    """
     return [0.0, 1.0, 0.0, *[float(g) for g in gains]]
 
 
@@ -648,6 +897,21 @@ def width_along_manifold(theta1, theta2, status: dict, x1_range=UNIFORM_X1) -> d
     The zero-velocity slice of the equilibrium manifold is theta1 = -beta(theta2), parameterized
     by x1 = theta2; for each grid column theta2 = x1 in ``x1_range`` the width is the number of
     converged points in the column times the theta1 spacing (rad).
+
+    Parameters
+    ----------
+    theta1, theta2 : array_like, shape (n1,), (n2,)
+        Grid axes [rad].
+    status : dict of str to array_like
+        Per controller, the grid's classes, shape (n1, n2).
+    x1_range : tuple of float
+        The columns theta2 = x1 considered [rad].
+
+    Returns
+    -------
+    dict
+        ``x1`` (the columns' theta2), ``x1_range``, ``width`` (per controller, one width [rad] per
+        column) and ``max_over_min`` (per controller; inf when some column has no converged point).
     """
     theta1, theta2 = np.asarray(theta1), np.asarray(theta2)
     cols = np.nonzero((theta2 >= x1_range[0] - 1e-12) & (theta2 <= x1_range[1] + 1e-12))[0]
@@ -675,7 +939,22 @@ def _areas(data: dict) -> tuple[str, dict, dict]:
 
 def judge(params: Params, options: dict, data: dict) -> list[Claim]:
     """The stage's claims, judged from its artifact data alone: the memo's statements on the slice, and the
-    precision of a 4-D volume."""
+    precision of a 4-D volume.
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set (not read).
+    options : RoaOptions
+        The stage's options (not read).
+    data : dict
+        The artifact data in its JSON form.
+
+    Returns
+    -------
+    list of Claim
+        The slice claims, then the volume's precision when ``data`` has ``montecarlo``.
+    """
     claims = _slice_claims(data)
     if "montecarlo" in data:
         claims.append(_montecarlo_claim(data["montecarlo"]))
@@ -806,7 +1085,28 @@ def _slice_claims(data: dict) -> list[Claim]:
 
 
 def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
-    """Rays (attraction.m) and/or an N x N grid for the chosen controllers."""
+    """Rays (attraction.m) and/or an N x N grid for the chosen controllers.
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set; the closed loops are regenerated from it.
+    options : RoaOptions
+        ``controllers``, ``method``, ``grid``, ``window``, ``rtol``, ``atol``, and for the 4-D
+        volume ``samples``, ``box``, ``seed``.
+    inputs : dict
+        ``{"synthesize": artifact}``: which controllers exist and their gains.
+
+    Returns
+    -------
+    StageResult
+        The estimate, the classification criterion, the integrator and tolerances, and the claims.
+
+    Raises
+    ------
+    ConfigError
+        When a requested controller is not in the synthesize artifact.
+    """
     from acrobotctl.integrate import KERNEL_VERSION
     from acrobotctl.model.controllers import closed_loop_source
 
@@ -874,6 +1174,18 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
 
 
 def summarize(artifact) -> str:
+    """A few lines for the terminal: rays, grid areas and counts, the 4-D volume, the claims' tally.
+
+    Parameters
+    ----------
+    artifact : Artifact
+        The roa stage's stored artifact.
+
+    Returns
+    -------
+    str
+        Lines joined by newlines, no trailing newline.
+    """
     what = "4-D, sampled" if artifact.montecarlo else "theta-dot = 0 slice"
     lines = [
         f"region of attraction ({artifact.meta['params_name']}), {what}, "
