@@ -144,6 +144,19 @@ def short_repr(value: Any, limit: int = REPR_LIMIT) -> str:
     """repr(value) cut to ``limit`` characters, computed without expanding a huge value.
 
     Containers are summarised by type and length; strings and numbers are cut.
+
+    Parameters
+    ----------
+    value : Any
+        The value to show in a message.
+    limit : int
+        Maximum length of the text kept from the repr.
+
+    Returns
+    -------
+    str
+        The repr, or a cut repr with ``...``, or a summary such as ``<a list of 12 items>`` or
+        ``<an integer of 400 digits>``.
     """
     if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 10**40:
         return f"<an integer of {len(str(abs(value))) if value.bit_length() < 20000 else 'many'} digits>"
@@ -242,7 +255,23 @@ _LOADER = None
 
 
 def yaml_load(text: str):
-    """Parse a parameter file's text with :class:`ParamsLoader` (yaml.YAMLError on bad input)."""
+    """Parse a parameter file's text with :class:`ParamsLoader` (yaml.YAMLError on bad input).
+
+    Parameters
+    ----------
+    text : str
+        YAML text.
+
+    Returns
+    -------
+    Any
+        The parsed document (None for an empty one).
+
+    Raises
+    ------
+    yaml.YAMLError
+        On a syntax error, a duplicate key, or an anchor or alias (``ConstructorError``).
+    """
     import yaml
 
     global _LOADER
@@ -252,7 +281,13 @@ def yaml_load(text: str):
 
 
 def shipped_config_dirs() -> list[Path]:
-    """Where named parameter sets live: the installed package data, then a checkout's configs/."""
+    """Where named parameter sets live: the installed package data, then a checkout's configs/.
+
+    Returns
+    -------
+    list of Path
+        The folders that exist, in search order, without duplicates.
+    """
     here = Path(__file__).resolve().parent
     dirs = [here / "configs", here.parent / "configs"]
     try:  # an editable install maps acrobotctl.configs onto the checkout's configs/
@@ -269,6 +304,13 @@ def shipped_config_dirs() -> list[Path]:
 
 
 def available_params() -> list[str]:
+    """The names of the shipped parameter sets.
+
+    Returns
+    -------
+    list of str
+        File stems of ``*.yaml`` in ``shipped_config_dirs()``, sorted, without duplicates.
+    """
     names = set()
     for d in shipped_config_dirs():
         names.update(p.stem for p in d.glob("*.yaml"))
@@ -276,7 +318,23 @@ def available_params() -> list[str]:
 
 
 def resolve_params_path(spec: str) -> Path:
-    """Turn ``--params`` into a file path: a shipped name or a path to a YAML file."""
+    """Turn ``--params`` into a file path: a shipped name or a path to a YAML file.
+
+    Parameters
+    ----------
+    spec : str
+        A shipped set's name (``"balanced"``), or a path: anything with a slash or ending in
+        ``.yaml`` / ``.yml``.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    ConfigError
+        When the path is not a file, or the name is not a shipped set (the message lists them).
+    """
     looks_like_path = "/" in spec or "\\" in spec or spec.endswith((".yaml", ".yml"))
     if looks_like_path:
         path = Path(spec)
@@ -299,7 +357,23 @@ def params_name_for(path: Path) -> str:
 
     Every character other than ASCII letters, digits, ``-``, ``_`` and ``.`` becomes ``_``, and leading and
     trailing dots are dropped (no hidden folder, no ``.`` or ``..``). A name with no letter or digit left
-    (``...yaml``, ``.yaml``, ``___.yaml``) or longer than MAX_NAME is refused (ConfigError, exit 2)."""
+    (``...yaml``, ``.yaml``, ``___.yaml``) or longer than MAX_NAME is refused (ConfigError, exit 2).
+
+    Parameters
+    ----------
+    path : Path
+        The parameter file; only its name is used.
+
+    Returns
+    -------
+    str
+        The name, without the ``.yaml`` or ``.yml`` suffix.
+
+    Raises
+    ------
+    ConfigError
+        When no letter or digit is left, or the name is longer than MAX_NAME characters.
+    """
     import re
 
     stem = path.name
@@ -322,7 +396,24 @@ def params_name_for(path: Path) -> str:
 
 
 def load_params(spec: str = "balanced") -> Params:
-    """Load and validate a parameter set by name or path; raise ConfigError listing every problem."""
+    """Load and validate a parameter set by name or path; raise ConfigError listing every problem.
+
+    Parameters
+    ----------
+    spec : str
+        A shipped set's name or a path to a YAML file (see ``resolve_params_path``).
+
+    Returns
+    -------
+    Params
+        Named after the file (a user's file named like a shipped set gets a suffix from its path).
+
+    Raises
+    ------
+    ConfigError
+        When the file cannot be found or read, is not valid YAML for a parameter file, or fails
+        ``validate_params``; ``problems`` holds every message.
+    """
     import yaml
 
     path = resolve_params_path(spec)
@@ -346,7 +437,18 @@ def load_params(spec: str = "balanced") -> Params:
 
 
 def is_shipped(path: Path) -> bool:
-    """A parameter file shipped with the tool (configs/)."""
+    """A parameter file shipped with the tool (configs/).
+
+    Parameters
+    ----------
+    path : Path
+        A parameter file.
+
+    Returns
+    -------
+    bool
+        True when its folder is one of ``shipped_config_dirs()``; False also when it cannot be resolved.
+    """
     try:
         return path.resolve().parent in {d.resolve() for d in shipped_config_dirs()}
     except OSError:
@@ -370,7 +472,29 @@ def _fmt_range(lo: float, hi: float) -> str:
 
 
 def validate_params(raw: Any, *, name: str, where: str = "<params>") -> Params:
-    """Check a parsed YAML mapping against the schema and build a Params."""
+    """Check a parsed YAML mapping against the schema and build a Params.
+
+    Parameters
+    ----------
+    raw : Any
+        The parsed file: a mapping with l1, l2 [m], m1, m2 [kg], g [m/s^2], and optionally
+        ``description``, ``scenarios`` and stage sections.
+    name : str
+        The set's name.
+    where : str
+        Prefix of every message (the file's path).
+
+    Returns
+    -------
+    Params
+        With ``source`` set to ``where``.
+
+    Raises
+    ------
+    ConfigError
+        Listing every problem at once: unknown keys, missing or non-numeric values, values or
+        ratios outside the supported ranges, bad scenarios or stage options.
+    """
     problems: list[str] = []
     if not isinstance(raw, dict):
         got = "an empty file" if raw is None else type(raw).__name__
@@ -466,6 +590,19 @@ def scenario_problems(fields: dict, key: str) -> list[str]:
 
     ``key`` prefixes each message (``"<file>: key 'scenarios.NAME"`` for a file, ``"--"`` style for the
     CLI). Shared by the file loader and simulate's options, so both obey the same limits.
+
+    Parameters
+    ----------
+    fields : dict
+        ``x0`` (4 numbers [rad, rad, rad/s, rad/s]), ``amplitude``, ``omega``, ``offset``,
+        ``t_final`` [s] and ``dt`` [s]; missing fields are reported.
+    key : str
+        Message prefix; each message continues it with ``.<field>'``.
+
+    Returns
+    -------
+    list of str
+        One message per problem; empty when the scenario is valid.
     """
     problems = []
     x0 = fields.get("x0")

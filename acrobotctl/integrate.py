@@ -116,6 +116,16 @@ def jit_cache_dir() -> Path:
 
     ``$ACROBOTCTL_JIT_CACHE`` if set, else ``$XDG_CACHE_HOME/acrobotctl/jit`` (``~/.cache/...``);
     a per-user temporary folder when that cannot be created.
+
+    Returns
+    -------
+    Path
+        A writable folder (created if needed).
+
+    Raises
+    ------
+    OSError
+        When neither folder can be created or written.
     """
     env = os.environ.get("ACROBOTCTL_JIT_CACHE")
     if env:
@@ -161,6 +171,12 @@ def _write_module(text: str) -> Path:
 
 
 def numba_available() -> bool:
+    """Whether numba can be imported.
+
+    Returns
+    -------
+    bool
+    """
     try:
         import numba  # noqa: F401
     except ImportError:  # pragma: no cover - numba is a dependency
@@ -184,6 +200,21 @@ def set_workers(workers: int | None) -> int:
 
     The compiled kernel releases the GIL; this many threads run disjoint, interleaved sets of
     trajectories. The count never changes a result (each trajectory is computed alone).
+
+    Parameters
+    ----------
+    workers : int or None
+        Number of threads (>= 1); None uses every core this process may use.
+
+    Returns
+    -------
+    int
+        The thread count now in force.
+
+    Raises
+    ------
+    ValueError
+        When ``workers`` is less than 1.
     """
     if workers is not None and int(workers) < 1:
         raise ValueError(f"workers must be >= 1; got {workers}")
@@ -192,6 +223,12 @@ def set_workers(workers: int | None) -> int:
 
 
 def get_workers() -> int:
+    """The integrator thread count in force (``set_workers``, else ``default_workers()``).
+
+    Returns
+    -------
+    int
+    """
     return _WORKERS[0] if _WORKERS else default_workers()
 
 
@@ -391,7 +428,37 @@ class BatchIntegrator:
         sample_times: Sequence[float] = (),
         max_steps: int = DEFAULT_MAX_STEPS,
     ) -> BatchResult:
-        """Integrate every row of ``x0s`` (n, 4) from t0 to t_final with reference ``ref`` (7,)."""
+        """Integrate every row of ``x0s`` (n, 4) from t0 to t_final with reference ``ref`` (7,).
+
+        Parameters
+        ----------
+        x0s : array_like, shape (n, 4) or (4,)
+            Initial states (theta1, theta2, theta1dot, theta2dot) [rad, rad, rad/s, rad/s].
+        ref : sequence of float, length 7
+            ``(amplitude, omega, offset, K1, K2, K3, K4)`` of the generated closed loop.
+        t_final : float
+            End time [s], greater than ``t0``.
+        t0 : float
+            Start time [s].
+        rtol, atol : float
+            Error tolerances of the Dormand-Prince 5(4) step control, positive.
+        guard : float
+            A run stops (``STATUS_GUARD``) when |theta1| or |theta2| reaches it at an accepted step [rad].
+        sample_times : sequence of float
+            Times [s] at which states are recorded from the dense output (sorted here).
+        max_steps : int
+            Accepted steps after which a run stops (``STATUS_MAX_STEPS``).
+
+        Returns
+        -------
+        BatchResult
+            One row per initial state; ``seconds`` excludes compilation.
+
+        Raises
+        ------
+        ValueError
+            When ``x0s`` is not of shape (n, 4), t_final <= t0, or rtol or atol is not positive.
+        """
         x0s, ref, st, o = self._validate(
             x0s,
             ref=ref,
@@ -442,6 +509,23 @@ def integrate_many(jobs: Sequence[tuple["BatchIntegrator", object, dict]]) -> li
 
     All their row sets share the thread pool at once (so 16 rays x 4 controllers keep both cores busy
     with one wait); results are exactly those of separate ``integrate`` calls.
+
+    Parameters
+    ----------
+    jobs : sequence of (BatchIntegrator, array_like, dict)
+        Each integrator, its initial states (n_i, 4) and the keyword arguments of
+        ``BatchIntegrator.integrate``.
+
+    Returns
+    -------
+    list of BatchResult
+        In the order of ``jobs``. For the numba backend ``seconds`` is the wall time of the whole
+        call; a scipy-backend job is run on its own first.
+
+    Raises
+    ------
+    ValueError
+        As ``BatchIntegrator.integrate``, for any job.
     """
     prepared, tasks = [], []
     for integ, x0s, kwargs in jobs:
@@ -492,7 +576,25 @@ _INTEGRATORS: dict[tuple, BatchIntegrator] = {}
 
 
 def batch_integrator(closed_loop_source: str, backend: str | None = None) -> BatchIntegrator:
-    """The (process-wide memoised) compiled integrator for a closed-loop source."""
+    """The (process-wide memoised) compiled integrator for a closed-loop source.
+
+    Parameters
+    ----------
+    closed_loop_source : str
+        Generated closed-loop module text (``controllers.closed_loop_source``).
+    backend : {"numba", "scipy"}, optional
+        None chooses numba when it can be imported.
+
+    Returns
+    -------
+    BatchIntegrator
+        The same object for the same source and backend (compiled lazily).
+
+    Raises
+    ------
+    ValueError
+        When ``backend`` is not one of the two.
+    """
     key = (hashlib.sha256(closed_loop_source.encode()).hexdigest(), backend)
     if key not in _INTEGRATORS:
         _INTEGRATORS[key] = BatchIntegrator(closed_loop_source, backend)
@@ -503,7 +605,18 @@ def batch_integrator(closed_loop_source: str, backend: str | None = None) -> Bat
 
 
 def python_closed_loop(closed_loop_source: str) -> dict[str, Callable]:
-    """exec the source as plain Python: {'control', 'output', 'rhs'} (for reference runs)."""
+    """exec the source as plain Python: {'control', 'output', 'rhs'} (for reference runs).
+
+    Parameters
+    ----------
+    closed_loop_source : str
+        Generated closed-loop module text.
+
+    Returns
+    -------
+    dict of str to callable
+        ``control(t, x, ref)``, ``output(x)`` and ``rhs(t, x, ref, out)``.
+    """
     namespace: dict = {"__name__": "acrobotctl_closed_loop_reference"}
     exec(compile(closed_loop_source, "<closed-loop>", "exec"), namespace)
     return {k: namespace[k] for k in ("control", "output", "rhs")}
@@ -514,6 +627,19 @@ def scipy_fun(rhs: Callable, ref) -> Callable:
 
     Python raises where compiled code (error_model="numpy") gives inf/NaN; returning NaN keeps the
     same semantics (the run is classified diverged, not a crash).
+
+    Parameters
+    ----------
+    rhs : callable
+        ``rhs(t, x, ref, out)``, writing x' into ``out`` (4,).
+    ref : sequence of float, length 7
+        The closed loop's reference and gains.
+
+    Returns
+    -------
+    callable
+        ``fun(t, x) -> ndarray (4,)``, a fresh array each call; all NaN where ``rhs`` raises
+        ZeroDivisionError, ValueError or OverflowError.
     """
     ref_arr = np.asarray(ref, dtype=float)
     out = np.empty(4)
@@ -545,6 +671,37 @@ def solve_ivp_trajectory(
 
     Returns (x_final, status, t_end, samples (m, 4)). The guard is checked at accepted steps (as the
     batch integrator does) by stepping the solver object; samples come from its dense output.
+
+    Parameters
+    ----------
+    rhs : callable
+        ``rhs(t, x, ref, out)`` of a generated closed loop.
+    x0 : array_like, shape (4,)
+        Initial state [rad, rad, rad/s, rad/s].
+    ref : sequence of float, length 7
+        The closed loop's reference and gains.
+    t_final : float
+        End time [s].
+    t0 : float
+        Start time [s].
+    rtol, atol : float
+        Solver tolerances.
+    guard : float
+        Angle bound on |theta1|, |theta2| [rad], checked at the initial state and accepted steps.
+    method : {"RK45", "DOP853"}
+        scipy solver class.
+    sample_times : sequence of float
+        Times [s] to record (sorted here); those at or before ``t0`` get ``x0``.
+
+    Returns
+    -------
+    x_final : ndarray, shape (4,)
+    status : int
+        A ``STATUS_*`` code.
+    t_end : float
+        Time of the last accepted step [s].
+    samples : ndarray, shape (m, 4)
+        NaN for times after an early exit.
     """
     return _scipy_trajectory(
         rhs,
