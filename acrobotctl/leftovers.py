@@ -23,7 +23,18 @@ def tag() -> str:
 
 
 def pid_alive(pid: int) -> bool:
-    """Whether a process with this pid exists (conservative: True whenever it cannot be told)."""
+    """Whether a process with this pid exists (conservative: True whenever it cannot be told).
+
+    Parameters
+    ----------
+    pid : int
+        A process id read from a temporary's name.
+
+    Returns
+    -------
+    bool
+        False only on POSIX, for a positive pid other than our own that signal 0 reports as absent.
+    """
     if pid <= 0:
         return True  # never kill(0) or kill(-n): those address process groups
     if pid == os.getpid():
@@ -45,7 +56,18 @@ RESULTS_TMP = re.compile(r"^\.[A-Za-z0-9_.-]+\.(?P<pid>[0-9]{1,10})\.[a-z0-9_]{8
 
 
 def report_tmp_pattern(name: str) -> re.Pattern:
-    """Beside a report folder ``name``: ".<name>.tmp-<pid>-XXXXXXXX" and ".<name>.old-<pid>-XXXXXXXX"."""
+    """Beside a report folder ``name``: ".<name>.tmp-<pid>-XXXXXXXX" and ".<name>.old-<pid>-XXXXXXXX".
+
+    Parameters
+    ----------
+    name : str
+        The report folder's name (matched literally).
+
+    Returns
+    -------
+    re.Pattern
+        With a ``pid`` group.
+    """
     return re.compile(rf"^\.{re.escape(name)}\.(?:tmp|old)-(?P<pid>[0-9]{{1,10}})-[a-z0-9_]{{8}}$")
 
 
@@ -55,7 +77,24 @@ def remove_dead(
     """Remove the entries of ``folder`` matching ``pattern`` (files, or folders when ``dirs``) whose pid is dead.
 
     Symbolic links are never followed nor removed. Errors (a folder we cannot list, an entry another run
-    removed first) are ignored: cleaning up is a courtesy, never a reason to fail."""
+    removed first) are ignored: cleaning up is a courtesy, never a reason to fail.
+
+    Parameters
+    ----------
+    folder : Path
+        The folder to scan (not recursively).
+    pattern : re.Pattern
+        Full-name pattern with a ``pid`` group (``RESULTS_TMP``, ``report_tmp_pattern(name)``).
+    dirs : bool
+        Remove matching folders (True) or matching regular files (False).
+    log : callable
+        ``log(message)`` for each entry removed.
+
+    Returns
+    -------
+    list of Path
+        The entries removed.
+    """
     removed = []
     try:
         entries = list(os.scandir(folder))

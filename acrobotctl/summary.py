@@ -15,7 +15,21 @@ WIDTH = 100
 
 def plain(value: Any, digits: int = 6) -> str:
     """A value for people: numbers with ``digits`` significant digits, lists in brackets, mappings as
-    ``key = value`` pairs, None as ``none``."""
+    ``key = value`` pairs, None as ``none``.
+
+    Parameters
+    ----------
+    value : Any
+        A value from an artifact (JSON types) or a claim.
+    digits : int
+        Significant digits of floats.
+
+    Returns
+    -------
+    str
+        Booleans as ``yes`` / ``no``; non-finite floats as ``nan``, ``inf``, ``-inf``; other
+        objects by ``str``.
+    """
     if value is None:
         return "none"
     if isinstance(value, bool):
@@ -38,7 +52,20 @@ def _clip(line: str, width: int = WIDTH) -> str:
 
 
 def claim_line(claim, indent: str = "    ") -> str:
-    """``✓ id`` or ``✗ id: reason`` (the first sentence of the claim's note, else what was computed)."""
+    """``✓ id`` or ``✗ id: reason`` (the first sentence of the claim's note, else what was computed).
+
+    Parameters
+    ----------
+    claim : Claim
+        The claim.
+    indent : str
+        Prepended to the line.
+
+    Returns
+    -------
+    str
+        One line of at most :data:`WIDTH` characters (cut with ``…``).
+    """
     if claim.agrees:
         return _clip(f"{indent}✓ {claim.id}")
     reason = (claim.note or "").strip().split(". ")[0].rstrip(".") or f"computed {plain(claim.computed)}"
