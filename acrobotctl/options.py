@@ -50,7 +50,23 @@ class Invalid(ValueError):
 
 def option(default, check: Callable[[Any], Any], doc: str, *, flag: str = "") -> Any:
     """A field of an options class: its default, the check that normalizes a value (or raises
-    :class:`Invalid` with the constraint), and one line of documentation."""
+    :class:`Invalid` with the constraint), and one line of documentation.
+
+    Parameters
+    ----------
+    default : Any
+        The default value; a list or dict default is copied for each instance.
+    check : callable
+        ``check(value) -> normalized value``, raising :class:`Invalid`.
+    doc : str
+        One line for the options table.
+    flag : str
+        The command-line flag that sets it (``"--poles"``), if any.
+
+    Returns
+    -------
+    dataclasses.Field
+    """
     kwargs = {"default_factory": lambda: default} if isinstance(default, (list, dict)) else {"default": default}
     return field(metadata={"check": check, "doc": doc, "flag": flag}, **kwargs)
 
@@ -63,6 +79,19 @@ def _is_number(v) -> bool:
 
 
 def integer(lo: int, hi: int) -> Callable[[Any], int]:
+    """A check for an integer in [lo, hi] (a whole float or a flag's digits are accepted).
+
+    Parameters
+    ----------
+    lo, hi : int
+        Inclusive bounds.
+
+    Returns
+    -------
+    callable
+        ``check(v) -> int``, raising :class:`Invalid`.
+    """
+
     def check(v):
         if isinstance(v, str) and v.strip().lstrip("+-").isdigit():  # a flag's text
             v = int(v)
@@ -91,6 +120,22 @@ def _as_float(v) -> float:
 def number(
     lo: float, hi: float, *, open_lo: bool = False, open_hi: bool = False, text: str = ""
 ) -> Callable[[Any], float]:
+    """A check for a finite number in an interval (a flag's text is accepted).
+
+    Parameters
+    ----------
+    lo, hi : float
+        Bounds.
+    open_lo, open_hi : bool
+        Exclude the bound.
+    text : str
+        The interval as written in messages; by default ``[lo, hi]`` with the brackets of the bounds.
+
+    Returns
+    -------
+    callable
+        ``check(v) -> float``, raising :class:`Invalid`.
+    """
     text = text or f"{'(' if open_lo else '['}{lo:g}, {hi:g}{')' if open_hi else ']'}"
 
     def check(v):
@@ -106,7 +151,22 @@ def number(
 
 
 def duration(v) -> float:
-    """t_final: positive, at most the cap of README, Limits."""
+    """t_final: positive, at most the cap of README, Limits.
+
+    Parameters
+    ----------
+    v : Any
+        A number or a flag's text [s].
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    Invalid
+        When not a finite positive number, or longer than MAX_T_FINAL.
+    """
     v = _as_float(v)
     if not v > 0:
         raise Invalid(f"must be positive (got {v:g} s)")
@@ -116,6 +176,22 @@ def duration(v) -> float:
 
 
 def sample_step(v) -> float:
+    """dt: positive, at least MIN_DT.
+
+    Parameters
+    ----------
+    v : Any
+        A number or a flag's text [s].
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    Invalid
+        When not a finite positive number, or below MIN_DT.
+    """
     v = _as_float(v)
     if not v > 0:
         raise Invalid(f"must be positive (got {v:g} s)")
@@ -125,6 +201,18 @@ def sample_step(v) -> float:
 
 
 def optional(check: Callable[[Any], Any]) -> Callable[[Any], Any]:
+    """A check that lets None through and applies ``check`` to anything else.
+
+    Parameters
+    ----------
+    check : callable
+        The check of a value that is given.
+
+    Returns
+    -------
+    callable
+    """
+
     def wrapped(v):
         return None if v is None else check(v)
 
@@ -132,6 +220,19 @@ def optional(check: Callable[[Any], Any]) -> Callable[[Any], Any]:
 
 
 def one_of(*choices: str) -> Callable[[Any], str]:
+    """A check for one of the given strings.
+
+    Parameters
+    ----------
+    *choices : str
+        The allowed values.
+
+    Returns
+    -------
+    callable
+        ``check(v) -> str``, raising :class:`Invalid`.
+    """
+
     def check(v):
         if v not in choices:
             raise Invalid(f"must be one of {', '.join(choices)}")
@@ -141,7 +242,23 @@ def one_of(*choices: str) -> Callable[[Any], str]:
 
 
 def controllers(v) -> list[str]:
-    """'all' (the memo's four), one name, a comma list or a list -> names in the canonical order, or ["all"]."""
+    """'all' (the memo's four), one name, a comma list or a list -> names in the canonical order, or ["all"].
+
+    Parameters
+    ----------
+    v : Any
+        A str (comma-separated) or a list of names; ``all`` may be combined with a baseline (``all,lqr``).
+
+    Returns
+    -------
+    list of str
+        ``["all"]``, or names of KNOWN_CONTROLLERS in its order, without duplicates.
+
+    Raises
+    ------
+    Invalid
+        When no name is given, or a name is unknown.
+    """
     known = ", ".join(KNOWN_CONTROLLERS)
     items = v.split(",") if isinstance(v, str) else v
     if not isinstance(items, (list, tuple)):
@@ -161,7 +278,24 @@ def controllers(v) -> list[str]:
 
 def weight_matrix(v) -> list[list[float]]:
     """The LQR state weight Q: four numbers (a diagonal) or a 4 x 4 matrix, symmetric positive
-    semi-definite, finite -> the full matrix as lists."""
+    semi-definite, finite -> the full matrix as lists.
+
+    Parameters
+    ----------
+    v : Any
+        Four numbers (the diagonal) or four rows of four numbers.
+
+    Returns
+    -------
+    list of list of float
+        The 4 x 4 matrix.
+
+    Raises
+    ------
+    Invalid
+        When the shape is wrong, an entry is not finite or larger than MAX_WEIGHT, or the matrix is not
+        symmetric or not positive semi-definite.
+    """
     rows = v
     if isinstance(v, (list, tuple)) and len(v) == 4 and all(_is_number(q) for q in v):
         rows = [[float(v[i]) if i == j else 0.0 for j in range(4)] for i in range(4)]
@@ -188,6 +322,23 @@ def _eigvalsh(Q) -> list[float]:
 
 
 def vector(n: int, what: str, name: str = "") -> Callable[[Any], list[float]]:
+    """A check for exactly ``n`` finite numbers, as a list or comma-separated text.
+
+    Parameters
+    ----------
+    n : int
+        Required length.
+    what : str
+        What the numbers are, for messages (``"theta1,theta2,theta1dot,theta2dot"``).
+    name : str
+        Name of the item in messages (``box[2]``); ``item`` by default.
+
+    Returns
+    -------
+    callable
+        ``check(v) -> list of float``, raising :class:`Invalid`.
+    """
+
     def check(v):
         items = v.split(",") if isinstance(v, str) else v
         if not isinstance(items, (list, tuple)):
@@ -227,7 +378,25 @@ def _fmt_complex(p: complex) -> str:
 def poles(v) -> list[list[float]]:
     """Exactly four poles (n = 4), finite with negative real part (Hurwitz), complex ones in conjugate
     pairs (the gains must be real); canonical order (by real, then imaginary part) as [re, im] pairs,
-    so the key does not depend on how the list was written."""
+    so the key does not depend on how the list was written.
+
+    Parameters
+    ----------
+    v : Any
+        Comma-separated text or a list; each pole a number, ``[re, im]``, ``{re, im}`` or text such as
+        ``-2+1j``.
+
+    Returns
+    -------
+    list of [float, float]
+        Four ``[re, im]`` pairs, sorted by real then imaginary part.
+
+    Raises
+    ------
+    Invalid
+        When a pole cannot be read or is not finite, there are not four, one has a non-negative real
+        part, or a complex pole lacks its conjugate.
+    """
     items = v.split(",") if isinstance(v, str) else v
     if not isinstance(items, (list, tuple)):
         raise Invalid("must be four poles, e.g. -3.5,-3.5,-3.5,-3.5 or -2+1j,-2-1j,-3,-4")
@@ -252,6 +421,22 @@ def poles(v) -> list[list[float]]:
 
 
 def state_points(v) -> list[list[float]]:
+    """A non-empty list of states (theta1, theta2, theta1dot, theta2dot).
+
+    Parameters
+    ----------
+    v : Any
+        A list of lists of four finite numbers [rad, rad, rad/s, rad/s].
+
+    Returns
+    -------
+    list of list of float
+
+    Raises
+    ------
+    Invalid
+        When ``v`` is not such a list.
+    """
     ok = (
         isinstance(v, (list, tuple))
         and len(v) > 0
@@ -271,7 +456,23 @@ MC_BOX = [1.0, 1.0, 2.0, 2.0]  # rad, rad, rad/s, rad/s: holds the slice's core 
 
 
 def box4(v) -> list[float]:
-    """Four half-widths: positive, finite, the angles inside the guard (|theta| < 3)."""
+    """Four half-widths: positive, finite, the angles inside the guard (|theta| < 3).
+
+    Parameters
+    ----------
+    v : Any
+        Four numbers (list or comma-separated text): theta1, theta2 [rad], theta1dot, theta2dot [rad/s].
+
+    Returns
+    -------
+    list of float
+
+    Raises
+    ------
+    Invalid
+        When not four finite positive numbers, an angle half-width is not below GUARD, or a rate
+        half-width exceeds MAX_RATE_BOX.
+    """
     vals = vector(4, "theta1,theta2,theta1dot,theta2dot", "box")(v)
     if not all(x > 0 for x in vals):
         raise Invalid("must have four positive half-widths")
@@ -286,6 +487,23 @@ MAX_RATE_BOX = 50.0  # rad/s
 
 
 def window4(v) -> list[float]:
+    """The grid window (theta1min, theta1max, theta2min, theta2max) inside the guard.
+
+    Parameters
+    ----------
+    v : Any
+        Four numbers [rad] (list or comma-separated text).
+
+    Returns
+    -------
+    list of float
+
+    Raises
+    ------
+    Invalid
+        When not four finite numbers, one is outside [-GUARD, GUARD], or a minimum is not below its
+        maximum.
+    """
     vals = vector(4, "theta1min,theta1max,theta2min,theta2max", "window")(v)
     for x in vals:
         if abs(x) > GUARD:
@@ -298,6 +516,22 @@ def window4(v) -> list[float]:
 
 
 def scenario_name(v):
+    """A scenario's name (``config.SCENARIO_NAME``).
+
+    Parameters
+    ----------
+    v : Any
+        The name.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    Invalid
+        When ``v`` is not a str of the allowed form.
+    """
     from acrobotctl.config import SCENARIO_NAME
 
     if not isinstance(v, str) or not SCENARIO_NAME.fullmatch(v):
@@ -306,6 +540,22 @@ def scenario_name(v):
 
 
 def time_window(v):
+    """The plotted time window (t_start, t_end).
+
+    Parameters
+    ----------
+    v : Any
+        Two numbers [s] (list or comma-separated text).
+
+    Returns
+    -------
+    list of float
+
+    Raises
+    ------
+    Invalid
+        When not two finite numbers.
+    """
     return vector(2, "t_start,t_end [s]", "window")(v)
 
 
@@ -324,7 +574,21 @@ class StageOptions:
 
     @classmethod
     def parse(cls, raw: dict[str, tuple[Any, str]], problems: list[str]) -> "StageOptions":
-        """Options from ``{key: (value, where)}``; each problem is appended as one line."""
+        """Options from ``{key: (value, where)}``; each problem is appended as one line.
+
+        Parameters
+        ----------
+        raw : dict of str to (Any, str)
+            Each key's value and where it came from (the message prefix: ``"FILE: stage.key"``,
+            ``"--set stage.key"`` or a flag).
+        problems : list of str
+            Appended to in place: unknown keys, values that fail their check, broken relations.
+
+        Returns
+        -------
+        StageOptions
+            Defaults in place of the keys that were not given or failed their check.
+        """
         known = {f.name: f for f in fields(cls)}
         values = {}
         for key, (value, where) in raw.items():
@@ -347,7 +611,18 @@ class StageOptions:
 
     @classmethod
     def from_stored(cls, data: dict) -> "StageOptions":
-        """Back from an artifact's ``meta.options`` (already valid: written by this code)."""
+        """Back from an artifact's ``meta.options`` (already valid: written by this code).
+
+        Parameters
+        ----------
+        data : dict
+            ``meta.options``; keys that are not fields of this class are ignored.
+
+        Returns
+        -------
+        StageOptions
+            Not checked again.
+        """
         known = {f.name for f in fields(cls)}
         return cls(**{k: v for k, v in data.items() if k in known})
 
@@ -476,7 +751,29 @@ class SimulateOptions(StageOptions):
         return [f.name for f in fields(cls) if not f.metadata.get("resolved")]
 
     def resolve(self, params: Params, synthesize: SynthesizeOptions, where: str = "simulate") -> "SimulateOptions":
-        """Concrete values from the scenario (or the defaults of a custom run); the caps of README, Limits."""
+        """Concrete values from the scenario (or the defaults of a custom run); the caps of README, Limits.
+
+        Parameters
+        ----------
+        params : Params
+            The parameter set whose ``scenarios`` are looked up.
+        synthesize : SynthesizeOptions
+            Its ``poles`` are recorded (and mark the run as modified when not the default).
+        where : str
+            Context for messages.
+
+        Returns
+        -------
+        SimulateOptions
+            Every scenario field filled in (fields given explicitly override the scenario's), the
+            plotted ``window`` defaulting to the second half of the run, and ``modified`` set.
+
+        Raises
+        ------
+        ConfigError
+            When the scenario is unknown, neither a scenario nor ``x0`` is given, or the values break
+            the caps (every problem at once).
+        """
         name = self.scenario
         if name is not None:
             if name not in params.scenarios:
@@ -599,7 +896,23 @@ REPORT_FORMATS = ("html", "pdf")
 
 
 def report_formats(v) -> list[str]:
-    """'html,pdf', one name or a list -> the formats in the canonical order (none: figures and tables only)."""
+    """'html,pdf', one name or a list -> the formats in the canonical order (none: figures and tables only).
+
+    Parameters
+    ----------
+    v : Any
+        Comma-separated text or a list of names of REPORT_FORMATS.
+
+    Returns
+    -------
+    list of str
+        In the order of REPORT_FORMATS, possibly empty.
+
+    Raises
+    ------
+    Invalid
+        When ``v`` is not text or a list, or names an unknown format.
+    """
     items = v.split(",") if isinstance(v, str) else v
     if not isinstance(items, (list, tuple)):
         raise Invalid(f"must name formats: {', '.join(REPORT_FORMATS)} (comma-separated)")
@@ -649,10 +962,44 @@ class Config:
     options: dict[str, StageOptions]
 
     def of(self, stage: str) -> StageOptions:
+        """One stage's options as configured (simulate's not yet resolved, see ``resolved``).
+
+        Parameters
+        ----------
+        stage : str
+            A stage with options.
+
+        Returns
+        -------
+        StageOptions
+
+        Raises
+        ------
+        KeyError
+            When the stage has no options.
+        """
         return self.options[stage]
 
     def with_options(self, stage: str, **changes) -> "Config":
-        """This configuration with some options of one stage changed (validated like ``--set``)."""
+        """This configuration with some options of one stage changed (validated like ``--set``).
+
+        Parameters
+        ----------
+        stage : str
+            A stage with options.
+        **changes
+            New values by option name.
+
+        Returns
+        -------
+        Config
+            A new configuration; this one is unchanged.
+
+        Raises
+        ------
+        ConfigError
+            Listing every problem with the merged options.
+        """
         raw = {k: (v, f"{stage}.{k}") for k, v in changes.items()}
         current = self.options[stage]
         merged = {
@@ -666,7 +1013,22 @@ class Config:
         return Config(self.params, {**self.options, stage: opts})
 
     def resolved(self, stage: str) -> StageOptions:
-        """The options a stage runs with (simulate's scenario fields filled in)."""
+        """The options a stage runs with (simulate's scenario fields filled in).
+
+        Parameters
+        ----------
+        stage : str
+            A stage with options.
+
+        Returns
+        -------
+        StageOptions
+
+        Raises
+        ------
+        ConfigError
+            From ``SimulateOptions.resolve``.
+        """
         opts = self.options[stage]
         if isinstance(opts, SimulateOptions):
             return opts.resolve(self.params, self.options["synthesize"])
@@ -708,7 +1070,22 @@ def parse(stage: str, raw: dict[str, Any]) -> StageOptions:
 
 def parse_set(items: list[str] | tuple[str, ...], problems: list[str]) -> dict[str, dict[str, tuple[Any, str]]]:
     """``--set STAGE.KEY=VALUE`` items -> ``{stage: {key: (value, where)}}`` (VALUE read as YAML); each
-    malformed item is appended to ``problems``."""
+    malformed item is appended to ``problems``.
+
+    Parameters
+    ----------
+    items : list or tuple of str
+        The ``--set`` arguments.
+    problems : list of str
+        Appended to in place: items not of the form STAGE.KEY=VALUE, unknown stages, VALUE that is
+        not valid YAML.
+
+    Returns
+    -------
+    dict
+        ``{stage: {key: (value, where)}}``; an empty VALUE is None. Keys are not checked here
+        (``StageOptions.parse`` does that).
+    """
     from acrobotctl.config import yaml_load
 
     out: dict[str, dict[str, tuple[Any, str]]] = {}
@@ -777,7 +1154,14 @@ def resolve(
 
 
 def defaults_table() -> list[tuple[str, str, Any, str, str]]:
-    """(stage, key, default, flag, doc) for every option: the README's and docs' table."""
+    """(stage, key, default, flag, doc) for every option: the README's and docs' table.
+
+    Returns
+    -------
+    list of tuple
+        ``(stage, key, default, flag, doc)`` in the order of OPTIONS and of each class's fields;
+        ``flag`` is ``""`` when the option has none. Fields filled in by ``resolve`` are left out.
+    """
     out = []
     for stage, cls in OPTIONS.items():
         for f in fields(cls):
