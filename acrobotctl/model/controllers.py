@@ -79,8 +79,8 @@ def characteristic_polynomial(poles: list) -> list[float]:
     Parameters
     ----------
     poles : list
-        Four poles [1/s], each a number or a ``[re, im]`` pair; complex poles come in conjugate
-        pairs for the coefficients to be real (the imaginary parts are discarded).
+        The poles [1/s] (four for the law (17)), each a number or a ``[re, im]`` pair; complex
+        poles come in conjugate pairs for the coefficients to be real (imaginary parts are dropped).
 
     Returns
     -------
@@ -698,7 +698,13 @@ _SOURCES: dict[tuple, str] = {}
 
 def code_cache_dir() -> Path | None:
     """``$ACROBOTCTL_CODE_CACHE`` if set, else ``$XDG_CACHE_HOME/acrobotctl/closed-loop`` (``~/.cache/...``);
-    None (no cache between processes: the code is derived again) when that folder cannot be made ours."""
+    None (no cache between processes: the code is derived again) when that folder cannot be made ours.
+
+    Returns
+    -------
+    Path or None
+        The folder (created with mode 0700), or None.
+    """
     env = os.environ.get("ACROBOTCTL_CODE_CACHE")
     if env:
         folder = Path(env)

@@ -372,8 +372,8 @@ class ClosedLoopRunner:
         -------
         classes : ndarray of int64, shape (k,)
             See ``classify``.
-        result
-            The integrator's batch result.
+        result : BatchResult
+            The integrator's output.
         """
         return self._account(self.integrator.integrate(x0s, **self._kwargs()))
 
