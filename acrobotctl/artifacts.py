@@ -67,6 +67,12 @@ class Claim:
             raise TypeError(f"claim {self.id}: agrees must be a bool (got {type(self.agrees).__name__})")
 
     def to_dict(self) -> dict:
+        """The claim as stored: every field, in JSON types (``basis`` as a list).
+
+        Returns
+        -------
+        dict
+        """
         return to_jsonable(asdict(self))
 
 
@@ -311,6 +317,13 @@ class Artifact:
         return cls(meta=data["meta"], claims=claims, **{k: data[k] for k in names if k in data})
 
     def to_dict(self) -> dict:
+        """The stored JSON object: ``meta``, ``claims`` and every field that is not ``ABSENT``.
+
+        Returns
+        -------
+        dict
+            Keys sorted; each claim's keys sorted.
+        """
         out = {"meta": self.meta, "claims": [dict(sorted(c.to_dict().items())) for c in self.claims]}
         for name in self.field_names():
             value = getattr(self, name)

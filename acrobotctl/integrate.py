@@ -307,7 +307,13 @@ class BatchIntegrator:
         self.module = module
 
     def compile(self) -> float:
-        """Compile (or load from the disk cache) the kernel and this rhs; returns the seconds it took."""
+        """Compile (or load from the disk cache) the kernel and this rhs; returns the seconds it took.
+
+        Returns
+        -------
+        float
+            Wall time [s] of the first compilation (the same value on later calls).
+        """
         if self.compile_seconds is None:
             started = time.perf_counter()
             if self.backend == "scipy":

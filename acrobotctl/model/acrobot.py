@@ -168,6 +168,15 @@ def lagrangian_terms() -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
 
     C is built from the Christoffel symbols, C_kj = sum_i c_ijk thetadot_i, which for
     this system gives exactly the memo's eq. (2).
+
+    Returns
+    -------
+    M : sympy.Matrix, shape (2, 2)
+        Inertia matrix, the Hessian of the kinetic energy in thetadot.
+    C : sympy.Matrix, shape (2, 2)
+        Coriolis matrix.
+    G : sympy.Matrix, shape (2, 1)
+        dV/dtheta.
     """
     q = sp.Matrix([theta1, theta2])
     qd = sp.Matrix([theta1dot, theta2dot])
