@@ -16,6 +16,7 @@ expected one or whose keys are not its stage's fields is never trusted: it is re
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import json
 import os
@@ -254,12 +255,14 @@ class Store:
 
     def _index_update(self, stage_name: str, label: str, key: str, path: Path) -> None:
         # The index is a convenience for people (which file is the latest roa?): the runner never
-        # trusts it, it looks artifacts up by key. Last writer wins; a lost update only loses a pointer.
-        index = self.index()
-        entries = index.get("artifacts") if isinstance(index.get("artifacts"), dict) else {}
-        entries[label] = {"stage": stage_name, "key": key, "path": str(path.relative_to(self.folder))}
-        text = json.dumps({"artifacts": dict(sorted(entries.items()))}, indent=1) + "\n"
-        _atomic_write(self.folder / INDEX, text, "index")
+        # trusts it, it looks artifacts up by key. Processes writing one set at once (a sweep's
+        # workers) take turns through a lock on the set's folder, so no entry of another is lost.
+        with _folder_lock(self.folder):
+            index = self.index()
+            entries = index.get("artifacts") if isinstance(index.get("artifacts"), dict) else {}
+            entries[label] = {"stage": stage_name, "key": key, "path": str(path.relative_to(self.folder))}
+            text = json.dumps({"artifacts": dict(sorted(entries.items()))}, indent=1) + "\n"
+            _atomic_write(self.folder / INDEX, text, "index")
 
     def remove(self, path: Path) -> None:
         """Remove one artifact file of this store (gc): only a file under this folder."""
@@ -267,6 +270,31 @@ class Store:
         if self.folder.resolve() not in path.resolve().parents:
             raise CacheError(f"refusing to remove {path}: not inside {self.folder}")
         path.unlink()
+
+
+@contextlib.contextmanager
+def _folder_lock(folder: Path):
+    """An exclusive advisory lock (flock) on the folder itself, for a read-modify-write of a file in it.
+
+    The folder, not the file: the file is replaced by a rename, and a lock on the old inode would not
+    exclude a process that opened the new one. No lock file is left behind. Where flock is not
+    available (not POSIX, some network file systems) the update runs unlocked: last writer wins.
+    """
+    try:
+        import fcntl
+
+        fd = os.open(folder, os.O_RDONLY)
+    except (ImportError, OSError):
+        yield
+        return
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+        except OSError:
+            pass
+        yield
+    finally:
+        os.close(fd)  # closing the descriptor releases the lock
 
 
 def _atomic_write(path: Path, text: str, prefix: str) -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import typer
 
-from acrobotctl.cli import analysis, control, report, roa
+from acrobotctl.cli import analysis, control, report, roa, sweep
 
 app = typer.Typer(
     add_completion=True,
@@ -45,6 +45,7 @@ analysis.register(app)
 control.register(app)
 roa.register(app)
 report.register(app)
+sweep.register(app)
 
 
 def main() -> None:
