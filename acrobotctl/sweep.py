@@ -45,7 +45,7 @@ MAX_AXIS_VALUES = 1000  # values of one axis
 MAX_POINTS = 10_000  # points of a study (the product of the axes), checked before any is built
 MAX_PROBLEM_LINES = 20  # point problems listed one per line; the rest are counted
 TOP_KEYS = ("description", "params", "axes", "controllers", "stages", "metrics")
-NAME = re.compile(r"[A-Za-z][A-Za-z0-9_.+-]{0,63}", re.ASCII)  # run and metric names (CSV headers)
+NAME = re.compile(r"[A-Za-z][A-Za-z0-9_+-]{0,63}", re.ASCII)  # run and metric names (no '.': paths, CSV headers)
 PLACEHOLDER = "{controller}"
 SIG = 6  # significant digits of the table's numbers (STYLE.md section 9)
 
@@ -351,7 +351,7 @@ def _validate_runs(raw, where, stages, OPTIONS, problems) -> tuple[Run, ...]:
         at = f"{where}: stages.{short_repr(name).strip(chr(39))}"
         if not (isinstance(name, str) and NAME.fullmatch(name)):
             problems.append(
-                f"{at}: a run name must be 1 to 64 ASCII letters, digits, '_', '.', '+', '-', starting with a letter"
+                f"{at}: a run name must be 1 to 64 ASCII letters, digits, '_', '+', '-', starting with a letter"
             )
             continue
         spec = {} if spec is None else spec
@@ -390,7 +390,7 @@ def _validate_metrics(raw, where, runs, has_controllers, problems) -> tuple[Metr
         at = f"{where}: metrics.{short_repr(name).strip(chr(39))}"
         if not (isinstance(name, str) and NAME.fullmatch(name)):
             problems.append(
-                f"{at}: a metric name must be 1 to 64 ASCII letters, digits, '_', '.', '+', '-', starting with a letter"
+                f"{at}: a metric name must be 1 to 64 ASCII letters, digits, '_', '+', '-', starting with a letter"
             )
             continue
         if name in ("point", "controller"):
@@ -466,16 +466,30 @@ def _point_params(point: Point):
     return dataclasses.replace(base, **values)
 
 
-def _run_config(point: Point, run: Run, controllers: tuple[str, ...]):
-    """(config, options of the run's stage): the point's configuration, the run's own options on top."""
-    from acrobotctl.options import OPTIONS, resolve
+def point_config(point: Point):
+    """The point's configuration: its parameter set, every stage's options with the axes' values."""
+    from acrobotctl.options import resolve
 
     config = resolve(_point_params(point), flags={})
     for stage, changes in point.sets.items():
         config = config.with_options(stage, **changes)
+    return config
+
+
+def run_options(run: Run, controllers: tuple[str, ...]) -> dict:
+    """The run's own options: its ``set``, and the study's controllers where the stage has that option."""
+    from acrobotctl.options import OPTIONS
+
     options = dict(run.options)
     if controllers and "controllers" in OPTIONS[run.stage].keys() and "controllers" not in options:
         options["controllers"] = list(controllers)
+    return options
+
+
+def _run_config(point: Point, run: Run, controllers: tuple[str, ...]):
+    """The configuration one run of a point uses (what ``Runner.run(stage, options)`` makes of it)."""
+    config = point_config(point)
+    options = run_options(run, controllers)
     if options:
         config = config.with_options(run.stage, **options)
     config.resolved(run.stage)  # simulate: the scenario exists, the limits hold
@@ -494,6 +508,16 @@ class PointResult:
     computed: int = 0
     reused: int = 0
     seconds: float = 0.0
+
+
+@dataclass
+class SweepResult:
+    """Every point's result in point order; stage runs computed and reused in all; wall time [s]."""
+
+    points: list[PointResult]
+    computed: int
+    reused: int
+    seconds: float
 
 
 def metric_value(artifact: dict, path: tuple[str, ...], where: str) -> float:
@@ -529,13 +553,10 @@ def run_point(study: Study, point: Point, results: str | Path, *, threads: int |
     if threads is not None:
         set_threads(threads)
     started = time.perf_counter()
-    artifacts, computed, reused = {}, 0, 0
-    for run in study.runs:
-        config = _run_config(point, run, study.controllers)
-        runner = Runner(config=config, store=Store(Path(results), config.params.name))
-        artifacts[run.name] = runner.run(run.stage).to_dict()
-        computed += len(runner.computed)
-        reused += len(runner.reused)
+    config = point_config(point)
+    runner = Runner(config=config, store=Store(Path(results), config.params.name))  # one memo for the runs
+    artifacts = {run.name: runner.run(run.stage, run_options(run, study.controllers)).to_dict() for run in study.runs}
+    computed, reused = len(runner.computed), len(runner.reused)
     where = f"{study.source}: point {point.index}"
 
     def read(metric: Metric, controller: str | None) -> float:
@@ -562,9 +583,70 @@ def set_threads(threads: int) -> None:
         pass
 
 
-def _task(study: Study, point: Point, results: str, threads: int) -> PointResult:
-    """A Dask task: one point (module level, so a worker process imports it by name)."""
+def _task(study: Study, point: Point, results: str, threads: int, after: list) -> PointResult:
+    """A Dask task: one point (module level, so a worker process imports it by name); ``after``: the
+    results of the shared upstream tasks it waits for."""
     return run_point(study, point, results, threads=threads)
+
+
+def _upstream_task(
+    study: Study, point: Point, stage: str, options: dict, results: str, threads: int, after: list
+) -> tuple[int, int]:
+    """A Dask task: one stage run shared by several points, computed once before them."""
+    from acrobotctl.pipeline import Runner, Store
+
+    set_threads(threads)
+    config = point_config(point)
+    runner = Runner(config=config, store=Store(Path(results), config.params.name))
+    runner.run(stage, options)
+    return len(runner.computed), len(runner.reused)
+
+
+def shared_runs(study: Study) -> list[tuple[str, str, Point, dict, list[tuple[str, str]]]]:
+    """Stage runs that two or more points share (an upstream ``synthesize``, or a run no axis changes),
+    in pipeline order: (stage, key, a point that uses it, the run's options, the shared (stage, key) it
+    needs). Computed first, once each, so that two workers do not compute one artifact at the same time
+    (which would be safe, only wasted)."""
+    from acrobotctl.pipeline import STAGES, stage_key
+
+    users: dict[tuple[str, str], set[int]] = {}
+    first: dict[tuple[str, str], tuple[Point, dict]] = {}
+    needs: dict[tuple[str, str], list[tuple[str, str]]] = {}
+
+    def visit(name: str, config, point: Point, options: dict) -> tuple[str, str]:
+        key = (name, stage_key(name, config))
+        ups = [visit(up, config, point, {}) for up in STAGES[name].inputs.values()]
+        if key not in needs:
+            needs[key], first[key] = ups, (point, options)
+        users.setdefault(key, set()).add(point.index)
+        return key
+
+    for point in study.points:
+        for run in study.runs:
+            visit(run.stage, _run_config(point, run, study.controllers), point, run_options(run, study.controllers))
+    order = list(STAGES)
+    shared = sorted((k for k, u in users.items() if len(u) >= 2), key=lambda k: (order.index(k[0]), k[1]))
+    keep = set(shared)
+    return [(st, key, *first[(st, key)], [n for n in needs[(st, key)] if n in keep]) for st, key in shared]
+
+
+def _point_needs(study: Study, point: Point, shared: dict) -> list:
+    """The shared runs' tasks one point waits for."""
+    from acrobotctl.pipeline import STAGES, stage_key
+
+    out, seen = [], set()
+
+    def visit(name, config):
+        key = (name, stage_key(name, config))
+        if key in shared and key not in seen:
+            seen.add(key)
+            out.append(shared[key])
+        for up in STAGES[name].inputs.values():
+            visit(up, config)
+
+    for run in study.runs:
+        visit(run.stage, _run_config(point, run, study.controllers))
+    return out
 
 
 # ------------------------------------------------------------------------------------ execution
@@ -615,8 +697,8 @@ def run_points(
     workers: int | None = None,
     progress: Callable[[str], None] | None = None,
     log: Callable[[str], None] = lambda m: None,
-) -> list[PointResult]:
-    """Run every point; results in point order.
+) -> SweepResult:
+    """Run every point; the points' results in point order, and what was computed or reused.
 
     Parameters
     ----------
@@ -640,7 +722,9 @@ def run_points(
     """
     address = scheduler_address(scheduler)
     results = str(Path(results).resolve())
+    started = time.perf_counter()
     bar = Progress(len(study.points), progress)
+    tally = [0, 0]  # stage runs computed, reused by the shared tasks
     out: dict[int, PointResult] = {}
     failures: list[str] = []
     try:
@@ -652,12 +736,18 @@ def run_points(
                     failures.append(f"point {point.index}: {exc}")
                 bar.step()
         else:
-            _run_dask(study, results, address, workers, bar, out, failures, log)
+            _run_dask(study, results, address, workers, bar, out, failures, log, tally)
     finally:
         bar.close()
     if failures:
         raise _failed(failures, study)
-    return [out[p.index] for p in study.points]
+    points = [out[p.index] for p in study.points]
+    return SweepResult(
+        points=points,
+        computed=tally[0] + sum(r.computed for r in points),
+        reused=tally[1] + sum(r.reused for r in points),
+        seconds=time.perf_counter() - started,
+    )
 
 
 def _failed(failures: list[str], study: Study) -> StageError:
@@ -669,7 +759,7 @@ def _failed(failures: list[str], study: Study) -> StageError:
     return exc
 
 
-def _run_dask(study, results, address, workers, bar, out, failures, log) -> None:
+def _run_dask(study, results, address, workers, bar, out, failures, log, tally) -> None:
     try:
         from distributed import Client, LocalCluster, as_completed
     except ImportError as exc:  # pragma: no cover - a dependency
@@ -697,6 +787,21 @@ def _run_dask(study, results, address, workers, bar, out, failures, log) -> None
             # One task per worker thread, so each task's integrator and numba use one thread: the cluster
             # is sized by its workers and threads, and no task oversubscribes the cores.
             per_task = 1
+            tag = f"acrobotctl-sweep-{study.name}-{os.getpid()}-{time.time_ns()}"
+            shared: dict[tuple[str, str], Any] = {}
+            for stage, key, point, options, needs in shared_runs(study):
+                shared[(stage, key)] = client.submit(
+                    _upstream_task,
+                    study,
+                    point,
+                    stage,
+                    options,
+                    results,
+                    per_task,
+                    [shared[n] for n in needs],
+                    key=f"{tag}-{stage}-{key[:16]}",
+                    pure=False,
+                )
             futures = {}
             for point in study.points:
                 fut = client.submit(
@@ -705,7 +810,8 @@ def _run_dask(study, results, address, workers, bar, out, failures, log) -> None
                     point,
                     results,
                     per_task,
-                    key=f"acrobotctl-sweep-{study.name}-{point.index}",
+                    _point_needs(study, point, shared),
+                    key=f"{tag}-point-{point.index}",
                     pure=False,
                 )
                 futures[fut] = point.index
@@ -716,6 +822,11 @@ def _run_dask(study, results, address, workers, bar, out, failures, log) -> None
                 except (AcrobotctlError, ArithmeticError, ValueError) as exc:
                     failures.append(f"point {index}: {exc}")
                 bar.step()
+            for fut in shared.values():
+                if fut.status == "finished":
+                    computed, reused = fut.result()
+                    tally[0] += computed
+                    tally[1] += reused
     finally:
         if cluster is not None:
             cluster.close()
@@ -939,7 +1050,7 @@ def figure(study: Study, header: list[str], rows: list[list[Any]], metric: str, 
 
 
 def write_outputs(
-    study: Study, results: list[PointResult], out: Path, *, formats: tuple[str, ...] = ("html", "pdf")
+    study: Study, results: list[PointResult] | SweepResult, out: Path, *, formats: tuple[str, ...] = ("html", "pdf")
 ) -> list[Path]:
     """The table (CSV; Parquet when pyarrow is importable), one figure per metric and axis, the report.
 
@@ -947,6 +1058,7 @@ def write_outputs(
     """
     out = Path(out)
     check_out(out)
+    results = results.points if isinstance(results, SweepResult) else results
     header, rows = table_rows(study, results)
     written = []
     out.mkdir(parents=True, exist_ok=True)

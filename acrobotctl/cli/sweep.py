@@ -87,10 +87,11 @@ def register(app: typer.Typer) -> None:
                 sys.stderr.write(text)
                 sys.stderr.flush()
 
-        point_results = S.run_points(study, results, scheduler=scheduler, workers=n_workers, progress=progress, log=log)
-        computed = sum(r.computed for r in point_results)
-        reused = sum(r.reused for r in point_results)
-        written = S.write_outputs(study, point_results, out_dir, formats=fmt)
-        log(f"{len(point_results)} points: {computed} stage runs computed, {reused} reused from cache")
+        done = S.run_points(study, results, scheduler=scheduler, workers=n_workers, progress=progress, log=log)
+        written = S.write_outputs(study, done, out_dir, formats=fmt)
+        log(
+            f"{len(done.points)} points in {done.seconds:.1f} s: {done.computed} stage runs computed, "
+            f"{done.reused} reused from cache"
+        )
         for path in written:
             typer.echo(str(path))
