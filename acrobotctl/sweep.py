@@ -191,6 +191,12 @@ def validate_study(raw: Any, *, where: str, base_dir: Path, name: str) -> Study:
         )
         params = "balanced"
     params = _params_spec(params, base_dir)
+    try:
+        from acrobotctl.config import load_params
+
+        load_params(params)
+    except ConfigError as exc:
+        problems.extend(f"{where}: params: {line.removeprefix('--params: ')}" for line in exc.problems)
 
     controllers: tuple[str, ...] = ()
     if raw.get("controllers") is not None:
@@ -233,7 +239,9 @@ def validate_study(raw: Any, *, where: str, base_dir: Path, name: str) -> Study:
         shown = problems[:MAX_PROBLEM_LINES]
         if len(problems) > MAX_PROBLEM_LINES:
             shown.append(f"{where}: ... and {len(problems) - MAX_PROBLEM_LINES} more problems at other points")
-        raise ConfigError(f"{len(problems)} problems in the points of {where}", shown)
+        raise ConfigError(
+            shown[0] if len(problems) == 1 else f"{len(problems)} problems in the points of {where}", shown
+        )
     return dataclasses.replace(study, points=tuple(points))
 
 
