@@ -829,6 +829,8 @@ def _run_dask(study, results, address, workers, bar, out, failures, log, tally) 
                     out[index] = fut.result()
                 except (AcrobotctlError, ArithmeticError, ValueError) as exc:
                     failures.append(f"point {index}: {exc}")
+                except Exception as exc:  # a worker lost (KilledWorker), a task cancelled: that point failed
+                    failures.append(f"point {index}: {type(exc).__name__}: {str(exc)[:200]}")
                 bar.step()
             for fut in shared.values():
                 if fut.status == "finished":
@@ -1034,7 +1036,9 @@ def figure(study: Study, header: list[str], rows: list[list[Any]], metric: str, 
         x = np.array([p[0] for p in pts])
         y = np.array([p[1] for p in pts], dtype=float)
         style = controller_style(key[0], controllers) if key[0] else {"color": "#444444", "linestyle": "-"}
-        label = ", ".join(k for k in key if k) or metric
+        label = (
+            ", ".join([key[0]] * bool(key[0]) + [f"{k}={v}" for k, v in zip(others, key[1:], strict=True)]) or metric
+        )
         ax.plot(
             x,
             y,

@@ -8,6 +8,7 @@ import io
 import sys
 from pathlib import Path
 
+import pytest
 from typer.testing import CliRunner
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "unit"))
@@ -73,9 +74,33 @@ def test_a_run_in_process_writes_the_table_and_the_report(small_study, seeded, t
     html = (out / "report.html").read_text()
     assert html.count("<img ") == 3 * 2, "each metric against each axis"
     assert "stage runs computed" in res.stderr and "\r" not in res.stderr, "no progress line when not a terminal"
-    quiet = invoke("sweep", str(small_study), "--results", str(seeded), "--scheduler", "none", "--out", str(out), "-q")
+    quiet = invoke(
+        "sweep",
+        str(small_study),
+        "--results",
+        str(seeded),
+        "--scheduler",
+        "none",
+        "--out",
+        str(out),
+        "--format",
+        "",
+        "-q",
+    )
     assert quiet.exit_code == 0 and quiet.stderr == ""
-    assert (out / "report.pdf").is_file()
+    assert quiet.stdout.split() == [str(out / "table.csv")]
+
+
+@pytest.mark.slow
+def test_the_pdf_is_written_and_stable(small_study, seeded, tmp_path):
+    pdfs = []
+    for name in ("a", "b"):
+        out = tmp_path / name
+        res = invoke("sweep", str(small_study), "--results", str(seeded), "--scheduler", "none", "--out", str(out))
+        assert res.exit_code == 0, res.stderr
+        pdfs.append((out / "report.pdf").read_bytes())
+    assert pdfs[0].startswith(b"%PDF") and pdfs[0] == pdfs[1]
+    assert not [p for p in (tmp_path / "a").iterdir() if p.name.endswith(".tmp")]
 
 
 def test_an_output_folder_with_a_users_files_is_refused(small_study, tmp_path):

@@ -227,7 +227,7 @@ def test_product_rows_and_metrics_equal_single_runs(small_study, seeded):
 def test_rerun_reuses_everything_and_gives_the_same_bytes(small_study, seeded, tmp_path):
     study = S.load_study(small_study)
     first = S.run_points(study, seeded, scheduler="none")
-    assert first.computed == 4 + 2, "four roa variants, two simulate variants (omega only)"
+    assert first.computed == 2 + 2, "two roa variants (the grid), two simulate variants (omega)"
     S.write_outputs(study, first, tmp_path / "a", formats=("html",))
     second = S.run_points(study, seeded, scheduler="none")
     assert second.computed == 0 and second.reused > 0
@@ -250,7 +250,9 @@ def test_an_interrupted_sweep_resumes(small_study, seeded, monkeypatch):
         S.run_points(study, seeded, scheduler="none")
     monkeypatch.setattr(S, "run_point", real)
     done = S.run_points(study, seeded, scheduler="none")
-    assert [p.computed for p in done.points] == [0, 0, 1, 1], "points 0 and 1 were stored before the interruption"
+    # Points 0 and 1 (grid 3, omega 1 and 0.5) were stored before the interruption; point 2 computes the
+    # grid-5 region, which point 3 then reuses with point 1's simulate run.
+    assert [p.computed for p in done.points] == [0, 0, 1, 0]
 
 
 def test_a_point_computed_by_hand_is_reused(small_study, seeded):
