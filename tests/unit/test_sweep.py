@@ -342,3 +342,15 @@ def test_index_updates_from_concurrent_processes_are_not_lost(tmp_path):
     index = json.loads((tmp_path / "balanced" / "index.json").read_text())["artifacts"]
     assert len(index) == workers * n, "every process's entries are in the index"
     assert sorted(p.name for p in (tmp_path / "balanced").iterdir()) == ["equilibrium", "index.json"]
+
+
+def test_parquet_holds_the_csvs_rows_at_full_precision(small_study, seeded, tmp_path):
+    pq = pytest.importorskip("pyarrow.parquet")
+    study = S.load_study(small_study)
+    done = S.run_points(study, seeded, scheduler="none")
+    S.write_outputs(study, done, tmp_path / "out", formats=())
+    table = pq.read_table(tmp_path / "out" / "table.parquet").to_pydict()
+    rows = rows_of((tmp_path / "out" / "table.csv").read_text())
+    assert table["controller"] == [r["controller"] for r in rows]
+    assert table["roa.grid"] == [r["roa.grid"] for r in rows]
+    assert table["rms"] == [done.points[i // 2].values[c]["rms"] for i, c in enumerate(table["controller"])]
