@@ -49,7 +49,17 @@ def one_run(study: S.Study, workers: int, scratch: Path) -> tuple[float, str, S.
     done = S.run_points(study, folder / "results", scheduler="local", workers=workers)
     seconds = time.perf_counter() - started
     header, rows = S.table_rows(study, done.points)
-    return seconds, S.to_csv(study, header, rows), done
+    return seconds, S.to_csv(study, header, rows), done, stage_seconds(folder / "results")
+
+
+def stage_seconds(results: Path) -> dict[str, float]:
+    """Seconds each stage's computations took in all (the artifacts' meta.seconds), summed over the sets."""
+    out: dict[str, float] = {}
+    for path in sorted(results.glob("*/*/*.json")):
+        meta = json.loads(path.read_text(encoding="utf-8")).get("meta", {})
+        if "stage" in meta:
+            out[meta["stage"]] = round(out.get(meta["stage"], 0.0) + float(meta.get("seconds", 0.0)), 2)
+    return out
 
 
 def main() -> None:
@@ -72,10 +82,21 @@ def main() -> None:
     tables = {}
     with tempfile.TemporaryDirectory(prefix="acrobotctl-bench-sweep-") as scratch:
         for w in counts:
-            seconds, table, done = one_run(study, w, Path(scratch))
+            load = os.getloadavg()[0]
+            seconds, table, done, per_stage = one_run(study, w, Path(scratch))
             tables[w] = table
-            out["runs"][w] = {"seconds": round(seconds, 2), "stage_runs_computed": done.computed}
-            print(f"{w} worker(s): {seconds:8.1f} s  ({done.computed} stage runs computed)", file=sys.stderr)
+            out["runs"][w] = {
+                "seconds": round(seconds, 2),
+                "stage_runs_computed": done.computed,
+                "stage_seconds": per_stage,
+                "load_average_at_start": round(load, 2),
+            }
+            busy = ", ".join(f"{k} {v:.0f} s" for k, v in per_stage.items())
+            print(
+                f"{w} worker(s): {seconds:8.1f} s  ({done.computed} stage runs computed; computing: {busy}; "
+                f"load average at start {load:.2f})",
+                file=sys.stderr,
+            )
     base = out["runs"][counts[0]]["seconds"]
     for w in counts[1:]:
         out["runs"][w]["speedup"] = round(base / out["runs"][w]["seconds"], 3)

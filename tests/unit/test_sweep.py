@@ -354,3 +354,19 @@ def test_parquet_holds_the_csvs_rows_at_full_precision(small_study, seeded, tmp_
     assert table["controller"] == [r["controller"] for r in rows]
     assert table["roa.grid"] == [r["roa.grid"] for r in rows]
     assert table["rms"] == [done.points[i // 2].values[c]["rms"] for i, c in enumerate(table["controller"])]
+
+
+def test_progress_counts_points_and_gives_an_eta(small_study, seeded):
+    lines = []
+    S.run_points(S.load_study(small_study), seeded, scheduler="none", progress=lines.append)
+    shown = [line for line in lines if line.strip()]
+    assert [line.split()[1] for line in shown] == ["1/4", "2/4", "3/4", "4/4"]
+    assert all(line.startswith("\rsweep: ") and "ETA" in line for line in shown) and lines[-1] == "\n"
+
+
+def test_the_scheduler_comes_from_the_flag_then_the_environment(monkeypatch):
+    monkeypatch.delenv("DASK_SCHEDULER_ADDRESS", raising=False)
+    assert S.scheduler_address(None) == "local"
+    monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", "tcp://127.0.0.1:8786")
+    assert S.scheduler_address(None) == "tcp://127.0.0.1:8786"
+    assert S.scheduler_address("none") == "none"
