@@ -781,7 +781,7 @@ def _run_dask(study, results, address, workers, bar, out, failures, log, tally) 
         if address == "local":
             n = workers or default_workers()
             cluster = LocalCluster(
-                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=50
+                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=50
             )
             client = Client(cluster)
             log(f"sweep: a local Dask cluster of {n} worker process(es), 1 thread each")
@@ -796,11 +796,12 @@ def _run_dask(study, results, address, workers, bar, out, failures, log, tally) 
             # is sized by its workers and threads, and no task oversubscribes the cores.
             per_task = 1
             tag = f"acrobotctl-sweep-{study.name}-{os.getpid()}-{time.time_ns()}"
+            lite = dataclasses.replace(study, points=())  # what a task needs: not every other point
             shared: dict[tuple[str, str], Any] = {}
             for stage, key, point, options, needs in shared_runs(study):
                 shared[(stage, key)] = client.submit(
                     _upstream_task,
-                    study,
+                    lite,
                     point,
                     stage,
                     options,
@@ -814,7 +815,7 @@ def _run_dask(study, results, address, workers, bar, out, failures, log, tally) 
             for point in study.points:
                 fut = client.submit(
                     _task,
-                    study,
+                    lite,
                     point,
                     results,
                     per_task,

@@ -88,7 +88,9 @@ def test_a_run_in_process_writes_the_table_and_the_report(small_study, seeded, t
         "-q",
     )
     assert quiet.exit_code == 0 and quiet.stderr == ""
-    assert quiet.stdout.split() == [str(out / "table.csv")]
+    from acrobotctl.sweep import pyarrow_available
+
+    assert quiet.stdout.split() == [str(out / "table.csv")] + [str(out / "table.parquet")] * pyarrow_available()
 
 
 @pytest.mark.slow

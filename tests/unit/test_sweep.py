@@ -270,7 +270,7 @@ def test_dask_local_cluster_gives_the_in_process_table(small_study, seeded, tmp_
     from distributed import LocalCluster
 
     study = S.load_study(small_study)
-    with LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None) as cluster:
+    with LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=":0") as cluster:
         on_dask = S.run_points(study, seeded, scheduler=cluster.scheduler_address)
     in_process = S.run_points(study, seeded, scheduler="none")
     assert in_process.computed == 0, "the workers wrote every artifact to the shared store"
