@@ -1023,7 +1023,8 @@ def figure(study: Study, header: list[str], rows: list[list[Any]], metric: str, 
     numeric = _numeric_axis(study, axis)
     position = {lab: (float(v) if numeric else float(i)) for i, (lab, v) in enumerate(zip(labels, values, strict=True))}
     j_ctrl = header.index("controller") if study.per_controller else None
-    others = [k for k in study.axis_names if k != axis]
+    controllers = list(study.controllers)
+    others = [k for k, vals in study.axes if k != axis and len(vals) > 1]  # one value: not a distinction
     height = 2.6 if numeric or max(len(lab) for lab in labels) < 12 else 3.4
     fig, axes = new_figure(height)
     ax = axes[0][0]
@@ -1031,8 +1032,8 @@ def figure(study: Study, header: list[str], rows: list[list[Any]], metric: str, 
     for row in rows:
         key = (row[j_ctrl] if j_ctrl is not None else "", *(format_cell(row[header.index(k)], k) for k in others))
         series.setdefault(key, []).append((position[format_cell(row[j_axis], axis)], row[j_metric]))
-    controllers = list(study.controllers)
-    for n, (key, pts) in enumerate(sorted(series.items(), key=lambda kv: kv[0])):
+    rank = {c: i for i, c in enumerate(controllers)}
+    for n, (key, pts) in enumerate(sorted(series.items(), key=lambda kv: (rank.get(kv[0][0], -1), kv[0][1:]))):
         pts.sort()
         x = np.array([p[0] for p in pts])
         y = np.array([p[1] for p in pts], dtype=float)
@@ -1090,7 +1091,7 @@ def write_outputs(
 
     figures = []
     for metric in study.metrics:
-        for axis in study.axis_names:
+        for axis in [k for k, vals in study.axes if len(vals) > 1]:  # an axis of one value has nothing to show
             fig = figure(study, header, rows, metric.name, axis)
             buf = io.BytesIO()
             save_svg(fig, buf)
