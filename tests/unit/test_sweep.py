@@ -370,3 +370,15 @@ def test_the_scheduler_comes_from_the_flag_then_the_environment(monkeypatch):
     monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", "tcp://127.0.0.1:8786")
     assert S.scheduler_address(None) == "tcp://127.0.0.1:8786"
     assert S.scheduler_address("none") == "none"
+
+
+def test_a_task_sets_the_integrators_and_numbas_threads():
+    numba = pytest.importorskip("numba")
+    from acrobotctl import integrate
+
+    try:
+        S.set_threads(1)
+        assert integrate.get_workers() == 1 and numba.get_num_threads() == 1
+    finally:
+        integrate.set_workers(None)
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
