@@ -4,7 +4,8 @@ Run from a checkout:  python benchmarks/bench_sweep.py [--full] [--poles N] [--g
 
 In one process, one run per worker count, each with a fresh results folder and fresh code caches
 (NUMBA_CACHE_DIR, ACROBOTCTL_JIT_CACHE, ACROBOTCTL_CODE_CACHE: every run derives and compiles what it
-needs, so the first run does not warm the second); the workers are single-threaded processes (the
+needs, so the first run does not warm the second); ``--warm``: one set of caches for both, filled first by an
+unmeasured run of one point; the workers are single-threaded processes (the
 sweep's default sizing). Prints the time of each run, the speed-up, and whether the two tables are
 byte-identical.
 
@@ -15,6 +16,7 @@ study (14 pole sets x 2 sets, 101 x 101 grids: hours on 2 cores).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import sys
@@ -41,10 +43,14 @@ def reduced_study(full: bool, poles: int, grid: int, sets: list[str]) -> S.Study
     return S.validate_study(raw, where=str(STUDY), base_dir=STUDY.parent, name="poles")
 
 
-def one_run(study: S.Study, workers: int, scratch: Path) -> tuple[float, str, S.SweepResult]:
-    folder = scratch / f"workers-{workers}"
+def use_caches(folder: Path) -> None:
     for name in CACHES:  # inherited by the worker processes the cluster starts
         os.environ[name] = str(folder / name.lower())
+
+
+def one_run(study: S.Study, workers: int, scratch: Path, warm: bool) -> tuple[float, str, S.SweepResult]:
+    folder = scratch / f"workers-{workers}"
+    use_caches(scratch / "warm" if warm else folder)
     started = time.perf_counter()
     done = S.run_points(study, folder / "results", scheduler="local", workers=workers)
     seconds = time.perf_counter() - started
@@ -69,6 +75,11 @@ def main() -> None:
     ap.add_argument("--grid", type=int, default=21, help="grid points per axis of the reduced study (default 21)")
     ap.add_argument("--sets", default="balanced", help="parameter sets of the reduced study (default balanced)")
     ap.add_argument("--workers", default="1,2", help="worker counts, in order (default 1,2)")
+    ap.add_argument(
+        "--warm",
+        action="store_true",
+        help="share one set of code caches, filled first by an unmeasured run of one point (default: cold)",
+    )
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     study = reduced_study(args.full, args.poles, args.grid, args.sets.split(","))
@@ -78,12 +89,18 @@ def main() -> None:
         f"controllers {', '.join(study.controllers)}; load average {os.getloadavg()[0]:.2f}",
         file=sys.stderr,
     )
-    out = {"points": len(study.points), "full": args.full, "runs": {}}
+    out = {"points": len(study.points), "full": args.full, "warm": args.warm, "runs": {}}
     tables = {}
     with tempfile.TemporaryDirectory(prefix="acrobotctl-bench-sweep-") as scratch:
+        if args.warm:  # derive and compile the closed loops once, outside the measured runs
+            started = time.perf_counter()
+            warmup = dataclasses.replace(study, points=study.points[:1])
+            use_caches(Path(scratch) / "warm")
+            S.run_points(warmup, Path(scratch) / "warm" / "results", scheduler="local", workers=1)
+            print(f"warm-up (one point, not measured): {time.perf_counter() - started:.1f} s", file=sys.stderr)
         for w in counts:
             load = os.getloadavg()[0]
-            seconds, table, done, per_stage = one_run(study, w, Path(scratch))
+            seconds, table, done, per_stage = one_run(study, w, Path(scratch), args.warm)
             tables[w] = table
             out["runs"][w] = {
                 "seconds": round(seconds, 2),
