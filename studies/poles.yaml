@@ -1,7 +1,8 @@
 # The memo's open question (Section 5.4): "the effect of the choice of poles on the region of attraction
 # is not presented". Every pole set below is placed by each controller of the memo (Section 5 places all
-# four at -3.5), for both parameter sets of Table 1; at every point the region of attraction (attraction.m's
-# 16 rays and the 101 x 101 grid) and the tracking error of y_d = sin(omega t) at omega = 1, 0.5, 0.25
+# four at -3.5), beside the LQR baseline, for both parameter sets of Table 1; at every point the region of
+# attraction (attraction.m's 16 rays and the 101 x 101 grid) and the tracking error of y_d = sin(omega t)
+# at omega = 1, 0.5, 0.25
 # (omega t_final kept, as the memo's tracking runs: 20 s, 40 s, 80 s).
 #
 #   acrobotctl sweep studies/poles.yaml            # 28 points; hours on 2 cores (the controller synthesis
@@ -28,8 +29,9 @@ axes:
     - ["-3.5+2j", "-3.5-2j", "-3.5+2j", "-3.5-2j"]
     - ["-1+1j", "-1-1j", "-5+5j", "-5-5j"]
     - ["-5+2j", "-5-2j", "-8+1j", "-8-1j"]
-# The controllers every run computes and the table's rows; a controller synthesize offers is added here.
-controllers: [linear, schedule, nonlinear]
+# The controllers every run computes and the table's rows: the memo's three and the LQR baseline (Q = I,
+# R = 1: its gain does not depend on the poles, so it is the same baseline at every pole set).
+controllers: [linear, schedule, nonlinear, lqr]
 stages:
   roa: {stage: roa, set: {method: both}}
   track-w1: {stage: simulate, set: {scenario: tracking, omega: 1.0, t_final: 20}}
