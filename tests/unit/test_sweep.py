@@ -41,7 +41,7 @@ def test_the_shipped_pole_study_is_valid():
     poles = dict(study.axes)["synthesize.poles"]
     assert len(poles) >= 12
     assert dict(study.axes)["params"] == ("balanced", "ucb")
-    assert study.controllers == ("linear", "schedule", "nonlinear")
+    assert study.controllers == ("linear", "schedule", "nonlinear", "lqr")  # the memo's three and the baseline
     assert len(study.points) == 2 * len(poles)
     reals = [p for p in poles if all(isinstance(v, (int, float)) for v in p)]
     assert any(len(set(p)) == 1 for p in reals) and any(len(set(p)) == 4 for p in reals)
