@@ -304,17 +304,30 @@ def _list_claims(table, sections: list[Section], ctx: S.Context, outcomes: dict)
             for k in keys:
                 o = outcomes[k]
                 home[f"{o.params_name}/{o.artifact_name}"] = spec.id
+    from acrobotctl.report.errata import errata
+
     by_id = {sec.id: sec for sec in sections}
-    counters = {True: 0, False: 0, "check": 0}
-    for art_key, c in T.collect_claims(S.claim_artifacts(ctx)):
+    claims = T.collect_claims(S.claim_artifacts(ctx))
+    # An erratum is one card for every set it was found for (the errata table's order); listed once per section.
+    merged = {e.id: (i + 1, e.sets) for i, e in enumerate(errata(claims))}
+    counters = {True: 0, "check": 0}
+    for art_key, c in claims:
         memo = T.is_memo_claim(c)
-        slot = c.agrees if memo else "check"
-        counters[slot] += 1
+        if not (memo and not c.agrees):
+            slot = c.agrees if memo else "check"
+            counters[slot] += 1
         sec = by_id.get(home.get(art_key, ""))
         if sec is None:
             continue
         set_name = art_key.split("/", 1)[0]
-        anchor = f"{'reproduced' if c.agrees else 'errata'}-{counters[slot]}" if memo else f"checks-{counters[slot]}"
+        if memo and not c.agrees:
+            number, sets = merged[c.id]
+            label = c.id if sets == [ctx.params.name] else f"{c.id} ({', '.join(sets)})"
+            if any(a == f"errata-{number}" for _, _, a in sec.claims):
+                continue
+            sec.claims.append((label, False, f"errata-{number}"))
+            continue
+        anchor = f"reproduced-{counters[True]}" if memo else f"checks-{counters['check']}"
         label = c.id if set_name == ctx.params.name else f"{c.id} ({set_name})"
         (sec.claims if memo else sec.checks).append((label, c.agrees, anchor))
 
@@ -462,12 +475,14 @@ def build_report(
     log: Callable[[str], None] = lambda m: None,
     template_dir: Path | None = None,
     config=None,
+    progress=None,
 ) -> ReportResult:
     """Read the artifacts, write figures/, tables/, report.html and report.pdf into ``out`` atomically.
 
     ``config`` is the resolved configuration (parameters and every stage's options, as the command line
     gives them); without it, the parameter set's own (``params``: a Params or a set name). ``formats``
-    defaults to the configuration's ``report.formats``. ``force`` recomputes the stages.
+    defaults to the configuration's ``report.formats``. ``force`` recomputes the stages. ``progress`` (an
+    :class:`acrobotctl.progress.Progress`) is told each stage's start and the drawing of the documents.
     """
     from acrobotctl.options import resolve
     from acrobotctl.report import render

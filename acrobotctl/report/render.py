@@ -99,6 +99,8 @@ def context(result) -> dict[str, Any]:
     figures = [it for s in result.sections for it in s.items if isinstance(it, FigureItem)]
     tables = [it for s in result.sections for it in s.items if isinstance(it, TableItem)]
     return {
+        "errata_brief": errata_brief(tables),
+        "n_reproduced": sum(len(t.table.rows) for t in tables if t.table is not None and t.id == "reproduced"),
         "params": result.params,
         "sections": result.sections,
         "outcomes": result.outcomes,
@@ -108,6 +110,19 @@ def context(result) -> dict[str, Any]:
         "source_date": source_date(),
         "is_figure": lambda it: isinstance(it, FigureItem),
     }
+
+
+def errata_brief(tables) -> list[tuple[str, list[tuple[str, str, str, str]]]]:
+    """The report's opening summary of the errata: (consequence, [(summary, claim id, sets, anchor of its card)])
+    per consequence, most consequential first, from the errata table (already ranked)."""
+    groups: dict[str, list] = {}
+    for t in tables:
+        if t.table is None or t.id != "errata":
+            continue
+        for i, row in enumerate(t.table.rows):
+            claim, sets, _, consequence, brief = row[:5]
+            groups.setdefault(consequence, []).append((brief, claim, sets, f"errata-{i + 1}"))
+    return list(groups.items())
 
 
 def render_html(result, template_dir: Path | None = None) -> str:

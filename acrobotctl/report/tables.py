@@ -551,31 +551,35 @@ def is_memo_claim(claim) -> bool:
 
 
 def errata_table(artifacts: dict[str, Any]) -> Table:
-    """Memo claims with agrees = false. ``artifacts`` maps '<set>/<artifact>' to the artifact, in report order."""
+    """Memo claims with agrees = false, one row per erratum (both sets' values when found for both), ranked by
+    consequence, then in report order. ``artifacts`` maps '<set>/<artifact>' to the artifact, in report order."""
+    from acrobotctl.report.errata import CONSEQUENCES, errata
+
     cols = [
         Column("claim"),
-        Column("set"),
+        Column("sets"),
         Column("where in the memo"),
+        Column("consequence"),
+        Column("in short"),
         Column("memo says"),
         Column("we find"),
         Column("why (derivation)"),
         Column("affects"),
     ]
-    rows = []
-    for name, c in collect_claims(artifacts):
-        if c.agrees is False and is_memo_claim(c):
-            rows.append(
-                [c.id, name.split("/")[0], c.where, claim_cell(c.memo), claim_cell(c.computed), c.note, c.affects]
-            )
+    rows = [
+        [e.id, ", ".join(e.sets), e.where, CONSEQUENCES[e.consequence], e.brief, e.memo, e.we_find, e.note, e.affects]
+        for e in errata(collect_claims(artifacts))
+    ]
     return Table(
         "errata",
         "Errata: where the memo and the computation disagree",
         cols,
         rows,
         layout="cards",
-        caption="Every memo claim of every stage with agrees = false, for this set's stages and the other "
-        "set's equilibrium and controllability (Figs. 4 and 6), by stage, then claim id. Internal "
-        "checks are in their own table.",
+        caption="Every memo claim the stages check that the computation contradicts, once per claim with every "
+        "parameter set it was found for, most consequential first: those that change results downstream, then "
+        "those that change a figure, then slips of the text that nothing computed depends on. Internal checks "
+        "are in their own table.",
     )
 
 

@@ -151,9 +151,22 @@ def test_errata_has_exactly_the_disagreeing_claims_in_stage_then_id_order():
     t = T.errata_table(_claims_artifacts())
     cells = t.cells()
     assert [r[0] for r in cells] == ["a.first", "roa.area"]
-    assert cells[0] == ["a.first", "ucb", "S2", "u0: e sin", "u0: -e sin", "sign of G2", "Fig. 4"]
-    assert cells[1][4] == "[0.3, 0.15]"
-    assert t.headers == ["claim", "set", "where in the memo", "memo says", "we find", "why (derivation)", "affects"]
+    row = dict(zip(t.headers, cells[0], strict=True))
+    assert (row["sets"], row["where in the memo"], row["affects"]) == ("ucb", "S2", "Fig. 4")
+    assert (row["memo says"], row["we find"], row["why (derivation)"]) == ("u0 e sin", "u0 -e sin", "sign of G2")
+    assert row["consequence"] == "changes a figure"  # no summary of its own: 'affects' names a figure
+    assert cells[1][6] == "[0.3, 0.15]"
+    assert t.headers == [
+        "claim",
+        "sets",
+        "where in the memo",
+        "consequence",
+        "in short",
+        "memo says",
+        "we find",
+        "why (derivation)",
+        "affects",
+    ]
 
 
 def test_reproduced_has_exactly_the_agreeing_claims():
