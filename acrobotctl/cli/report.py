@@ -62,15 +62,34 @@ def register(app: typer.Typer) -> None:
         p = config.params
         fmt = tuple(config.of("report").formats)
         check_out(out if out is not None else Path("reports") / p.name, results)  # refused: nothing runs
-        log = (lambda m: None) if quiet else err
-        log(f"report {p.name}: running stages (results in {results})")
+        import sys
+
+        from acrobotctl.progress import Progress
         from acrobotctl.stages import roa as roa_stage
 
-        notice_token = roa_stage.NOTICE.set(None if quiet else err)  # the time estimate before a long grid
+        # One progress line on a terminal (stage by stage; the region of attraction's runs with an estimate of
+        # the time left); off with --quiet or when stderr is not a terminal. Messages go above it.
+        progress = Progress(sys.stderr, enabled=not quiet and sys.stderr.isatty())
+        log = (lambda m: None) if quiet else (progress.message if progress.enabled else err)
+        log(f"report {p.name}: running stages (results in {results})")
+        tokens = [
+            (roa_stage.NOTICE, roa_stage.NOTICE.set(None if quiet else log)),  # the time estimate before a long grid
+            (roa_stage.PROGRESS, roa_stage.PROGRESS.set(progress if progress.enabled else None)),
+            (roa_stage.RUNS, roa_stage.RUNS.set(progress.runs if progress.enabled else None)),
+        ]
         try:
-            result = build_report(out=out, results=results, force=force, log=log, config=config)
+            result = build_report(
+                out=out,
+                results=results,
+                force=force,
+                log=log,
+                config=config,
+                progress=progress if progress.enabled else None,
+            )
         finally:
-            roa_stage.NOTICE.reset(notice_token)
+            progress.close()
+            for var, token in reversed(tokens):
+                var.reset(token)
         computed = sum(o.state == "computed" for o in result.outcomes)
         reused = sum(o.state == "reused" for o in result.outcomes)
         failed = result.failed

@@ -154,24 +154,33 @@ class Gathered:
         return {k: o.artifact for k, o in self.outcomes.items()}
 
 
-def gather(config, results: Path, force: bool, log: Callable[[str], None]) -> Gathered:
+def gather(config, results: Path, force: bool, log: Callable[[str], None], progress=None) -> Gathered:
     """Run (or reuse) every stage the report reads, in pipeline order: this set's stages (simulate once per
-    scenario of the parameter file), then the other sets' equilibrium and controllability."""
+    scenario of the parameter file), then the other sets' equilibrium and controllability. ``progress``
+    (an :class:`acrobotctl.progress.Progress`, optional) is told the number of stages and each one's start."""
     params = config.params
     own = Collector(config, results, force, log)
     outcomes: dict[tuple[str, str], Outcome] = {}
+    sets = comparison_sets(params)
+    others = [p for p in sets if p.name != params.name]
+    if progress is not None:
+        progress.plan(len(OWN_STAGES) - 1 + len(params.scenarios) + len(OTHER_SET_STAGES) * len(others))
     for stage in OWN_STAGES:
         if stage == "simulate":
             for name in params.scenarios:
+                if progress is not None:
+                    progress.stage(f"{params.name}/simulate {name}")
                 outcomes[(params.name, f"simulate:{name}")] = own.get("simulate", {"scenario": name})
         else:
+            if progress is not None:
+                progress.stage(f"{params.name}/{stage}")
             outcomes[(params.name, stage)] = own.get(stage)
-    sets = comparison_sets(params)
-    for p in sets:
-        if p.name != params.name:
-            other = Collector(dataclasses.replace(config, params=p), results, force, log)
-            for stage in OTHER_SET_STAGES:
-                outcomes[(p.name, stage)] = other.get(stage)
+    for p in others:
+        other = Collector(dataclasses.replace(config, params=p), results, force, log)
+        for stage in OTHER_SET_STAGES:
+            if progress is not None:
+                progress.stage(f"{p.name}/{stage}")
+            outcomes[(p.name, stage)] = other.get(stage)
     return Gathered(params, sets, outcomes)
 
 
@@ -495,7 +504,7 @@ def build_report(
     out = Path(out) if out is not None else Path("reports") / params.name
     formats = _formats(config.of("report").formats if formats is None else formats)
     check_out(out, results)  # before any stage runs: a refused --out leaves everything untouched
-    gathered = gather(config, results, force, log)
+    gathered = gather(config, results, force, log, progress)
     outcomes = list(gathered.outcomes.values())
 
     check_out(out, results)  # again: the folder may have changed while the stages ran
@@ -514,6 +523,8 @@ def build_report(
         (tmp / MARK_FILE).write_text(MARK_TEXT, encoding="utf-8", newline="\n")
         (tmp / "figures").mkdir()
         (tmp / "tables").mkdir()
+        if progress is not None:
+            progress.stage("drawing figures and tables")
         sections = plan_sections(gathered, tmp)
         tables_written = []
         for s in sections:
@@ -535,6 +546,8 @@ def build_report(
         if formats:
             (tmp / "report.html").write_text(html, encoding="utf-8", newline="\n")
         if "pdf" in formats:
+            if progress is not None:
+                progress.stage("rendering the PDF")
             log("  report: rendering PDF ...")
             render.write_pdf(tmp / "report.html", tmp / "report.pdf")
         if "html" not in formats and (tmp / "report.html").exists():

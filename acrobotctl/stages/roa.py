@@ -110,6 +110,8 @@ UNIFORM_MAX_RATIO = 2.0
 PROGRESS: contextvars.ContextVar[Callable[[float, str], None] | None] = contextvars.ContextVar(
     "roa_progress", default=None
 )
+# The number of trajectories the run will integrate, said once before the first (for "done / total").
+RUNS: contextvars.ContextVar[Callable[[int], None] | None] = contextvars.ContextVar("roa_runs", default=None)
 # Notices (a line of text: the time estimate before long work); the CLI sets this to stderr.
 NOTICE: contextvars.ContextVar[Callable[[str], None] | None] = contextvars.ContextVar("roa_notice", default=None)
 
@@ -396,6 +398,8 @@ def estimate_region_of_attraction(
     total = max(1, n_ray_runs + n_grid_runs)
     names = list(runners)
     data: dict = {"controllers": names}
+    if RUNS.get() is not None:
+        RUNS.get()(n_ray_runs + n_grid_runs)
     _report(0.0, "compiling")
     for name in names:
         runners[name].integrator.compile()
