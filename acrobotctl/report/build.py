@@ -248,7 +248,17 @@ def render_item(spec: S.Item, ctx: S.Context, outcomes: dict, out_dir: Path):
     except Exception as exc:
         raise _bug(f"{spec.kind} {item_id}", exc) from exc
     if spec.kind == "table":
-        return None if drawn is None else TableItem(drawn, drawn.id, drawn.title)
+        if drawn is None:
+            return None
+        out = TableItem(drawn, drawn.id, drawn.title, rows_in_html=spec.rows_in_html)
+        if spec.equations is not None:
+            try:
+                out.equations = typeset(spec.equations(ctx))
+            except T.MissingData:
+                out.rows_in_html = True
+            except Exception as exc:
+                raise _bug(f"the formulas of table {item_id}", exc) from exc
+        return out
     from acrobotctl.report import figures as F
 
     item.file = f"figures/{item_id}.svg"
@@ -264,6 +274,15 @@ def render_item(spec: S.Item, ctx: S.Context, outcomes: dict, out_dir: Path):
             raise _bug(f"the animation of figure {item_id}", exc) from exc
         item.animation = rel
     return item
+
+
+def typeset(formulas) -> list[tuple[str, object]]:
+    """[(label, LaTeX)] -> [(label, inline SVG markup)]."""
+    import markupsafe
+
+    from acrobotctl.report import math as M
+
+    return [(label, markupsafe.Markup(M.svg(tex))) for label, tex in formulas]
 
 
 def _controller_names(ctx: S.Context) -> list[str]:
@@ -288,7 +307,9 @@ def plan_sections(gathered: Gathered, out_dir: Path, table: tuple[S.SectionSpec,
         sec = Section(spec.id, spec.title, spec.memo_ref, intro=spec.intro)
         if spec.facts is not None and all(outcomes[k].ok for name in spec.facts_inputs for k in _keys(name, ctx)):
             try:
-                sec.facts = list(spec.facts(ctx))
+                sec.facts = [
+                    (k, typeset([("", v.tex)])[0][1] if isinstance(v, S.Tex) else v) for k, v in spec.facts(ctx)
+                ]
             except T.MissingData:
                 sec.facts = []
             except Exception as exc:

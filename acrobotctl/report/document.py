@@ -55,6 +55,8 @@ class TableItem:
     id: str
     title: str
     unavailable: Unavailable | None = None
+    equations: list[tuple[str, Any]] = field(default_factory=list)  # (label, inline SVG markup) above the table
+    rows_in_html: bool = True  # False: the document shows the formulas instead of the rows (files keep them)
 
 
 @dataclass

@@ -156,6 +156,7 @@ def brief_of(claim_id: str, note: str, affects: str) -> tuple[str, str]:
 _SUPERSCRIPT = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
 _WORDS = (
     (re.compile(r"/dtheta\b"), "/dθ"),
+    (re.compile(r"\bdtheta/dt\b"), "dθ/dt"),
     (re.compile(r"\btheta(\d)dot\b"), r"θ\1'"),
     (re.compile(r"\bthetadot\b"), "θ'"),
     (re.compile(r"\btheta(\d)\b"), r"θ\1"),
@@ -319,4 +320,10 @@ def errata(claims: list[tuple[str, Any]]) -> list[Erratum]:
     for e in by_id.values():
         if e.numbers_of:
             e.note += f" (The numbers in this derivation are for {e.numbers_of}.)"
-    return sorted(by_id.values(), key=lambda e: RANK.get(e.consequence, len(RANK)))
+    # Within a consequence, the order of BRIEF (the most fundamental first), then report order.
+    order = {k: i for i, k in enumerate(BRIEF)}
+
+    def key(e: Erratum) -> tuple[int, int]:
+        return RANK.get(e.consequence, len(RANK)), order.get(_SCENARIO_CLAIM.sub(r"simulate.\1", e.id), len(order))
+
+    return sorted(by_id.values(), key=key)

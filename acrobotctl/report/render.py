@@ -89,6 +89,14 @@ def environment(template_dir: Path | None = None):
         lstrip_blocks=True,
         keep_trailing_newline=True,
     )
+    import markupsafe
+
+    from acrobotctl.report.errata import reader_text
+
+    env.tests["math"] = lambda v: isinstance(v, markupsafe.Markup)  # a typeset formula (inline SVG)
+    # The document's text: ASCII mathematics of the stages (theta1, x**2, +-) as people write it; the tables'
+    # CSV and Markdown files keep the stages' text as is.
+    env.filters["reader"] = lambda v: reader_text(v) if isinstance(v, str) else v
     return env
 
 

@@ -36,6 +36,13 @@ MEMO_FIGURE_SET = {"9": "balanced", "10": "balanced", "11": "balanced", "12": "u
 _COLUMN_OF_SET = {"balanced": "Balanced Value", "ucb": "Actual Value"}
 
 
+@dataclass(frozen=True)
+class Tex:
+    """A formula (LaTeX, in mathtext's subset) as the value of a facts row: typeset in the document."""
+
+    tex: str
+
+
 @dataclass
 class Context:
     """What an item's functions see: the parameter set, its artifacts, and the item's scenario."""
@@ -89,6 +96,9 @@ class Item:
     optional: tuple[str, ...] = ()  # inputs passed as None when they are not available
     scenarios: str = ""  # "": once; "stability" (amplitude 0), "tracking" (amplitude != 0), "all": once per scenario
     animate: Callable[..., Any] | None = None  # (Context, path) -> writes an animation beside the figure
+    # (Context) -> [(label, LaTeX)]: formulas typeset above a table (the HTML and PDF; not its CSV/Markdown)
+    equations: Callable[[Context], list] | None = None
+    rows_in_html: bool = True  # False: the formulas say it all; the document shows them instead of the rows
 
 
 @dataclass(frozen=True)
@@ -107,8 +117,8 @@ def figure(id, number, title, caption, differs, inputs, draw, **kw) -> Item:
     return Item("figure", id, title, tuple(inputs), draw, number=number, caption=caption, differs=differs, **kw)
 
 
-def table(id, title, inputs, draw) -> Item:
-    return Item("table", id, title, tuple(inputs), draw)
+def table(id, title, inputs, draw, **kw) -> Item:
+    return Item("table", id, title, tuple(inputs), draw, **kw)
 
 
 def text(value, ctx: Context) -> str:
@@ -123,6 +133,16 @@ def other_set_note(number: str, params) -> str:
     if memo_set is None or _COLUMN_OF_SET[memo_set] == table1_column(params):  # decided by value, not name
         return ""
     return f" The memo's Fig. {number} is for the {memo_set} set; this is the same computation for {params.name}."
+
+
+def _left_to_right(c: Context) -> str:
+    """'here balanced (left) and ucb (right)': the sets drawn side by side, in their order."""
+    names = [p.name for p in c.sets]
+    places = ["left", "right"] if len(names) == 2 else ["left", "middle", "right"] if len(names) == 3 else []
+    if len(places) != len(names):
+        return "here " + ", ".join(names) + ", left to right"
+    shown = [f"{n} ({where})" for n, where in zip(names, places, strict=True)]
+    return "here " + ", ".join(shown[:-1]) + " and " + shown[-1]
 
 
 def diverged_note(sim) -> str:
@@ -175,21 +195,113 @@ def _equilibrium_facts(c: Context) -> list:
 
 
 def _output_facts(c: Context) -> list:
-    h = c.get("output").h
-    return [("h(x)", str(h))] if h else []
+    from acrobotctl.report.errata import reader_text
+
+    out = c.get("output")
+    latex = getattr(out, "h_latex", None)
+    if isinstance(latex, str) and latex:
+        return [("the output function, in the balancing coordinates x1 = θ2, x2 = θ1 + β(θ2)", Tex(f"h(x) = {latex}"))]
+    return [("h(x)", reader_text(out.h))] if out.h else []
+
+
+def _model_facts(c: Context) -> list:
+    """Eqs. (1)-(3) of Section 2 (the second entry of G with the sign of the errata) and the dynamics."""
+    return [
+        (
+            "dynamics (Section 2)",
+            Tex(r"M(\theta)\,\ddot{\theta} + C(\theta, \dot{\theta})\,\dot{\theta} + G(\theta) = (0,\ \tau)"),
+        ),
+        (
+            "eq. (1): inertia",
+            Tex(r"M_{11} = a + b + 2c\,\cos\theta_2,\quad M_{12} = M_{21} = b + c\,\cos\theta_2,\quad M_{22} = b"),
+        ),
+        (
+            "eq. (2): Coriolis and centrifugal terms",
+            Tex(
+                r"C_{11} = -c\,\sin\theta_2\,\dot{\theta}_2,\quad C_{12} = -c\,\sin\theta_2\,(\dot{\theta}_1 + \dot{\theta}_2)"
+            ),
+        ),
+        ("", Tex(r"C_{21} = c\,\sin\theta_2\,\dot{\theta}_1,\quad C_{22} = 0")),
+        (
+            "eq. (3): gravity (G2 with the sign derived from the potential; see the errata)",
+            Tex(r"G_1 = -d\,\sin\theta_1 - e\,\sin(\theta_1 + \theta_2),\quad G_2 = -e\,\sin(\theta_1 + \theta_2)"),
+        ),
+    ]
+
+
+def _roots_tex(roots) -> str:
+    """'s = a, b ± c j' for the roots (sorted as in the tables), a repeated root once with its multiplicity."""
+    from acrobotctl.report import math as M
+
+    parts: list[str] = []
+    counts: dict[str, int] = {}
+    for re_, im in T._sorted_roots(roots):
+        if re_ is None:
+            text = r"\mathrm{nan}"
+        elif abs(im or 0.0) < 1e-9 * max(1.0, abs(re_)):
+            text = M.number(re_)
+        else:
+            text = f"{M.number(re_)} {'-' if im < 0 else '+'} {M.number(abs(im))}\\,j"
+        if text not in counts:
+            parts.append(text)
+        counts[text] = counts.get(text, 0) + 1
+    shown = [p + (f"\\ (\\times {counts[p]})" if counts[p] > 1 else "") for p in parts]
+    return "s = " + ",\\ ".join(shown) if shown else r"\mathrm{none}"
+
+
+def _transfer_function_equations(c: Context) -> list:
+    from acrobotctl.report import math as M
+
+    ctrb = c.get("controllability")
+    num = T.need(ctrb, "transfer_function", "num")
+    den = T.need(ctrb, "transfer_function", "den")
+    return [
+        ("θ1/τ", r"\dfrac{\theta_1(s)}{\tau(s)} = " + M.ratio(M.polynomial(num), M.polynomial(den))),
+        ("zeros", _roots_tex(T.need(ctrb, "transfer_function", "zeros"))),
+        ("poles", _roots_tex(T.need(ctrb, "transfer_function", "poles"))),
+        (
+            "gain",
+            r"\lim_{s \to \infty}\ s^2\,\dfrac{\theta_1(s)}{\tau(s)} = "
+            + M.number(T.need(ctrb, "transfer_function", "gain")),
+        ),
+    ]
+
+
+def _controller_equations(c: Context) -> list:
+    from acrobotctl.report import math as M
+
+    synth = c.get("synthesize")
+    gains = T.need(synth, "gains")
+    if isinstance(gains, dict):
+        gains = [gains[k] for k in sorted(gains)]
+    law = r"v = y_d^{(4)} - K_1\,(\xi_1 - y_d) - K_2\,(\xi_2 - \dot{y}_d) - K_3\,(\xi_3 - \ddot{y}_d) - K_4\,(\xi_4 - y_d^{(3)})"
+    out = [
+        ("tracking law (Section 5)", law),
+        ("gains", ",\\quad ".join(f"K_{i + 1} = {M.number(k)}" for i, k in enumerate(gains))),
+    ]
+    want = synth.characteristic_polynomial
+    if isinstance(want, list) and want:
+        out.append(("closed loop of the approximating system", r"\det(sI - A_K) = " + M.polynomial(want)))
+    out.append(("requested poles", _roots_tex(T.need(synth, "poles"))))
+    return out
 
 
 def _beta_facts(c: Context) -> list:
     eq = c.get("equilibrium")
-    out = [("β'(0) (memo: l2 m2 / (l1 m1 + (l1 + l2) m2))", T.format_value(eq.beta_slope))]
+    from acrobotctl.report.errata import reader_value
+
+    out = [("β'(0) (memo: l2 m2 / (l1 m1 + (l1 + l2) m2))", reader_value(eq.beta_slope))]
     fit = eq.beta_fit
-    out.append(
-        (
-            "odd quintic fit α1, α3, α5 (range)",
-            T.format_value([fit.get("alpha1"), fit.get("alpha3"), fit.get("alpha5")])
-            + f" ({T.format_value(fit.get('range'))})",
-        )
-    )
+    from acrobotctl.report import math as M
+
+    a1, a3, a5 = (fit.get("alpha1"), fit.get("alpha3"), fit.get("alpha5"))
+    if all(isinstance(a, (int, float)) for a in (a1, a3, a5)):
+        poly = M.polynomial([a5, 0.0, a3, 0.0, a1, 0.0], var=r"\theta_2")
+        lo_hi = fit.get("range")
+        where = ""
+        if isinstance(lo_hi, (list, tuple)) and len(lo_hi) == 2:
+            where = f",\\quad {M.number(lo_hi[0])} \\leq \\theta_2 \\leq {M.number(lo_hi[1])}"
+        out.append(("odd quintic least-squares fit", Tex(r"\beta(\theta_2) \approx " + poly + where)))
     return out
 
 
@@ -218,11 +330,19 @@ def _table1(c: Context):
     return T.parameters_table(own + [(p, eq) for p, eq in c.of_sets("equilibrium") if p.name != c.params.name])
 
 
+def _sine(sc) -> str:
+    """'0.5 sin(0.25 t) + 0.1' as one writes it: no factor 1, no '+ 0'."""
+    amplitude = "" if sc.amplitude == 1 else ("-" if sc.amplitude == -1 else f"{sc.amplitude:g} ")
+    omega = "" if sc.omega == 1 else f"{sc.omega:g} "
+    offset = f" + {sc.offset:g}" if sc.offset > 0 else (f" - {-sc.offset:g}" if sc.offset < 0 else "")
+    return f"{amplitude}sin({omega}t){offset}"
+
+
 def _tracking_caption(c: Context) -> str:
     sc = c.sc
     return (
         f"{sc.description or c.name}. Upper: the output ξ1 = h(x) of Section 4.3 and the reference "
-        f"y_d = {sc.amplitude:g} sin({sc.omega:g} t){' + ' + format(sc.offset, 'g') if sc.offset else ''}; "
+        f"y_d = {_sine(sc)}; "
         "lower: the error y − y_d."
     )
 
@@ -244,6 +364,7 @@ SECTIONS: tuple[SectionSpec, ...] = (
         "system",
         "System description",
         "Section 2, Table 1, Fig. 1",
+        facts=_model_facts,
         items=(
             table("table01_parameters", "Table 1: acrobot parameters", ["equilibrium@sets"], _table1),
             figure(
@@ -288,7 +409,8 @@ SECTIONS: tuple[SectionSpec, ...] = (
                 lambda c: f"Equilibria (θ1, θ2) with zero velocity for {c.set_names}: the inverted component (centre "
                 "of mass above the bar) and the hanging one; the shaded band is the θ1 range of the inverted "
                 "component.",
-                "Same content as the memo (balanced left, ucb right); θ1 is wrapped to [-π, π].",
+                lambda c: f"Same content as the memo, which shows the balanced and ucb sets; {_left_to_right(c)}. "
+                "θ1 is wrapped to [-π, π].",
                 ["equilibrium@sets"],
                 lambda c: _fig("figures").fig_equilibria(c.of_sets("equilibrium")),
             ),
@@ -311,6 +433,8 @@ SECTIONS: tuple[SectionSpec, ...] = (
                 "Transfer function",
                 ["controllability"],
                 lambda c: T.transfer_function_table(c.get("controllability")),
+                equations=_transfer_function_equations,
+                rows_in_html=False,
             ),
             figure(
                 "fig06_ctrb_det",
@@ -318,7 +442,7 @@ SECTIONS: tuple[SectionSpec, ...] = (
                 "Determinant of the controllability matrix versus θ2",
                 lambda c: "det C, C = [b, Ab, A²b, A³b] (eq. (5)), of the Jacobian linearization at each point of the "
                 f"inverted equilibrium manifold, {c.set_names}; dashed red lines: where it vanishes.",
-                "Same content as the memo (balanced left, ucb right).",
+                lambda c: f"Same content as the memo, which shows the balanced and ucb sets; {_left_to_right(c)}.",
                 ["controllability@sets"],
                 lambda c: _fig("figures").fig_ctrb_det(c.of_sets("controllability")),
             ),
@@ -360,6 +484,8 @@ SECTIONS: tuple[SectionSpec, ...] = (
                 "Controller gains and closed-loop poles",
                 ["synthesize"],
                 lambda c: T.controller_table(c.get("synthesize")),
+                equations=_controller_equations,
+                rows_in_html=False,
             ),
             table(
                 "closed_loop",
@@ -379,7 +505,7 @@ SECTIONS: tuple[SectionSpec, ...] = (
                 "The linear controller's effective gain along the equilibrium manifold",
                 "c0 A0³ g(x_e(x1)) / (c0 A0³ b0): the factor by which the hip torque reaches the fourth derivative of "
                 "the linear controller's output at the equilibrium x_e(x1), relative to the upright point where its "
-                "gains were designed (synthesize.linear_effective_gain).",
+                "gains were designed (computed by the synthesize stage).",
                 "Not in the memo, which states the effect in words (Section 5.1: 'the linear controller sees a "
                 "reduced effective gain at system configurations away from the nominal operating point').",
                 ["synthesize"],
@@ -413,7 +539,10 @@ SECTIONS: tuple[SectionSpec, ...] = (
                 "10",
                 "Region of attraction (dθ/dt = 0 slice): the 16 rays of attraction.m",
                 "For each controller, the radius up to which each of 16 rays of initial states s (cos φ, sin φ, 0, 0) "
-                "is stable (bisection to 0.01), joined into a polygon; the area is in the legend.",
+                "is stable (bisection to 0.01), joined into a polygon (one panel per controller, the linear "
+                "controller's polygon shaded behind the others; the area above each panel); below, each ray's radius "
+                "relative to the linear controller's. Circles mark capped rays: stable up to s = 1, where "
+                "attraction.m stops searching.",
                 lambda c: "The memo shows the linear and nonlinear polygons only; every controller of the synthesize "
                 "stage is drawn, with the inverted equilibrium manifold for orientation."
                 + other_set_note("10", c.params),

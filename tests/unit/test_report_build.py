@@ -81,7 +81,12 @@ def test_pdf_has_text_with_every_table_title(built):
     text = " ".join(page.extract_text() for page in reader.pages)
     text = " ".join(text.split())  # line breaks inside titles
     assert len(reader.pages) > 5
-    titles = [it.table.title for s in result.sections for it in s.items if getattr(it, "table", None) is not None]
+    from acrobotctl.report.errata import reader_text
+
+    # the document writes the titles' ASCII mathematics as people do (theta1 -> θ1)
+    titles = [
+        reader_text(it.table.title) for s in result.sections for it in s.items if getattr(it, "table", None) is not None
+    ]
     assert len(titles) == len(UCB_TABLES)
     for title in titles:
         assert " ".join(title.split()) in text, f"table title not in the PDF text: {title!r}"
