@@ -455,56 +455,76 @@ def _closed(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def fig_roa_rays(roa, equilibrium, all_names: Iterable[str] = ()) -> Figure:
-    """Fig. 10: the 16-ray polygons of attraction.m, one per controller, with the inverted manifold."""
+    """Fig. 10: the 16-ray polygons of attraction.m as small multiples, one panel per controller with the
+    linear controller's polygon shaded behind for comparison, and below them the radius of every ray per
+    controller (where the polygons differ, ray by ray). Rays stable up to s = 1 are marked as capped."""
     from acrobotctl.report.tables import roa_controllers
 
     boundary = need(roa, "rays", "boundary")
     areas = need(roa, "rays", "polygon_area")
     capped_rays = need(roa, "rays", "capped")
+    radius = need(roa, "rays", "radius")
+    angles = arr(need(roa, "rays", "angles"))
+    s_max = float(need(roa, "rays", "s_max"))
     names = ordered_controllers(roa_controllers(roa))
-    fig, axes = new_figure(3.9)
-    ax = axes[0, 0]
-    rmax = 0.0
-    cx, cy = [], []
-    for name in names:
+    ncols = min(len(names), 4)
+    nrows = math.ceil(len(names) / ncols)
+    with plt.rc_context(RC):
+        fig = Figure(figsize=(WIDTH_IN, 2.2 * nrows + 2.3), layout="constrained")
+        sub = fig.subfigures(2, 1, height_ratios=[2.2 * nrows, 2.3])
+        axes = sub[0].subplots(nrows, ncols, squeeze=False, sharex=True, sharey=True)
+        ax_r = sub[1].subplots(1, 1)
+    rmax = max(float(np.nanmax(np.abs(arr(boundary[n])))) for n in names)
+    lim = 1.08 * max(rmax, 0.1)
+    manifold = _manifold_line(equilibrium)
+    reference = "linear" if "linear" in names else None
+    capped_label = f"capped at s = {s_max:g} (stable further out)"
+    for ax, name in zip(axes.ravel(), names, strict=False):
         st = controller_style(name, all_names)
         pts = arr(boundary[name])
-        rmax = max(rmax, float(np.nanmax(np.abs(pts))))
-        ax.plot(
-            *_closed(pts),
-            color=st["color"],
-            linestyle=st["linestyle"],
-            label=f"{st['label']} (area {areas[name]:.3g} rad²)",
-            marker=".",
-            ms=5,
-        )
-        for i, capped in enumerate(capped_rays[name]):
-            if capped:
-                cx.append(pts[i, 0])
-                cy.append(pts[i, 1])
-    # attraction.m searches s in [0, 1]: a ray stable all the way reports 1 - 1/128, a lower bound only.
-    if cx:
-        s_max = float(need(roa, "rays", "s_max"))
-        ax.scatter(
-            cx,
-            cy,
-            s=70,
-            facecolor="none",
-            edgecolor="k",
-            linewidth=1.0,
-            zorder=5,
-            label=f"capped at s = {s_max:g}\n(stable further out)",
-        )
-    manifold = _manifold_line(equilibrium)
+        if reference is not None and name != reference:
+            ax.fill(*_closed(arr(boundary[reference])), color="0.85", zorder=0, lw=0)
+        ax.plot(*_closed(pts), color=st["color"], linestyle="-", marker=".", ms=4, lw=1.2)
+        caps = [i for i, c in enumerate(capped_rays[name]) if c]
+        if caps:
+            ax.scatter(pts[caps, 0], pts[caps, 1], s=45, facecolor="none", edgecolor="k", linewidth=1.0, zorder=5)
+        if manifold is not None:
+            ax.plot(*manifold, color="0.5", lw=0.7, ls=":")
+        ax.set_title(f"{st['label']}\narea {areas[name]:.3g} rad²", color=st["color"], fontsize=8)
+        ax.set_xlim(-lim, lim)
+        ax.set_ylim(-lim, lim)
+        ax.set_aspect("equal")
+        ax.tick_params(labelsize=7)
+    for ax in axes[-1]:
+        ax.set_xlabel("θ1(0) [rad]")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("θ2(0) [rad]")
+    for ax in axes.ravel()[len(names) :]:
+        ax.set_visible(False)
+    # Below: each ray's radius relative to the linear controller's (the difference the overlaid polygons hide);
+    # without a linear controller, the radii themselves.
+    ref = arr(radius[reference]) if reference is not None else None
+    for name in names:
+        st = controller_style(name, all_names)
+        r = arr(radius[name])
+        y = 100 * (r / ref - 1) if ref is not None else r
+        ax_r.plot(np.degrees(angles), y, color=st["color"], linestyle=st["linestyle"], marker=".", label=st["label"])
+        caps = [i for i, c in enumerate(capped_rays[name]) if c]
+        if caps:
+            ax_r.scatter(np.degrees(angles[caps]), y[caps], s=45, facecolor="none", edgecolor="k", zorder=5)
+    ax_r.set_xticks(np.degrees(angles[::2]))
+    ax_r.set_xlabel("ray angle φ [degrees]: initial state s (cos φ, sin φ, 0, 0)")
+    ax_r.set_ylabel("radius relative to linear [%]" if ref is not None else "radius s")
+    handles, labels = ax_r.get_legend_handles_labels()
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    extra = [Line2D([], [], ls="none", marker="o", mfc="none", mec="k", label=capped_label)]
+    if reference is not None:
+        extra.append(Patch(color="0.85", label="linear controller's polygon"))
     if manifold is not None:
-        ax.plot(*manifold, color="0.5", lw=0.8, ls=":", label="inverted equilibrium manifold")
-    lim = 1.08 * max(rmax, 0.1)
-    ax.set_xlim(-lim, lim)
-    ax.set_ylim(-lim, lim)
-    ax.set_aspect("equal")
-    ax.set_xlabel("θ1(0) [rad]")
-    ax.set_ylabel("θ2(0) [rad]")
-    fig.legend(*ax.get_legend_handles_labels(), loc="outside right center", frameon=False)
+        extra.append(Line2D([], [], color="0.5", lw=0.7, ls=":", label="inverted equilibrium manifold"))
+    sub[1].legend(handles=handles + extra, loc="outside lower center", ncols=3, frameon=False, fontsize=7)
     return fig
 
 
@@ -547,6 +567,10 @@ def fig_roa_grid(roa, equilibrium, all_names: Iterable[str] = ()) -> Figure:
             extent=(th1[0] - d1, th1[-1] + d1, th2[0] - d2, th2[-1] + d2),
             aspect="auto",
         )
+        # Undecided points are few and scattered: drawn as markers too, so that a single one can be seen.
+        und = np.argwhere(code == STATUS_CODE["undecided"])
+        if und.size:
+            ax.scatter(th1[und[:, 0]], th2[und[:, 1]], s=9, color=undecided_colour, edgecolor="k", lw=0.3, zorder=4)
         if name in boundary:
             ax.plot(*_closed(arr(boundary[name])), color="k", lw=0.8)
         if manifold is not None:
