@@ -122,6 +122,7 @@ class Progress:
             self._thread.join(timeout=2)
         with self._lock:
             if self.enabled and self.shown:
+                self._draw(force=True)  # the last state (a report within the redraw interval was not drawn)
                 self.stream.write("\n")
                 self.stream.flush()
                 self.shown = False

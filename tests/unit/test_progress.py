@@ -96,3 +96,75 @@ def test_duration_words():
     assert duration(4.4) == "4 s"
     assert duration(185) == "3 min 05 s"
     assert duration(3720) == "1 h 02 min"
+
+
+def _fake_build(seen):
+    """A stand-in for build_report that drives the progress display as a run does."""
+    from types import SimpleNamespace
+
+    from acrobotctl.stages import roa as roa_stage
+
+    def build(*, out, results, force, log, config, progress):
+        seen["progress"] = progress
+        if progress is not None:
+            progress.plan(2)
+            progress.stage("balanced/equilibrium")
+        log("  balanced/equilibrium: reused")
+        if progress is not None:
+            progress.stage("balanced/roa")
+        runs, bar = roa_stage.RUNS.get(), roa_stage.PROGRESS.get()
+        if runs is not None:
+            runs(100)
+        if bar is not None:
+            bar(0.0, "compiling")
+            bar(0.5, "grid linear")
+        return SimpleNamespace(
+            out=out, outcomes=[], failed=[], unavailable_items=lambda: [], figures=[], tables=[], any_failure=False
+        )
+
+    return build
+
+
+def _run_report(monkeypatch, tmp_path, stream, *extra):
+    import sys
+
+    import pytest
+
+    from acrobotctl.cli import app
+    from acrobotctl.report import build
+
+    seen: dict = {}
+    monkeypatch.setattr(build, "build_report", _fake_build(seen))
+    monkeypatch.setattr(sys, "stderr", stream)
+    with pytest.raises(SystemExit) as exc:
+        app(
+            [
+                "report",
+                "--params",
+                "balanced",
+                "--out",
+                str(tmp_path / "rep"),
+                "--results",
+                str(tmp_path / "res"),
+                *extra,
+            ]
+        )
+    assert exc.value.code == 0
+    return seen, stream.getvalue()
+
+
+def test_report_shows_one_progress_line_on_a_terminal(monkeypatch, tmp_path):
+    seen, err = _run_report(monkeypatch, tmp_path, FakeTTY())
+    assert seen["progress"] is not None
+    assert "\r" in err and "stage 2/2 balanced/roa" in err and "50/100 runs" in err and "ETA" in err
+    # the cache message is a line of its own, the progress line is ended before the summary lines
+    assert "  balanced/equilibrium: reused\n" in err
+    assert "\nwrote " in err
+
+
+def test_report_progress_is_off_with_quiet_and_off_a_terminal(monkeypatch, tmp_path):
+    seen, err = _run_report(monkeypatch, tmp_path, FakeTTY(), "--quiet")
+    assert seen["progress"] is None and err == ""
+    seen, err = _run_report(monkeypatch, tmp_path, io.StringIO())
+    assert seen["progress"] is None and "\r" not in err and "stage 1/" not in err
+    assert "balanced/equilibrium: reused" in err  # the messages are still there, as plain lines
