@@ -314,11 +314,20 @@ def plan_sections(gathered: Gathered, out_dir: Path, table: tuple[S.SectionSpec,
                 sec.facts = []
             except Exception as exc:
                 raise _bug(f"the facts of section {spec.id}", exc) from exc
-        for item_spec in spec.items:
-            for c in _contexts(item_spec, ctx):
-                item = render_item(item_spec, c, outcomes, out_dir)
-                if item is not None:
-                    sec.items.append(item)
+        if spec.by_scenario:  # every item of one scenario together (a run's plots beside its filmstrip)
+            order = [
+                (item_spec, dataclasses.replace(ctx, scenario=(n, sc)))
+                for n, sc in ctx.scenarios
+                for item_spec in spec.items
+                if item_spec.scenarios and _scenario_matches(item_spec.scenarios, sc)
+            ]
+            order += [(item_spec, ctx) for item_spec in spec.items if not item_spec.scenarios]
+        else:
+            order = [(item_spec, c) for item_spec in spec.items for c in _contexts(item_spec, ctx)]
+        for item_spec, c in order:
+            item = render_item(item_spec, c, outcomes, out_dir)
+            if item is not None:
+                sec.items.append(item)
         sections.append(sec)
     _list_claims(table, sections, ctx, outcomes)
     return sections

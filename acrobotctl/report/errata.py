@@ -175,6 +175,7 @@ _WORDS = (
     (re.compile(r"<="), "≤"),
     (re.compile(r">="), "≥"),
     (re.compile(r"\bsqrt\("), "√("),
+    (re.compile(r": \[\]"), ": none"),
 )
 # sympy's and the memo's ASCII powers: x**2, x^2, x**(-1), x^(n-2) (a parenthesised exponent of digits only)
 _POWER = re.compile(r"(?:\*\*|\^)(?:(\d+)|\((-?\d+)\))")

@@ -416,7 +416,7 @@ def fig_states_and_input(sim, all_names: Iterable[str] = ()) -> Figure:
     """theta1(t), theta2(t) and the hip torque u(t) of every run; for tracking, |y - y_d| on a log scale too."""
     runs = sim_runs(sim)
     tracking = bool(sim.amplitude)
-    fig, axes = new_figure(5.6 if tracking else 4.4, nrows=4 if tracking else 3, sharex=True)
+    fig, axes = new_figure(4.8 if tracking else 3.6, nrows=4 if tracking else 3, sharex=True)
     for name, run in runs.items():
         st = controller_style(name, all_names)
         t = _series(run, "t")

@@ -111,6 +111,7 @@ class SectionSpec:
     facts: Callable[[Context], list] | None = None  # (label, value) rows above the items
     facts_inputs: tuple[str, ...] = ()
     claims_from: tuple[str, ...] = ()  # stages (own and other sets') whose claims are listed in this section
+    by_scenario: bool = False  # per-scenario items scenario by scenario (all of one run together), not item by item
 
 
 def figure(id, number, title, caption, differs, inputs, draw, **kw) -> Item:
@@ -599,6 +600,7 @@ SECTIONS: tuple[SectionSpec, ...] = (
         "motion",
         "The acrobot moving",
         "Sections 5.1-5.3 (every simulation above)",
+        by_scenario=True,
         items=(
             figure(
                 lambda c: f"states_{c.name}",

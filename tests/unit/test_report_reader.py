@@ -11,7 +11,7 @@ import pytest
 from report_support import ucb_report
 
 # sympy's and Python's spelling of mathematics: x**2, 2*x, Derivative(beta(x1), x1), {'K1': ...}
-SYNTAX = re.compile(r"\*\*|Derivative\(|[A-Za-z0-9)\]]\*[A-Za-z0-9(\[]|\{'|': ")
+SYNTAX = re.compile(r"\*\*|Derivative\(|[A-Za-z0-9)\]]\*[A-Za-z0-9(\[]|\{'|: \[\]")
 PATHS = re.compile(r"tests/|\.json\b|simulate-[\w-]+\.json")
 
 
