@@ -291,7 +291,9 @@ def fig_equilibria(sets: list[tuple[Any, Any]]) -> Figure:
         pi_ticks(ax, "x")
         pi_ticks(ax, "y")
         ax.set_xlabel("θ1 [rad]")
-        ax.set_title(f"{plain(params.name)}\nd = {d:g} N m, e = {e:g} N m", fontsize="medium")
+        # d and e on a line of their own each when three sets share the width: titles never run into each other
+        sep = "\n" if len(sets) > 2 else ", "
+        ax.set_title(f"{plain(params.name)}\nd = {d:g} N m{sep}e = {e:g} N m", fontsize="medium")
     axes[0, 0].set_ylabel("θ2 [rad]")
     handles, labels = [], []
     for ax in axes[0]:
@@ -569,7 +571,7 @@ def fig_roa_grid(roa, equilibrium, all_names: Iterable[str] = ()) -> Figure:
         )
         # Undecided points are few and scattered: drawn as markers too, so that a single one can be seen.
         und = np.argwhere(code == STATUS_CODE["undecided"])
-        if und.size:
+        if 0 < len(und) <= 200:  # more are seen in the map itself
             ax.scatter(th1[und[:, 0]], th2[und[:, 1]], s=9, color=undecided_colour, edgecolor="k", lw=0.3, zorder=4)
         if name in boundary:
             ax.plot(*_closed(arr(boundary[name])), color="k", lw=0.8)

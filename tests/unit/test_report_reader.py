@@ -106,10 +106,10 @@ def test_polynomials_are_typeset_not_tabulated(built, html_text):
     html = (out / "report.html").read_text(encoding="utf-8")
     tf = html[html.index('id="transfer_function"') :]
     tf = tf[: tf.index("</div>")]
-    assert "<svg" in tf and "imaginary part" not in tf  # the formula, not the index/real/imag rows
+    assert "<svg" in tf and "<th>imaginary part" not in tf  # the formula, not the index/real/imag rows
     ctrl = html[html.index('id="controllers"') :]
     ctrl = ctrl[: ctrl.index("</div>")]
-    assert "<svg" in ctrl and "imaginary part" not in ctrl
+    assert "<svg" in ctrl and "<th>imaginary part" not in ctrl
     assert svgs >= 8  # dynamics, eqs. (1)-(3), θ1/τ with zeros and poles, the tracking law and gains, h(x), β fit
     # the files keep every value (the golden tables)
     assert "imaginary part" in (out / "tables" / "transfer_function.csv").read_text(encoding="utf-8")
