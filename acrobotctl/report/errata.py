@@ -147,8 +147,22 @@ def brief_of(claim_id: str, note: str, affects: str) -> tuple[str, str]:
         return BRIEF[key]
     a = (affects or "").lower()
     consequence = "text" if not a else ("figure" if re.search(r"\bfig", a) else "results")
-    first = reader_text((note or "").strip().split(". ")[0].rstrip(".")) or "the memo and the computation disagree"
+    first = reader_text(first_sentence(note or "")) or "The memo and the computation disagree"
     return consequence, first + "."
+
+
+_ABBREVIATIONS = ("eq", "eqs", "Eq", "Eqs", "Fig", "Figs", "Sec", "e.g", "i.e", "cf", "vs", "approx")
+
+
+def first_sentence(text: str) -> str:
+    """The text up to its first full stop that ends a sentence (not the one of 'eq. (20)' or 'e.g.')."""
+    text = text.strip()
+    for m in re.finditer(r"\.(\s|$)", text):
+        before = text[: m.start()]
+        word = re.split(r"[\s(]", before)[-1] if before else ""
+        if word not in _ABBREVIATIONS:
+            return before
+    return text.rstrip(".")
 
 
 # ------------------------------------------------------------------------------------ values for people

@@ -98,3 +98,11 @@ def test_every_erratum_has_a_summary_and_a_consequence():
     for key, (consequence, brief) in E.BRIEF.items():
         assert consequence in E.CONSEQUENCES, key
         assert brief.endswith(".") and "\n" not in brief and len(brief) < 240, key
+
+
+def test_a_claim_without_a_summary_of_its_own_gets_its_derivations_first_sentence():
+    consequence, brief = E.brief_of(
+        "equilibrium.new_claim", "eq. (20) computes beta by atan2, e.g. on the branch d > 0. Then more.", ""
+    )
+    assert consequence == "text"  # nothing named as affected
+    assert brief == "eq. (20) computes β by atan2, e.g. on the branch d > 0."
