@@ -201,6 +201,7 @@ def _output_facts(c: Context) -> list:
     out = c.get("output")
     latex = getattr(out, "h_latex", None)
     if isinstance(latex, str) and latex:
+        latex = latex.replace("\\frac", "\\dfrac")  # full-size fractions on a line of their own
         return [("the output function, in the balancing coordinates x1 = θ2, x2 = θ1 + β(θ2)", Tex(f"h(x) = {latex}"))]
     return [("h(x)", reader_text(out.h))] if out.h else []
 
