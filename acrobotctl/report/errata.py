@@ -308,7 +308,7 @@ class Erratum:
 def errata(claims: list[tuple[str, Any]]) -> list[Erratum]:
     """The memo claims that disagree (``claims``: ('<set>/<artifact>', Claim) in report order), one entry
     per claim id with the sets in the given order, ranked by consequence (stable: report order within)."""
-    from acrobotctl.report.tables import _untiny
+    from acrobotctl.report.formatting import untiny as _untiny
 
     by_id: dict[str, Erratum] = {}
     for art_key, c in claims:

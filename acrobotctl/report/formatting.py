@@ -131,3 +131,23 @@ def format_value(obj: Any, sig: int = DEFAULT_SIG, zero_floor: float = DEFAULT_Z
     if hasattr(obj, "__float__"):
         return format_float(float(obj), sig, zero_floor)
     return neutralize(str(obj))
+
+
+# Claim values below TINY (residuals, round-off, finite-difference noise) print as "<1e-7": their digits differ
+# between machines (a relative error of a numerical Jacobian, 1.30e-08 here, 2e-08 there).
+TINY = 1e-7
+_SCI = re.compile(r"(?<![\w.])[-+]?\d+(?:\.\d+)?[eE]-0*(\d+)(?![\w.])")
+
+
+def untiny(obj: Any) -> Any:
+    """Residual-sized numbers (0 < |x| < TINY, also written inside a sentence) as '<1e-7'."""
+    if isinstance(obj, float) and obj != 0.0 and math.isfinite(obj) and abs(obj) < TINY:
+        return "<1e-7"
+    if isinstance(obj, list):
+        return [untiny(v) for v in obj]
+    if isinstance(obj, dict):
+        return {k: untiny(v) for k, v in obj.items()}
+    if isinstance(obj, str):
+        # d.dd e-N < 1e-7 exactly when N >= 8
+        return _SCI.sub(lambda m: "<1e-7" if int(m.group(1)) >= 8 else m.group(0), obj)
+    return obj

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from typing import Any, Iterable
 
 from acrobotctl.errors import AcrobotctlError
-from acrobotctl.report.formatting import DEFAULT_SIG, DEFAULT_ZERO_FLOOR, format_value, neutralize
+from acrobotctl.report.formatting import DEFAULT_SIG, DEFAULT_ZERO_FLOOR, format_value, neutralize, untiny
 
 
 class MissingData(AcrobotctlError):
@@ -510,23 +510,8 @@ def roa_area_table(roa) -> Table:
 
 # --- Errata --------------------------------------------------------------------------------------
 
-# Claim values below TINY (residuals, round-off, finite-difference noise) print as "<1e-7": their digits differ
-# between machines (a relative error of a numerical Jacobian, 1.30e-08 here, 2e-08 there).
-TINY = 1e-7
-_SCI = re.compile(r"(?<![\w.])[-+]?\d+(?:\.\d+)?[eE]-0*(\d+)(?![\w.])")
-
-
-def _untiny(obj: Any) -> Any:
-    if isinstance(obj, float) and obj != 0.0 and math.isfinite(obj) and abs(obj) < TINY:
-        return "<1e-7"
-    if isinstance(obj, list):
-        return [_untiny(v) for v in obj]
-    if isinstance(obj, dict):
-        return {k: _untiny(v) for k, v in obj.items()}
-    if isinstance(obj, str):
-        # d.dd e-N < 1e-7 exactly when N >= 8
-        return _SCI.sub(lambda m: "<1e-7" if int(m.group(1)) >= 8 else m.group(0), obj)
-    return obj
+# Claim values below TINY print as "<1e-7" (see formatting.untiny).
+_untiny = untiny
 
 
 def claim_cell(obj: Any) -> str:
