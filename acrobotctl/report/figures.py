@@ -486,10 +486,13 @@ def fig_roa_rays(roa, equilibrium, all_names: Iterable[str] = ()) -> Figure:
         pts = arr(boundary[name])
         if reference is not None and name != reference:
             ax.fill(*_closed(arr(boundary[reference])), color="0.85", zorder=0, lw=0)
-        ax.plot(*_closed(pts), color=st["color"], linestyle="-", marker=".", ms=4, lw=1.2)
+        label = f"{st['label']} (area {areas[name]:.3g} rad²)"
+        ax.plot(*_closed(pts), color=st["color"], linestyle="-", marker=".", ms=4, lw=1.2, label=label)
         caps = [i for i, c in enumerate(capped_rays[name]) if c]
         if caps:
-            ax.scatter(pts[caps, 0], pts[caps, 1], s=45, facecolor="none", edgecolor="k", linewidth=1.0, zorder=5)
+            ax.scatter(
+                pts[caps, 0], pts[caps, 1], s=45, facecolor="none", edgecolor="k", lw=1.0, zorder=5, label=capped_label
+            )
         if manifold is not None:
             ax.plot(*manifold, color="0.5", lw=0.7, ls=":")
         ax.set_title(f"{st['label']}\narea {areas[name]:.3g} rad²", color=st["color"], fontsize=8)
