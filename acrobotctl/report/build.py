@@ -154,24 +154,33 @@ class Gathered:
         return {k: o.artifact for k, o in self.outcomes.items()}
 
 
-def gather(config, results: Path, force: bool, log: Callable[[str], None]) -> Gathered:
+def gather(config, results: Path, force: bool, log: Callable[[str], None], progress=None) -> Gathered:
     """Run (or reuse) every stage the report reads, in pipeline order: this set's stages (simulate once per
-    scenario of the parameter file), then the other sets' equilibrium and controllability."""
+    scenario of the parameter file), then the other sets' equilibrium and controllability. ``progress``
+    (an :class:`acrobotctl.progress.Progress`, optional) is told the number of stages and each one's start."""
     params = config.params
     own = Collector(config, results, force, log)
     outcomes: dict[tuple[str, str], Outcome] = {}
+    sets = comparison_sets(params)
+    others = [p for p in sets if p.name != params.name]
+    if progress is not None:
+        progress.plan(len(OWN_STAGES) - 1 + len(params.scenarios) + len(OTHER_SET_STAGES) * len(others))
     for stage in OWN_STAGES:
         if stage == "simulate":
             for name in params.scenarios:
+                if progress is not None:
+                    progress.stage(f"{params.name}/simulate {name}")
                 outcomes[(params.name, f"simulate:{name}")] = own.get("simulate", {"scenario": name})
         else:
+            if progress is not None:
+                progress.stage(f"{params.name}/{stage}")
             outcomes[(params.name, stage)] = own.get(stage)
-    sets = comparison_sets(params)
-    for p in sets:
-        if p.name != params.name:
-            other = Collector(dataclasses.replace(config, params=p), results, force, log)
-            for stage in OTHER_SET_STAGES:
-                outcomes[(p.name, stage)] = other.get(stage)
+    for p in others:
+        other = Collector(dataclasses.replace(config, params=p), results, force, log)
+        for stage in OTHER_SET_STAGES:
+            if progress is not None:
+                progress.stage(f"{p.name}/{stage}")
+            outcomes[(p.name, stage)] = other.get(stage)
     return Gathered(params, sets, outcomes)
 
 
@@ -239,7 +248,17 @@ def render_item(spec: S.Item, ctx: S.Context, outcomes: dict, out_dir: Path):
     except Exception as exc:
         raise _bug(f"{spec.kind} {item_id}", exc) from exc
     if spec.kind == "table":
-        return None if drawn is None else TableItem(drawn, drawn.id, drawn.title)
+        if drawn is None:
+            return None
+        out = TableItem(drawn, drawn.id, drawn.title, rows_in_html=spec.rows_in_html)
+        if spec.equations is not None:
+            try:
+                out.equations = typeset(spec.equations(ctx))
+            except T.MissingData:
+                out.rows_in_html = True
+            except Exception as exc:
+                raise _bug(f"the formulas of table {item_id}", exc) from exc
+        return out
     from acrobotctl.report import figures as F
 
     item.file = f"figures/{item_id}.svg"
@@ -255,6 +274,15 @@ def render_item(spec: S.Item, ctx: S.Context, outcomes: dict, out_dir: Path):
             raise _bug(f"the animation of figure {item_id}", exc) from exc
         item.animation = rel
     return item
+
+
+def typeset(formulas) -> list[tuple[str, object]]:
+    """[(label, LaTeX)] -> [(label, inline SVG markup)]."""
+    import markupsafe
+
+    from acrobotctl.report import math as M
+
+    return [(label, markupsafe.Markup(M.svg(tex))) for label, tex in formulas]
 
 
 def _controller_names(ctx: S.Context) -> list[str]:
@@ -279,16 +307,27 @@ def plan_sections(gathered: Gathered, out_dir: Path, table: tuple[S.SectionSpec,
         sec = Section(spec.id, spec.title, spec.memo_ref, intro=spec.intro)
         if spec.facts is not None and all(outcomes[k].ok for name in spec.facts_inputs for k in _keys(name, ctx)):
             try:
-                sec.facts = list(spec.facts(ctx))
+                sec.facts = [
+                    (k, typeset([("", v.tex)])[0][1] if isinstance(v, S.Tex) else v) for k, v in spec.facts(ctx)
+                ]
             except T.MissingData:
                 sec.facts = []
             except Exception as exc:
                 raise _bug(f"the facts of section {spec.id}", exc) from exc
-        for item_spec in spec.items:
-            for c in _contexts(item_spec, ctx):
-                item = render_item(item_spec, c, outcomes, out_dir)
-                if item is not None:
-                    sec.items.append(item)
+        if spec.by_scenario:  # every item of one scenario together (a run's plots beside its filmstrip)
+            order = [
+                (item_spec, dataclasses.replace(ctx, scenario=(n, sc)))
+                for n, sc in ctx.scenarios
+                for item_spec in spec.items
+                if item_spec.scenarios and _scenario_matches(item_spec.scenarios, sc)
+            ]
+            order += [(item_spec, ctx) for item_spec in spec.items if not item_spec.scenarios]
+        else:
+            order = [(item_spec, c) for item_spec in spec.items for c in _contexts(item_spec, ctx)]
+        for item_spec, c in order:
+            item = render_item(item_spec, c, outcomes, out_dir)
+            if item is not None:
+                sec.items.append(item)
         sections.append(sec)
     _list_claims(table, sections, ctx, outcomes)
     return sections
@@ -304,17 +343,30 @@ def _list_claims(table, sections: list[Section], ctx: S.Context, outcomes: dict)
             for k in keys:
                 o = outcomes[k]
                 home[f"{o.params_name}/{o.artifact_name}"] = spec.id
+    from acrobotctl.report.errata import errata
+
     by_id = {sec.id: sec for sec in sections}
-    counters = {True: 0, False: 0, "check": 0}
-    for art_key, c in T.collect_claims(S.claim_artifacts(ctx)):
+    claims = T.collect_claims(S.claim_artifacts(ctx))
+    # An erratum is one card for every set it was found for (the errata table's order); listed once per section.
+    merged = {e.id: (i + 1, e.sets) for i, e in enumerate(errata(claims))}
+    counters = {True: 0, "check": 0}
+    for art_key, c in claims:
         memo = T.is_memo_claim(c)
-        slot = c.agrees if memo else "check"
-        counters[slot] += 1
+        if not (memo and not c.agrees):
+            slot = c.agrees if memo else "check"
+            counters[slot] += 1
         sec = by_id.get(home.get(art_key, ""))
         if sec is None:
             continue
         set_name = art_key.split("/", 1)[0]
-        anchor = f"{'reproduced' if c.agrees else 'errata'}-{counters[slot]}" if memo else f"checks-{counters[slot]}"
+        if memo and not c.agrees:
+            number, sets = merged[c.id]
+            label = c.id if sets == [ctx.params.name] else f"{c.id} ({', '.join(sets)})"
+            if any(a == f"errata-{number}" for _, _, a in sec.claims):
+                continue
+            sec.claims.append((label, False, f"errata-{number}"))
+            continue
+        anchor = f"reproduced-{counters[True]}" if memo else f"checks-{counters['check']}"
         label = c.id if set_name == ctx.params.name else f"{c.id} ({set_name})"
         (sec.claims if memo else sec.checks).append((label, c.agrees, anchor))
 
@@ -462,12 +514,14 @@ def build_report(
     log: Callable[[str], None] = lambda m: None,
     template_dir: Path | None = None,
     config=None,
+    progress=None,
 ) -> ReportResult:
     """Read the artifacts, write figures/, tables/, report.html and report.pdf into ``out`` atomically.
 
     ``config`` is the resolved configuration (parameters and every stage's options, as the command line
     gives them); without it, the parameter set's own (``params``: a Params or a set name). ``formats``
-    defaults to the configuration's ``report.formats``. ``force`` recomputes the stages.
+    defaults to the configuration's ``report.formats``. ``force`` recomputes the stages. ``progress`` (an
+    :class:`acrobotctl.progress.Progress`) is told each stage's start and the drawing of the documents.
     """
     from acrobotctl.options import resolve
     from acrobotctl.report import render
@@ -480,7 +534,7 @@ def build_report(
     out = Path(out) if out is not None else Path("reports") / params.name
     formats = _formats(config.of("report").formats if formats is None else formats)
     check_out(out, results)  # before any stage runs: a refused --out leaves everything untouched
-    gathered = gather(config, results, force, log)
+    gathered = gather(config, results, force, log, progress)
     outcomes = list(gathered.outcomes.values())
 
     check_out(out, results)  # again: the folder may have changed while the stages ran
@@ -499,6 +553,8 @@ def build_report(
         (tmp / MARK_FILE).write_text(MARK_TEXT, encoding="utf-8", newline="\n")
         (tmp / "figures").mkdir()
         (tmp / "tables").mkdir()
+        if progress is not None:
+            progress.stage("drawing figures and tables")
         sections = plan_sections(gathered, tmp)
         tables_written = []
         for s in sections:
@@ -520,6 +576,8 @@ def build_report(
         if formats:
             (tmp / "report.html").write_text(html, encoding="utf-8", newline="\n")
         if "pdf" in formats:
+            if progress is not None:
+                progress.stage("rendering the PDF")
             log("  report: rendering PDF ...")
             render.write_pdf(tmp / "report.html", tmp / "report.pdf")
         if "html" not in formats and (tmp / "report.html").exists():

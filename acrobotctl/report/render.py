@@ -89,6 +89,14 @@ def environment(template_dir: Path | None = None):
         lstrip_blocks=True,
         keep_trailing_newline=True,
     )
+    import markupsafe
+
+    from acrobotctl.report.errata import reader_text
+
+    env.tests["math"] = lambda v: isinstance(v, markupsafe.Markup)  # a typeset formula (inline SVG)
+    # The document's text: ASCII mathematics of the stages (theta1, x**2, +-) as people write it; the tables'
+    # CSV and Markdown files keep the stages' text as is.
+    env.filters["reader"] = lambda v: reader_text(v) if isinstance(v, str) else v
     return env
 
 
@@ -99,6 +107,8 @@ def context(result) -> dict[str, Any]:
     figures = [it for s in result.sections for it in s.items if isinstance(it, FigureItem)]
     tables = [it for s in result.sections for it in s.items if isinstance(it, TableItem)]
     return {
+        "errata_brief": errata_brief(tables),
+        "n_reproduced": sum(len(t.table.rows) for t in tables if t.table is not None and t.id == "reproduced"),
         "params": result.params,
         "sections": result.sections,
         "outcomes": result.outcomes,
@@ -108,6 +118,19 @@ def context(result) -> dict[str, Any]:
         "source_date": source_date(),
         "is_figure": lambda it: isinstance(it, FigureItem),
     }
+
+
+def errata_brief(tables) -> list[tuple[str, list[tuple[str, str, str, str]]]]:
+    """The report's opening summary of the errata: (consequence, [(summary, claim id, sets, anchor of its card)])
+    per consequence, most consequential first, from the errata table (already ranked)."""
+    groups: dict[str, list] = {}
+    for t in tables:
+        if t.table is None or t.id != "errata":
+            continue
+        for i, row in enumerate(t.table.rows):
+            claim, sets, _, consequence, brief = row[:5]
+            groups.setdefault(consequence, []).append((brief, claim, sets, f"errata-{i + 1}"))
+    return list(groups.items())
 
 
 def render_html(result, template_dir: Path | None = None) -> str:

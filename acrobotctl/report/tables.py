@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from typing import Any, Iterable
 
 from acrobotctl.errors import AcrobotctlError
-from acrobotctl.report.formatting import DEFAULT_SIG, DEFAULT_ZERO_FLOOR, format_value, neutralize
+from acrobotctl.report.formatting import DEFAULT_SIG, DEFAULT_ZERO_FLOOR, format_value, neutralize, untiny
 
 
 class MissingData(AcrobotctlError):
@@ -510,23 +510,8 @@ def roa_area_table(roa) -> Table:
 
 # --- Errata --------------------------------------------------------------------------------------
 
-# Claim values below TINY (residuals, round-off, finite-difference noise) print as "<1e-7": their digits differ
-# between machines (a relative error of a numerical Jacobian, 1.30e-08 here, 2e-08 there).
-TINY = 1e-7
-_SCI = re.compile(r"(?<![\w.])[-+]?\d+(?:\.\d+)?[eE]-0*(\d+)(?![\w.])")
-
-
-def _untiny(obj: Any) -> Any:
-    if isinstance(obj, float) and obj != 0.0 and math.isfinite(obj) and abs(obj) < TINY:
-        return "<1e-7"
-    if isinstance(obj, list):
-        return [_untiny(v) for v in obj]
-    if isinstance(obj, dict):
-        return {k: _untiny(v) for k, v in obj.items()}
-    if isinstance(obj, str):
-        # d.dd e-N < 1e-7 exactly when N >= 8
-        return _SCI.sub(lambda m: "<1e-7" if int(m.group(1)) >= 8 else m.group(0), obj)
-    return obj
+# Claim values below TINY print as "<1e-7" (see formatting.untiny).
+_untiny = untiny
 
 
 def claim_cell(obj: Any) -> str:
@@ -551,31 +536,35 @@ def is_memo_claim(claim) -> bool:
 
 
 def errata_table(artifacts: dict[str, Any]) -> Table:
-    """Memo claims with agrees = false. ``artifacts`` maps '<set>/<artifact>' to the artifact, in report order."""
+    """Memo claims with agrees = false, one row per erratum (both sets' values when found for both), ranked by
+    consequence, then in report order. ``artifacts`` maps '<set>/<artifact>' to the artifact, in report order."""
+    from acrobotctl.report.errata import CONSEQUENCES, errata
+
     cols = [
         Column("claim"),
-        Column("set"),
+        Column("sets"),
         Column("where in the memo"),
+        Column("consequence"),
+        Column("in short"),
         Column("memo says"),
         Column("we find"),
         Column("why (derivation)"),
         Column("affects"),
     ]
-    rows = []
-    for name, c in collect_claims(artifacts):
-        if c.agrees is False and is_memo_claim(c):
-            rows.append(
-                [c.id, name.split("/")[0], c.where, claim_cell(c.memo), claim_cell(c.computed), c.note, c.affects]
-            )
+    rows = [
+        [e.id, ", ".join(e.sets), e.where, CONSEQUENCES[e.consequence], e.brief, e.memo, e.we_find, e.note, e.affects]
+        for e in errata(collect_claims(artifacts))
+    ]
     return Table(
         "errata",
         "Errata: where the memo and the computation disagree",
         cols,
         rows,
         layout="cards",
-        caption="Every memo claim of every stage with agrees = false, for this set's stages and the other "
-        "set's equilibrium and controllability (Figs. 4 and 6), by stage, then claim id. Internal "
-        "checks are in their own table.",
+        caption="Every memo claim the stages check that the computation contradicts, once per claim with every "
+        "parameter set it was found for, most consequential first: those that change results downstream, then "
+        "those that change a figure, then slips of the text that nothing computed depends on. Internal checks "
+        "are in their own table.",
     )
 
 
