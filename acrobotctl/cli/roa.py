@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import sys
-import time
 from pathlib import Path
 from typing import List, Optional
 
@@ -11,33 +10,7 @@ import typer
 
 from acrobotctl.cli.common import ForceOpt, JsonOpt, ParamsOpt, QuietOpt, ResultsOpt, SetOpt, handle_errors
 from acrobotctl.errors import ConfigError
-
-
-class ProgressBar:
-    """A one-line \\r progress bar on stderr, redrawn at most 10 times a second."""
-
-    def __init__(self, stream=None, width: int = 30):
-        self.stream = stream or sys.stderr
-        self.width = width
-        self.last = 0.0
-        self.started = time.perf_counter()
-        self.shown = False
-
-    def __call__(self, fraction: float, label: str) -> None:
-        now = time.perf_counter()
-        if fraction < 1.0 and now - self.last < 0.1:
-            return
-        self.last = now
-        filled = int(round(fraction * self.width))
-        bar = "#" * filled + "-" * (self.width - filled)
-        self.stream.write(f"\rroa [{bar}] {100 * fraction:5.1f}%  {now - self.started:6.1f} s  {label:<20}")
-        self.stream.flush()
-        self.shown = True
-
-    def close(self) -> None:
-        if self.shown:
-            self.stream.write("\n")
-            self.stream.flush()
+from acrobotctl.progress import Progress
 
 
 def _set_workers(workers_text: Optional[str]) -> None:
@@ -52,18 +25,6 @@ def _set_workers(workers_text: Optional[str]) -> None:
     from acrobotctl.integrate import set_workers
 
     set_workers(workers)
-
-
-def _notice_writer(bar: "ProgressBar | None"):
-    """A notice on its own stderr line (ending a progress bar line first)."""
-
-    def write(message: str) -> None:
-        if bar is not None and bar.shown:
-            sys.stderr.write("\n")
-        sys.stderr.write(message + "\n")
-        sys.stderr.flush()
-
-    return write
 
 
 def register(app: typer.Typer) -> None:
@@ -138,14 +99,20 @@ def register(app: typer.Typer) -> None:
         # Bad options fail here, before anything is computed or compiled.
         runner = make_runner(params, results, force, quiet, set_, {"roa": flags})
         _set_workers(workers)
-        bar = ProgressBar() if (not quiet and sys.stderr.isatty()) else None
-        token = stage.PROGRESS.set(bar)
-        notice_token = stage.NOTICE.set(None if quiet else _notice_writer(bar))
+        # The report's progress line: the runs done / total, the elapsed time and an estimate of the rest,
+        # redrawn between batches; notices on lines of their own above it.
+        progress = Progress(sys.stderr, enabled=not quiet and sys.stderr.isatty())
+        progress.plan(1)
+        progress.stage("roa")
+        tokens = [
+            (stage.PROGRESS, stage.PROGRESS.set(progress if progress.enabled else None)),
+            (stage.RUNS, stage.RUNS.set(progress.runs if progress.enabled else None)),
+            (stage.NOTICE, stage.NOTICE.set(None if quiet else progress.message)),
+        ]
         try:
             artifact = runner.run("roa")
         finally:
-            stage.PROGRESS.reset(token)
-            stage.NOTICE.reset(notice_token)
-            if bar is not None:
-                bar.close()
+            for var, token in tokens:
+                var.reset(token)
+            progress.close()
         print_artifact(artifact, json_, stage.summarize)

@@ -84,16 +84,24 @@ def test_ctrl_c_stops_cleanly(cli, seeded_results, monkeypatch):
     assert not [p for p in (seeded_results / "balanced").rglob(".roa*")]
 
 
-def test_progress_bar_text():
-    from acrobotctl.cli.roa import ProgressBar
+def test_progress_line_text():
+    from acrobotctl.progress import Progress
 
+    now = [0.0]
     buf = io.StringIO()
-    bar = ProgressBar(stream=buf, width=10)
-    bar(0.5, "grid linear")
+    bar = Progress(buf, enabled=True, clock=lambda: now[0], ticker=False)
+    bar.plan(1)
+    bar.stage("roa")
+    bar.runs(200)
+    bar(0.0, "rays")
+    now[0] = 10.0
+    bar(0.5, "grid linear")  # half the runs in 10 s: 10 s left
+    line = bar.line()
+    assert "[" + "#" * 12 + "-" * 12 + "]" in line and "100/200 runs" in line and "ETA 10 s" in line
+    now[0] = 20.0
     bar(1.0, "done")
     bar.close()
-    text = buf.getvalue()
-    assert text.startswith("\rroa [#####-----]  50.0%") and "[##########] 100.0%" in text and text.endswith("\n")
+    assert buf.getvalue().endswith("\n") and "done" in buf.getvalue().splitlines()[-1]
 
 
 @pytest.mark.skipif(not hasattr(os, "openpty"), reason="needs a pseudo-terminal")
@@ -135,4 +143,4 @@ def test_progress_bar_on_a_terminal(seeded_results):
         os.close(master)
     err = b"".join(chunks).decode(errors="replace")
     assert proc.returncode == 0, err
-    assert "\rroa [" in err and "100.0%" in err
+    assert "\rstage 1/1 roa [" in err and "100%" in err and "ETA" in err
