@@ -14,6 +14,12 @@ Rules (documented in docs/report.md; the committed tables under ``reports/`` dep
   that is a decimal tie in theory (150.0625 to 6 digits) prints the same whether the
   computation gave 150.06250000090327 or 150.0624999957 (round-off of finite-difference
   Jacobians, up to ~5e-9 relative, is absorbed; ties then round to even, as Python does).
+* A float whose shortest decimal form (the one that reads back as the same float, as Python's ``repr``)
+  has at most ``EXACT_SIG`` (10) significant digits is printed as that decimal, all its digits kept:
+  ``150.0625`` (the listings' K1), ``0.9921875`` (1 - 1/128), ``0.75`` (a parameter as given),
+  ``123456789``. Such values come from the input or from exact arithmetic (products of short binary
+  fractions), which gives the same float on every IEEE machine; a computed value with round-off in its
+  last bits has a long shortest form and follows the rules above.
 * ``-0`` and anything that rounds to zero is printed as ``0``. Values whose
   magnitude is below ``zero_floor`` (default 1e-12) are treated as round-off
   noise and printed as ``0`` too: a numerically computed entry that is exactly
@@ -35,6 +41,7 @@ from typing import Any
 
 DEFAULT_SIG = 6
 DEFAULT_ZERO_FLOOR = 1e-12
+EXACT_SIG = 10  # an exactly representable value of at most this many significant digits prints in full
 
 
 def format_float(x: float | None, sig: int = DEFAULT_SIG, zero_floor: float = DEFAULT_ZERO_FLOOR) -> str:
@@ -42,8 +49,10 @@ def format_float(x: float | None, sig: int = DEFAULT_SIG, zero_floor: float = DE
 
     >>> format_float(-0.0), format_float(2.0), format_float(1/3), format_float(1e-20)
     ('0', '2', '0.333333', '0')
-    >>> format_float(123456789.0), format_float(float('nan')), format_float(-float('inf'))
-    ('1.23457e+08', 'nan', '-inf')
+    >>> format_float(1234567891234.0), format_float(float('nan')), format_float(-float('inf'))
+    ('1.23457e+12', 'nan', '-inf')
+    >>> format_float(150.0625), format_float(150.06250000090327), format_float(123456789.0)
+    ('150.0625', '150.062', '123456789')
     """
     if x is None:
         return "nan"
@@ -52,8 +61,11 @@ def format_float(x: float | None, sig: int = DEFAULT_SIG, zero_floor: float = DE
         return "nan"
     if math.isinf(x):
         return "inf" if x > 0 else "-inf"
-    if abs(x) < zero_floor:
+    if abs(x) < zero_floor or x == 0.0:  # -0.0 too
         return "0"
+    exact = f"{x:.{EXACT_SIG}g}"
+    if float(exact) == x:  # the shortest form is short: print every digit of it
+        return exact
     # Round twice: first to sig + 2 digits, which removes round-off noise below the printed digits, then to
     # sig. A value that is in theory a tie (150.0625 to 6 digits) but computed as 150.06250000090327 on one machine
     # and 150.06249999569198 on another would otherwise print as 150.063 / 150.062; both become 150.062 (Python

@@ -20,14 +20,20 @@ from acrobotctl.report.formatting import format_complex, format_float, format_va
         (1 / 3, "0.333333"),  # 6 significant digits
         (2 / 3, "0.666667"),  # rounded, not truncated
         (-0.952380952380952, "-0.952381"),
-        (150.0625, "150.062"),  # exact decimal tie: half to even
+        (150.0625, "150.0625"),  # exact (the listings' K1): every digit of its short form
+        (0.9921875, "0.9921875"),  # 1 - 1/128, exact
+        (0.75, "0.75"),  # a parameter as given
         (150.06250000090327, "150.062"),  # a computed tie with noise above it ...
-        (150.06249999569198, "150.062"),  # ... or below it prints the same
-        (150.0626, "150.063"),  # a genuine difference in the 7th digit still rounds up
-        (123456.7, "123457"),
-        (1234567.0, "1.23457e+06"),  # exponent style: explicit sign, two digits
+        (150.06249999569198, "150.062"),  # ... or below it prints the same, 6 digits
+        (150.0626 + 1e-11, "150.063"),  # a computed value: a difference in the 7th digit still rounds up
+        (123456.7, "123456.7"),  # short form of 7 digits
+        (123456.7 + 1e-9, "123457"),  # the same, computed: 6 digits
+        (1234567.0, "1234567"),
+        (1234567.0 + 1e-7, "1.23457e+06"),  # exponent style: explicit sign, two digits
+        (12345678901.0, "1.23457e+10"),  # 11 digits: more than the 10 printed in full
         (0.0001, "0.0001"),
-        (0.00001234567, "1.23457e-05"),
+        (0.00001234567, "1.234567e-05"),  # short form: all 7 digits
+        (1 / 81000, "1.23457e-05"),
         (-6.19457e-20, "0"),
         (math.nan, "nan"),
         (math.inf, "inf"),
