@@ -668,7 +668,18 @@ ARTIFACTS: dict[str, type[Artifact]] = {
 
 
 def document(cls: type[Artifact]) -> str:
-    """The Markdown page of one artifact class (its docstring, first line as the title)."""
+    """The Markdown page of one artifact class (its docstring, first line as the title).
+
+    Parameters
+    ----------
+    cls : type
+        An artifact class (a value of :data:`ARTIFACTS`).
+
+    Returns
+    -------
+    str
+        The page: the title, a note that it is generated, then the rest of the docstring dedented.
+    """
     import inspect
 
     title, _, body = (cls.__doc__ or "").partition("\n")
@@ -679,7 +690,18 @@ def document(cls: type[Artifact]) -> str:
 
 
 def write_docs(folder: Path) -> list[Path]:
-    """Write ``<stage>.md`` for every artifact class into ``folder``."""
+    """Write ``<stage>.md`` for every artifact class into ``folder``.
+
+    Parameters
+    ----------
+    folder : Path
+        The folder to write into (created if missing); existing pages are overwritten.
+
+    Returns
+    -------
+    list of Path
+        The pages written, in the order of :data:`ARTIFACTS`.
+    """
     folder.mkdir(parents=True, exist_ok=True)
     written = []
     for stage, cls in ARTIFACTS.items():

@@ -76,7 +76,24 @@ def export_linearization(path: Path, lin: OperatingPointLinearization, *, params
 
 
 def check_target(path: Path) -> Path:
-    """``path`` if an export may be written there (checked before any work), else ConfigError (see above)."""
+    """``path`` if an export may be written there (checked before any work), else ConfigError (see above).
+
+    Parameters
+    ----------
+    path : Path
+        The export file the user named (``--export-mat``).
+
+    Returns
+    -------
+    Path
+        ``path`` as a Path.
+
+    Raises
+    ------
+    ConfigError
+        If the name does not end in ``.npz`` or ``.mat``, it is a directory, its folder does not exist, or a
+        file there was not written by acrobotctl.
+    """
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in FORMATS:

@@ -66,14 +66,53 @@ class Stage:
         return self.load().STAGE_VERSION
 
     def compute(self, params, *, options, inputs) -> StageResult:
+        """Run the stage's compute function.
+
+        Parameters
+        ----------
+        params : Params
+            The parameter set.
+        options : StageOptions
+            This stage's resolved options.
+        inputs : dict
+            Input name -> upstream Artifact, exactly the names of ``self.inputs``.
+
+        Returns
+        -------
+        StageResult
+            What the stage computed.
+        """
         return getattr(self.load(), self.function)(params, options=options, inputs=inputs)
 
     def summarize(self, artifact: Artifact) -> str:
+        """The stage's text summary of an artifact.
+
+        Parameters
+        ----------
+        artifact : Artifact
+            An artifact of this stage.
+
+        Returns
+        -------
+        str
+            The module's ``summarize(artifact)``, or the artifact as indented JSON when the module has none.
+        """
         fn = getattr(self.load(), "summarize", None)
         return fn(artifact) if fn is not None else json.dumps(artifact.to_dict(), indent=1)
 
     def label(self, options: StageOptions) -> str:
-        """A human name for a variant (the index and ``status``); never part of the key."""
+        """A human name for a variant (the index and ``status``); never part of the key.
+
+        Parameters
+        ----------
+        options : StageOptions
+            This stage's resolved options.
+
+        Returns
+        -------
+        str
+            The module's ``label(options)``, or the stage name when the module has none.
+        """
         fn = getattr(self.load(), "label", None)
         return fn(options) if fn is not None else self.name
 
@@ -136,6 +175,23 @@ def cached_stages() -> list[str]:
 
 
 def stage(name: str) -> Stage:
+    """The row of :data:`STAGES` for a stage name.
+
+    Parameters
+    ----------
+    name : str
+        The stage's name, e.g. ``"roa"``.
+
+    Returns
+    -------
+    Stage
+        Its row of the stage table.
+
+    Raises
+    ------
+    StageError
+        If no stage has that name.
+    """
     if name not in STAGES:
         raise StageError(f"unknown stage '{name}' (known: {', '.join(STAGES)})")
     return STAGES[name]
@@ -199,16 +255,60 @@ class Store:
         return Path(self.root) / self.params_name
 
     def path(self, stage_name: str, key: str) -> Path:
+        """Where a variant is stored.
+
+        Parameters
+        ----------
+        stage_name : str
+            The stage.
+        key : str
+            The variant's full key (see `stage_key`).
+
+        Returns
+        -------
+        Path
+            ``<folder>/<stage_name>/<key[:16]>.json`` (the file need not exist).
+        """
         return self.folder / stage_name / f"{key[:KEY_CHARS]}.json"
 
     def read(self, stage_name: str, key: str) -> tuple[dict | None, str]:
-        """(artifact, problem): problem is '' when the file is readable, intact and has this key."""
+        """(artifact, problem): problem is '' when the file is readable, intact and has this key.
+
+        Parameters
+        ----------
+        stage_name : str
+            The stage.
+        key : str
+            The expected full key.
+
+        Returns
+        -------
+        data : dict or None
+            The artifact's JSON data, or None when it is missing, damaged or stored for another key.
+        problem : str
+            Why ``data`` is None (e.g. ``"missing"``); ``""`` when it is not.
+        """
         data, problem = self.read_path(self.path(stage_name, key))
         if data is not None and data["meta"].get("key") != key:
             return None, "written for other inputs (its key differs)"
         return data, problem
 
     def read_path(self, path: Path) -> tuple[dict | None, str]:
+        """Read and check one artifact file, whatever its key.
+
+        Parameters
+        ----------
+        path : Path
+            The file.
+
+        Returns
+        -------
+        data : dict or None
+            The artifact's JSON data, or None when the file is missing, unreadable, has no meta block or its
+            content does not match its recorded hash.
+        problem : str
+            Why ``data`` is None; ``""`` when it is not.
+        """
         if not path.is_file():
             return None, "missing"
         try:
@@ -233,13 +333,47 @@ class Store:
         return data, ""
 
     def variants(self, stage_name: str) -> list[Path]:
+        """The stored variant files of a stage.
+
+        Parameters
+        ----------
+        stage_name : str
+            The stage.
+
+        Returns
+        -------
+        list of Path
+            The ``.json`` files of its folder (not hidden ones), sorted; empty when the folder does not exist.
+        """
         folder = self.folder / stage_name
         if not folder.is_dir():
             return []
         return sorted(p for p in folder.iterdir() if p.suffix == ".json" and not p.name.startswith(".") and p.is_file())
 
     def write(self, stage_name: str, key: str, data: dict, label: str = "") -> Path:
-        """Atomic write of one variant; then the index records it as the latest of its label."""
+        """Atomic write of one variant; then the index records it as the latest of its label.
+
+        Parameters
+        ----------
+        stage_name : str
+            The stage.
+        key : str
+            The variant's full key.
+        data : dict
+            The artifact's JSON data (NaN and infinities are refused).
+        label : str, optional
+            The variant's name in the index; ``""`` means the stage name.
+
+        Returns
+        -------
+        Path
+            The file written.
+
+        Raises
+        ------
+        CacheError
+            If the file or the index cannot be written.
+        """
         path = self.path(stage_name, key)
         _atomic_write(path, json.dumps(data, indent=1, sort_keys=False, allow_nan=False) + "\n", stage_name)
         self._index_update(stage_name, label or stage_name, key, path)
@@ -265,7 +399,18 @@ class Store:
             _atomic_write(self.folder / INDEX, text, "index")
 
     def remove(self, path: Path) -> None:
-        """Remove one artifact file of this store (gc): only a file under this folder."""
+        """Remove one artifact file of this store (gc): only a file under this folder.
+
+        Parameters
+        ----------
+        path : Path
+            The file to remove.
+
+        Raises
+        ------
+        CacheError
+            If ``path`` is not inside this store's folder.
+        """
         path = Path(path)
         if self.folder.resolve() not in path.resolve().parents:
             raise CacheError(f"refusing to remove {path}: not inside {self.folder}")
@@ -343,7 +488,26 @@ class Runner:
 
     def configured(self, name: str, options: dict | StageOptions | None) -> Config:
         """The configuration a run of ``name`` uses: this one, with ``options`` (raw values, validated
-        like ``--set``) or an options object for that stage."""
+        like ``--set``) or an options object for that stage.
+
+        Parameters
+        ----------
+        name : str
+            The stage.
+        options : dict or StageOptions, optional
+            Raw option values ``{key: value}`` for that stage, or its options object; None or ``{}`` means
+            this configuration unchanged.
+
+        Returns
+        -------
+        Config
+            This configuration, or a copy with that stage's options replaced.
+
+        Raises
+        ------
+        ConfigError
+            If a raw option value is invalid.
+        """
         if options is None or options == {}:
             return self.config
         if isinstance(options, StageOptions):
@@ -542,6 +706,18 @@ def garbage(config: Config, store: Store) -> list[Path]:
     Only files this tool writes are candidates: ``<stage>/<key>.json`` that parse as artifacts of
     that stage, and artifacts of the earlier flat layout (``<set>/<name>.json`` with a meta block
     naming a stage). Anything else in the folder is not ours and is left alone.
+
+    Parameters
+    ----------
+    config : Config
+        The configuration whose artifacts (and their upstream artifacts) are kept.
+    store : Store
+        The results store to look in.
+
+    Returns
+    -------
+    list of Path
+        The files that could be removed; nothing is removed here.
     """
     keep = set()
     for name, cfg in needed(config):

@@ -18,7 +18,18 @@ from acrobotctl.errors import EXIT_INTERRUPTED, EXIT_TERMINATED, EXIT_USAGE, Acr
 
 def folder_arg(value) -> "Path | str":
     """A folder option: a Path, or "" when the text is empty (refused by handle_errors: Path("") would be the
-    current folder, and an empty --results would silently write ./<params-name>/)."""
+    current folder, and an empty --results would silently write ./<params-name>/).
+
+    Parameters
+    ----------
+    value : Path or str
+        The option's value as typer passes it.
+
+    Returns
+    -------
+    Path or str
+        ``value`` as a Path, or ``""`` when its text is empty or only whitespace.
+    """
     if isinstance(value, Path):
         return value
     return Path(value) if str(value).strip() else ""
@@ -53,12 +64,32 @@ SetOpt = typer.Option(
 
 
 def err(msg: str) -> None:
+    """Print a message on stderr.
+
+    Parameters
+    ----------
+    msg : str
+        The line to print (a newline is appended).
+    """
     typer.echo(msg, err=True)
 
 
 def handle_errors(fn: Callable) -> Callable:
     """Turn AcrobotctlError into 'error: ...' on stderr and its exit code; Ctrl-C into exit 130, SIGTERM
-    into exit 143 (both unwind normally, so every temporary file and folder is removed)."""
+    into exit 143 (both unwind normally, so every temporary file and folder is removed).
+
+    Parameters
+    ----------
+    fn : callable
+        A command function; its ``results`` and ``out`` keyword arguments, when ``""``, are refused.
+
+    Returns
+    -------
+    callable
+        ``fn`` wrapped; it raises ``typer.Exit`` with ``EXIT_USAGE`` for an empty folder option, the error's
+        ``exit_code`` for an AcrobotctlError, ``EXIT_INTERRUPTED`` (130) on Ctrl-C and ``EXIT_TERMINATED`` (143)
+        on SIGTERM.
+    """
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
@@ -118,7 +149,29 @@ def _restore_sigterm(previous) -> None:
 
 
 def make_config(params_spec: str, sets: list[str] | None = None, flags: dict | None = None, quiet: bool = False):
-    """The parameter set and every stage's options: flags > --set > the file's sections > defaults."""
+    """The parameter set and every stage's options: flags > --set > the file's sections > defaults.
+
+    Parameters
+    ----------
+    params_spec : str
+        A shipped parameter set's name (``balanced``, ``ucb``) or the path to a YAML file.
+    sets : list of str, optional
+        ``--set`` assignments, each ``STAGE.KEY=VALUE`` (VALUE is YAML); None means none.
+    flags : dict, optional
+        The command's own flags, ``{stage: {key: value}}``; None means none.
+    quiet : bool, default False
+        If True, do not note on stderr that a file is not the shipped set its results are named after.
+
+    Returns
+    -------
+    Config
+        The loaded parameters (``.params``) and every stage's resolved options.
+
+    Raises
+    ------
+    ConfigError
+        If the parameter set cannot be found, read or validated, or an option is invalid.
+    """
     from acrobotctl.config import load_params, params_name_for
     from acrobotctl.options import resolve
 
@@ -135,6 +188,33 @@ def make_config(params_spec: str, sets: list[str] | None = None, flags: dict | N
 def make_runner(
     params_spec: str, results: Path, force: bool, quiet: bool, sets: list[str] | None = None, flags: dict | None = None
 ):
+    """A Runner for the resolved configuration, storing artifacts under ``results/<params-name>/``.
+
+    Parameters
+    ----------
+    params_spec : str
+        A shipped parameter set's name or the path to a YAML file.
+    results : Path
+        The results directory.
+    force : bool
+        If True, recompute the requested stage even when its stored artifact is fresh.
+    quiet : bool
+        If True, log no progress or cache messages (and no parameter-file note) on stderr.
+    sets : list of str, optional
+        ``--set`` assignments, each ``STAGE.KEY=VALUE``; None means none.
+    flags : dict, optional
+        The command's own flags, ``{stage: {key: value}}``; None means none.
+
+    Returns
+    -------
+    Runner
+        The runner; its log writes to stderr unless ``quiet``.
+
+    Raises
+    ------
+    ConfigError
+        If the configuration is invalid (see `make_config`).
+    """
     from acrobotctl.pipeline import Runner, Store
 
     config = make_config(params_spec, sets, flags, quiet)
@@ -143,6 +223,18 @@ def make_runner(
 
 
 def print_artifact(artifact, as_json: bool, summarize: Optional[Callable] = None) -> None:
+    """Print an artifact on stdout, as JSON or as its summary.
+
+    Parameters
+    ----------
+    artifact : Artifact
+        The artifact to print.
+    as_json : bool
+        If True, print ``artifact.to_dict()`` as JSON (NaN and infinities are refused).
+    summarize : callable, optional
+        ``summarize(artifact) -> str``, the stage's summary, printed with long lines wrapped by
+        `wrap_lines`; None prints JSON.
+    """
     if as_json or summarize is None:
         sys.stdout.write(json.dumps(artifact.to_dict(), indent=1, allow_nan=False) + "\n")
     else:
@@ -150,7 +242,20 @@ def print_artifact(artifact, as_json: bool, summarize: Optional[Callable] = None
 
 
 def wrap_lines(text: str, width: int = 100) -> str:
-    """Lines longer than ``width`` wrapped at spaces, continued with four more spaces of indent."""
+    """Lines longer than ``width`` wrapped at spaces, continued with four more spaces of indent.
+
+    Parameters
+    ----------
+    text : str
+        The text, possibly several lines.
+    width : int, default 100
+        The longest line kept as is, in characters.
+
+    Returns
+    -------
+    str
+        The text with its long lines wrapped (each keeps its own leading indent), without a final newline.
+    """
     import textwrap
 
     out = []
@@ -175,7 +280,38 @@ def run_stage_command(
     sets: list[str] | None = None,
     flags: dict | None = None,
 ):
-    """Resolve the configuration, run one stage (and what it needs) and print its artifact."""
+    """Resolve the configuration, run one stage (and what it needs) and print its artifact.
+
+    Parameters
+    ----------
+    stage : str
+        The stage's name in the stage registry.
+    params_spec : str
+        A shipped parameter set's name or the path to a YAML file.
+    results : Path
+        The results directory.
+    force : bool
+        If True, recompute this stage even when its stored artifact is fresh (upstream stages are reused when
+        fresh).
+    as_json : bool
+        If True, print the artifact as JSON instead of the stage's summary.
+    quiet : bool
+        If True, no progress or cache messages on stderr.
+    sets : list of str, optional
+        ``--set`` assignments, each ``STAGE.KEY=VALUE``; None means none.
+    flags : dict, optional
+        This stage's own flags, ``{key: value}``; None means none.
+
+    Returns
+    -------
+    Artifact
+        The stage's artifact.
+
+    Raises
+    ------
+    AcrobotctlError
+        If the configuration is invalid or a stage fails.
+    """
     from acrobotctl.pipeline import stage as stage_row
 
     runner = make_runner(params_spec, results, force, quiet, sets, {stage: flags or {}})
