@@ -89,6 +89,25 @@ class Collector:
         self.outcomes: dict[tuple[str, str], Outcome] = {}
 
     def get(self, stage: str, options: dict | None = None) -> Outcome:
+        """Run (or reuse) one stage of this set, once per variant; a failure becomes a failed outcome.
+
+        Parameters
+        ----------
+        stage : str
+            The stage.
+        options : dict, optional
+            Raw option values for that stage, e.g. ``{"scenario": name}``; None means none.
+
+        Returns
+        -------
+        Outcome
+            Computed, reused, failed or not implemented (the same object on a second call for the variant).
+
+        Raises
+        ------
+        CacheError
+            If the results folder cannot be written.
+        """
         from acrobotctl import pipeline
 
         options = options or {}
@@ -128,7 +147,18 @@ class Collector:
 
 def comparison_sets(params: Params) -> list[Params]:
     """The sets drawn side by side in Figs. 4 and 6: the memo's two Table 1 columns (balanced left, ucb
-    right; this set in its column when it has those values), and this set first when it has neither."""
+    right; this set in its column when it has those values), and this set first when it has neither.
+
+    Parameters
+    ----------
+    params : Params
+        The report's parameter set.
+
+    Returns
+    -------
+    list of Params
+        Two sets, or three when ``params`` is neither Table 1 column.
+    """
     from acrobotctl.model.memo import table1_column
 
     column = table1_column(params)
@@ -157,7 +187,31 @@ class Gathered:
 def gather(config, results: Path, force: bool, log: Callable[[str], None], progress=None) -> Gathered:
     """Run (or reuse) every stage the report reads, in pipeline order: this set's stages (simulate once per
     scenario of the parameter file), then the other sets' equilibrium and controllability. ``progress``
-    (an :class:`acrobotctl.progress.Progress`, optional) is told the number of stages and each one's start."""
+    (an :class:`acrobotctl.progress.Progress`, optional) is told the number of stages and each one's start.
+
+    Parameters
+    ----------
+    config : Config
+        The resolved configuration of the report's set (the other sets get its options).
+    results : Path
+        The results directory.
+    force : bool
+        If True, recompute every stage.
+    log : callable
+        ``log(message)`` for progress and cache messages.
+    progress : Progress, optional
+        None reports nothing.
+
+    Returns
+    -------
+    Gathered
+        The outcomes by ``(set name, input name)``, ``simulate:<scenario>`` for each scenario.
+
+    Raises
+    ------
+    CacheError
+        If the results folder cannot be written.
+    """
     params = config.params
     own = Collector(config, results, force, log)
     outcomes: dict[tuple[str, str], Outcome] = {}
@@ -228,7 +282,30 @@ def _contexts(spec: S.Item, ctx: S.Context) -> list[S.Context]:
 
 
 def render_item(spec: S.Item, ctx: S.Context, outcomes: dict, out_dir: Path):
-    """One figure or table of the section table: drawn and saved, or the reason it is not available."""
+    """One figure or table of the section table: drawn and saved, or the reason it is not available.
+
+    Parameters
+    ----------
+    spec : Item
+        The item's row of the section table.
+    ctx : Context
+        The artifacts and, for a per-scenario item, its scenario.
+    outcomes : dict
+        The gathered outcomes by ``(set name, input name)``.
+    out_dir : Path
+        The report folder being written; figures go to ``figures/<id>.svg`` (and ``.gif``).
+
+    Returns
+    -------
+    FigureItem or TableItem or None
+        The item, with ``unavailable`` set when an input is missing or malformed; None for a table whose
+        draw function gives none.
+
+    Raises
+    ------
+    DrawError
+        If drawing from available, well-formed artifacts raises (a bug in the report).
+    """
     item_id = S.text(spec.id, ctx)
     needs = [outcomes[k] for name in spec.inputs for k in _keys(name, ctx)]
     if spec.kind == "figure":
@@ -277,7 +354,18 @@ def render_item(spec: S.Item, ctx: S.Context, outcomes: dict, out_dir: Path):
 
 
 def typeset(formulas) -> list[tuple[str, object]]:
-    """[(label, LaTeX)] -> [(label, inline SVG markup)]."""
+    """[(label, LaTeX)] -> [(label, inline SVG markup)].
+
+    Parameters
+    ----------
+    formulas : iterable of (str, str)
+        Labels and LaTeX formulas.
+
+    Returns
+    -------
+    list of (str, markupsafe.Markup)
+        The labels and the formulas as inline SVG.
+    """
     import markupsafe
 
     from acrobotctl.report import math as M
@@ -297,7 +385,27 @@ def _controller_names(ctx: S.Context) -> list[str]:
 
 
 def plan_sections(gathered: Gathered, out_dir: Path, table: tuple[S.SectionSpec, ...] = S.SECTIONS) -> list[Section]:
-    """Render the section table: every item drawn (in memo order), and each section's claims listed."""
+    """Render the section table: every item drawn (in memo order), and each section's claims listed.
+
+    Parameters
+    ----------
+    gathered : Gathered
+        The outcomes of every stage the report reads.
+    out_dir : Path
+        The report folder being written.
+    table : tuple of SectionSpec, optional
+        The section table (default: ``sections.SECTIONS``).
+
+    Returns
+    -------
+    list of Section
+        The sections with their items, facts, claims and checks.
+
+    Raises
+    ------
+    DrawError
+        If an item cannot be drawn from available, well-formed artifacts.
+    """
     params = gathered.params
     ctx = S.Context(params, gathered.sets, gathered.artifacts(), list(params.scenarios.items()), [])
     ctx.names = _controller_names(ctx)
@@ -402,7 +510,18 @@ MARK_TEXT = (
 
 
 def has_mark(folder: Path) -> bool:
-    """Whether ``folder`` holds our mark (a regular file, not a link, whose first line is ours)."""
+    """Whether ``folder`` holds our mark (a regular file, not a link, whose first line is ours).
+
+    Parameters
+    ----------
+    folder : Path
+        The folder.
+
+    Returns
+    -------
+    bool
+        False also when the mark cannot be read.
+    """
     mark = Path(folder) / MARK_FILE
     try:
         if mark.is_symlink() or not mark.is_file():
@@ -419,7 +538,20 @@ def check_out(out: Path, results: Path) -> None:
     Allowed: a path that does not exist yet (its missing parents are created), an empty folder, or a folder
     holding our mark. Refused: a file, a symbolic link, a non-empty folder without the mark, the root, the
     home folder, the current folder or one that contains it, a folder that contains the results folder or
-    lies inside it, and a place where no folder can be created."""
+    lies inside it, and a place where no folder can be created.
+
+    Parameters
+    ----------
+    out : Path
+        The report folder (``--out``).
+    results : Path
+        The results directory.
+
+    Raises
+    ------
+    ConfigError
+        If ``out`` is one of the refused places.
+    """
     from acrobotctl.errors import ConfigError
 
     shown = str(out)
@@ -522,6 +654,44 @@ def build_report(
     gives them); without it, the parameter set's own (``params``: a Params or a set name). ``formats``
     defaults to the configuration's ``report.formats``. ``force`` recomputes the stages. ``progress`` (an
     :class:`acrobotctl.progress.Progress`) is told each stage's start and the drawing of the documents.
+
+    Parameters
+    ----------
+    params : Params or str, optional
+        The parameter set or a set name; used only when ``config`` is None.
+    out : Path, optional
+        The report folder; None means ``reports/<params-name>``.
+    results : Path, default Path("results")
+        The results directory.
+    formats : tuple of str, optional
+        Documents to write, from ``html`` and ``pdf``; None means ``report.formats``; empty writes only the
+        figures and tables.
+    force : bool, default False
+        If True, recompute every stage.
+    log : callable, optional
+        ``log(message)`` for progress messages; by default nothing is logged.
+    template_dir : Path, optional
+        The template folder; None means the installed templates.
+    config : Config, optional
+        The resolved configuration; None means the parameter set's own.
+    progress : Progress, optional
+        None reports nothing.
+
+    Returns
+    -------
+    ReportResult
+        What was written: the folder, the outcomes, the sections, the figure and table files.
+
+    Raises
+    ------
+    ConfigError
+        If ``out`` is refused (see `check_out`), a format is unknown, or the folder cannot be written.
+    CacheError
+        If the results folder cannot be written.
+    DrawError
+        If an item cannot be drawn from available, well-formed artifacts.
+    StageError
+        If the PDF is asked for and WeasyPrint cannot load its libraries.
     """
     from acrobotctl.options import resolve
     from acrobotctl.report import render

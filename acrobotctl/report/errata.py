@@ -141,7 +141,25 @@ BRIEF["simulate.improvement_unclear"] = (
 
 
 def brief_of(claim_id: str, note: str, affects: str) -> tuple[str, str]:
-    """(consequence, one-line summary) of an erratum: the report's own words, else a guess from the claim."""
+    """(consequence, one-line summary) of an erratum: the report's own words, else a guess from the claim.
+
+    Parameters
+    ----------
+    claim_id : str
+        The claim's id (a simulate claim's scenario part is ignored).
+    note : str
+        The claim's note; its first sentence is the guessed summary.
+    affects : str
+        What of the memo the claim affects; a figure gives ``figure``, anything else ``results``, nothing
+        ``text``.
+
+    Returns
+    -------
+    consequence : str
+        One of :data:`CONSEQUENCES`.
+    summary : str
+        One sentence, ending in a full stop.
+    """
     key = _SCENARIO_CLAIM.sub(r"simulate.\1", claim_id)
     if key in BRIEF:
         return BRIEF[key]
@@ -155,7 +173,19 @@ _ABBREVIATIONS = ("eq", "eqs", "Eq", "Eqs", "Fig", "Figs", "Sec", "e.g", "i.e", 
 
 
 def first_sentence(text: str) -> str:
-    """The text up to its first full stop that ends a sentence (not the one of 'eq. (20)' or 'e.g.')."""
+    """The text up to its first full stop that ends a sentence (not the one of 'eq. (20)' or 'e.g.').
+
+    Parameters
+    ----------
+    text : str
+        The text.
+
+    Returns
+    -------
+    str
+        The first sentence without its full stop; the whole text (stripped, without a final full stop) when no
+        sentence ends before its end.
+    """
     text = text.strip()
     for m in re.finditer(r"\.(\s|$)", text):
         before = text[: m.start()]
@@ -199,7 +229,18 @@ _TEST_PATHS = re.compile(r"\s*\((?:see |in )?tests/[\w/.-]*\)|\btests/[\w/.-]+")
 
 def reader_text(text: str) -> str:
     """ASCII mathematics of the stages' sentences and sympy's strings, written for people: Greek letters,
-    ±, ≤, superscript powers, products as spaces; references to the tool's test files dropped."""
+    ±, ≤, superscript powers, products as spaces; references to the tool's test files dropped.
+
+    Parameters
+    ----------
+    text : str
+        The text (anything else is converted with ``str``).
+
+    Returns
+    -------
+    str
+        The rewritten text.
+    """
     out = _TEST_PATHS.sub("", str(text))
     out = _POWER.sub(lambda m: (m.group(1) or m.group(2)).translate(_SUPERSCRIPT), out)
     out = _TIMES.sub(" ", out)
@@ -231,7 +272,18 @@ def _key(k: Any) -> str:
 
 
 def reader_number(x: float) -> str:
-    """A value that is exactly a short decimal (150.0625, 0.4397) in full; others to 6 significant digits."""
+    """A value that is exactly a short decimal (150.0625, 0.4397) in full; others to 6 significant digits.
+
+    Parameters
+    ----------
+    x : float
+        The value.
+
+    Returns
+    -------
+    str
+        The number (an integral value without ``.0``), or ``not finite`` for NaN and infinities.
+    """
     if not math.isfinite(x):
         return "not finite"
     short = repr(x)
@@ -243,7 +295,21 @@ def reader_number(x: float) -> str:
 
 def reader_value(obj: Any, *, percent: bool = False) -> str:
     """A claim's value as people write it: numbers (exact ones exactly), 'none' for an empty list, yes/no,
-    'name value' pairs for a mapping (its keys put into words), sympy expressions in ordinary notation."""
+    'name value' pairs for a mapping (its keys put into words), sympy expressions in ordinary notation.
+
+    Parameters
+    ----------
+    obj : Any
+        A JSON value of a claim; None and an empty list read ``none``.
+    percent : bool, default False
+        If True, floats are fractions printed as signed percentages (also applied to a mapping's
+        ``relative_to_linear`` entry).
+
+    Returns
+    -------
+    str
+        The value in words and symbols.
+    """
     if obj is None:
         return "none"
     if isinstance(obj, bool):
@@ -307,7 +373,18 @@ class Erratum:
 
 def errata(claims: list[tuple[str, Any]]) -> list[Erratum]:
     """The memo claims that disagree (``claims``: ('<set>/<artifact>', Claim) in report order), one entry
-    per claim id with the sets in the given order, ranked by consequence (stable: report order within)."""
+    per claim id with the sets in the given order, ranked by consequence (stable: report order within).
+
+    Parameters
+    ----------
+    claims : list of (str, Claim)
+        ``('<set>/<artifact>', Claim)`` in report order; only memo claims that disagree are kept.
+
+    Returns
+    -------
+    list of Erratum
+        One per claim id, ordered by consequence, then by the order of :data:`BRIEF`, then report order.
+    """
     from acrobotctl.report.formatting import untiny as _untiny
 
     by_id: dict[str, Erratum] = {}

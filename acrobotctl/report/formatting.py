@@ -40,6 +40,22 @@ DEFAULT_ZERO_FLOOR = 1e-12
 def format_float(x: float | None, sig: int = DEFAULT_SIG, zero_floor: float = DEFAULT_ZERO_FLOOR) -> str:
     """Format one real number for a diffed table (see the module docstring for the rules).
 
+    Parameters
+    ----------
+    x : float or None
+        The number; None (JSON ``null``) prints as ``nan``.
+    sig : int, default 6
+        Significant digits.
+    zero_floor : float, default 1e-12
+        Magnitudes below this print as ``0``.
+
+    Returns
+    -------
+    str
+        ``%g``-like text: ``0``, ``nan``, ``inf``, ``-inf`` or the rounded number.
+
+    Examples
+    --------
     >>> format_float(-0.0), format_float(2.0), format_float(1/3), format_float(1e-20)
     ('0', '2', '0.333333', '0')
     >>> format_float(123456789.0), format_float(float('nan')), format_float(-float('inf'))
@@ -70,7 +86,22 @@ def format_float(x: float | None, sig: int = DEFAULT_SIG, zero_floor: float = DE
 def format_complex(
     re: float | None, im: float | None, sig: int = DEFAULT_SIG, zero_floor: float = DEFAULT_ZERO_FLOOR
 ) -> str:
-    """``a+bj`` with both parts through :func:`format_float`; a zero imaginary part is omitted."""
+    """``a+bj`` with both parts through :func:`format_float`; a zero imaginary part is omitted.
+
+    Parameters
+    ----------
+    re, im : float or None
+        The real and imaginary parts; None prints as ``nan``.
+    sig : int, default 6
+        Significant digits.
+    zero_floor : float, default 1e-12
+        Magnitudes below this print as ``0``.
+
+    Returns
+    -------
+    str
+        ``a+bj`` or ``a-bj``, or just ``a`` when the imaginary part formats as ``0``.
+    """
     re_s = format_float(re, sig, zero_floor)
     im_s = format_float(im, sig, zero_floor)
     if im_s == "0":
@@ -91,25 +122,76 @@ MAX_TEXT = 10_000  # characters of one string in the report (a longer one is cut
 
 
 def neutralize(text: str) -> str:
-    """``text`` with every layout-changing invisible character (see _INVISIBLE) shown as ``[U+XXXX]``."""
+    """``text`` with every layout-changing invisible character (see _INVISIBLE) shown as ``[U+XXXX]``.
+
+    Parameters
+    ----------
+    text : str
+        User text (a name, a description).
+
+    Returns
+    -------
+    str
+        The text with each such character replaced; tab and newline are kept.
+    """
     return _INVISIBLE.sub(lambda m: f"[U+{ord(m.group()):04X}]", text)
 
 
 def clip(text: str, limit: int = MAX_TEXT) -> str:
-    """At most ``limit`` characters, plus a note of how many were cut."""
+    """At most ``limit`` characters, plus a note of how many were cut.
+
+    Parameters
+    ----------
+    text : str
+        The text.
+    limit : int, default 10000
+        The most characters kept.
+
+    Returns
+    -------
+    str
+        ``text`` unchanged when short enough, else its first ``limit`` characters and the note.
+    """
     if len(text) <= limit:
         return text
     return text[:limit] + f" … [{len(text) - limit} more characters not shown]"
 
 
 def is_complex_dict(obj: Any) -> bool:
+    """Whether a JSON value is a stored complex number.
+
+    Parameters
+    ----------
+    obj : Any
+        A JSON value.
+
+    Returns
+    -------
+    bool
+        True for a dict whose keys are exactly ``re`` and ``im``.
+    """
     return isinstance(obj, dict) and set(obj) == {"re", "im"}
 
 
 def format_value(obj: Any, sig: int = DEFAULT_SIG, zero_floor: float = DEFAULT_ZERO_FLOOR) -> str:
     """Any JSON value as one table cell: numbers as above, lists as ``[a, b]`` (matrices ``[[..], [..]]``),
     mappings as ``key: value; ...`` (keys in their stored order), strings as they are but with invisible
-    layout characters made visible (:func:`neutralize`)."""
+    layout characters made visible (:func:`neutralize`).
+
+    Parameters
+    ----------
+    obj : Any
+        A JSON value (also complex, tuples and objects with ``__float__``); None prints as ``nan``.
+    sig : int, default 6
+        Significant digits.
+    zero_floor : float, default 1e-12
+        Magnitudes below this print as ``0``.
+
+    Returns
+    -------
+    str
+        The cell text.
+    """
     if obj is None:
         return "nan"
     if isinstance(obj, bool):
@@ -140,7 +222,19 @@ _SCI = re.compile(r"(?<![\w.])[-+]?\d+(?:\.\d+)?[eE]-0*(\d+)(?![\w.])")
 
 
 def untiny(obj: Any) -> Any:
-    """Residual-sized numbers (0 < |x| < TINY, also written inside a sentence) as '<1e-7'."""
+    """Residual-sized numbers (0 < |x| < TINY, also written inside a sentence) as '<1e-7'.
+
+    Parameters
+    ----------
+    obj : Any
+        A JSON value; lists and dicts are walked, strings have their exponent-notation numbers below 1e-7
+        replaced.
+
+    Returns
+    -------
+    Any
+        A copy of ``obj`` with those numbers as the string ``'<1e-7'``; other values unchanged.
+    """
     if isinstance(obj, float) and obj != 0.0 and math.isfinite(obj) and abs(obj) < TINY:
         return "<1e-7"
     if isinstance(obj, list):

@@ -36,7 +36,20 @@ _CACHE: dict[tuple[str, float], str] = {}
 
 def svg(tex: str, fontsize: float = FONT_SIZE) -> str:
     """One formula (LaTeX without the dollars) as an ``<svg>`` element for inlining: sized in pt, ids made
-    unique by a prefix derived from the formula, no XML prolog."""
+    unique by a prefix derived from the formula, no XML prolog.
+
+    Parameters
+    ----------
+    tex : str
+        The formula, in matplotlib's mathtext subset of LaTeX.
+    fontsize : float, default 11.0
+        The font size [pt].
+
+    Returns
+    -------
+    str
+        The ``<svg class="math" ...>`` element (cached: the same formula gives the same text).
+    """
     key = (tex, fontsize)
     if key not in _CACHE:
         _CACHE[key] = _render(tex, fontsize)
@@ -65,7 +78,18 @@ def _render(tex: str, fontsize: float) -> str:
 
 
 def number(x: float) -> str:
-    """A coefficient as the report prints values (exact short decimals in full), with a proper minus."""
+    """A coefficient as the report prints values (exact short decimals in full), with a proper minus.
+
+    Parameters
+    ----------
+    x : float
+        The value.
+
+    Returns
+    -------
+    str
+        LaTeX: the decimal, exponent notation as ``d\\times 10^{n}``, or ``not finite``.
+    """
     from acrobotctl.report.errata import reader_number
 
     text = reader_number(float(x))
@@ -76,7 +100,23 @@ def number(x: float) -> str:
 
 
 def polynomial(coefficients: Sequence[float], var: str = "s", zero: float = 1e-12) -> str:
-    """Coefficients from the highest power down -> 'c_n s^n + ... + c_0' (zero terms left out)."""
+    """Coefficients from the highest power down -> 'c_n s^n + ... + c_0' (zero terms left out).
+
+    Parameters
+    ----------
+    coefficients : sequence of float
+        From the highest power down to the constant.
+    var : str, default "s"
+        The variable's LaTeX.
+    zero : float, default 1e-12
+        Coefficients of smaller magnitude are left out.
+
+    Returns
+    -------
+    str
+        The polynomial in LaTeX (a coefficient of magnitude 1 is not written before a power); ``"0"`` when
+        every term is left out.
+    """
     n = len(coefficients) - 1
     terms: list[str] = []
     for i, c in enumerate(coefficients):
@@ -94,4 +134,16 @@ def polynomial(coefficients: Sequence[float], var: str = "s", zero: float = 1e-1
 
 
 def ratio(numerator: str, denominator: str) -> str:
+    """A fraction in LaTeX.
+
+    Parameters
+    ----------
+    numerator, denominator : str
+        LaTeX.
+
+    Returns
+    -------
+    str
+        ``\\dfrac{numerator}{denominator}``.
+    """
     return f"\\dfrac{{{numerator}}}{{{denominator}}}"

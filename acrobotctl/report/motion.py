@@ -63,7 +63,20 @@ def _stopped(run: dict) -> bool:
 
 def filmstrip_times(runs: list[tuple[str, dict]], poses: int) -> np.ndarray:
     """Times at equal fractions of the motion (cumulative |d theta1| + |d theta2| over all runs), not of the clock:
-    a regulation that is over in a second gets its poses in that second; the last pose is the end of the run."""
+    a regulation that is over in a second gets its poses in that second; the last pose is the end of the run.
+
+    Parameters
+    ----------
+    runs : list of (str, dict)
+        Controller name and run (``t`` [s], ``x`` 4 x N) of a simulate artifact.
+    poses : int
+        Number of times.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``poses`` times [s], increasing, on the clock of the longest run; equally spaced when nothing moves.
+    """
     t_ref = max((F.arr(r["t"]) for _, r in runs), key=len)
     motion = np.zeros(len(t_ref))
     for _, r in runs:
@@ -79,7 +92,29 @@ def filmstrip_times(runs: list[tuple[str, dict]], poses: int) -> np.ndarray:
 
 
 def fig_filmstrip(params, sim, names=(), poses: int = FILMSTRIP_POSES) -> Figure:
-    """One row per controller: the acrobot at ``poses`` times, side by side (Fig. 2 style), the same times for all."""
+    """One row per controller: the acrobot at ``poses`` times, side by side (Fig. 2 style), the same times for all.
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set (the link lengths ``l1``, ``l2`` [m] set the scale).
+    sim : Simulation
+        A simulate artifact.
+    names : sequence of str, optional
+        Controllers to draw; empty means every one.
+    poses : int, default 9
+        Poses per controller.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The filmstrip.
+
+    Raises
+    ------
+    MissingData
+        If a run has no stored ``positions``.
+    """
     runs = _runs(sim, names)
     times = filmstrip_times(runs, poses)
     reach = params.l1 + params.l2
@@ -139,7 +174,30 @@ def fig_filmstrip(params, sim, names=(), poses: int = FILMSTRIP_POSES) -> Figure
 
 
 def write_gif(params, sim, path: Path, names=()) -> dict:
-    """An animated GIF of every controller's run side by side; returns {frames, speedup, seconds}."""
+    """An animated GIF of every controller's run side by side; returns {frames, speedup, seconds}.
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set (the link lengths set the scale).
+    sim : Simulation
+        A simulate artifact.
+    path : Path
+        The GIF to write (its folder is created).
+    names : sequence of str, optional
+        Controllers to draw; empty means every one.
+
+    Returns
+    -------
+    dict
+        ``frames`` (at most 100), ``speedup`` (simulated seconds per played second at 10 frames/s) and
+        ``seconds`` (the simulated duration [s]).
+
+    Raises
+    ------
+    MissingData
+        If a run has no stored ``positions``.
+    """
     from matplotlib.animation import FuncAnimation, PillowWriter
 
     runs = _runs(sim, names)

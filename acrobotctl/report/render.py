@@ -73,6 +73,23 @@ def _breakable(m) -> str:
 
 
 def environment(template_dir: Path | None = None):
+    """The jinja2 environment of the report templates: autoescaped, strict, user text neutralized and clipped.
+
+    Parameters
+    ----------
+    template_dir : Path, optional
+        The folder holding ``report.html.j2`` and ``report.css``; None means :func:`template_dirs`.
+
+    Returns
+    -------
+    jinja2.Environment
+        The environment, with the ``math`` test and the ``reader`` filter.
+
+    Raises
+    ------
+    CacheError
+        If no template folder is found.
+    """
     import jinja2
 
     dirs = [template_dir] if template_dir is not None else template_dirs()
@@ -101,6 +118,19 @@ def environment(template_dir: Path | None = None):
 
 
 def context(result) -> dict[str, Any]:
+    """The variables the report template is rendered with.
+
+    Parameters
+    ----------
+    result : ReportResult
+        The built report: parameters, stage outcomes and sections.
+
+    Returns
+    -------
+    dict
+        Template variable name -> value (sections, figures, tables, the errata summary, the version, the
+        source date and so on).
+    """
     from acrobotctl import __version__
     from acrobotctl.report.document import FigureItem, TableItem
 
@@ -122,7 +152,18 @@ def context(result) -> dict[str, Any]:
 
 def errata_brief(tables) -> list[tuple[str, list[tuple[str, str, str, str]]]]:
     """The report's opening summary of the errata: (consequence, [(summary, claim id, sets, anchor of its card)])
-    per consequence, most consequential first, from the errata table (already ranked)."""
+    per consequence, most consequential first, from the errata table (already ranked).
+
+    Parameters
+    ----------
+    tables : list of TableItem
+        The report's table items; only the one with id ``errata`` (when it has a table) is read.
+
+    Returns
+    -------
+    list of (str, list of (str, str, str, str))
+        ``(consequence, [(summary, claim id, sets, card anchor)])`` in the table's order; empty without errata.
+    """
     groups: dict[str, list] = {}
     for t in tables:
         if t.table is None or t.id != "errata":
@@ -134,13 +175,45 @@ def errata_brief(tables) -> list[tuple[str, list[tuple[str, str, str, str]]]]:
 
 
 def render_html(result, template_dir: Path | None = None) -> str:
+    """The report's HTML, with the stylesheet inlined.
+
+    Parameters
+    ----------
+    result : ReportResult
+        The built report.
+    template_dir : Path, optional
+        The template folder; None means :func:`template_dirs`.
+
+    Returns
+    -------
+    str
+        The HTML document (the same artifacts give the same text).
+
+    Raises
+    ------
+    CacheError
+        If no template folder is found.
+    """
     env = environment(template_dir)
     css = env.loader.get_source(env, "report.css")[0]
     return env.get_template("report.html.j2").render(css=css, **context(result))
 
 
 def write_pdf(html_path: Path, pdf_path: Path) -> None:
-    """Render report.html to PDF with WeasyPrint (needs Pango; see docs/report.md)."""
+    """Render report.html to PDF with WeasyPrint (needs Pango; see docs/report.md).
+
+    Parameters
+    ----------
+    html_path : Path
+        The written HTML report; its figures are resolved relative to its folder.
+    pdf_path : Path
+        The PDF file to write.
+
+    Raises
+    ------
+    StageError
+        If WeasyPrint cannot load its system libraries.
+    """
     try:
         import weasyprint
     except OSError as exc:  # Pango/GObject missing: WeasyPrint fails when it loads the libraries

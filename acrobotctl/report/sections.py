@@ -55,13 +55,35 @@ class Context:
     scenario: tuple | None = None  # (name, Scenario) of a per-scenario item
 
     def get(self, stage: str):
-        """This set's artifact of ``stage`` (``"simulate"``: of the item's scenario), or None."""
+        """This set's artifact of ``stage`` (``"simulate"``: of the item's scenario), or None.
+
+        Parameters
+        ----------
+        stage : str
+            An input name of the section table, e.g. ``"roa"`` or ``"simulate"``.
+
+        Returns
+        -------
+        Artifact or None
+            The typed artifact; None when it is not available.
+        """
         if stage == "simulate":
             return self.artifacts.get((self.params.name, f"simulate:{self.scenario[0]}"))
         return self.artifacts.get((self.params.name, stage))
 
     def of_sets(self, stage: str) -> list:
-        """(Params, artifact) of ``stage`` for each set drawn side by side."""
+        """(Params, artifact) of ``stage`` for each set drawn side by side.
+
+        Parameters
+        ----------
+        stage : str
+            A stage run for every set (``equilibrium`` or ``controllability``).
+
+        Returns
+        -------
+        list of (Params, Artifact or None)
+            In the order of ``sets``; None where the artifact is not available.
+        """
         return [(p, self.artifacts.get((p.name, stage))) for p in self.sets]
 
     def sims(self) -> list:
@@ -115,14 +137,65 @@ class SectionSpec:
 
 
 def figure(id, number, title, caption, differs, inputs, draw, **kw) -> Item:
+    """A figure row of the section table.
+
+    Parameters
+    ----------
+    id, number, title, caption, differs : str or callable
+        Text, or ``f(Context) -> str``: the file stem, the memo's figure number, the title, the caption and
+        what differs from the memo.
+    inputs : iterable of str
+        The input names it reads.
+    draw : callable
+        ``draw(Context) -> matplotlib.figure.Figure``.
+    **kw
+        Further fields of :class:`Item`.
+
+    Returns
+    -------
+    Item
+        The figure item.
+    """
     return Item("figure", id, title, tuple(inputs), draw, number=number, caption=caption, differs=differs, **kw)
 
 
 def table(id, title, inputs, draw, **kw) -> Item:
+    """A table row of the section table.
+
+    Parameters
+    ----------
+    id, title : str or callable
+        Text, or ``f(Context) -> str``: the file stem and the title.
+    inputs : iterable of str
+        The input names it reads.
+    draw : callable
+        ``draw(Context) -> tables.Table or None`` (None: the table is left out).
+    **kw
+        Further fields of :class:`Item`.
+
+    Returns
+    -------
+    Item
+        The table item.
+    """
     return Item("table", id, title, tuple(inputs), draw, **kw)
 
 
 def text(value, ctx: Context) -> str:
+    """The text of an item field.
+
+    Parameters
+    ----------
+    value : str or callable
+        Text, or ``f(Context) -> str``.
+    ctx : Context
+        The context it is drawn in.
+
+    Returns
+    -------
+    str
+        ``value(ctx)`` if callable, else ``value``.
+    """
     return value(ctx) if callable(value) else value
 
 
@@ -130,6 +203,21 @@ def text(value, ctx: Context) -> str:
 
 
 def other_set_note(number: str, params) -> str:
+    """A caption note when the memo drew a figure for the other Table 1 set.
+
+    Parameters
+    ----------
+    number : str
+        The memo's figure number.
+    params : Params
+        The report's parameter set (compared by value with the Table 1 columns).
+
+    Returns
+    -------
+    str
+        A sentence with a leading space, or ``""`` when the memo's figure is for this set's column or is not
+        tied to one set.
+    """
     memo_set = MEMO_FIGURE_SET.get(number)
     if memo_set is None or _COLUMN_OF_SET[memo_set] == table1_column(params):  # decided by value, not name
         return ""
@@ -147,7 +235,18 @@ def _left_to_right(c: Context) -> str:
 
 
 def diverged_note(sim) -> str:
-    """' Diverged: nonlinear at t = 0.412 s.' from a simulate artifact, or ''."""
+    """' Diverged: nonlinear at t = 0.412 s.' from a simulate artifact, or ''.
+
+    Parameters
+    ----------
+    sim : Simulation or None
+        A simulate artifact; None gives ``""``.
+
+    Returns
+    -------
+    str
+        A sentence with a leading space naming each diverged controller and its final time in s, or ``""``.
+    """
     if sim is None or not isinstance(sim.controllers, dict):
         return ""
     bad = [
@@ -163,6 +262,20 @@ def diverged_note(sim) -> str:
 
 
 def scenario_figure_id(name: str, figure_no: str) -> str:
+    """The file stem of a scenario's figure.
+
+    Parameters
+    ----------
+    name : str
+        The scenario's name.
+    figure_no : str
+        The memo's figure number of the scenario, or any non-digit text when it has none.
+
+    Returns
+    -------
+    str
+        ``fig<NN>_<name>`` (two-digit number) or ``scenario_<name>``.
+    """
     return f"fig{int(figure_no):02d}_{name}" if figure_no.isdigit() else f"scenario_{name}"
 
 
@@ -677,7 +790,19 @@ OTHER_SET_CLAIM_STAGES = ("equilibrium", "controllability")
 
 
 def claim_artifacts(c: Context) -> dict:
-    """'<set>/<artifact name>' -> artifact, for every available artifact whose claims the report lists."""
+    """'<set>/<artifact name>' -> artifact, for every available artifact whose claims the report lists.
+
+    Parameters
+    ----------
+    c : Context
+        The report's context.
+
+    Returns
+    -------
+    dict
+        In the order of ``CLAIM_STAGES`` (every scenario's simulation), then the other sets' equilibrium and
+        controllability.
+    """
     out = {}
     for stage in CLAIM_STAGES:
         if stage == "simulate@all":

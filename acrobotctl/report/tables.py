@@ -73,13 +73,41 @@ _FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
 
 def csv_text_cell(text: str) -> str:
     """A text cell that a spreadsheet would read as a formula (=, +, -, @, tab, CR first) gets a leading
-    apostrophe, which spreadsheets show as text; a number (-0.5, -1e-05, -inf) stays a number."""
+    apostrophe, which spreadsheets show as text; a number (-0.5, -1e-05, -inf) stays a number.
+
+    Parameters
+    ----------
+    text : str
+        A formatted cell.
+
+    Returns
+    -------
+    str
+        ``text``, or ``text`` with a leading apostrophe.
+    """
     if text.startswith(_FORMULA_START) and not _NUMBER.match(text):
         return "'" + text
     return text
 
 
 def to_csv(table: Table) -> str:
+    """A table as CSV: the headers, then the formatted cells (text cells guarded by `csv_text_cell`).
+
+    Parameters
+    ----------
+    table : Table
+        The table.
+
+    Returns
+    -------
+    str
+        The CSV text, ``\\n`` line endings.
+
+    Raises
+    ------
+    MissingData
+        If the artifact lacks a field the table reads.
+    """
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow([csv_text_cell(h) for h in table.headers])
@@ -102,6 +130,23 @@ def _md_cell(text: str) -> str:
 
 
 def to_markdown(table: Table) -> str:
+    """A table as Markdown: a ``##`` title, the table, then its caption and notes.
+
+    Parameters
+    ----------
+    table : Table
+        The table.
+
+    Returns
+    -------
+    str
+        The Markdown text; raw HTML tags in cells are escaped, ``|`` and ``\\`` too.
+
+    Raises
+    ------
+    MissingData
+        If the artifact lacks a field the table reads.
+    """
     lines = [f"## {_md_text(table.title).replace(chr(10), ' ')}", ""]
     lines.append("| " + " | ".join(_md_cell(h) for h in table.headers) + " |")
     lines.append("|" + "|".join("---" for _ in table.columns) + "|")
@@ -116,7 +161,25 @@ def to_markdown(table: Table) -> str:
 
 def need(artifact, *keys: str) -> Any:
     """artifact.k1[k2]...; MissingData naming the artifact and the key path when absent (a field the
-    stage did not write is ABSENT, which counts as absent)."""
+    stage did not write is ABSENT, which counts as absent).
+
+    Parameters
+    ----------
+    artifact : Artifact
+        A typed artifact.
+    *keys : str
+        The attribute, then keys into nested dicts.
+
+    Returns
+    -------
+    Any
+        The value at that path (the artifact itself without keys).
+
+    Raises
+    ------
+    MissingData
+        If a key of the path is absent.
+    """
     from acrobotctl.artifacts import ABSENT
 
     meta = getattr(artifact, "meta", None)
@@ -135,7 +198,18 @@ MEMO_CONTROLLERS = ("linear", "schedule", "nonlinear")  # the memo's order; othe
 
 
 def controller_order(names) -> list[str]:
-    """The memo's controllers in its order (linear, gain-scheduled, nonlinear), then any others by name."""
+    """The memo's controllers in its order (linear, gain-scheduled, nonlinear), then any others by name.
+
+    Parameters
+    ----------
+    names : iterable of str
+        Controller names.
+
+    Returns
+    -------
+    list of str
+        The names, reordered.
+    """
     names = list(names)
     return [n for n in MEMO_CONTROLLERS if n in names] + sorted(n for n in names if n not in MEMO_CONTROLLERS)
 
@@ -162,7 +236,23 @@ DERIVED_ROWS = (
 
 def parameters_table(sets: list) -> Table:
     """Table 1: one column per parameter set (this set first), plus the memo's a..e (Section 2) from each
-    set's equilibrium artifact. ``sets`` is a list of (Params, EquilibriumManifold)."""
+    set's equilibrium artifact. ``sets`` is a list of (Params, EquilibriumManifold).
+
+    Parameters
+    ----------
+    sets : list of (Params, EquilibriumManifold)
+        The sets, in column order.
+
+    Returns
+    -------
+    Table
+        ``table01_parameters``.
+
+    Raises
+    ------
+    MissingData
+        If the artifact lacks a field the table reads.
+    """
     cols = [Column("parameter"), Column("unit")] + [Column(p.name) for p, _ in sets] + [Column("meaning")]
     rows = []
     for key, unit, meaning in PARAM_ROWS:
@@ -185,7 +275,23 @@ STATE_LABELS = ("theta1", "theta2", "theta1dot", "theta2dot")
 
 
 def linearization_table(ctrb) -> Table:
-    """A and b of the Jacobian linearization at the upright point, one row per state (fixed state order)."""
+    """A and b of the Jacobian linearization at the upright point, one row per state (fixed state order).
+
+    Parameters
+    ----------
+    ctrb : Linearization
+        A controllability artifact.
+
+    Returns
+    -------
+    Table
+        The rows of A (4 x 4) and b (4).
+
+    Raises
+    ------
+    MissingData
+        If the artifact lacks a field the table reads.
+    """
     A = need(ctrb, "A")
     b = need(ctrb, "b")
     b = [v[0] if isinstance(v, list) else v for v in b]
@@ -219,7 +325,23 @@ def _sorted_roots(roots: Iterable[Any]) -> list[tuple[float | None, float]]:
 
 
 def transfer_function_table(ctrb) -> Table:
-    """theta1/tau: numerator and denominator coefficients (highest power first), zeros, poles, gain."""
+    """theta1/tau: numerator and denominator coefficients (highest power first), zeros, poles, gain.
+
+    Parameters
+    ----------
+    ctrb : Linearization
+        A controllability artifact.
+
+    Returns
+    -------
+    Table
+        The transfer function, zeros and poles sorted.
+
+    Raises
+    ------
+    MissingData
+        If the artifact lacks a field the table reads.
+    """
     num = need(ctrb, "transfer_function", "num")
     den = need(ctrb, "transfer_function", "den")
     cols = [
@@ -249,7 +371,23 @@ def transfer_function_table(ctrb) -> Table:
 
 
 def involutivity_table(exact) -> Table:
-    """d1, d2, d3 of eq. (8) at each state of the exact-check stage (stored order)."""
+    """d1, d2, d3 of eq. (8) at each state of the exact-check stage (stored order).
+
+    Parameters
+    ----------
+    exact : InvolutivityCheck
+        An exact-check artifact.
+
+    Returns
+    -------
+    Table
+        One row per checked state.
+
+    Raises
+    ------
+    MissingData
+        If the artifact lacks a field the table reads.
+    """
     points = need(exact, "points")
     cols = [Column(s, "rad" if i < 2 else "rad/s") for i, s in enumerate(STATE_LABELS)] + [
         Column("d1 = det[g, ad_f g, ad_f^2 g, [g, ad_f g]]", zero_floor=1e-9),
@@ -280,7 +418,25 @@ def involutivity_table(exact) -> Table:
 
 
 def output_function_table(output, rows_wanted: int = 13) -> Table:
-    """c = (1, c2, c3, c4) along the manifold, at ``rows_wanted`` evenly spaced samples (including both ends)."""
+    """c = (1, c2, c3, c4) along the manifold, at ``rows_wanted`` evenly spaced samples (including both ends).
+
+    Parameters
+    ----------
+    output : OutputFunction
+        An output artifact.
+    rows_wanted : int, default 13
+        Rows of the table (fewer when the artifact has fewer samples).
+
+    Returns
+    -------
+    Table
+        One row per sample of x1 [rad].
+
+    Raises
+    ------
+    MissingData
+        If the artifact lacks a field the table reads.
+    """
     x1 = need(output, "x1")
     c = need(output, "c")
     n = len(x1)
@@ -314,12 +470,44 @@ def output_function_table(output, rows_wanted: int = 13) -> Table:
 
 
 def controller_names(synth) -> list[str]:
-    """Controllers in the stage's order (``controller_names``)."""
+    """Controllers in the stage's order (``controller_names``).
+
+    Parameters
+    ----------
+    synth : ControllerSet
+        A synthesize artifact.
+
+    Returns
+    -------
+    list of str
+        The names.
+
+    Raises
+    ------
+    MissingData
+        If the artifact lacks a field the table reads.
+    """
     return [str(n) for n in need(synth, "controller_names")]
 
 
 def controller_table(synth) -> Table:
-    """Gains K1..K4, then the requested closed-loop poles sorted by real, imaginary part."""
+    """Gains K1..K4, then the requested closed-loop poles sorted by real, imaginary part.
+
+    Parameters
+    ----------
+    synth : ControllerSet
+        A synthesize artifact.
+
+    Returns
+    -------
+    Table
+        The gains and poles.
+
+    Raises
+    ------
+    MissingData
+        If the artifact lacks a field the table reads.
+    """
     poles = need(synth, "poles")
     gains = need(synth, "gains")
     if isinstance(gains, dict):
@@ -351,6 +539,22 @@ def closed_loop_table(synth) -> Table | None:
 
     The coefficients, not the eigenvalues: a fourfold pole at -3.5 moves by ~eps^(1/4) ~ 1e-4 under round-off,
     which would make the 6-digit golden table machine dependent; the coefficients are well conditioned.
+
+    Parameters
+    ----------
+    synth : ControllerSet
+        A synthesize artifact.
+
+    Returns
+    -------
+    Table or None
+        One row per controller and check point (coefficients of s^4 .. s^0); None when no controller has a
+        well-formed check.
+
+    Raises
+    ------
+    MissingData
+        If the artifact lacks a field the table reads.
     """
     ctrls = need(synth, "controllers")
     cols = [
@@ -389,7 +593,23 @@ def closed_loop_table(synth) -> Table | None:
 
 
 def controller_terms_table(synth) -> Table | None:
-    """Which terms each controller drops (the synthesize artifact's plain statement)."""
+    """Which terms each controller drops (the synthesize artifact's plain statement).
+
+    Parameters
+    ----------
+    synth : ControllerSet
+        A synthesize artifact.
+
+    Returns
+    -------
+    Table or None
+        One row per controller; None when no controller is described.
+
+    Raises
+    ------
+    MissingData
+        If the artifact lacks a field the table reads.
+    """
     ctrls = need(synth, "controllers")
     rows = []
     for name in controller_names(synth):
@@ -410,7 +630,23 @@ def controller_terms_table(synth) -> Table | None:
 
 def metrics_table(sims: list[tuple[str, str, Any]]) -> Table:
     """RMS and maximum error of y - y_d per (scenario, controller), scenarios in parameter-file order.
-    ``sims``: (scenario name, memo figure number from the parameter file, Simulation)."""
+    ``sims``: (scenario name, memo figure number from the parameter file, Simulation).
+
+    Parameters
+    ----------
+    sims : list of (str, str, Simulation)
+        The scenarios' runs.
+
+    Returns
+    -------
+    Table
+        One row per scenario and controller; errors in rad, ``t_end`` in s.
+
+    Raises
+    ------
+    MissingData
+        If the artifact lacks a field the table reads.
+    """
     cols = [
         Column("scenario"),
         Column("figure"),
@@ -452,6 +688,23 @@ def metrics_table(sims: list[tuple[str, str, Any]]) -> Table:
 
 
 def roa_controllers(roa) -> list[str]:
+    """The controllers of a roa artifact's rays, in `controller_order`.
+
+    Parameters
+    ----------
+    roa : RegionOfAttraction
+        A roa artifact.
+
+    Returns
+    -------
+    list of str
+        The names.
+
+    Raises
+    ------
+    MissingData
+        If the artifact has no ``rays.radius`` or it names no controller.
+    """
     radius = need(roa, "rays", "radius")
     if not isinstance(radius, dict) or not radius:
         raise MissingData("roa.json: 'rays.radius' has no controllers")
@@ -459,7 +712,23 @@ def roa_controllers(roa) -> list[str]:
 
 
 def roa_rays_table(roa) -> Table:
-    """One row per ray (attraction.m's order, angle (i-1) 2 pi/16), one radius column per controller."""
+    """One row per ray (attraction.m's order, angle (i-1) 2 pi/16), one radius column per controller.
+
+    Parameters
+    ----------
+    roa : RegionOfAttraction
+        A roa artifact.
+
+    Returns
+    -------
+    Table
+        The rays' angles [rad] and radii.
+
+    Raises
+    ------
+    MissingData
+        If the artifact lacks a field the table reads.
+    """
     angles = need(roa, "rays", "angles")
     radius = need(roa, "rays", "radius")
     names = roa_controllers(roa)
@@ -476,7 +745,23 @@ def roa_rays_table(roa) -> Table:
 
 
 def roa_area_table(roa) -> Table:
-    """Per controller: the 16-ray polygon area, the grid area and the grid's point counts (the roa artifact's)."""
+    """Per controller: the 16-ray polygon area, the grid area and the grid's point counts (the roa artifact's).
+
+    Parameters
+    ----------
+    roa : RegionOfAttraction
+        A roa artifact.
+
+    Returns
+    -------
+    Table
+        One row per controller.
+
+    Raises
+    ------
+    MissingData
+        If the artifact lacks a field the table reads.
+    """
     poly_area = need(roa, "rays", "polygon_area")
     grid = roa.grid or {}
     grid_area = grid.get("area") or {}
@@ -517,12 +802,34 @@ _untiny = untiny
 def claim_cell(obj: Any) -> str:
     """A claim's memo/computed value as text, with residual-sized numbers (|x| < 1e-7, also inside the
     stage's sentences, e.g. '2.487e-14') written as '<1e-7': they are round-off whose digits differ
-    between machines, and the committed errata/reproduced tables must not."""
+    between machines, and the committed errata/reproduced tables must not.
+
+    Parameters
+    ----------
+    obj : Any
+        A JSON value.
+
+    Returns
+    -------
+    str
+        The cell text (see `format_value`).
+    """
     return format_value(_untiny(obj))
 
 
 def collect_claims(artifacts: dict[str, Any]) -> list[tuple[str, Any]]:
-    """(artifact name, Claim) for every claim of every artifact, in the given artifact order, then by id."""
+    """(artifact name, Claim) for every claim of every artifact, in the given artifact order, then by id.
+
+    Parameters
+    ----------
+    artifacts : dict
+        ``'<set>/<artifact>'`` -> artifact.
+
+    Returns
+    -------
+    list of (str, Claim)
+        The claims.
+    """
     out = []
     for name, art in artifacts.items():
         for claim in sorted(art.claims, key=lambda c: str(c.id)):
@@ -531,13 +838,35 @@ def collect_claims(artifacts: dict[str, Any]) -> list[tuple[str, Any]]:
 
 
 def is_memo_claim(claim) -> bool:
-    """A result the memo prints or states (counted as reproduced or erratum), not an internal check."""
+    """A result the memo prints or states (counted as reproduced or erratum), not an internal check.
+
+    Parameters
+    ----------
+    claim : Claim
+        A claim of an artifact.
+
+    Returns
+    -------
+    bool
+        True when its kind is ``memo``.
+    """
     return claim.kind == "memo"
 
 
 def errata_table(artifacts: dict[str, Any]) -> Table:
     """Memo claims with agrees = false, one row per erratum (both sets' values when found for both), ranked by
-    consequence, then in report order. ``artifacts`` maps '<set>/<artifact>' to the artifact, in report order."""
+    consequence, then in report order. ``artifacts`` maps '<set>/<artifact>' to the artifact, in report order.
+
+    Parameters
+    ----------
+    artifacts : dict
+        ``'<set>/<artifact>'`` -> artifact, in report order.
+
+    Returns
+    -------
+    Table
+        ``errata``.
+    """
     from acrobotctl.report.errata import CONSEQUENCES, errata
 
     cols = [
@@ -569,7 +898,18 @@ def errata_table(artifacts: dict[str, Any]) -> Table:
 
 
 def reproduced_table(artifacts: dict[str, Any]) -> Table:
-    """Memo claims with agrees = true, same order as the errata."""
+    """Memo claims with agrees = true, same order as the errata.
+
+    Parameters
+    ----------
+    artifacts : dict
+        ``'<set>/<artifact>'`` -> artifact, in report order.
+
+    Returns
+    -------
+    Table
+        ``reproduced``.
+    """
     cols = [
         Column("claim"),
         Column("set"),
@@ -604,7 +944,18 @@ def reproduced_table(artifacts: dict[str, Any]) -> Table:
 
 
 def checks_table(artifacts: dict[str, Any]) -> Table:
-    """Claims of kind "check" (internal consistency and design checks), passing or not, same order."""
+    """Claims of kind "check" (internal consistency and design checks), passing or not, same order.
+
+    Parameters
+    ----------
+    artifacts : dict
+        ``'<set>/<artifact>'`` -> artifact, in report order.
+
+    Returns
+    -------
+    Table
+        ``checks``.
+    """
     cols = [
         Column("check"),
         Column("set"),
