@@ -22,7 +22,18 @@ MIN_REDRAW_SECONDS = 0.1
 
 
 def duration(seconds: float) -> str:
-    """'42 s', '3 min 05 s', '1 h 02 min'."""
+    """'42 s', '3 min 05 s', '1 h 02 min'.
+
+    Parameters
+    ----------
+    seconds : float
+        A duration [s]; negative counts as 0.
+
+    Returns
+    -------
+    str
+        The duration rounded to whole seconds (whole minutes from one hour on).
+    """
     s = max(0, int(round(seconds)))
     if s < 60:
         return f"{s} s"
@@ -71,9 +82,23 @@ class Progress:
     # ------------------------------------------------------------------ events
 
     def plan(self, total_stages: int) -> None:
+        """Set the number of stages the run will report.
+
+        Parameters
+        ----------
+        total_stages : int
+            The number of `stage` calls to come (shown as ``k/total``).
+        """
         self.total_stages = total_stages
 
     def stage(self, name: str) -> None:
+        """A stage starts: count it, restart its clock and drop the region of attraction's bar.
+
+        Parameters
+        ----------
+        name : str
+            The stage as shown, e.g. ``"balanced/roa"``.
+        """
         with self._lock:
             self.n_stage += 1
             self.stage_name = name
@@ -83,11 +108,26 @@ class Progress:
             self._draw(force=True)
 
     def runs(self, total: int) -> None:
-        """The region of attraction is about to run ``total`` trajectories."""
+        """The region of attraction is about to run ``total`` trajectories.
+
+        Parameters
+        ----------
+        total : int
+            The number of trajectories.
+        """
         with self._lock:
             self.roa_runs = int(total)
 
     def roa(self, fraction: float, label: str) -> None:
+        """The region of attraction's progress: update the bar and the estimated time left.
+
+        Parameters
+        ----------
+        fraction : float
+            The fraction done, clipped to [0, 1].
+        label : str
+            What it is running, shown beside the bar.
+        """
         with self._lock:
             now = self.clock()
             if self.fraction is None:
@@ -102,7 +142,13 @@ class Progress:
     __call__ = roa  # the region of attraction's PROGRESS callback: (fraction, label)
 
     def message(self, text: str) -> None:
-        """A line of its own, above the progress line (which is drawn again below it)."""
+        """A line of its own, above the progress line (which is drawn again below it).
+
+        Parameters
+        ----------
+        text : str
+            The line; it is written also when the display is off.
+        """
         with self._lock:
             if self.enabled and self.shown:
                 self.stream.write("\r\x1b[K")

@@ -110,7 +110,18 @@ class Study:
 
 
 def study_name(path: Path) -> str:
-    """The study's name from its file name (the default output folder sweeps/<name>/)."""
+    """The study's name from its file name (the default output folder sweeps/<name>/).
+
+    Parameters
+    ----------
+    path : Path
+        The study file.
+
+    Returns
+    -------
+    str
+        The name (as a parameter file's name is derived from its file name).
+    """
     from acrobotctl.config import params_name_for
 
     return params_name_for(path)
@@ -162,7 +173,29 @@ def _problems_error(problems: list[str], where: str) -> ConfigError:
 
 
 def validate_study(raw: Any, *, where: str, base_dir: Path, name: str) -> Study:
-    """Check a parsed study against the schema, then build and check every point (all problems at once)."""
+    """Check a parsed study against the schema, then build and check every point (all problems at once).
+
+    Parameters
+    ----------
+    raw : Any
+        The parsed YAML.
+    where : str
+        The file, for messages.
+    base_dir : Path
+        The folder relative paths of parameter files are resolved against.
+    name : str
+        The study's name.
+
+    Returns
+    -------
+    Study
+        The study with every point built.
+
+    Raises
+    ------
+    ConfigError
+        Listing every problem found.
+    """
     from acrobotctl.options import OPTIONS
     from acrobotctl.options import controllers as check_controllers
     from acrobotctl.pipeline import cached_stages
@@ -475,7 +508,18 @@ def _point_params(point: Point):
 
 
 def point_config(point: Point):
-    """The point's configuration: its parameter set, every stage's options with the axes' values."""
+    """The point's configuration: its parameter set, every stage's options with the axes' values.
+
+    Parameters
+    ----------
+    point : Point
+        A point of the study.
+
+    Returns
+    -------
+    Config
+        The configuration (the axes' values validated like ``--set``).
+    """
     from acrobotctl.options import resolve
 
     config = resolve(_point_params(point), flags={})
@@ -485,7 +529,20 @@ def point_config(point: Point):
 
 
 def run_options(run: Run, controllers: tuple[str, ...]) -> dict:
-    """The run's own options: its ``set``, and the study's controllers where the stage has that option."""
+    """The run's own options: its ``set``, and the study's controllers where the stage has that option.
+
+    Parameters
+    ----------
+    run : Run
+        A stage run of the study.
+    controllers : tuple of str
+        The study's controllers; empty means the stage's default.
+
+    Returns
+    -------
+    dict
+        Option name -> raw value, for ``Runner.run``.
+    """
     from acrobotctl.options import OPTIONS
 
     options = dict(run.options)
@@ -529,7 +586,27 @@ class SweepResult:
 
 
 def metric_value(artifact: dict, path: tuple[str, ...], where: str) -> float:
-    """The number at ``path`` in an artifact's JSON (null: nan; a bool: 0 or 1)."""
+    """The number at ``path`` in an artifact's JSON (null: nan; a bool: 0 or 1).
+
+    Parameters
+    ----------
+    artifact : dict
+        An artifact's JSON data.
+    path : tuple of str
+        Keys, or list indices as digits (negative from the end).
+    where : str
+        The metric, for messages.
+
+    Returns
+    -------
+    float
+        The value; nan for null, 0.0 or 1.0 for a bool.
+
+    Raises
+    ------
+    StageError
+        If the path is not in the artifact or the value is not a number.
+    """
     node: Any = artifact
     for i, part in enumerate(path):
         if isinstance(node, dict) and part in node:
@@ -555,7 +632,29 @@ def metric_value(artifact: dict, path: tuple[str, ...], where: str) -> float:
 
 
 def run_point(study: Study, point: Point, results: str | Path, *, threads: int | None = None) -> PointResult:
-    """Run every stage run of one point through the cached pipeline and read its metrics."""
+    """Run every stage run of one point through the cached pipeline and read its metrics.
+
+    Parameters
+    ----------
+    study : Study
+        The validated study.
+    point : Point
+        The point.
+    results : str or Path
+        The results directory.
+    threads : int, optional
+        Threads for the integrator and numba in this process; None leaves them.
+
+    Returns
+    -------
+    PointResult
+        The metric values, the stage runs computed and reused, and the wall time [s].
+
+    Raises
+    ------
+    AcrobotctlError
+        If a stage fails or a metric cannot be read.
+    """
     from acrobotctl.pipeline import Runner, Store
 
     if threads is not None:
@@ -579,7 +678,13 @@ def run_point(study: Study, point: Point, results: str | Path, *, threads: int |
 
 
 def set_threads(threads: int) -> None:
-    """The integrator's threads and numba's for this process (a Dask worker: distributed sets neither)."""
+    """The integrator's threads and numba's for this process (a Dask worker: distributed sets neither).
+
+    Parameters
+    ----------
+    threads : int
+        Threads (numba's capped at what it was started with).
+    """
     from acrobotctl.integrate import set_workers
 
     set_workers(threads)
@@ -614,7 +719,18 @@ def shared_runs(study: Study) -> list[tuple[str, str, Point, dict, list[tuple[st
     """Stage runs that two or more points share (an upstream ``synthesize``, or a run no axis changes),
     in pipeline order: (stage, key, a point that uses it, the run's options, the shared (stage, key) it
     needs). Computed first, once each, so that two workers do not compute one artifact at the same time
-    (which would be safe, only wasted)."""
+    (which would be safe, only wasted).
+
+    Parameters
+    ----------
+    study : Study
+        The validated study.
+
+    Returns
+    -------
+    list of (str, str, Point, dict, list of (str, str))
+        The shared runs in pipeline order, then by key.
+    """
     from acrobotctl.pipeline import STAGES, stage_key
 
     users: dict[tuple[str, str], set[int]] = {}
@@ -671,6 +787,13 @@ class Progress:
     shown: bool = False
 
     def step(self, n: int = 1) -> None:
+        """Count points done and redraw the line.
+
+        Parameters
+        ----------
+        n : int, default 1
+            Points just finished.
+        """
         self.done += n
         if self.write is None:
             return
@@ -691,7 +814,18 @@ def _clock(seconds: float) -> str:
 
 
 def scheduler_address(scheduler: str | None) -> str:
-    """'none' (in process), 'local' (a LocalCluster) or an address; None: $DASK_SCHEDULER_ADDRESS or local."""
+    """'none' (in process), 'local' (a LocalCluster) or an address; None: $DASK_SCHEDULER_ADDRESS or local.
+
+    Parameters
+    ----------
+    scheduler : str or None
+        ``none``, ``local`` or a scheduler's address; None or blank means ``$DASK_SCHEDULER_ADDRESS``, else ``local``.
+
+    Returns
+    -------
+    str
+        The stripped choice.
+    """
     if scheduler is None or not str(scheduler).strip():
         scheduler = os.environ.get("DASK_SCHEDULER_ADDRESS", "").strip() or "local"
     return str(scheduler).strip()
@@ -847,7 +981,20 @@ def _run_dask(study, results, address, workers, bar, out, failures, log, tally) 
 
 
 def format_cell(value: Any, key: str = "") -> str:
-    """A table cell: numbers by format_float (6 significant digits), poles as a+bj, lists space-separated."""
+    """A table cell: numbers by format_float (6 significant digits), poles as a+bj, lists space-separated.
+
+    Parameters
+    ----------
+    value : Any
+        A raw cell value; None prints as ``nan``.
+    key : str, optional
+        The column's key; one ending in ``.poles`` is read as a list of poles.
+
+    Returns
+    -------
+    str
+        The cell text.
+    """
     from acrobotctl.report.formatting import format_float
 
     if key.endswith(".poles"):
@@ -876,7 +1023,20 @@ def _fmt_pole(re_: float, im: float) -> str:
 
 
 def table_rows(study: Study, results: list[PointResult]) -> tuple[list[str], list[list[Any]]]:
-    """(header, rows of raw values): point, the axes, controller (when per controller), the metrics."""
+    """(header, rows of raw values): point, the axes, controller (when per controller), the metrics.
+
+    Parameters
+    ----------
+    study : Study
+        The validated study.
+    results : list of PointResult
+        The points' results, in point order.
+
+    Returns
+    -------
+    (list of str, list of list)
+        The header and one row per point (per point and controller when the study is per controller).
+    """
     header = (
         ["point", *study.axis_names]
         + (["controller"] if study.per_controller else [])
@@ -893,7 +1053,22 @@ def table_rows(study: Study, results: list[PointResult]) -> tuple[list[str], lis
 
 
 def to_csv(study: Study, header: list[str], rows: list[list[Any]]) -> str:
-    """The tidy CSV: a header, one line per row, '\\n' endings, fixed number formatting."""
+    """The tidy CSV: a header, one line per row, '\\n' endings, fixed number formatting.
+
+    Parameters
+    ----------
+    study : Study
+        The validated study.
+    header : list of str
+        The column names (see `table_rows`).
+    rows : list of list
+        The rows of raw values.
+
+    Returns
+    -------
+    str
+        The CSV text.
+    """
     import csv
     import io
 
@@ -927,7 +1102,22 @@ def pyarrow_available() -> bool:
 
 
 def to_parquet_bytes(study: Study, header: list[str], rows: list[list[Any]]) -> bytes:
-    """The same table as Parquet: axes as the CSV's text, metrics as float64, point as int64."""
+    """The same table as Parquet: axes as the CSV's text, metrics as float64, point as int64.
+
+    Parameters
+    ----------
+    study : Study
+        The validated study.
+    header : list of str
+        The column names (see `table_rows`).
+    rows : list of list
+        The rows of raw values.
+
+    Returns
+    -------
+    bytes
+        A zstd-compressed Parquet file.
+    """
     import io
 
     import pyarrow as pa
@@ -960,7 +1150,18 @@ OUTPUT_FILES = ("table.csv", "table.parquet", "report.html", "report.pdf")
 
 
 def check_out(out: Path) -> None:
-    """Refuse (ConfigError, exit 2) an output folder that is a file, or holds files but not our mark."""
+    """Refuse (ConfigError, exit 2) an output folder that is a file, or holds files but not our mark.
+
+    Parameters
+    ----------
+    out : Path
+        The output folder (``--out``).
+
+    Raises
+    ------
+    ConfigError
+        If ``out`` is a file, cannot be listed, or holds sweep output files without the mark.
+    """
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ConfigError(f"--out {out}: is a file, not a folder")
@@ -1012,7 +1213,26 @@ def _numeric_axis(study: Study, key: str) -> bool:
 
 
 def figure(study: Study, header: list[str], rows: list[list[Any]], metric: str, axis: str):
-    """One metric against one axis: a marker per row, a line per controller (and set) through the points."""
+    """One metric against one axis: a marker per row, a line per controller (and set) through the points.
+
+    Parameters
+    ----------
+    study : Study
+        The validated study.
+    header : list of str
+        The column names (see `table_rows`).
+    rows : list of list
+        The rows of raw values.
+    metric : str
+        The metric's column.
+    axis : str
+        The axis' column.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     import numpy as np
 
     from acrobotctl.report.figures import controller_style, new_figure
@@ -1069,6 +1289,29 @@ def write_outputs(
     """The table (CSV; Parquet when pyarrow is importable), one figure per metric and axis, the report.
 
     Every file is written atomically; nothing in ``out`` is removed. Returns the paths written.
+
+    Parameters
+    ----------
+    study : Study
+        The validated study.
+    results : list of PointResult or SweepResult
+        The points' results, in point order.
+    out : Path
+        The output folder (created if missing).
+    formats : tuple of str, default ("html", "pdf")
+        Documents to write; empty writes only the tables.
+
+    Returns
+    -------
+    list of Path
+        The files written (not the mark, not the figures).
+
+    Raises
+    ------
+    ConfigError
+        If ``out`` is refused (see `check_out`).
+    CacheError
+        If a file cannot be written.
     """
     out = Path(out)
     check_out(out)
@@ -1109,6 +1352,26 @@ def write_outputs(
 
 
 def render_html(study: Study, header, rows, results, figures) -> str:
+    """The sweep's HTML report.
+
+    Parameters
+    ----------
+    study : Study
+        The validated study.
+    header : list of str
+        The column names (see `table_rows`).
+    rows : list of list
+        The rows of raw values.
+    results : list of PointResult
+        The points' results, in point order.
+    figures : list of dict
+        ``file``, ``metric`` and ``axis`` of each figure written.
+
+    Returns
+    -------
+    str
+        The HTML document.
+    """
     from acrobotctl import __version__
     from acrobotctl.report.render import environment, source_date
 

@@ -67,7 +67,20 @@ SET_COLOURS = {"Balanced Value": "#444444", "Actual Value": "#7b3294"}  # by Tab
 
 
 def controller_style(name: str, all_names: Iterable[str] = ()) -> dict[str, Any]:
-    """Style of a controller; names beyond the three of the memo get extra colours in sorted-name order."""
+    """Style of a controller; names beyond the three of the memo get extra colours in sorted-name order.
+
+    Parameters
+    ----------
+    name : str
+        The controller.
+    all_names : iterable of str, optional
+        Every controller drawn in the report (fixes each one's colour).
+
+    Returns
+    -------
+    dict
+        ``color``, ``linestyle`` and ``label`` (a copy).
+    """
     if name in CONTROLLER_STYLE:
         return dict(CONTROLLER_STYLE[name])
     extras = sorted(n for n in set(all_names) | {name} if n not in CONTROLLER_STYLE)
@@ -76,12 +89,40 @@ def controller_style(name: str, all_names: Iterable[str] = ()) -> dict[str, Any]
 
 
 def ordered_controllers(names: Iterable[str]) -> list[str]:
+    """The controllers in the memo's order, then any others by name.
+
+    Parameters
+    ----------
+    names : iterable of str
+        Controller names.
+
+    Returns
+    -------
+    list of str
+        See `tables.controller_order`.
+    """
     from acrobotctl.report.tables import controller_order
 
     return controller_order(names)
 
 
 def new_figure(height_in: float, ncols: int = 1, nrows: int = 1, **kw) -> tuple[Figure, Any]:
+    """A figure of the report's width with a grid of axes, in the report's style.
+
+    Parameters
+    ----------
+    height_in : float
+        Height [in].
+    ncols, nrows : int, default 1
+        The grid.
+    **kw :
+        Passed to ``Figure.subplots``.
+
+    Returns
+    -------
+    (Figure, numpy.ndarray of Axes)
+        The figure and its axes, always 2-D (``nrows`` x ``ncols``).
+    """
     with plt.rc_context(RC):
         fig = Figure(figsize=(WIDTH_IN, height_in), layout="constrained")
         axes = fig.subplots(nrows, ncols, squeeze=False, **kw)
@@ -89,43 +130,117 @@ def new_figure(height_in: float, ncols: int = 1, nrows: int = 1, **kw) -> tuple[
 
 
 def save_svg(fig: Figure, path: Path) -> None:
-    """Write an SVG whose bytes depend only on the figure (fixed hash salt, no date)."""
+    """Write an SVG whose bytes depend only on the figure (fixed hash salt, no date).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    path : Path
+        The file to write (its folder must exist).
+    """
     with plt.rc_context(RC):
         fig.savefig(path, format="svg", metadata={"Date": None, "Creator": "acrobotctl (matplotlib)"})
 
 
 def arr(values: Any) -> np.ndarray:
-    """JSON list (with null for NaN) -> float array."""
+    """JSON list (with null for NaN) -> float array.
+
+    Parameters
+    ----------
+    values : Any
+        A number or a (nested) list; None entries become NaN.
+
+    Returns
+    -------
+    numpy.ndarray
+        A float array of the same shape.
+    """
     return np.array(
         [np.nan if v is None else v for v in np.ravel(np.array(values, dtype=object))], dtype=float
     ).reshape(np.shape(np.array(values, dtype=object)))
 
 
 def wrap(angle: np.ndarray) -> np.ndarray:
+    """Angles wrapped into [-pi, pi).
+
+    Parameters
+    ----------
+    angle : array_like
+        Angles [rad].
+
+    Returns
+    -------
+    numpy.ndarray
+        The wrapped angles [rad].
+    """
     return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi
 
 
 def break_jumps(x: np.ndarray, y: np.ndarray, limit: float = np.pi) -> tuple[np.ndarray, np.ndarray]:
-    """Insert NaN where a wrapped curve jumps, so lines are not drawn across the plot."""
+    """Insert NaN where a wrapped curve jumps, so lines are not drawn across the plot.
+
+    Parameters
+    ----------
+    x, y : numpy.ndarray
+        The curve's coordinates (same length).
+    limit : float, default pi
+        A step larger than this in x or y is a jump.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        ``x`` and ``y`` with a NaN inserted after each jump.
+    """
     jumps = np.where((np.abs(np.diff(x)) > limit) | (np.abs(np.diff(y)) > limit))[0]
     return np.insert(x, jumps + 1, np.nan), np.insert(y, jumps + 1, np.nan)
 
 
 def plain(text: str) -> str:
     """A user string (a parameter file's name) as literal matplotlib text: '$' would start mathtext; bidi and
-    control characters are shown as [U+XXXX], and a very long string is cut."""
+    control characters are shown as [U+XXXX], and a very long string is cut.
+
+    Parameters
+    ----------
+    text : str
+        The string (anything else is converted with ``str``).
+
+    Returns
+    -------
+    str
+        At most 200 characters (plus a note), ``$`` escaped.
+    """
     from acrobotctl.report.formatting import clip, neutralize
 
     return clip(neutralize(str(text)), 200).replace("$", r"\$")
 
 
 def outside_legend(fig: Figure, ax) -> None:
-    """One legend above the panels, in one row where it fits, so it never covers a curve."""
+    """One legend above the panels, in one row where it fits, so it never covers a curve.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    ax : matplotlib.axes.Axes
+        The axes whose labelled artists are listed.
+    """
     handles, labels = ax.get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside upper center", ncols=len(labels) if len(labels) <= 4 else 3, frameon=False)
 
 
 def pi_ticks(ax, axis: str = "x", span: float = np.pi) -> None:
+    """Five ticks from -span to span on one axis, labelled in multiples of pi when ``span`` is pi.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes.
+    axis : {"x", "y"}, default "x"
+        Which axis.
+    span : float, default pi
+        The largest tick [rad].
+    """
     ticks = np.array([-1, -0.5, 0, 0.5, 1]) * span
     labels = ["-π", "-π/2", "0", "π/2", "π"] if span == np.pi else [f"{t:g}" for t in ticks]
     (ax.set_xticks if axis == "x" else ax.set_yticks)(ticks, labels)
@@ -162,7 +277,18 @@ def _draw_acrobot(ax, params, th1, th2, *, scale_mass=True, color="k", alpha=1.0
 
 
 def fig_acrobot(params) -> Figure:
-    """Fig. 1: the acrobot drawn to scale from the parameters, with the angle conventions."""
+    """Fig. 1: the acrobot drawn to scale from the parameters, with the angle conventions.
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set (link lengths [m], masses [kg]).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     fig, axes = new_figure(3.6)
     ax = axes[0, 0]
     th1, th2 = SCHEMATIC_POSE
@@ -225,7 +351,25 @@ def fig_acrobot(params) -> Figure:
 
 
 def fig_poses(params, equilibrium) -> Figure:
-    """Fig. 2: the equilibrium artifact's poses on the inverted manifold (centre of mass above the pivot)."""
+    """Fig. 2: the equilibrium artifact's poses on the inverted manifold (centre of mass above the pivot).
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set.
+    equilibrium : EquilibriumManifold
+        The equilibrium artifact.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    MissingData
+        If an artifact lacks a field the figure reads.
+    """
     poses = need(equilibrium, "poses")
     picks, th1s = arr(poses["theta2"]), arr(poses["theta1"])
     hips, tips, coms = arr(poses["hip"]), arr(poses["tip"]), arr(poses["centre_of_mass"])
@@ -263,7 +407,23 @@ def fig_poses(params, equilibrium) -> Figure:
 
 
 def fig_equilibria(sets: list[tuple[Any, Any]]) -> Figure:
-    """Fig. 4: equilibrium sets in the (theta1, theta2) plane, one panel per parameter set."""
+    """Fig. 4: equilibrium sets in the (theta1, theta2) plane, one panel per parameter set.
+
+    Parameters
+    ----------
+    sets : list of (Params, EquilibriumManifold)
+        The sets drawn side by side.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    MissingData
+        If an artifact lacks a field the figure reads.
+    """
     fig, axes = new_figure(3.2, ncols=len(sets), sharey=True)
     for ax, (params, eq) in zip(axes[0], sets, strict=False):
         for comp, colour, label in (
@@ -306,7 +466,23 @@ def fig_equilibria(sets: list[tuple[Any, Any]]) -> Figure:
 
 
 def fig_ctrb_det(sets: list[tuple[Any, Any]]) -> Figure:
-    """Fig. 6: determinant of the controllability matrix along the inverted manifold versus theta2."""
+    """Fig. 6: determinant of the controllability matrix along the inverted manifold versus theta2.
+
+    Parameters
+    ----------
+    sets : list of (Params, Linearization)
+        The sets drawn side by side (one panel each).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    MissingData
+        If an artifact lacks a field the figure reads.
+    """
     fig, axes = new_figure(2.9, ncols=len(sets))
     for ax, (params, ctrb) in zip(axes[0], sets, strict=False):
         man = need(ctrb, "manifold")
@@ -328,6 +504,23 @@ def fig_ctrb_det(sets: list[tuple[Any, Any]]) -> Figure:
 
 
 def sim_runs(sim) -> dict[str, dict]:
+    """A simulate artifact's runs, in the memo's controller order.
+
+    Parameters
+    ----------
+    sim : Simulation
+        A simulate artifact.
+
+    Returns
+    -------
+    dict
+        Controller name -> run.
+
+    Raises
+    ------
+    MissingData
+        If the artifact has no ``controllers`` or they are empty.
+    """
     ctrls = need(sim, "controllers")
     if not isinstance(ctrls, dict) or not ctrls:
         raise MissingData(f"{sim.meta.get('artifact', 'simulate')}.json: 'controllers' is empty")
@@ -347,7 +540,25 @@ def _series(run: dict, key: str) -> np.ndarray:
 
 def fig_stability(sim, all_names: Iterable[str] = ()) -> Figure:
     """Fig. 9: x1 = theta2 and the centre-of-mass angle x2 = theta1 + beta(theta2) under each controller
-    (the balancing coordinates the simulate stage records)."""
+    (the balancing coordinates the simulate stage records).
+
+    Parameters
+    ----------
+    sim : Simulation
+        A simulate artifact.
+    all_names : iterable of str, optional
+        Every controller drawn in the report (fixes each one's colour).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        x1 and x2 [rad] against t [s], one curve per controller.
+
+    Raises
+    ------
+    MissingData
+        If an artifact lacks a field the figure reads.
+    """
     runs = sim_runs(sim)
     fig, axes = new_figure(2.9, ncols=2)
     for name, run in runs.items():
@@ -369,7 +580,25 @@ def fig_stability(sim, all_names: Iterable[str] = ()) -> Figure:
 
 
 def fig_tracking(sim, all_names: Iterable[str] = ()) -> Figure:
-    """Figs. 11-13: output y = h(x) against y_d (upper) and the error y - y_d (lower)."""
+    """Figs. 11-13: output y = h(x) against y_d (upper) and the error y - y_d (lower).
+
+    Parameters
+    ----------
+    sim : Simulation
+        A simulate artifact.
+    all_names : iterable of str, optional
+        Every controller drawn in the report (fixes each one's colour).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    MissingData
+        If an artifact lacks a field the figure reads.
+    """
     runs = sim_runs(sim)
     fig, axes = new_figure(4.2, nrows=2, sharex=True)
     ref_done = False
@@ -396,7 +625,23 @@ def fig_tracking(sim, all_names: Iterable[str] = ()) -> Figure:
 
 
 def fig_linear_gain(sets: list[tuple[Any, Any]]) -> Figure:
-    """Section 5.1: the linear controller's input gain along the manifold relative to its design at x1 = 0."""
+    """Section 5.1: the linear controller's input gain along the manifold relative to its design at x1 = 0.
+
+    Parameters
+    ----------
+    sets : list of (Params, ControllerSet)
+        The sets drawn, with their synthesize artifacts.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    MissingData
+        If an artifact lacks a field the figure reads.
+    """
     fig, axes = new_figure(2.8)
     ax = axes[0, 0]
     for params, synth in sets:
@@ -415,7 +660,25 @@ def fig_linear_gain(sets: list[tuple[Any, Any]]) -> Figure:
 
 
 def fig_states_and_input(sim, all_names: Iterable[str] = ()) -> Figure:
-    """theta1(t), theta2(t) and the hip torque u(t) of every run; for tracking, |y - y_d| on a log scale too."""
+    """theta1(t), theta2(t) and the hip torque u(t) of every run; for tracking, |y - y_d| on a log scale too.
+
+    Parameters
+    ----------
+    sim : Simulation
+        A simulate artifact.
+    all_names : iterable of str, optional
+        Every controller drawn in the report (fixes each one's colour).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    MissingData
+        If an artifact lacks a field the figure reads.
+    """
     runs = sim_runs(sim)
     tracking = bool(sim.amplitude)
     fig, axes = new_figure(4.8 if tracking else 3.6, nrows=4 if tracking else 3, sharex=True)
@@ -459,7 +722,27 @@ def _closed(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def fig_roa_rays(roa, equilibrium, all_names: Iterable[str] = ()) -> Figure:
     """Fig. 10: the 16-ray polygons of attraction.m as small multiples, one panel per controller with the
     linear controller's polygon shaded behind for comparison, and below them the radius of every ray per
-    controller (where the polygons differ, ray by ray). Rays stable up to s = 1 are marked as capped."""
+    controller (where the polygons differ, ray by ray). Rays stable up to s = 1 are marked as capped.
+
+    Parameters
+    ----------
+    roa : RegionOfAttraction
+        A roa artifact.
+    equilibrium : EquilibriumManifold
+        The equilibrium artifact (the manifold drawn).
+    all_names : iterable of str, optional
+        Every controller drawn in the report (fixes each one's colour).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    MissingData
+        If an artifact lacks a field the figure reads.
+    """
     from acrobotctl.report.tables import roa_controllers
 
     boundary = need(roa, "rays", "boundary")
@@ -534,7 +817,27 @@ def fig_roa_rays(roa, equilibrium, all_names: Iterable[str] = ()) -> Figure:
 
 
 def fig_roa_grid(roa, equilibrium, all_names: Iterable[str] = ()) -> Figure:
-    """Fig. 10b: the dense map of the theta-dot = 0 slice per controller (converged / undecided / diverged)."""
+    """Fig. 10b: the dense map of the theta-dot = 0 slice per controller (converged / undecided / diverged).
+
+    Parameters
+    ----------
+    roa : RegionOfAttraction
+        A roa artifact.
+    equilibrium : EquilibriumManifold
+        The equilibrium artifact (the manifold drawn).
+    all_names : iterable of str, optional
+        Every controller drawn in the report (fixes each one's colour).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    MissingData
+        If an artifact lacks a field the figure reads.
+    """
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
@@ -614,7 +917,20 @@ STATUS_CODE = {"diverged": 0, "undecided": 1, "converged": 2}
 
 def status_codes(status: Any, codes: dict | None = None) -> np.ndarray:
     """Grid status (strings, or integers with the artifact's ``status_codes`` legend) -> 0 diverged,
-    1 undecided, 2 converged."""
+    1 undecided, 2 converged.
+
+    Parameters
+    ----------
+    status : array_like
+        The grid's status values; None and an unknown name count as undecided (with ``codes``, an unknown integer too).
+    codes : dict, optional
+        The artifact's ``status_codes``, status name -> integer; None means integers are taken as they are.
+
+    Returns
+    -------
+    numpy.ndarray
+        Float array of the same shape, values 0, 1 or 2.
+    """
     by_int = {int(v): STATUS_CODE[k] for k, v in (codes or {}).items() if k in STATUS_CODE}
     a = np.array(status, dtype=object)
     out = np.empty(a.shape, dtype=float)
@@ -632,7 +948,25 @@ def status_codes(status: Any, codes: dict | None = None) -> np.ndarray:
 
 def fig_beta(params, equilibrium) -> Figure:
     """Fig. 15: beta versus theta2, with the slope at 0, our odd quintic fit and (ucb) the listing's polynomial,
-    as the equilibrium artifact evaluates them on its beta grid."""
+    as the equilibrium artifact evaluates them on its beta grid.
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set.
+    equilibrium : EquilibriumManifold
+        The equilibrium artifact.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    MissingData
+        If an artifact lacks a field the figure reads.
+    """
     beta = need(equilibrium, "beta")
     curves = need(equilibrium, "beta_curves")
     fit = need(equilibrium, "beta_fit")
