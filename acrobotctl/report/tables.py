@@ -106,7 +106,7 @@ def to_csv(table: Table) -> str:
     Raises
     ------
     MissingData
-        If the artifact lacks a field the table reads.
+        If a row's number of cells differs from the number of columns.
     """
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
@@ -145,7 +145,7 @@ def to_markdown(table: Table) -> str:
     Raises
     ------
     MissingData
-        If the artifact lacks a field the table reads.
+        If a row's number of cells differs from the number of columns.
     """
     lines = [f"## {_md_text(table.title).replace(chr(10), ' ')}", ""]
     lines.append("| " + " | ".join(_md_cell(h) for h in table.headers) + " |")
