@@ -49,7 +49,7 @@ PHYSICAL_RANGES: dict[str, tuple[float, float]] = {
 }
 # Ratios: the shape of the acrobot. Far outside these the equilibrium manifold degenerates (one link
 # is a rounding error of the other) and the output-function and controller derivations lose every
-# significant digit (issue reproductions: l2 = 1e-4 with l1 = 0.5, m1 = 1e-6 with m2 = 8).
+# significant digit (reproduced with l2 = 1e-4 with l1 = 0.5, m1 = 1e-6 with m2 = 8).
 RATIO_RANGES: dict[tuple[str, str], tuple[float, float]] = {
     ("l2", "l1"): (0.1, 10.0),
     ("m2", "m1"): (0.01, 100.0),

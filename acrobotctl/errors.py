@@ -49,7 +49,7 @@ class CacheError(AcrobotctlError):
 
 
 class NotImplementedStage(AcrobotctlError):
-    """A subcommand whose issue has not landed yet (exit 3)."""
+    """A subcommand that is not implemented (exit 3)."""
 
 
 class Terminated(KeyboardInterrupt):

@@ -23,7 +23,7 @@ What is added
 * An early exit per trajectory (``status``):
   0 ``STATUS_FINISHED`` reached t_final;
   1 ``STATUS_GUARD`` |theta1| >= guard or |theta2| >= guard at an accepted step (attraction.m's
-    ``if(fabs(x1) > 3 || fabs(x2) > 3) exit(3)``, with >= as the issue states it);
+    ``if(fabs(x1) > 3 || fabs(x2) > 3) exit(3)``, with >= at the guard);
   2 ``STATUS_NONFINITE`` the derivative at the initial state is not finite (a singular control
     law); later NaNs are rejected by the error control as scipy does, ending in
   3 ``STATUS_STEP_UNDERFLOW`` (scipy's "Required step size is less than spacing between numbers");

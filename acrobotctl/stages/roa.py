@@ -32,7 +32,7 @@ but not yet within 1e-3 of the origin after 10 s: slow, or caught near another e
 orbit), and also when the run is stopped at the step cap (``MAX_STEPS`` accepted steps before 10 s:
 the step size has collapsed near a singular control law, and the run has shown neither outcome). A ray trial is stable exactly when it is converged. attraction.m itself counts any run that
 was not stopped by the guard as stable (``SameQ[result, {}]`` only tests whether the run exited);
-the added 1e-3 test (the issue's criterion) keeps runs that wander inside |theta| < 3 for 10 s from
+the added 1e-3 test (this tool's criterion) keeps runs that wander inside |theta| < 3 for 10 s from
 counting as attracted.
 
 Symmetry
@@ -67,7 +67,7 @@ _DEFAULTS = RoaOptions()  # the defaults are written once, in acrobotctl/options
 
 STAGE_VERSION = 6  # 5: rays.capped; 6: montecarlo (the 4-D volume), lqr
 
-# attraction.m / the issue: fixed by the memo's procedure, not options.
+# attraction.m: fixed by the memo's procedure, not options.
 N_RAYS = 16
 S_MIN = 0.0
 S_MAX = 1.0
@@ -1151,7 +1151,7 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
         "max_steps": MAX_STEPS,
         "ray_stable": "converged",
         "memo": "attraction.m counts a run as stable when the simulation was not stopped by the guard "
-        "(SameQ[result, {}]); the 1e-3 test is added (issue 4)",
+        "(SameQ[result, {}]); the 1e-3 test on the final state is added here",
         "initial_velocity": [0.0, 0.0],
         "reference": "y_d = 0 (amplitude 0, offset 0)",
     }
