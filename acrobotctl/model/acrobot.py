@@ -569,6 +569,32 @@ def substitute_beta(expr, params: Params, symbolic_x1=x1):
     return expr.subs(reps)
 
 
+def in_original_coordinates(expr, params: Params) -> sp.Expr:
+    """A function of the balancing coordinates written in the original ones: expr(x(theta)), beta substituted.
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+        In x1..x4, beta(x1) abstract (the artificial output h, for one).
+    params : Params
+        The parameter set whose beta and balancing transform are used.
+
+    Returns
+    -------
+    sympy.Expr
+        In theta1, theta2, theta1dot, theta2dot.
+    """
+    beta0 = beta_closed_form(params, theta2)
+    to_bal = dict(
+        zip(
+            (x1, x2, x3, x4),
+            to_balancing(theta1, theta2, theta1dot, theta2dot, beta0, sp.diff(beta0, theta2)),
+            strict=False,
+        )
+    )
+    return substitute_beta(expr, params).xreplace(to_bal)
+
+
 def to_balancing_numeric(params: Params):
     """A numpy function x (4, ...) -> y (4, ...) mapping original to balancing coordinates.
 

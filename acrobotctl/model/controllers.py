@@ -423,9 +423,7 @@ def _linearization_cached(key: tuple, h):
     origin = {s: 0 for s in ORIG}
     A0 = sys0.f.jacobian(sp.Matrix(ORIG)).xreplace(origin)  # u = 0 at the upright point
     b0 = sys0.g.xreplace(origin)
-    beta0 = ac.beta_closed_form(params, ac.theta2)
-    to_bal = dict(zip(BAL, ac.to_balancing(*ORIG, beta0, sp.diff(beta0, ac.theta2)), strict=False))
-    h_orig = ac.substitute_beta(h, params).xreplace(to_bal)
+    h_orig = ac.in_original_coordinates(h, params)
     c0 = sp.Matrix([[sp.nsimplify(sp.simplify(sp.diff(h_orig, s).subs(origin))) for s in ORIG]])
     return sp.simplify(A0), sp.simplify(b0), c0
 
@@ -756,40 +754,62 @@ def _generator_digest() -> str:
     return code.hexdigest()
 
 
-def _read_code_cache(key: str) -> str | None:
+def read_cache_entry(filename: str, key: str) -> dict | None:
+    """A JSON object kept in ``code_cache_dir()``, if the file is private and names ``key``.
+
+    Parameters
+    ----------
+    filename : str
+        The entry's file name in the cache folder.
+    key : str
+        The key the entry must record (what it was derived from).
+
+    Returns
+    -------
+    dict or None
+        The entry; None when there is no cache, no such file, or the file is not ours, not JSON or
+        records another key (then the caller derives again).
+    """
     import json
 
     folder = code_cache_dir()
     if folder is None:
         return None
-    path = folder / f"cl_{key}.json"
+    path = folder / filename
     try:
         if not _private(path):
             return None
         entry = json.loads(path.read_text(encoding="utf-8"))
-        source = entry["source"]
-        if entry.get("key") != key or codegen.source_sha256(source) != entry.get("source_sha256"):
-            return None
-    except (OSError, ValueError, KeyError, TypeError, RecursionError):
+    except (OSError, ValueError, RecursionError):
         return None
-    return source if isinstance(source, str) else None
+    return entry if isinstance(entry, dict) and entry.get("key") == key else None
 
 
-def _write_code_cache(key: str, source: str) -> None:
-    """Atomic and private (0600); a cache that cannot be written only costs a derivation next time."""
+def write_cache_entry(filename: str, entry: dict) -> None:
+    """Write a JSON object to ``code_cache_dir()``, atomically and private (0600).
+
+    A cache that cannot be written only costs a derivation next time.
+
+    Parameters
+    ----------
+    filename : str
+        The entry's file name in the cache folder.
+    entry : dict
+        JSON-serializable; it should record its ``key``.
+    """
     import json
     import tempfile
 
     folder = code_cache_dir()
     if folder is None:
         return
-    text = json.dumps({"key": key, "source_sha256": codegen.source_sha256(source), "source": source})
+    text = json.dumps(entry)
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".cl_{key[:16]}.{os.getpid()}.", suffix=".tmp", dir=folder)
+        fd, tmp = tempfile.mkstemp(prefix=f".{filename[:24]}.{os.getpid()}.", suffix=".tmp", dir=folder)
         try:
             with os.fdopen(fd, "w", encoding="utf-8") as fh:
                 fh.write(text)
-            os.replace(tmp, folder / f"cl_{key}.json")
+            os.replace(tmp, folder / filename)
         except BaseException:
             if os.path.exists(tmp):
                 os.unlink(tmp)
@@ -798,46 +818,16 @@ def _write_code_cache(key: str, source: str) -> None:
         pass
 
 
-def generated_source(params: Params, controller: str) -> str:
-    """The closed-loop module text of one controller, derived now (memoised in-process per parameter set);
-    raises ValueError when an expression cannot be printed (see ``codegen.check_printable``).
-
-    Parameters
-    ----------
-    params : Params
-        The parameter set.
-    controller : str
-        A name in ``derive_controllers(params)``.
-
-    Returns
-    -------
-    str
-        The module text.
-
-    Raises
-    ------
-    ValueError
-        When an expression cannot be printed.
-    """
-    return _source_cached(physical_key(params), controller)
+def _read_code_cache(key: str) -> str | None:
+    entry = read_cache_entry(f"cl_{key}.json", key)
+    source = entry.get("source") if entry else None
+    if not isinstance(source, str) or codegen.source_sha256(source) != entry.get("source_sha256"):
+        return None
+    return source
 
 
-def remember_source(params: Params, controller: str, source: str) -> None:
-    """Called by the stage with the text it has just derived: memoise it in-process and in the code cache.
-
-    Parameters
-    ----------
-    params : Params
-        The parameter set the text was derived for.
-    controller : str
-        The controller's name.
-    source : str
-        The generated module text; written to the code cache only when it differs from the memo.
-    """
-    key = _code_key(params, controller)
-    if _SOURCES.get(key) != source:
-        _SOURCES[key] = source
-        _write_code_cache(key, source)
+def _write_code_cache(key: str, source: str) -> None:
+    write_cache_entry(f"cl_{key}.json", {"key": key, "source_sha256": codegen.source_sha256(source), "source": source})
 
 
 def closed_loop_source(params: Params, controller: str) -> str:

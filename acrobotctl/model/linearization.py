@@ -294,11 +294,7 @@ def _output_gradient(params) -> Callable[[np.ndarray], np.ndarray]:
     key = ac.physical_key(params)
     if key not in _OUTPUT_GRADIENTS:
         orig = (ac.theta1, ac.theta2, ac.theta1dot, ac.theta2dot)
-        beta0 = ac.beta_closed_form(params, ac.theta2)
-        to_bal = dict(
-            zip((ac.x1, ac.x2, ac.x3, ac.x4), ac.to_balancing(*orig, beta0, sp.diff(beta0, ac.theta2)), strict=False)
-        )
-        h = ac.substitute_beta(output_expression(params), params).xreplace(to_bal)
+        h = ac.in_original_coordinates(output_expression(params), params)  # as synthesize's c0
         grad = sp.lambdify(orig, [sp.diff(h, s) for s in orig], modules="numpy", cse=True)
         _OUTPUT_GRADIENTS[key] = lambda x: np.asarray(grad(*np.asarray(x, dtype=float)), dtype=float)
     return _OUTPUT_GRADIENTS[key]

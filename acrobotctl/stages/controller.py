@@ -89,17 +89,17 @@ from acrobotctl.model.controllers import (
     ControllerDesign,
     balancing_system_cached,
     characteristic_polynomial,
+    closed_loop_source,
     derive_controllers,
     format_complex,
     gains_from_poles,
-    generated_source,
     lie_along,
     linearization_at_upright,
     lqr_design,
-    remember_source,
 )
 from acrobotctl.model.linearization import system_for as acrobot_system
 from acrobotctl.model.memo import LISTING_BETA_FIT
+from acrobotctl.model.output import output_expression
 
 STAGE_VERSION = 10  # 10: the LQR baseline (controllers.lqr)
 
@@ -410,8 +410,8 @@ def velocity_position_terms(params: Params, design: ControllerDesign) -> float:
     return worst
 
 
-def linear_effective_gain(params: Params, h, checks: list[dict]) -> dict:
-    """What the linear controller's input gain is at x_e(x1), relative to the c0 A0^3 b0 it was designed with.
+def linear_gain_ratios(params: Params, h) -> dict:
+    """The linear controller's input gain at x_e(x1), relative to the c0 A0^3 b0 it was designed with.
 
     Its fourth output derivative is d/dt (c0 A0^3 x) = c0 A0^3 (f(x) + g(x) u), so near x_e(x1)
     the input enters with c0 A0^3 g(x_e(x1)), while the law divides by c0 A0^3 b0 = c0 A0^3 g(0):
@@ -423,8 +423,39 @@ def linear_effective_gain(params: Params, h, checks: list[dict]) -> dict:
         The parameter set.
     h : sympy.Expr
         The artificial output in balancing coordinates (beta abstract).
+
+    Returns
+    -------
+    dict
+        ``x1`` (CHECK_X1) and ``gain_ratio`` there; ``profile`` (``x1``, ``gain_ratio`` on
+        GAIN_PROFILE_X1).
+    """
+    A0, b0, c0 = linearization_at_upright(params, h)
+    row = c0 * A0**3
+    designed = float((row * b0)[0, 0])
+    g_num = sp.lambdify(ORIG, list(acrobot_system(params).g), "math")
+    row_num = np.array(row.tolist(), dtype=float).ravel()
+
+    def ratio(x1: float) -> float:
+        return float(np.dot(row_num, np.array(g_num(*equilibrium_state(params, x1)), dtype=float).ravel())) / designed
+
+    profile_x1 = np.linspace(*GAIN_PROFILE_X1)
+    return {
+        "x1": list(CHECK_X1),
+        "gain_ratio": [ratio(x1) for x1 in CHECK_X1],
+        "profile": {"x1": profile_x1.tolist(), "gain_ratio": [ratio(float(x)) for x in profile_x1]},
+    }
+
+
+def linear_effective_gain(ratios: dict, checks: list[dict]) -> dict:
+    """The artifact's ``linear_effective_gain``: the gain ratios beside the slowest closed-loop pole.
+
+    Parameters
+    ----------
+    ratios : dict
+        ``linear_gain_ratios(params, h)``.
     checks : list of dict
-        The linear controller's ``pole_check`` results (their ``x1`` and ``eigenvalues`` are used).
+        The linear controller's ``pole_check`` results at CHECK_X1 (their ``eigenvalues`` are used).
 
     Returns
     -------
@@ -432,58 +463,170 @@ def linear_effective_gain(params: Params, h, checks: list[dict]) -> dict:
         ``x1`` and ``gain_ratio`` at the checked points; ``slowest_pole`` (largest real part [1/s]
         at each); ``profile`` (``x1``, ``gain_ratio`` on GAIN_PROFILE_X1); ``definition`` (text).
     """
-    A0, b0, c0 = linearization_at_upright(params, h)
-    row = c0 * A0**3
-    designed = float((row * b0)[0, 0])
-    g_num = sp.lambdify(ORIG, list(acrobot_system(params).g), "math")
-    ratios = []
-    for c in checks:
-        g_e = np.array(g_num(*equilibrium_state(params, c["x1"])), dtype=float).ravel()
-        ratios.append(float(np.dot(np.array(row.tolist(), dtype=float).ravel(), g_e)) / designed)
-    profile_x1 = np.linspace(*GAIN_PROFILE_X1)
-    row_num = np.array(row.tolist(), dtype=float).ravel()
-    profile = [
-        float(np.dot(row_num, np.array(g_num(*equilibrium_state(params, float(x))), dtype=float).ravel())) / designed
-        for x in profile_x1
-    ]
     return {
         "x1": [c["x1"] for c in checks],
-        "gain_ratio": ratios,
+        "gain_ratio": ratios["gain_ratio"],
         "slowest_pole": [max(e[0] for e in c["eigenvalues"]) for c in checks],
-        "profile": {"x1": profile_x1.tolist(), "gain_ratio": profile},
+        "profile": ratios["profile"],
         "definition": "c0 A0^3 g(x_e(x1)) / (c0 A0^3 b0); slowest pole = largest real part of the closed loop "
         "linearized at x_e(x1)",
     }
 
 
+# --------------------------------------------------------------------------- what does not depend on the poles
+
+# Everything the stage records from the symbolic derivation (the output h, the controllers' coordinates as
+# text, where L_g phi4 vanishes, the upright linearization) depends on the physical parameters only, not on
+# the poles or Q, R: it is derived once per parameter set and kept, as data (JSON: nothing in it is ever
+# executed), in the private cache folder beside the generated code (model.controllers.code_cache_dir), keyed
+# on the parameters and the code that derives it. A sweep over poles then pays for the sympy work once per
+# parameter set, not once per point and worker. DESIGN_CACHE_VERSION: increase when the entry's layout changes.
+DESIGN_CACHE_VERSION = 1
+_DESIGN_KEYS = (
+    "output",
+    "linearization",
+    "entries",
+    "input_appears",
+    "Lg_phi4_upright",
+    "velocity_position_terms",
+    "linear_gain",
+)
+_DESIGNS: dict[str, dict] = {}
+
+
+def _design_key(params: Params) -> str:
+    from pathlib import Path
+
+    from acrobotctl import __version__
+    from acrobotctl.artifacts import sha256_of
+    from acrobotctl.model.controllers import _generator_digest
+
+    return sha256_of(
+        {
+            "cache": "synthesize-design",
+            "cache_version": DESIGN_CACHE_VERSION,
+            "params": params.physical(),
+            "package_version": __version__,
+            "code": _generator_digest(),
+            "stage": codegen.source_sha256(Path(__file__).read_text(encoding="utf-8")),
+        }
+    )
+
+
+def derive_design_data(params: Params) -> dict:
+    """The pole-independent part of the artifact, derived now (tens of seconds of sympy).
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set.
+
+    Returns
+    -------
+    dict
+        JSON-compatible: ``output`` (h as text), ``linearization`` (A0, b0, c0 as lists, c0 A0^3 b0),
+        ``entries`` (per controller: coordinates, reading, phi1..phi4, L_f phi4, L_g phi4 as text, drops,
+        ``lg_phi4_nearest_zero``, ``lg_phi4_on_manifold``), ``input_appears``, ``Lg_phi4_upright``,
+        ``velocity_position_terms`` and ``linear_gain`` (``linear_gain_ratios``).
+    """
+    h = output_expression(params)
+    designs = derive_controllers(params)
+    A0, b0, c0 = linearization_at_upright(params, h)
+    entries = {}
+    for name in KNOWN_CONTROLLERS:
+        design = designs[name]
+        entries[name] = {
+            "coordinates": design.coordinates,
+            "reading": design.reading,
+            "phi1": _sstr(design.phi[0]),
+            "phi2": _sstr(design.phi[1]),
+            "phi3": _sstr(design.phi[2]),
+            "phi4": _sstr(design.phi[3]),
+            "Lf_phi4": _sstr(design.Lf_phi4),
+            "Lg_phi4": _sstr(design.Lg_phi4),
+            "drops": design.drops,
+            "lg_phi4_nearest_zero": _lg_zero_cached(_pkey(params), design.name),
+            "lg_phi4_on_manifold": lg_phi4_along_manifold(params, design),
+        }
+    return to_jsonable(
+        {
+            "output": _sstr(h),
+            "linearization": {
+                "A0": np.array(A0.tolist(), dtype=float),
+                "b0": np.array(b0.tolist(), dtype=float).ravel(),
+                "c0": np.array(c0.tolist(), dtype=float).ravel(),
+                "c0_A0_3_b0": float((c0 * A0**3 * b0)[0, 0]),
+            },
+            "entries": entries,
+            "input_appears": _lg_phi_i_cached(_pkey(params)),
+            "Lg_phi4_upright": _lg_upright_cached(_pkey(params)),
+            "velocity_position_terms": {
+                n: velocity_position_terms(params, designs[n]) for n in ("schedule", "nonlinear")
+            },
+            "linear_gain": linear_gain_ratios(params, h),
+        }
+    )
+
+
+def _well_formed(data) -> bool:
+    """A cache entry's data has the layout derive_design_data writes (anything else is derived again)."""
+    return (
+        isinstance(data, dict)
+        and all(k in data for k in _DESIGN_KEYS)
+        and isinstance(data["entries"], dict)
+        and all(isinstance(data["entries"].get(n), dict) for n in KNOWN_CONTROLLERS)
+        and isinstance(data["linearization"], dict)
+        and all(isinstance(data["linearization"].get(k), list) for k in ("A0", "b0", "c0"))
+    )
+
+
+def design_data(params: Params) -> dict:
+    """``derive_design_data(params)``, from the in-process memo, the private cache, or derived (and kept).
+
+    Parameters
+    ----------
+    params : Params
+        The parameter set.
+
+    Returns
+    -------
+    dict
+        As ``derive_design_data``; shared between callers, do not modify it.
+    """
+    from acrobotctl.model.controllers import read_cache_entry, write_cache_entry
+
+    key = _design_key(params)
+    data = _DESIGNS.get(key)
+    if data is None:
+        entry = read_cache_entry(f"design_{key}.json", key)
+        data = entry.get("data") if entry else None
+        if not _well_formed(data):
+            data = derive_design_data(params)
+            write_cache_entry(f"design_{key}.json", {"key": key, "data": data})
+        _DESIGNS[key] = data
+    return data
+
+
 def _closed_loop(params: Params, name: str) -> tuple[str, dict]:
     """The generated closed-loop module of one controller: its text (remembered for simulate and roa) and namespace."""
     try:
-        source = generated_source(params, name)
-    except ValueError as exc:
-        raise StageError(f"synthesize: cannot generate code for controller '{name}': {exc}") from None
-    remember_source(params, name, source)
+        source = closed_loop_source(params, name)
+    except StageError as exc:
+        raise StageError(f"synthesize: {exc}") from None
     return source, codegen.exec_source(source, functions=("output", "control", "rhs"))
 
 
-def _controller_entry(params: Params, design: ControllerDesign, source: str, checks: list, wanted: list) -> dict:
+def _controller_entry(design: dict, source: str, checks: list, wanted: list) -> dict:
     """``controllers.<name>``: the design as text, its pole checks, where L_g phi4 vanishes, and the code."""
     # The upright linearization's controllers place their poles at the upright point only.
-    pts = checks if design.coordinates == "balancing" else checks[:1]
+    pts = checks if design["coordinates"] == "balancing" else checks[:1]
+    text = ("coordinates", "reading", "phi1", "phi2", "phi3", "phi4", "Lf_phi4", "Lg_phi4", "drops")
     return {
-        "coordinates": design.coordinates,
-        "reading": design.reading,
-        "phi1": _sstr(design.phi[0]),
-        "phi2": _sstr(design.phi[1]),
-        "phi3": _sstr(design.phi[2]),
-        "phi4": _sstr(design.phi[3]),
-        "Lf_phi4": _sstr(design.Lf_phi4),
-        "Lg_phi4": _sstr(design.Lg_phi4),
-        "drops": design.drops,
+        **{k: design[k] for k in text},
         "closed_loop_checks": checks,
         "charpoly_error": max(_charpoly_error(c["charpoly"], wanted) for c in pts),
-        "lg_phi4_nearest_zero": _lg_zero_cached(_pkey(params), design.name),
-        "lg_phi4_on_manifold": lg_phi4_along_manifold(params, design),
+        "lg_phi4_nearest_zero": design["lg_phi4_nearest_zero"],
+        "lg_phi4_on_manifold": design["lg_phi4_on_manifold"],
         "source": source,
         "source_sha256": codegen.source_sha256(source),
     }
@@ -491,6 +634,8 @@ def _controller_entry(params: Params, design: ControllerDesign, source: str, che
 
 def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
     """Derive every controller, generate its closed-loop code, and check the closed-loop poles.
+
+    The symbolic part (``design_data``) does not depend on the poles and is derived once per parameter set.
 
     Parameters
     ----------
@@ -512,16 +657,13 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
     StageError
         When a controller's code cannot be generated or the LQR design fails.
     """
-    from acrobotctl.model.output import output_expression
-
     poles = options.poles
     charpoly = characteristic_polynomial(poles)
     gains = gains_from_poles(poles)
-    h = output_expression(params)
-    designs = derive_controllers(params)
+    design = design_data(params)
+    lin = design["linearization"]
 
-    A0, b0, c0 = linearization_at_upright(params, h)
-    lqr = lqr_design(np.array(A0.tolist(), dtype=float), np.array(b0.tolist(), dtype=float), options.Q, options.R)
+    lqr = lqr_design(np.array(lin["A0"], dtype=float), np.array(lin["b0"], dtype=float)[:, None], options.Q, options.R)
     gains_of = {"lqr": lqr["gains"]}  # every other controller: the requested poles
     wanted_of = {"lqr": lqr["characteristic_polynomial"]}
 
@@ -531,7 +673,7 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
         checks[name] = [_safe_pole_check(params, namespaces[name], gains_of.get(name, gains), x1) for x1 in CHECK_X1]
         if name in KNOWN_CONTROLLERS:
             wanted = wanted_of.get(name, charpoly)
-            controllers[name] = _controller_entry(params, designs[name], source, checks[name], wanted)
+            controllers[name] = _controller_entry(design["entries"][name], source, checks[name], wanted)
             if name in gains_of:
                 controllers[name]["gains"] = gains_of[name]
     controllers["lqr"]["lqr"] = {"Q": options.Q, "R": options.R, **lqr}
@@ -543,12 +685,12 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
         "gains": gains,
         "controllers": controllers,
         "controller_names": list(CONTROLLERS),
-        "output": _sstr(h),
+        "output": design["output"],
         "linearization": {
-            "A0": np.array(A0.tolist(), dtype=float),
-            "b0": np.array(b0.tolist(), dtype=float).ravel(),
-            "c0": np.array(c0.tolist(), dtype=float).ravel(),
-            "c0_A0_3_b0": float((c0 * A0**3 * b0)[0, 0]),
+            "A0": np.array(lin["A0"], dtype=float),
+            "b0": np.array(lin["b0"], dtype=float),
+            "c0": np.array(lin["c0"], dtype=float),
+            "c0_A0_3_b0": lin["c0_A0_3_b0"],
         },
         "beta": {
             "used": "exact: beta(x1) = atan2(e sin x1, d + e cos x1) and its derivatives (closed forms)",
@@ -562,7 +704,7 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
         },
         "check_x1": list(CHECK_X1),
         "input_appears": {
-            **_lg_phi_i_cached(_pkey(params)),
+            **design["input_appears"],
             "sample": f"max |L_g phi_i|, i = 1..3, over {len(_sample_box())} seeded states, "
             "|x1| <= 1, |x2..x4| <= 0.5",
         },
@@ -570,11 +712,11 @@ def compute(params: Params, *, options: dict, inputs: dict) -> StageResult:
         "listing_printed": {
             "charpoly_error": _charpoly_error(printed["charpoly"], charpoly),
             "eigenvalues": printed["eigenvalues"],
-            "ay_upright": _lg_upright_cached(_pkey(params))["nonlinear-listing"],
+            "ay_upright": design["Lg_phi4_upright"]["nonlinear-listing"],
         },
-        "Lg_phi4_upright": _lg_upright_cached(_pkey(params)),
-        "velocity_position_terms": {n: velocity_position_terms(params, designs[n]) for n in ("schedule", "nonlinear")},
-        "linear_effective_gain": linear_effective_gain(params, h, checks["linear"]),
+        "Lg_phi4_upright": design["Lg_phi4_upright"],
+        "velocity_position_terms": design["velocity_position_terms"],
+        "linear_effective_gain": linear_effective_gain(design["linear_gain"], checks["linear"]),
     }
     return StageResult(data=data, claims=judge(params, options, to_jsonable(data)))
 

@@ -164,3 +164,66 @@ def test_the_code_cache_is_private_and_ignored_when_others_can_write_it(tmp_path
     assert C.closed_loop_source(p, "linear") == want and derived == ["linear", "linear"]  # derived again
     # The key covers what the text is derived from: another set or controller is another entry.
     assert C._code_key(p, "linear") != C._code_key(p, "schedule") != C._code_key(load_params("ucb"), "schedule")
+
+
+def test_the_design_cache_is_data_kept_privately_and_derived_again_when_unusable(tmp_path, monkeypatch):
+    """synthesize's pole-independent part (h, the controllers' coordinates as text, the upright linearization)
+    is derived once per parameter set and kept as JSON data in the same private folder; an entry that is not
+    ours, names another key, or lacks a key of the layout is not used: the data is derived again."""
+    from acrobotctl.model import controllers as C
+    from acrobotctl.stages import controller as S
+
+    p = load_params("balanced")
+    derived = []
+
+    def derive(params):  # stands in for the sympy derivation; a well-formed entry that counts its calls
+        derived.append(params.name)
+        entry = {k: {} for k in S._DESIGN_KEYS}
+        entry["entries"] = {n: {"coordinates": "balancing"} for n in C.KNOWN_CONTROLLERS}
+        entry["linearization"] = {"A0": [[0.0] * 4] * 4, "b0": [0.0] * 4, "c0": [1.0, 0.0, 0.0, 0.0]}
+        return entry
+
+    cache = tmp_path / "code-cache"
+    monkeypatch.setenv("ACROBOTCTL_CODE_CACHE", str(cache))
+    monkeypatch.setattr(S, "derive_design_data", derive)
+    monkeypatch.setattr(S, "_DESIGNS", {})
+    want = S.design_data(p)
+    assert derived == ["balanced"]
+    (entry,) = cache.glob("design_*.json")
+    assert (entry.stat().st_mode & 0o777) == 0o600
+    monkeypatch.setattr(S, "_DESIGNS", {})  # a new process: read from the cache, not derived
+    assert S.design_data(p) == want and derived == ["balanced"]
+
+    def refused(edit):
+        stored = json.loads(entry.read_text())
+        edit(stored)
+        entry.write_text(json.dumps(stored))
+        monkeypatch.setattr(S, "_DESIGNS", {})
+        n = len(derived)
+        S.design_data(p)
+        return len(derived) == n + 1
+
+    assert refused(lambda e: e["data"].pop("linear_gain"))  # not the layout
+    assert refused(lambda e: e["data"]["entries"].pop("lqr"))
+    assert refused(lambda e: e.update(key="0" * 64))  # another key
+    os.chmod(entry, 0o666)  # writable by others
+    monkeypatch.setattr(S, "_DESIGNS", {})
+    n = len(derived)
+    S.design_data(p)
+    assert len(derived) == n + 1
+    # The key covers what the data is derived from: another parameter set is another entry.
+    assert S._design_key(p) != S._design_key(load_params("ucb"))
+
+
+def test_the_cached_design_data_is_the_derivation_itself(balanced, tmp_path, monkeypatch):
+    """What a cache hit returns (JSON read back) equals the derivation, float for float."""
+    from acrobotctl.stages import controller as S
+
+    monkeypatch.setenv("ACROBOTCTL_CODE_CACHE", str(tmp_path / "code-cache"))
+    monkeypatch.setattr(S, "_DESIGNS", {})
+    derived = S.derive_design_data(balanced)
+    monkeypatch.setattr(S, "_DESIGNS", {})
+    S.design_data(balanced)  # derives (an empty cache) and writes the entry
+    monkeypatch.setattr(S, "_DESIGNS", {})
+    assert S.design_data(balanced) == derived
+    assert json.loads(json.dumps(derived)) == derived  # nothing in it changes through JSON
