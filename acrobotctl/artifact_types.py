@@ -392,9 +392,12 @@ class ControllerSet(Artifact):
     `load_closed_loop(params, name, jit=False)` an exec'd namespace. The code cache lives in
     `$ACROBOTCTL_CODE_CACHE`, else `$XDG_CACHE_HOME/acrobotctl/closed-loop` (`~/.cache/...`): a 0700 folder of
     0600 files named by the hash of everything the text is derived from (parameters, controller, the
-    synthesize and output stage versions, the package version, the code generator's source), written only by
+    package version, the source of the model modules that derive and print it), written only by
     the derivation; an entry or folder that anyone else can write, or whose text does not match its recorded
-    hash, is not used (the text is derived again). The module's interface:
+    hash, is not used (the text is derived again). The same folder keeps, as JSON data that is never executed,
+    the part of this artifact that does not depend on the poles or Q, R (h, phi1..phi4 as text, the upright
+    linearization, where L_g phi4 vanishes, the linear controller's gain ratios), so a synthesize for new poles
+    does not repeat the sympy derivation (`acrobotctl.stages.controller.design_data`). The module's interface:
 
     ```python
     def control(t, x, ref) -> float   # x = (theta1, theta2, theta1dot, theta2dot); ref = (amplitude, omega, offset, K1, K2, K3, K4)
