@@ -125,9 +125,14 @@ def test_sampling_options_enter_the_key_only_for_montecarlo():
 
 @pytest.mark.slow
 def test_balanced_4d_volumes_and_their_order(stage_artifact):
-    # A finding, not a memo number: the memo's slice shows nonlinear below linear (Section 5.4); the 4-D
-    # volumes are estimated here with their intervals and must be precise to +-10 %.
+    # Section 5.4: "the nonlinear controllers constructed here result in a small *decrease* in the region of
+    # attraction, at least in the slice of the state space presented". Asked of the 4-D box: the nonlinear
+    # controller's volume below the linear one's, the paired 95 % interval of their ratio below 1; the
+    # estimates precise to +-10 % (the precision claim).
     art = stage_artifact("balanced", "roa", {"method": "montecarlo", "controllers": "linear,nonlinear,lqr"})
     mc = art["montecarlo"]
     assert {c["id"]: c["agrees"] for c in art["claims"]}["roa.montecarlo.precision"]
+    assert mc["ratio"]["reference"] == "linear"
+    assert mc["volume"]["nonlinear"] < mc["volume"]["linear"]
+    assert mc["ratio"]["ci95"]["nonlinear"][1] < 1.0
     assert math.isclose(sum(mc["counts"]["linear"].values()), mc["samples"])
