@@ -681,6 +681,8 @@ SECTIONS: tuple[SectionSpec, ...] = (
                 "roa_rays", "Region of attraction: radius per ray", ["roa"], lambda c: T.roa_rays_table(c.get("roa"))
             ),
             table("roa_areas", "Region of attraction: areas", ["roa"], lambda c: T.roa_area_table(c.get("roa"))),
+            # The shipped pole study's table for this set (left out for a set it was not run for).
+            table("pole_study", "The choice of poles", [], lambda c: _fig("study").pole_study_table(c.params.name)),
         ),
     ),
     SectionSpec(
