@@ -414,9 +414,31 @@ def load_params(spec: str = "balanced") -> Params:
         When the file cannot be found or read, is not valid YAML for a parameter file, or fails
         ``validate_params``; ``problems`` holds every message.
     """
+    path = resolve_params_path(spec)
+    return validate_params(read_yaml_file(path), name=_folder_name(path), where=str(path))
+
+
+def read_yaml_file(path: Path) -> Any:
+    """Read and parse a parameter or system file with :class:`ParamsLoader` (no aliases, no duplicate keys).
+
+    Parameters
+    ----------
+    path : Path
+        The file.
+
+    Returns
+    -------
+    Any
+        The parsed document, not yet validated.
+
+    Raises
+    ------
+    ConfigError
+        When the file cannot be read, nests too deeply, or is not valid YAML for a parameter file (one
+        line naming the file, the line and column, and the problem).
+    """
     import yaml
 
-    path = resolve_params_path(spec)
     where = str(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -433,7 +455,7 @@ def load_params(spec: str = "balanced") -> Params:
         problem = problem if len(problem) <= 200 else problem[:200] + "..."
         what = "not allowed" if isinstance(exc, yaml.constructor.ConstructorError) else "YAML syntax error"
         raise ConfigError(f"{where}: {what}{at}: {problem}") from None
-    return validate_params(raw, name=_folder_name(path), where=where)
+    return raw
 
 
 def is_shipped(path: Path) -> bool:
