@@ -20,7 +20,7 @@ from typing import Any, Callable, Mapping
 from acrobotctl.artifacts import Artifact
 from acrobotctl.options import Config
 
-__all__ = ["load", "run", "stages", "statespace", "Config", "Artifact"]
+__all__ = ["load", "run", "stages", "statespace", "load_system", "systems", "Config", "Artifact"]
 
 
 def load(params: str = "balanced", overrides: Mapping[str, Any] | None = None, **flags: Any) -> Config:
@@ -167,3 +167,45 @@ def statespace(config: Config | str = "balanced", x1: float = 0.0):
         outputs=["y"],
         name="acrobot_" + config.params.name.replace(".", "_"),  # python-control names have no dots
     )
+
+
+def load_system(system: str | Path):
+    """A 2-DOF, single-input mechanical system from its Lagrangian system file, derived.
+
+    Parameters
+    ----------
+    system : str or Path
+        A shipped system (``"pendubot"``, ``"ball-and-beam"``, ``"cart-pole"``, ``"reaction-wheel"``,
+        ``"acrobot-spong"``, ``"acrobot-ucb"``; see :func:`systems`) or the path of a system file
+        (``model: lagrangian``; README, "Your own system").
+
+    Returns
+    -------
+    acrobotctl.model.lagrangian.LagrangianSystem
+        ``f``, ``g`` (sympy, x = (q1, q2, q1_dot, q2_dot), input ``u``), ``M``, ``C``, ``G``, ``D``, ``B`` of
+        M q'' + C q' + G + D q' = B u; ``linearize()`` (exact A, b at ``upright``), ``transfer_functions()``,
+        ``manifold`` (the equilibrium manifold), ``manifold_points(values)``,
+        ``controllability_along_manifold(values)``, ``rhs(x, u)``.
+
+    Raises
+    ------
+    ConfigError
+        Listing every problem of the file (unknown symbols, a kinetic energy that is not a positive definite
+        quadratic form in the velocities, no equilibrium at ``upright``, ...).
+
+    Examples
+    --------
+    >>> sys = api.load_system("pendubot")               # doctest: +SKIP
+    >>> A, b = sys.linearize()                          # doctest: +SKIP
+    >>> sys.manifold.other_closed_form                  # doctest: +SKIP
+    """
+    from acrobotctl.model.lagrangian import load_system as _load
+
+    return _load(Path(system) if isinstance(system, Path) else system)
+
+
+def systems() -> list[str]:
+    """The names of the shipped system files (``systems/``)."""
+    from acrobotctl.model.lagrangian import available_systems
+
+    return available_systems()
