@@ -345,6 +345,12 @@ def resolve_params_path(spec: str) -> Path:
         candidate = d / f"{spec}.yaml"
         if candidate.is_file():
             return candidate
+    from acrobotctl.model.lagrangian import shipped_system_dirs  # a shipped Lagrangian system (systems/)
+
+    for d in shipped_system_dirs():
+        candidate = d / f"{spec}.yaml"
+        if candidate.is_file():
+            return candidate
     known = ", ".join(available_params()) or "none found"
     raise ConfigError(f"--params: unknown parameter set '{spec}' (shipped: {known}; or give a path to a .yaml file)")
 
@@ -413,9 +419,20 @@ def load_params(spec: str = "balanced") -> Params:
     ConfigError
         When the file cannot be found or read, is not valid YAML for a parameter file, or fails
         ``validate_params``; ``problems`` holds every message.
+    NeedsTable1Model
+        When the file is a Lagrangian system file (``model: lagrangian``; a shipped system's name, such as
+        ``pendubot``, resolves to one): exit 3.
     """
     path = resolve_params_path(spec)
-    return validate_params(read_yaml_file(path), name=_folder_name(path), where=str(path))
+    raw = read_yaml_file(path)
+    if isinstance(raw, dict) and raw.get("model") == "lagrangian":
+        from acrobotctl.errors import NeedsTable1Model
+
+        raise NeedsTable1Model(
+            f"{path} is a Lagrangian system file (model: lagrangian): this command needs the acrobot model of "
+            "Table 1 (l1, l2, m1, m2, g); only 'equilibrium' and 'controllability' work on a system file"
+        )
+    return validate_params(raw, name=_folder_name(path), where=str(path))
 
 
 def read_yaml_file(path: Path) -> Any:

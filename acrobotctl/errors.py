@@ -48,6 +48,11 @@ class CacheError(AcrobotctlError):
     exit_code = EXIT_STORE
 
 
+class NeedsTable1Model(StageError):
+    """The command needs the acrobot model of Table 1, and the parameter file is a Lagrangian system file
+    (``model: lagrangian``), for which only ``equilibrium`` and ``controllability`` apply (exit 3)."""
+
+
 class NotImplementedStage(AcrobotctlError):
     """A subcommand that is not implemented (exit 3)."""
 

@@ -42,7 +42,13 @@ def equilibrium(
         help="Fit beta on [-R, R] (default: the range closest to the listing's alphas).",
     ),
 ):
-    """Equilibrium set (Section 2, Figs. 3-4) and balancing coordinates (Section 4.2, Appendix A)."""
+    """Equilibrium set (Section 2, Figs. 3-4) and balancing coordinates (Section 4.2, Appendix A).
+    For a Lagrangian system file: its equilibrium manifold (not cached)."""
+    from acrobotctl.cli.systems import run_system_stage, system_file
+
+    path = system_file(params)
+    if path is not None:
+        return run_system_stage("equilibrium", path, json_, set_, samples, {"--fit-range": fit_range})
     run_stage_command(
         "equilibrium", params, results, force, json_, quiet, set_, {"samples": samples, "fit_range": fit_range}
     )
@@ -65,8 +71,14 @@ def controllability(
     ),
 ):
     """Jacobian linearization at the upright point, transfer function, and the controllability
-    determinant along the inverted equilibrium manifold (Section 3.1, Fig. 6)."""
+    determinant along the inverted equilibrium manifold (Section 3.1, Fig. 6). For a Lagrangian system
+    file: the same at its upright point and along its equilibrium manifold (not cached)."""
+    from acrobotctl.cli.systems import run_system_stage, system_file
     from acrobotctl.export import check_target, export_linearization
+
+    path = system_file(params)
+    if path is not None:
+        return run_system_stage("controllability", path, json_, set_, None, {"--export-mat": export_mat})
 
     if export_mat is not None:
         check_target(export_mat)  # before any work: a user's file there is never overwritten

@@ -16,6 +16,7 @@ damping D = diag(d_i), and the point the analysis is centred on (``upright``)::
     manifold_parameter: q1
     damping: [0, 0]          # optional
     input_limit: 10          # optional
+    manifold_range: [-3.14159, 3.14159]   # optional: where the CLI samples the manifold parameter
 
 Derivation (Euler-Lagrange)
 ---------------------------
@@ -67,7 +68,7 @@ REQUIRED_KEYS = (
     "upright",
     "manifold_parameter",
 )
-OPTIONAL_KEYS = ("description", "damping", "input_limit")
+OPTIONAL_KEYS = ("description", "damping", "input_limit", "manifold_range")
 SYSTEM_KEYS = set(REQUIRED_KEYS) | set(OPTIONAL_KEYS)
 IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,31}", re.ASCII)
 SYSTEM_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}", re.ASCII)
@@ -98,6 +99,8 @@ class SystemSpec:
         The coordinate that parameterizes the equilibrium manifold.
     input_limit : float or None
         |u| bound, when given.
+    manifold_range : tuple of float
+        (lo, hi) of the manifold parameter sampled by the command line; (-pi, pi) by default.
     path : str
         The file it was read from.
     """
@@ -113,6 +116,7 @@ class SystemSpec:
     manifold_parameter: str
     damping: tuple[float, float] = (0.0, 0.0)
     input_limit: float | None = None
+    manifold_range: tuple[float, float] = (-math.pi, math.pi)
     description: str = ""
     path: str = "<system>"
 
@@ -212,7 +216,9 @@ def _vector(raw: dict, key: str, where: str, problems: list[str], *, nonnegative
         what = "non-negative finite numbers" if nonnegative else "finite numbers"
         length = f" (got {len(value)})" if isinstance(value, list) and len(value) != N_DOF else ""
         problems.append(
-            f"{where}: key '{key}' = {short_repr(value)} must be a list of {N_DOF} {what}, one per coordinate{length}"
+            f"{where}: key '{key}' = {short_repr(value)} must be a list of {N_DOF} {what}, "
+            + ("[lo, hi]" if key == "manifold_range" else "one per coordinate")
+            + length
         )
         return None
     return tuple(float(v) for v in value)
@@ -336,6 +342,15 @@ def validate_system(raw: Any, *, where: str = "<system>") -> SystemSpec:
             problems.append(f"{where}: key 'input_limit' = {short_repr(value)} must be a positive finite number")
         else:
             input_limit = float(value)
+    manifold_range = (-math.pi, math.pi)
+    if "manifold_range" in raw:
+        found = _vector(raw, "manifold_range", where, problems)
+        if found is not None and not found[0] < found[1]:
+            problems.append(
+                f"{where}: key 'manifold_range' = {short_repr(raw['manifold_range'])} must be [lo, hi] with lo < hi"
+            )
+        elif found is not None:
+            manifold_range = found
     manifold_parameter = raw.get("manifold_parameter")
     if "manifold_parameter" in raw and coordinates is not None and manifold_parameter not in coordinates:
         problems.append(
@@ -366,6 +381,7 @@ def validate_system(raw: Any, *, where: str = "<system>") -> SystemSpec:
         damping=vectors.get("damping") or (0.0, 0.0),
         manifold_parameter=manifold_parameter,
         input_limit=input_limit,
+        manifold_range=manifold_range,
         path=where,
     )
     problems = _mechanics_problems(spec, expressions["kinetic"], expressions["potential"])
@@ -806,3 +822,108 @@ def derive(spec: SystemSpec) -> LagrangianSystem:
 def load_system(spec: str | Path) -> LagrangianSystem:
     """Read, validate and derive a system file (see :func:`load_system_spec` and :func:`derive`)."""
     return derive(load_system_spec(spec))
+
+
+# ---------------------------------------------------------------- summaries (what the command line prints)
+
+
+def _number(value) -> float | None:
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def equilibrium_summary(system: LagrangianSystem, samples: int = 361) -> dict:
+    """The equilibrium manifold as plain data: its equation, closed form, trim, and samples.
+
+    Parameters
+    ----------
+    system : LagrangianSystem
+        The derived system.
+    samples : int
+        Number of values of the manifold parameter, evenly spaced on ``spec.manifold_range``.
+
+    Returns
+    -------
+    dict
+        ``system``, ``source``, ``coordinates``, ``manifold_parameter``, ``equation`` (text, = 0),
+        ``other`` and ``other_closed_form`` (text or None), ``trim`` (text), ``upright`` and ``upright_trim``,
+        and ``points``: ``{"parameter", "q", "u_e"}`` per sample (None where the manifold was not found).
+    """
+    m = system.manifold
+    values = np.linspace(*system.spec.manifold_range, samples)
+    x_e, u_e = system.manifold_points(values)
+    points = [
+        {
+            "parameter": float(values[i]),
+            "q": [_number(x_e[0, i]), _number(x_e[1, i])],
+            "u_e": _number(u_e[i]),
+        }
+        for i in range(values.size)
+    ]
+    return {
+        "system": system.name,
+        "source": system.spec.source,
+        "coordinates": list(system.spec.coordinates),
+        "manifold_parameter": str(m.parameter),
+        "other": str(m.other),
+        "equation": sp.sstr(m.equation),
+        "other_closed_form": None if m.other_closed_form is None else sp.sstr(m.other_closed_form),
+        "trim": sp.sstr(m.trim),
+        "upright": list(system.spec.upright),
+        "upright_trim": float(system.upright_trim),
+        "points": points,
+    }
+
+
+def controllability_summary(system: LagrangianSystem, samples: int = 61) -> dict:
+    """The linearization at upright, its transfer functions and controllability, as plain data.
+
+    Parameters
+    ----------
+    system : LagrangianSystem
+        The derived system.
+    samples : int
+        Number of manifold points at which det [b, Ab, A^2 b, A^3 b] is evaluated.
+
+    Returns
+    -------
+    dict
+        ``A``, ``b`` (floats) and ``A_exact``, ``b_exact`` (text) at upright with its trim;
+        ``transfer_functions``: per coordinate ``{"num", "den", "num_exact", "den_exact"}`` (highest power
+        of s first); ``det_upright`` and ``det_upright_exact``; ``det_along_manifold``:
+        ``{"parameter", "det"}`` per sample; ``uncontrollable_near``: manifold parameter values where the
+        sampled determinant changes sign or vanishes.
+    """
+    A, b = system.linearize()
+    tfs = system.transfer_functions()
+    det0 = system.controllability_determinant_upright()
+    values = np.linspace(*system.spec.manifold_range, samples)
+    dets = system.controllability_along_manifold(values)
+    crossings = []
+    for i in range(values.size - 1):
+        d0, d1 = dets[i], dets[i + 1]
+        if np.isfinite(d0) and np.isfinite(d1) and (d0 == 0 or d0 * d1 < 0):
+            crossings.append(float(values[i] if d0 == 0 else values[i] - d0 * (values[i + 1] - values[i]) / (d1 - d0)))
+    return {
+        "system": system.name,
+        "states": list(system.state_names),
+        "upright": list(system.spec.upright),
+        "upright_trim": float(system.upright_trim),
+        "A": [[float(v) for v in A.row(i)] for i in range(A.rows)],
+        "b": [float(v) for v in b],
+        "A_exact": [[sp.sstr(v) for v in A.row(i)] for i in range(A.rows)],
+        "b_exact": [sp.sstr(v) for v in b],
+        "transfer_functions": {
+            name: {
+                "num": [float(c) for c in num],
+                "den": [float(c) for c in den],
+                "num_exact": [sp.sstr(c) for c in num],
+                "den_exact": [sp.sstr(c) for c in den],
+            }
+            for name, (num, den) in tfs.items()
+        },
+        "det_upright": float(det0),
+        "det_upright_exact": sp.sstr(det0),
+        "det_along_manifold": [{"parameter": float(values[i]), "det": _number(dets[i])} for i in range(values.size)],
+        "uncontrollable_near": crossings,
+    }

@@ -1,0 +1,94 @@
+"""``--params SYSTEM`` with a Lagrangian system file: equilibrium and controllability print the generic
+results; every other command exits 3 with one line saying it needs the acrobot model of Table 1."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from math import sin
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+SYSTEMS = Path(__file__).resolve().parents[2] / "systems"
+
+
+def stderr_of(res) -> str:
+    try:
+        return res.stderr
+    except ValueError:
+        return res.output
+
+
+def test_equilibrium_of_the_pendubot(cli, results):
+    res = cli("equilibrium", "--params", "pendubot", "--json", "--samples", "11")
+    assert res.exit_code == 0, stderr_of(res)
+    data = json.loads(res.stdout)
+    assert data["manifold_parameter"] == "q1" and len(data["points"]) == 11
+    for point in data["points"]:
+        q1, q2 = point["q"]
+        assert q2 == pytest.approx(-q1, abs=1e-12)  # link 2 straight up above the elbow
+        # the shoulder torque holds link 1: u_e = -g (m1 lc1 + m2 l1) sin q1 = -9.81 * 1.5 sin q1
+        assert point["u_e"] == pytest.approx(-9.81 * 1.5 * sin(q1), abs=1e-12)
+    assert not any(Path(results).glob("**/*.json"))  # nothing is cached for a system file
+
+
+def test_controllability_of_the_cart_pole(cli):
+    data = cli.json("controllability", "--params", "cart-pole")
+    # Gymnasium's CartPole equations linearized at theta = 0 by hand (mt = mc + mp, l = half the pole length):
+    # theta'' = (g theta - F/mt) / (l (4/3 - mp/mt)),  x'' = F/mt - mp l theta'' / mt
+    mc, mp, half, g = 1.0, 0.1, 0.5, 9.8
+    mt = mc + mp
+    den = half * (4 / 3 - mp / mt)
+    A = np.zeros((4, 4))
+    A[0, 2] = A[1, 3] = 1
+    A[3, 1] = g / den
+    A[2, 1] = -mp * half * A[3, 1] / mt
+    b = np.array([0, 0, 1 / mt + mp * half / (mt * mt * den), -1 / (mt * den)])
+    assert np.allclose(data["A"], A, rtol=1e-12, atol=1e-12)
+    assert np.allclose(data["b"], b, rtol=1e-12, atol=1e-12)
+    # theta/u = b4 s^2 / (s^4 - A41 s^2): the cart position is a double integrator
+    tf = data["transfer_functions"]["theta"]
+    assert np.allclose(tf["den"], [1, 0, -g / den, 0, 0])
+    assert np.allclose(tf["num"], [b[3], 0, 0])
+    W = np.column_stack([b, A @ b, A @ A @ b, A @ A @ A @ b])
+    assert data["det_upright"] == pytest.approx(np.linalg.det(W), rel=1e-12)
+
+
+def test_the_summary_is_printed_without_json(cli):
+    res = cli("controllability", "--params", "ball-and-beam")
+    assert res.exit_code == 0, stderr_of(res)
+    assert "Jacobian linearization at upright" in res.stdout and "theta/u" in res.stdout
+
+
+def test_a_user_system_file_is_read(cli, tmp_path):
+    path = tmp_path / "wheel.yaml"
+    shutil.copy(SYSTEMS / "reaction-wheel.yaml", path)
+    data = cli.json("equilibrium", "--params", str(path), "--samples", "3")
+    assert [p["q"][0] for p in data["points"]] == [0.0, 0.0, 0.0]  # the pendulum upright for every wheel angle
+
+
+@pytest.mark.parametrize("command", ["exact-check", "output", "synthesize", "simulate", "roa"])
+def test_every_other_stage_exits_3_with_one_sentence(cli, command):
+    res = cli(command, "--params", "acrobot-spong")
+    assert res.exit_code == 3
+    lines = [line for line in stderr_of(res).splitlines() if line.strip()]
+    assert len(lines) == 1 and "needs the acrobot model of Table 1" in lines[0], lines
+
+
+@pytest.mark.parametrize("args, word", [(["--fit-range", "1"], "--fit-range"), (["--set", "roa.grid=41"], "--set")])
+def test_acrobot_only_options_are_refused(cli, args, word):
+    res = cli("equilibrium", "--params", "pendubot", *args)
+    assert res.exit_code == 2 and word in stderr_of(res)
+
+
+def test_an_invalid_system_file_lists_its_problems(cli, tmp_path):
+    text = (SYSTEMS / "pendubot.yaml").read_text().replace("input: [1, 0]", "input: [1, 0, 0]")
+    text = text.replace('potential: "g *', 'potential: "gg *')
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    res = cli("controllability", "--params", str(path))
+    assert res.exit_code == 2
+    err = stderr_of(res)
+    assert "key 'input'" in err and "unknown symbol 'gg'" in err
