@@ -30,6 +30,7 @@ MAX_DEPTH = 40  # nested parentheses, calls, powers and unary signs (a flat sum 
 MAX_EXPONENT = 10  # |exponent| of **: mechanics needs squares; larger numeric powers only explode numbers
 MAX_DIGITS = 30  # characters of one numeric literal
 MAX_MAGNITUDE = 300  # decimal digits of a number computed by ** (about the float range)
+MAX_EXP_ARGUMENT = 690.0  # exp(690) ~ 1e300: the float range
 
 FUNCTIONS: dict[str, sp.FunctionClass] = {
     "sin": sp.sin,
@@ -237,7 +238,16 @@ class _Builder:
             self.fail(f"function '{name}' takes no keyword arguments", node)
         if len(node.args) != 1 or any(isinstance(a, ast.Starred) for a in node.args):
             self.fail(f"function '{name}' takes exactly 1 argument ({len(node.args)} given)", node)
-        return FUNCTIONS[name](self.build(node.args[0], depth + 1))
+        argument = self.build(node.args[0], depth + 1)
+        if name == "exp" and argument.is_number:
+            # exp of a large constant (exp(exp(100))) makes sympy's own numeric evaluation overflow later
+            try:
+                large = not abs(float(sp.N(argument, 15))) <= MAX_EXP_ARGUMENT
+            except (OverflowError, TypeError, ValueError, ArithmeticError):
+                large = True
+            if large:
+                self.fail(f"exp of a constant beyond {MAX_EXP_ARGUMENT:g} (it overflows)", node)
+        return FUNCTIONS[name](argument)
 
 
 def _describe(node: ast.AST) -> str:

@@ -384,17 +384,32 @@ def validate_system(raw: Any, *, where: str = "<system>") -> SystemSpec:
         manifold_range=manifold_range,
         path=where,
     )
-    problems = _mechanics_problems(spec, expressions["kinetic"], expressions["potential"])
+    try:
+        problems = _mechanics_problems(spec, expressions["kinetic"], expressions["potential"])
+    except (ArithmeticError, RecursionError, MemoryError) as exc:  # sympy's numeric evaluation overflowing
+        problems = [
+            f"{where}: keys 'kinetic', 'potential': the expressions cannot be evaluated with these parameters "
+            f"({type(exc).__name__}: {str(exc)[:80]}); are the numbers physical?"
+        ]
     if problems:
         raise ConfigError(problems[0] if len(problems) == 1 else f"{len(problems)} problems in {where}", problems)
     return spec
 
 
-def _float(expr) -> float:
-    """A closed sympy number as a float; nan when it is not a finite real number."""
+def _float(expr, at: dict | None = None) -> float:
+    """``expr`` at the point ``at`` ({symbol: number}) in floating point; nan when not a finite real number.
+
+    Evaluated with the math module (a lambdified sympy tree, built from the whitelisted parse), never with
+    sympy's arbitrary precision: exp(exp(exp(100))) must overflow at once, not compute for hours.
+    """
+    at = at or {}
+    names = sorted(expr.free_symbols, key=str)
+    if any(n not in at for n in names):
+        return math.nan
     try:
-        value = complex(sp.N(expr, 30))
-    except (TypeError, ValueError, OverflowError, ZeroDivisionError):
+        value = sp.lambdify(names, expr, modules="math")(*(float(at[n]) for n in names))
+        value = complex(value)
+    except (ArithmeticError, ValueError, TypeError, RecursionError):
         return math.nan
     return value.real if value.imag == 0 and math.isfinite(value.real) else math.nan
 
@@ -429,7 +444,7 @@ def _mechanics_problems(spec: SystemSpec, T: sp.Expr, V: sp.Expr) -> list[str]:
             "(it has terms of degree 0 or 1 in them)"
         )
     up = dict(zip(q, (exact(v) for v in spec.upright), strict=True))
-    M0 = [[_float(M[i, j].subs(up)) for j in range(N_DOF)] for i in range(N_DOF)]
+    M0 = [[_float(M[i, j], up) for j in range(N_DOF)] for i in range(N_DOF)]
     flat = [v for row in M0 for v in row]
     if not all(math.isfinite(v) for v in flat):
         problems.append(f"{where}: key 'kinetic': the mass matrix is not finite at upright = {_fmt(spec.upright)}")
@@ -440,11 +455,21 @@ def _mechanics_problems(spec: SystemSpec, T: sp.Expr, V: sp.Expr) -> list[str]:
                 f"{where}: key 'kinetic': the mass matrix M = d^2T/dq_dot^2 = {M0} at upright = "
                 f"{_fmt(spec.upright)} is not positive definite"
             )
-    G0 = [_float(sp.diff(V, qi).subs(up)) for qi in q]
+    G0 = [_float(sp.diff(V, qi), up) for qi in q]
     if not all(math.isfinite(v) for v in G0):
         problems.append(f"{where}: key 'potential': dV/dq is not finite at upright = {_fmt(spec.upright)}")
         return problems
     B = spec.input
+    # The manifold B_perp . dV/dq = 0 is a curve over manifold_parameter only if the equation involves the
+    # other coordinate (or vanishes identically: then every configuration is an equilibrium).
+    k = spec.coordinates.index(spec.manifold_parameter)
+    h = sp.simplify(-exact(B[1]) * sp.diff(V, q[0]) + exact(B[0]) * sp.diff(V, q[1]))
+    if h != 0 and not h.has(q[1 - k]):
+        problems.append(
+            f"{where}: key 'manifold_parameter' = '{spec.manifold_parameter}': the equilibria (where dV/dq is in "
+            f"the span of input) do not depend on {spec.coordinates[1 - k]}, so they cannot be parameterized by "
+            f"{spec.manifold_parameter}; use manifold_parameter: {spec.coordinates[1 - k]}"
+        )
     u_e = (B[0] * G0[0] + B[1] * G0[1]) / (B[0] ** 2 + B[1] ** 2)
     residual = math.hypot(G0[0] - B[0] * u_e, G0[1] - B[1] * u_e)
     if residual > EQUILIBRIUM_TOL * (1 + math.hypot(*G0)):
@@ -735,9 +760,9 @@ def _solve_branch(equation: sp.Expr, other: sp.Symbol, parameter: sp.Symbol, upr
     sines of sums of angles), whose zeros are other = atan2(-b, a) and atan2(b, -a) (+ 2 pi k); the branch
     through upright is chosen. When the equation does not involve ``other``, the upright value is kept.
     """
-    target = _float(upright[other])
+    target = float(upright[other])
     if not equation.has(other):
-        return upright[other] if equation.subs(upright) == 0 else None
+        return upright[other] if equation == 0 else None
     candidates = []
     expanded = sp.expand(sp.expand_trig(equation))
     poly = sp.Poly(expanded, other) if expanded.is_polynomial(other) else None
@@ -753,7 +778,7 @@ def _solve_branch(equation: sp.Expr, other: sp.Symbol, parameter: sp.Symbol, upr
                 a, b = poly2.coeff_monomial(s), poly2.coeff_monomial(c)
                 candidates += [sp.atan2(-b, a), sp.atan2(b, -a)]
     for candidate in candidates:
-        at = _float(candidate.subs(upright))
+        at = _float(candidate, upright)
         if not math.isfinite(at):
             continue
         turns = round((target - at) / (2 * math.pi))
@@ -820,8 +845,22 @@ def derive(spec: SystemSpec) -> LagrangianSystem:
 
 
 def load_system(spec: str | Path) -> LagrangianSystem:
-    """Read, validate and derive a system file (see :func:`load_system_spec` and :func:`derive`)."""
-    return derive(load_system_spec(spec))
+    """Read, validate and derive a system file (see :func:`load_system_spec` and :func:`derive`).
+
+    Raises
+    ------
+    ConfigError
+        When the file is invalid (every problem listed).
+    ModelError
+        When the derivation fails (a singular mass matrix, or sympy's arithmetic overflowing).
+    """
+    checked = load_system_spec(spec)
+    try:
+        return derive(checked)
+    except (ArithmeticError, RecursionError, MemoryError) as exc:
+        raise ModelError(
+            f"{checked.path}: the equations of motion cannot be derived ({type(exc).__name__}: {str(exc)[:80]})"
+        ) from None
 
 
 # ---------------------------------------------------------------- summaries (what the command line prints)

@@ -80,7 +80,7 @@ def render(tree) -> tuple[str, float]:
 def test_parsed_value_equals_an_independent_evaluation(tree):
     try:
         text, expected = render(tree)
-    except OverflowError:
+    except (OverflowError, ValueError):  # the reference itself leaves the reals (exp overflow, sin(inf))
         return
     if not math.isfinite(expected) or abs(expected) > 1e12:
         return

@@ -194,3 +194,10 @@ def test_garbage_values_give_only_config_errors(changes):
         validate_system(raw, where="w")
     except ConfigError as exc:
         assert all(line.startswith("w: ") and "\n" not in line for line in exc.problems)
+
+
+def test_the_manifold_parameter_must_parameterize_the_equilibria(tmp_path):
+    """With B = (0, 1) and V = k cos(q1) the equilibria are q1 = 0 for any q2: a curve over q2, not over q1."""
+    load_system_spec(write(tmp_path, manifold_parameter="q2"))
+    lines = problems_of(write(tmp_path, manifold_parameter="q1"))
+    assert any("key 'manifold_parameter' = 'q1'" in line and "use manifold_parameter: q2" in line for line in lines)
