@@ -118,6 +118,7 @@ def test_parsed_value_equals_an_independent_evaluation(tree):
         ("q1**q2", ["exponent must be a number"]),
         ("(10**9)**10 * 10**10 * (((10**9)**10)**10)**10", ["too large"]),
         ("1/0", ["division by zero"]),
+        ("exp(exp(exp(100)))", ["exp of a constant beyond", "column 5"]),
         ("1/(q1-q1)", ["division by zero"]),
         ("sqrt(-1)", ["not real"]),
         ("", ["empty"]),

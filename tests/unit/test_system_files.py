@@ -201,3 +201,21 @@ def test_the_manifold_parameter_must_parameterize_the_equilibria(tmp_path):
     load_system_spec(write(tmp_path, manifold_parameter="q2"))
     lines = problems_of(write(tmp_path, manifold_parameter="q1"))
     assert any("key 'manifold_parameter' = 'q1'" in line and "use manifold_parameter: q2" in line for line in lines)
+
+
+@pytest.mark.parametrize(
+    "potential, upright",
+    [
+        ("exp(exp(exp(q2))) * cos(q1)", [0, 100]),
+        ("exp(exp(q2)) * cos(q1)", [0, 10]),
+        ("exp(m * 1e300) * sin(q1)", [0, 0]),
+    ],
+)
+def test_overflowing_expressions_are_refused_quickly(tmp_path, potential, upright):
+    """Numbers beyond the float range at upright are reported, not computed in arbitrary precision."""
+    import time
+
+    start = time.monotonic()
+    lines = problems_of(write(tmp_path, potential=potential, upright=upright, input=[1, 0]))
+    assert time.monotonic() - start < 20
+    assert any("key 'potential': dV/dq is not finite at upright" in line for line in lines), lines
