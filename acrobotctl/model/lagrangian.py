@@ -224,6 +224,17 @@ def _vector(raw: dict, key: str, where: str, problems: list[str], *, nonnegative
     return tuple(float(v) for v in value)
 
 
+def _numeric_clash(name: str) -> str | None:
+    """Coordinates (and their velocities) become argument names of lambdified numpy/math code: a name such
+    as ``arctan2`` or ``e`` would shadow what that code calls."""
+    import builtins
+
+    for candidate in (name, f"{name}_dot"):
+        if hasattr(np, candidate) or hasattr(math, candidate) or hasattr(builtins, candidate):
+            return f"clashes with '{candidate}' of numpy, math or Python's builtins (used by the numeric code)"
+    return None
+
+
 def _symbols(coordinates, parameters) -> dict[str, sp.Symbol]:
     names = list(coordinates) + [f"{c}_dot" for c in coordinates] + list(parameters)
     return {n: sp.Symbol(n, real=True) for n in names}
@@ -296,7 +307,7 @@ def validate_system(raw: Any, *, where: str = "<system>") -> SystemSpec:
         if not (isinstance(value, list) and len(value) == N_DOF):
             problems.append(f"{where}: key 'coordinates' = {short_repr(value)} must be a list of {N_DOF} names")
         else:
-            found = [(c, bad_name(c)) for c in value]
+            found = [(c, bad_name(c) or _numeric_clash(c)) for c in value]
             for c, why in found:
                 if why:
                     problems.append(f"{where}: key 'coordinates': name {short_repr(c)} {why}")

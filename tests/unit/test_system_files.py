@@ -94,6 +94,8 @@ def test_every_schema_problem_is_reported_at_once(tmp_path):
         ({"coordinates": ["q1", "2x"]}, "name '2x' must be an identifier"),
         ({"coordinates": ["q1", "u"]}, "name 'u' clashes with a reserved name"),
         ({"coordinates": ["q1", "pi"]}, "name 'pi' clashes with a reserved name"),
+        ({"coordinates": ["q1", "arctan2"]}, "name 'arctan2' clashes with 'arctan2' of numpy"),
+        ({"coordinates": ["q1", "e"]}, "name 'e' clashes with 'e' of numpy"),
         ({"parameters": {"k": 1.0, "m": 1.0, "q1_dot": 3.0}}, "name 'q1_dot' clashes with a coordinate or velocity"),
         ({"parameters": {"k": True, "m": 1.0}}, "key 'parameters.k' = True must be a finite number"),
         ({"model": "acrobot"}, "key 'model' = 'acrobot' must be 'lagrangian'"),
