@@ -386,3 +386,21 @@ def test_acrobot_ucb_reproduces_drake_and_gymnasium():
         for source in ("drake", "gym"):
             expected = np.array([row[f"{source}_theta1ddot"], row[f"{source}_theta2ddot"]])
             assert np.allclose(xdot[2:], expected, rtol=1e-10, atol=1e-10), (source, row)
+
+
+def test_acrobot_ucb_controllability_along_the_manifold_equals_the_table_1_model():
+    """det [b, Ab, A^2 b, A^3 b] at x_e(x1) = (-beta(x1), x1, 0, 0) with the trim u_e = -e sin(th1 + th2), as the
+    controllability stage computes it from acrobotctl.model (Fig. 6 of the memo)."""
+    from acrobotctl.config import load_params
+    from acrobotctl.model import acrobot
+    from acrobotctl.model.linearization import ctrb_det, numeric_fields
+
+    params = load_params("ucb")
+    reference = numeric_fields(acrobot.acrobot_system(params))
+    x1 = np.linspace(-2.5, 2.5, 11)
+    got = load_system("acrobot-ucb").controllability_along_manifold(x1)
+    for value, det in zip(x1, got, strict=True):
+        x_e = acrobot.inverted_equilibrium(params, float(value))
+        u_e = float(acrobot.trim(params, x_e[0], x_e[1]))
+        A, b = reference.linearization(x_e, u_e)
+        assert det == pytest.approx(ctrb_det(A, b), rel=1e-9)
