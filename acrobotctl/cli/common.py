@@ -36,7 +36,12 @@ def folder_arg(value) -> "Path | str":
 
 
 ParamsOpt = typer.Option(
-    "balanced", "--params", "-p", metavar="NAME|FILE", help="Parameter set: balanced, ucb, or a path to a YAML file."
+    "balanced",
+    "--params",
+    "-p",
+    metavar="NAME|FILE",
+    help="Parameter set: balanced, ucb, or a path to a YAML file; equilibrium and controllability also take a "
+    "Lagrangian system (pendubot, cart-pole, ... in systems/, or a system file).",
 )
 ResultsOpt = typer.Option(
     Path("results"),
