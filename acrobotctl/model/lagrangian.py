@@ -314,6 +314,10 @@ def validate_system(raw: Any, *, where: str = "<system>") -> SystemSpec:
             if not any(why for _, why in found):
                 if value[0] == value[1]:
                     problems.append(f"{where}: key 'coordinates' names '{value[0]}' twice")
+                elif value[1] == f"{value[0]}_dot" or value[0] == f"{value[1]}_dot":
+                    problems.append(
+                        f"{where}: key 'coordinates' = {short_repr(value)}: a coordinate is named like the other's velocity"
+                    )
                 else:
                     coordinates = tuple(value)
     parameters = None

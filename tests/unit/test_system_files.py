@@ -91,6 +91,7 @@ def test_every_schema_problem_is_reported_at_once(tmp_path):
     "changes, expected",
     [
         ({"coordinates": ["q1", "q1"]}, "key 'coordinates' names 'q1' twice"),
+        ({"coordinates": ["q1", "q1_dot"]}, "a coordinate is named like the other's velocity"),
         ({"coordinates": ["q1", "2x"]}, "name '2x' must be an identifier"),
         ({"coordinates": ["q1", "u"]}, "name 'u' clashes with a reserved name"),
         ({"coordinates": ["q1", "pi"]}, "name 'pi' clashes with a reserved name"),
