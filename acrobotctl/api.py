@@ -185,7 +185,8 @@ def load_system(system: str | Path):
         ``f``, ``g`` (sympy, x = (q1, q2, q1_dot, q2_dot), input ``u``), ``M``, ``C``, ``G``, ``D``, ``B`` of
         M q'' + C q' + G + D q' = B u; ``linearize()`` (exact A, b at ``upright``), ``transfer_functions()``,
         ``manifold`` (the equilibrium manifold), ``manifold_points(values)``,
-        ``controllability_along_manifold(values)``, ``rhs(x, u)``.
+        ``controllability_along_manifold(values)``, ``controllability_determinant_on_manifold()`` (closed form),
+        ``rhs(x, u)``.
 
     Raises
     ------

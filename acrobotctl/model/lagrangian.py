@@ -649,6 +649,26 @@ class LagrangianSystem:
         A, b = self.linearize()
         return sp.simplify(controllability_matrix(A, b).det())
 
+    def controllability_determinant_on_manifold(self) -> sp.Expr | None:
+        """det [b, Ab, A^2 b, A^3 b] along the manifold as an expression in ``manifold_parameter``.
+
+        A = d(f + g u)/dx with the trim u_e, and b = g, at x_e = (q(p), 0) with the other coordinate in closed
+        form (Berkowitz determinant, not simplified: it can be thousands of operations).
+
+        Returns
+        -------
+        sympy.Expr or None
+            None when the manifold has no closed form (use ``controllability_along_manifold``).
+        """
+        m = self.manifold
+        if m.other_closed_form is None:
+            return None
+        point = {m.other: m.other_closed_form, self.qdot[0]: 0, self.qdot[1]: 0}
+        u_e = m.trim.subs(point)
+        A = self.system.rhs().jacobian(self.system.x).subs(self.u, u_e).subs(point)
+        b = self.g.subs(point)
+        return controllability_matrix(A, b).det(method="berkowitz")
+
     @cached_property
     def manifold(self) -> EquilibriumManifoldLagrangian:
         """The equilibrium manifold (see :class:`EquilibriumManifoldLagrangian`)."""

@@ -296,6 +296,23 @@ def test_controllability_along_the_manifold_equals_the_independent_one(name, loa
 
 
 @pytest.mark.parametrize("name", SYSTEMS)
+def test_the_closed_form_determinant_on_the_manifold_equals_the_independent_one(name, loaded):
+    system = loaded(name)
+    expr = system.controllability_determinant_on_manifold()
+    assert expr is not None  # every shipped system's manifold has a closed form
+    (parameter,) = expr.free_symbols or {system.manifold.parameter}
+    values = np.array([-0.6, 0.0, 0.4])
+    x_e, u_e = system.manifold_points(values)
+    rhs = independent_rhs(name)
+    for i, value in enumerate(values):
+        A = central_jacobian(lambda x, i=i: rhs(x, u_e[i]), x_e[:, i])
+        b = rhs(x_e[:, i], u_e[i] + 1.0) - rhs(x_e[:, i], u_e[i])
+        W = np.column_stack([b, A @ b, A @ A @ b, A @ A @ A @ b])
+        got = float(expr.subs(parameter, float(value)))
+        assert got == pytest.approx(np.linalg.det(W), rel=1e-4, abs=1e-8 * np.abs(W).max() ** 4)
+
+
+@pytest.mark.parametrize("name", SYSTEMS)
 def test_transfer_functions_equal_those_of_the_independent_linearization(name, loaded):
     from scipy.signal import ss2tf
 
