@@ -105,7 +105,13 @@ def exact_check(
     quiet: bool = QuietOpt,
     set_: Optional[List[str]] = SetOpt,
 ):
-    """Involutivity check for exact (input/state) linearization, eq. (8) (Section 3.2, exact.m)."""
+    """Involutivity check for exact (input/state) linearization, eq. (8) (Section 3.2, exact.m). For a
+    Lagrangian system file: the same test about its upright point (not cached)."""
+    from acrobotctl.cli.systems import run_system_stage, system_file
+
+    path = system_file(params)
+    if path is not None:
+        return run_system_stage("exact-check", path, json_, set_, None, {})
     run_stage_command("exact-check", params, results, force, json_, quiet, set_)
 
 
@@ -118,7 +124,13 @@ def output(
     quiet: bool = QuietOpt,
     set_: Optional[List[str]] = SetOpt,
 ):
-    """The artificial output function h of Section 4.3 (output.m)."""
+    """The artificial output function h of Section 4.3 (output.m). For a Lagrangian system file: the
+    coefficients of eq. (14) along its equilibrium manifold and the relative degree at upright (not cached)."""
+    from acrobotctl.cli.systems import run_system_stage, system_file
+
+    path = system_file(params)
+    if path is not None:
+        return run_system_stage("output", path, json_, set_, None, {})
     run_stage_command("output", params, results, force, json_, quiet, set_)
 
 

@@ -1,8 +1,9 @@
-"""``equilibrium`` and ``controllability`` for a Lagrangian system file (``model: lagrangian``).
+"""``equilibrium``, ``controllability``, ``exact-check`` and ``output`` for a Lagrangian system file
+(``model: lagrangian``).
 
-The generic results (acrobotctl.model.lagrangian) are computed and printed directly; nothing is cached in
-the results folder, and every other command refuses a system file (exit 3: it needs the acrobot model of
-Table 1). Imports of sympy wait until a system file is actually given, so ``--help`` stays fast.
+The generic results (acrobotctl.model.lagrangian, acrobotctl.stages.system_findings) are computed and printed
+directly; nothing is cached in the results folder, and every other command refuses a system file (exit 3: it
+needs the acrobot model of Table 1). Imports of sympy wait until a system file is actually given, so ``--help`` stays fast.
 """
 
 from __future__ import annotations
@@ -41,12 +42,12 @@ def system_file(params_spec: str) -> Path | None:
 
 
 def run_system_stage(stage: str, path: Path, as_json: bool, sets, samples, refused: dict) -> None:
-    """Print the generic results of ``stage`` (``equilibrium`` or ``controllability``) for a system file.
+    """Print the generic results of ``stage`` for a system file.
 
     Parameters
     ----------
     stage : str
-        ``"equilibrium"`` or ``"controllability"``.
+        ``"equilibrium"``, ``"controllability"``, ``"exact-check"`` or ``"output"``.
     path : Path
         The system file.
     as_json : bool
@@ -54,7 +55,8 @@ def run_system_stage(stage: str, path: Path, as_json: bool, sets, samples, refus
     sets : list of str or None
         ``--set`` assignments: refused (the stage options are the acrobot pipeline's).
     samples : int or None
-        Manifold samples (default 361 for equilibrium, 61 for controllability).
+        Manifold samples (default 361 for equilibrium, 61 for controllability and output; unused by
+        exact-check).
     refused : dict
         ``{option: value}`` of options that apply to the acrobot model only; any given one is refused.
 
@@ -62,6 +64,8 @@ def run_system_stage(stage: str, path: Path, as_json: bool, sets, samples, refus
     ------
     ConfigError
         For an option that does not apply, or a system file that fails validation.
+    StageError
+        Where the method does not apply (output: eq. (14) has no solution anywhere on the manifold).
     """
     from acrobotctl.model.lagrangian import controllability_summary, equilibrium_summary, load_system
 
@@ -74,9 +78,19 @@ def run_system_stage(stage: str, path: Path, as_json: bool, sets, samples, refus
     if stage == "equilibrium":
         data = equilibrium_summary(system, samples or 361)
         text = _equilibrium_text(data)
-    else:
+    elif stage == "controllability":
         data = controllability_summary(system, samples or 61)
         text = _controllability_text(data)
+    elif stage == "exact-check":
+        from acrobotctl.stages.system_findings import exact_check_summary
+
+        data = exact_check_summary(system)
+        text = _exact_check_text(data)
+    else:
+        from acrobotctl.stages.system_findings import output_summary
+
+        data = output_summary(system, samples or 61)
+        text = _output_text(data)
     if as_json:
         sys.stdout.write(json.dumps(data, indent=1, allow_nan=False) + "\n")
     else:
@@ -133,4 +147,66 @@ def _controllability_text(data: dict) -> str:
         if crossings
         else "  no sign change of det along the sampled manifold"
     )
+    return "\n".join(lines)
+
+
+def _exact_check_text(data: dict) -> str:
+    s = data["sampling"]
+    lines = [
+        f"{data['system']}: involutivity test of Section 3.2 about upright {tuple(data['upright'])} "
+        f"(states {', '.join(data['states'])})",
+        f"  convention: {data['bracket_convention']}",
+        f"  rank condition (i): det [g, ad_f g, ad_f^2 g, ad_f^3 g] at upright = {data['rank_det_upright']:.6g} "
+        f"(relative {data['rank_det_rel_upright']:.3g}): rank {'4' if data['full_rank_upright'] else '< 4'}",
+    ]
+    for lab, text in data["determinants"].items():
+        symbolic = data["symbolic"][lab]
+        lines.append(f"  {lab} = {text}" + (f" = {symbolic}" if symbolic is not None else ""))
+    lines.append(
+        f"  evaluated at upright and {s['count']} seeded states within {s['radius']:g} of it (seed {s['seed']}), "
+        f"{s['dps']} and {s['dps'] + 30} digits:"
+    )
+    for p in data["points"]:
+        vals = "  ".join(f"{lab} = {p[lab + '_rel']:+.3e} ({p['verdict'][lab]})" for lab in data["determinants"])
+        lines.append(f"    x = ({', '.join(f'{v:.4g}' for v in p['x'])}): {vals}")
+    big = data["largest"]
+    lines.append(
+        f"  involution condition (ii): {'holds' if data['involutive'] else 'fails'}; largest relative determinant "
+        f"{big['determinant']} = {big['relative']:.3g} at x = ({', '.join(f'{v:.4g}' for v in big['x'])})"
+    )
+    lines.append(f"  exactly feedback-linearizable about upright: {'yes' if data['linearizable'] else 'no'}")
+    return "\n".join(lines)
+
+
+def _output_text(data: dict) -> str:
+    co = data["coordinates"]
+    lines = [
+        f"{data['system']}: artificial output h = x1 + c2 x2 + c3 x3 + c4 x4 of eq. (14) along the manifold",
+        f"  coordinates: x1 = {co['x1']}, x2 = {co['x2']}, x3 = {co['x3']}, x4 = {co['x4']}",
+        f"  {'x1':>12} {'c2':>12} {'c3':>12} {'c4':>12}",
+    ]
+    points = data["points"]
+    step = max(1, (len(points) - 1) // 12)
+    for q in points[::step]:
+        c = q["c"]
+        cells = " ".join(f"{_g(v):>12}" for v in c[1:]) if c is not None else "  (no solution)"
+        lines.append(f"  {_g(q['parameter']):>12} {cells}")
+    missing = data["not_solvable"]
+    if missing:
+        where = ", ".join(f"{q['parameter']:.6g}" for q in missing)
+        lines.append(
+            f"  eq. (14) has no solution at x1 = {where} ({len(missing)} of {len(points)} samples): "
+            f"{missing[0]['reason']}"
+        )
+    else:
+        lines.append(f"  eq. (14) is solvable at all {len(points)} samples")
+    up = data["upright"]
+    if up["c"] is None:
+        lines.append(f"  at upright x1 = {up['parameter']:.6g}: no solution ({up['reason']})")
+    else:
+        lines.append(
+            f"  at upright x1 = {up['parameter']:.6g}: c = [{', '.join(f'{v:.6g}' for v in up['c'])}], "
+            f"c A^k b (k = 0..3) = [{', '.join(f'{v:.3g}' for v in up['markov'])}], relative degree "
+            f"{up['relative_degree'] if up['relative_degree'] is not None else 'undefined (c A^k b = 0 for all k)'}"
+        )
     return "\n".join(lines)
