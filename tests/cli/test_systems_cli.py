@@ -1,5 +1,5 @@
-"""``--params SYSTEM`` with a Lagrangian system file: equilibrium and controllability print the generic
-results; every other command exits 3 with one line saying it needs the acrobot model of Table 1."""
+"""``--params SYSTEM`` with a Lagrangian system file: equilibrium, controllability, exact-check and output print
+the generic results; every other command exits 3 with one line saying it needs the acrobot model of Table 1."""
 
 from __future__ import annotations
 
@@ -69,7 +69,7 @@ def test_a_user_system_file_is_read(cli, tmp_path):
     assert [p["q"][0] for p in data["points"]] == [0.0, 0.0, 0.0]  # the pendulum upright for every wheel angle
 
 
-@pytest.mark.parametrize("command", ["exact-check", "output", "synthesize", "simulate", "roa"])
+@pytest.mark.parametrize("command", ["synthesize", "simulate", "roa"])
 def test_every_other_stage_exits_3_with_one_sentence(cli, command):
     res = cli(command, "--params", "acrobot-spong")
     assert res.exit_code == 3
@@ -92,3 +92,55 @@ def test_an_invalid_system_file_lists_its_problems(cli, tmp_path):
     assert res.exit_code == 2
     err = stderr_of(res)
     assert "key 'input'" in err and "unknown symbol 'gg'" in err
+
+
+def test_exact_check_of_the_reaction_wheel(cli, results):
+    # M constant: y = d11 q1 + I2 q2 has relative degree 4 (see tests/unit/test_system_findings.py), so yes.
+    res = cli("exact-check", "--params", "reaction-wheel")
+    assert res.exit_code == 0, stderr_of(res)
+    assert "exactly feedback-linearizable about upright: yes" in res.stdout
+    assert "rank 4" in res.stdout and "condition (ii): holds" in res.stdout
+    assert not any(Path(results).glob("**/*.json"))  # nothing is cached for a system file
+
+
+def test_exact_check_json_of_the_cart_pole(cli):
+    # d1 = -4 k^3 sin^2(theta) cos(theta) theta_dot / beta^5 != 0 off rest (the unit test derives it).
+    data = cli.json("exact-check", "--params", "cart-pole")
+    assert data["linearizable"] is False and data["involutive"] is False and data["full_rank_upright"] is True
+    assert abs(data["largest"]["relative"]) > 1e-4 and len(data["largest"]["x"]) == 4
+
+
+def test_output_of_the_cart_pole(cli):
+    # linearized: y = x + (4 l / 3) theta has relative degree 4 (l = 0.5): c2 = 2/3, c3 = c4 = 0
+    data = cli.json("output", "--params", "cart-pole")
+    assert data["solvable"] == len(data["points"]) == 61 and data["not_solvable"] == []
+    for point in data["points"]:
+        assert point["c"] == pytest.approx([1.0, 2 / 3, 0.0, 0.0], abs=1e-9)
+    assert data["upright"]["relative_degree"] == 4
+
+
+def test_output_summary_names_where_eq14_has_no_solution(cli):
+    # the pendubot's link 2 decouples from the input at q1 = +-pi/2 (derived in the unit test)
+    res = cli("output", "--params", "pendubot")
+    assert res.exit_code == 0, stderr_of(res)
+    assert "eq. (14) has no solution at x1 = -1.5708, 1.5708" in res.stdout
+    assert "relative degree 4" in res.stdout
+
+
+def test_output_exits_3_where_eq14_never_applies(cli, tmp_path):
+    path = tmp_path / "decoupled.yaml"
+    path.write_text(
+        "model: lagrangian\nname: decoupled\nsource: two decoupled bodies\ncoordinates: [a, b]\n"
+        "parameters: {}\nkinetic: a_dot**2 / 2 + b_dot**2 / 2\npotential: cos(b)\ninput: [1, 0]\n"
+        "upright: [0, 0]\nmanifold_parameter: a\n"
+    )
+    res = cli("output", "--params", str(path))
+    assert res.exit_code == 3
+    lines = [line for line in stderr_of(res).splitlines() if line.strip()]
+    assert len(lines) == 1 and "eq. (14) has no solution anywhere" in lines[0], lines
+
+
+@pytest.mark.parametrize("command", ["exact-check", "output"])
+def test_set_is_refused_for_a_system_file(cli, command):
+    res = cli(command, "--params", "ball-and-beam", "--set", "output.samples=5")
+    assert res.exit_code == 2 and "--set" in stderr_of(res)
