@@ -222,3 +222,21 @@ def test_output_that_never_applies_is_a_stage_error():
     system = derive(validate_system(raw))
     with pytest.raises(StageError, match=r"eq\. \(14\) has no solution anywhere"):
         output_summary(system, samples=5)
+
+
+@pytest.mark.parametrize("damping, zero", [([0, 0], True), ([0.1, 0.1], False)])
+def test_velocity_coefficients_vanish_exactly_without_damping(damping, zero):
+    """Without damping the linearization at rest is A = [[0, I], [K, 0]], so A b = (v, 0) and A^2 b = (0, K v)
+    with v = M^-1 B: c b = 0 and c A^2 b = 0 make the velocity part of c orthogonal to v and K v, which span R^2
+    where the point is controllable, hence c3 = c4 = 0 (the acrobot output stage's argument, any inertia).
+    Viscous damping puts -M^-1 D in A's velocity block and breaks it."""
+    from pathlib import Path
+
+    from acrobotctl.config import read_yaml_file
+    from acrobotctl.model.lagrangian import derive
+
+    raw = read_yaml_file(Path(__file__).resolve().parents[2] / "systems" / "acrobot-spong.yaml")
+    raw["damping"] = damping
+    c = output_coefficients(derive(validate_system(raw)), [0.0, 1.0])
+    velocity = max(abs(v) for p in c for v in p["c"][2:])
+    assert (velocity < TOL_C) is zero, velocity
