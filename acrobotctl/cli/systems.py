@@ -1,7 +1,7 @@
 """``equilibrium``, ``controllability``, ``exact-check`` and ``output`` for a Lagrangian system file
 (``model: lagrangian``).
 
-The generic results (acrobotctl.model.lagrangian, acrobotctl.stages.system_findings) are computed and printed
+The generic results (acrobotctl.model.lagrangian, acrobotctl.model.system_findings) are computed and printed
 directly; nothing is cached in the results folder, and every other command refuses a system file (exit 3: it
 needs the acrobot model of Table 1). Imports of sympy wait until a system file is actually given, so ``--help`` stays fast.
 """
@@ -82,12 +82,12 @@ def run_system_stage(stage: str, path: Path, as_json: bool, sets, samples, refus
         data = controllability_summary(system, samples or 61)
         text = _controllability_text(data)
     elif stage == "exact-check":
-        from acrobotctl.stages.system_findings import exact_check_summary
+        from acrobotctl.model.system_findings import exact_check_summary
 
         data = exact_check_summary(system)
         text = _exact_check_text(data)
     else:
-        from acrobotctl.stages.system_findings import output_summary
+        from acrobotctl.model.system_findings import output_summary
 
         data = output_summary(system, samples or 61)
         text = _output_text(data)

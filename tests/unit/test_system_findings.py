@@ -20,11 +20,11 @@ import sympy as sp
 from acrobotctl.config import load_params
 from acrobotctl.errors import StageError
 from acrobotctl.model import acrobot as ac
+from acrobotctl.model.involution import involutivity_of
 from acrobotctl.model.lagrangian import load_system, validate_system
 from acrobotctl.model.linearization import system_for
 from acrobotctl.model.output import output_closed_form
-from acrobotctl.stages.involutivity import involutivity_of
-from acrobotctl.stages.system_findings import exact_check_summary, output_coefficients, output_summary, sample_states
+from acrobotctl.model.system_findings import exact_check_summary, output_coefficients, output_summary, sample_states
 
 RTOL_DET = 1e-9  # 50-digit evaluation of the code against float64 formulas of O(1) relative size
 TOL_C = 1e-9  # double-precision null vectors of O(10) coefficients

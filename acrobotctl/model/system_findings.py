@@ -11,7 +11,7 @@ the upright point x0 iff, near x0,
      generators lies in Delta, i.e. d = det [g, ad_f g, ad_f^2 g, [X_i, X_j]] vanishes near x0.
 
 The brackets, their high-precision evaluation and the verdict per point are the acrobot stage's
-(:func:`acrobotctl.stages.involutivity.involutivity_of`, convention [a, b] = (db/dx) a - (da/dx) b of
+(:func:`acrobotctl.model.involution.involutivity_of`, convention [a, b] = (db/dx) a - (da/dx) b of
 acrobotctl.model.system). The points are x0 itself and seeded random states in the box
 |x_i - x0_i| <= ``radius`` (velocities included: for several systems the determinants vanish at rest and
 only show with nonzero velocities). Since f and g are real-analytic where M is invertible, a determinant
@@ -85,7 +85,7 @@ def sample_states(system, *, count: int = SAMPLE_POINTS, radius: float = SAMPLE_
 
 def _symbolic_determinants(system, labels, pairs) -> dict:
     """Each d = det [g, ad_f g, ad_f^2 g, [X_i, X_j]] simplified, where its columns are short; else None."""
-    from acrobotctl.stages.involutivity import bracket_fields
+    from acrobotctl.model.involution import bracket_fields
 
     chain, brackets = bracket_fields(system)
     by_pair = dict(brackets)
@@ -123,7 +123,7 @@ def exact_check_summary(
         value and state), ``symbolic`` (simplified d_k where cheap, else None), ``linearizable`` and
         ``sampling``.
     """
-    from acrobotctl.stages.involutivity import involutivity_of
+    from acrobotctl.model.involution import involutivity_of
 
     points = sample_states(system, count=count, radius=radius, seed=seed)
     data = involutivity_of(system.system, points=points, dps=dps, max_expr_chars=0)
