@@ -122,11 +122,22 @@ def exact_check_summary(
         ``involutive`` (every d_k zero at every point), ``largest`` (the largest relative |d_k|: its label,
         value and state), ``symbolic`` (simplified d_k where cheap, else None), ``linearizable`` and
         ``sampling``.
+
+    Raises
+    ------
+    StageError
+        When f or g cannot be evaluated at a sample state (for example M singular there).
     """
     from acrobotctl.model.involution import involutivity_of
 
     points = sample_states(system, count=count, radius=radius, seed=seed)
-    data = involutivity_of(system.system, points=points, dps=dps, max_expr_chars=0)
+    try:
+        data = involutivity_of(system.system, points=points, dps=dps, max_expr_chars=0)
+    except (ArithmeticError, ValueError, TypeError) as exc:  # f or g not defined somewhere in the box
+        raise StageError(
+            f"exact-check: the vector fields of {system.name} cannot be evaluated within {radius:g} of upright "
+            f"({type(exc).__name__}: {str(exc)[:80]}), so the involutivity test does not apply there"
+        ) from None
     labels = sorted(data["determinants"])
     upright = data["points"][0]
     rows = [

@@ -144,3 +144,17 @@ def test_output_exits_3_where_eq14_never_applies(cli, tmp_path):
 def test_set_is_refused_for_a_system_file(cli, command):
     res = cli(command, "--params", "ball-and-beam", "--set", "output.samples=5")
     assert res.exit_code == 2 and "--set" in stderr_of(res)
+
+
+def test_exact_check_exits_3_where_the_fields_are_not_defined_near_upright(cli, tmp_path):
+    # M11 = sqrt(1 - 100 a^2) is real only for |a| <= 0.1, inside the sampled box |a| <= 0.3
+    path = tmp_path / "narrow.yaml"
+    path.write_text(
+        "model: lagrangian\nname: narrow\nsource: a test\ncoordinates: [a, b]\nparameters: {}\n"
+        "kinetic: sqrt(1 - 100*a**2) * a_dot**2 / 2 + b_dot**2 / 2 + a_dot * b_dot / 4\n"
+        "potential: cos(a) + cos(b)\ninput: [0, 1]\nupright: [0, 0]\nmanifold_parameter: b\n"
+    )
+    res = cli("exact-check", "--params", str(path))
+    assert res.exit_code == 3
+    lines = [line for line in stderr_of(res).splitlines() if line.strip()]
+    assert len(lines) == 1 and "cannot be evaluated within 0.3 of upright" in lines[0], lines
