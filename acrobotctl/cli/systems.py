@@ -157,8 +157,12 @@ def _exact_check_text(data: dict) -> str:
         f"(states {', '.join(data['states'])})",
         f"  convention: {data['bracket_convention']}",
         f"  rank condition (i): det [g, ad_f g, ad_f^2 g, ad_f^3 g] at upright = {data['rank_det_upright']:.6g} "
-        f"(relative {data['rank_det_rel_upright']:.3g}): rank {'4' if data['full_rank_upright'] else '< 4'}",
+        f"(relative {data['rank_det_rel_upright']:.3g}): rank {data['rank_upright']}",
     ]
+    if data["involutive"] is None:
+        lines.append("  condition (i) fails at upright, so condition (ii) is not evaluated")
+        lines.append("  exactly feedback-linearizable about upright: no")
+        return "\n".join(lines)
     for lab, text in data["determinants"].items():
         symbolic = data["symbolic"][lab]
         lines.append(f"  {lab} = {text}" + (f" = {symbolic}" if symbolic is not None else ""))

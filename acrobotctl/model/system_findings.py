@@ -118,7 +118,9 @@ def exact_check_summary(
     dict
         ``system``, ``states``, ``bracket_convention``, ``determinants`` (what each d_k is), ``points``
         (per state: ``x``, each d_k, its relative value d / (product of column norms) and verdict),
-        ``rank_det_upright`` and ``rank_det_rel_upright`` (condition (i) at x0), ``full_rank_upright``,
+        ``rank_det_upright`` and ``rank_det_rel_upright`` (condition (i) at x0), ``full_rank_upright`` and
+        ``rank_upright`` (of {g, .., ad_f^3 g} at x0; when it is below 4, condition (ii) is not evaluated:
+        ``points`` is empty and ``involutive``, ``largest`` are None),
         ``involutive`` (every d_k zero at every point), ``largest`` (the largest relative |d_k|: its label,
         value and state), ``symbolic`` (simplified d_k where cheap, else None), ``linearizable`` and
         ``sampling``.
@@ -131,6 +133,9 @@ def exact_check_summary(
     from acrobotctl.model.involution import involutivity_of
 
     points = sample_states(system, count=count, radius=radius, seed=seed)
+    rank = _rank_at_upright(system)
+    if rank < 4:
+        return _rank_deficient(system, rank, count=count, radius=radius, seed=seed, dps=dps)
     try:
         data = involutivity_of(system.system, points=points, dps=dps, max_expr_chars=0)
     except (ArithmeticError, ValueError, TypeError) as exc:  # f or g not defined somewhere in the box
@@ -164,11 +169,53 @@ def exact_check_summary(
         "rank_det_upright": upright["rank_det"],
         "rank_det_rel_upright": upright["rank_det_rel"],
         "full_rank_upright": bool(upright["full_rank"]),
+        "rank_upright": 4 if upright["full_rank"] else rank,
         "involutive": bool(involutive),
         "largest": {"determinant": lab, "relative": row[f"{lab}_rel"], "value": row[lab], "x": row["x"]},
         "symbolic": symbolic,
         "linearizable": bool(upright["full_rank"] and involutive),
         "sampling": {"count": count, "radius": radius, "seed": seed, "dps": dps, "route": data["route"]},
+    }
+
+
+def _rank_at_upright(system) -> int:
+    """The rank of {g, ad_f g, ad_f^2 g, ad_f^3 g} at upright (float64, columns scaled to unit length: their
+    units differ; a column that vanishes there counts for nothing)."""
+    from acrobotctl.model.involution import bracket_fields
+
+    chain, _ = bracket_fields(system.system)
+    fn = sp.lambdify(list(system.states), sp.Matrix.hstack(*chain), modules="numpy", cse=True)
+    with np.errstate(all="ignore"):
+        columns = np.asarray(fn(*[float(v) for v in system.upright.values()]), dtype=float).reshape(4, 4)
+    if not np.all(np.isfinite(columns)):
+        raise StageError(
+            f"exact-check: the vector fields g, ad_f g, ... of {system.name} are not finite at upright, so the "
+            "involutivity test does not apply there"
+        )
+    norms = np.linalg.norm(columns, axis=0)
+    return int(np.linalg.matrix_rank(columns / np.where(norms > 0, norms, 1.0), tol=RANK_TOL))
+
+
+def _rank_deficient(system, rank: int, **sampling) -> dict:
+    """The findings when condition (i) already fails at upright: not linearizable, (ii) not evaluated."""
+    from acrobotctl.model.involution import BRACKET_CONVENTION
+
+    return {
+        "system": system.name,
+        "states": list(system.state_names),
+        "upright": [float(v) for v in system.upright.values()],
+        "bracket_convention": BRACKET_CONVENTION,
+        "determinants": {},
+        "points": [],
+        "rank_det_upright": 0.0,
+        "rank_det_rel_upright": 0.0,
+        "full_rank_upright": False,
+        "rank_upright": rank,
+        "involutive": None,
+        "largest": None,
+        "symbolic": {},
+        "linearizable": False,
+        "sampling": {**sampling, "route": "not evaluated: the rank condition (i) fails at upright"},
     }
 
 

@@ -203,23 +203,25 @@ def test_relative_degree_four_at_upright(systems, name):
     assert max(up["markov_relative"][:3]) < 1e-9 < up["markov_relative"][3]
 
 
+DECOUPLED = {
+    "model": "lagrangian",
+    "name": "decoupled",
+    "source": "a test: two decoupled bodies",
+    "coordinates": ["a", "b"],
+    "parameters": {},
+    "kinetic": "a_dot**2 / 2 + b_dot**2 / 2",
+    "potential": "cos(b)",
+    "input": [1, 0],
+    "upright": [0, 0],
+    "manifold_parameter": "a",
+}
+
+
 def test_output_that_never_applies_is_a_stage_error():
     """Two decoupled bodies, the input on the first only: the second's rows are null vectors of W everywhere."""
-    raw = {
-        "model": "lagrangian",
-        "name": "decoupled",
-        "source": "a test: two decoupled bodies",
-        "coordinates": ["a", "b"],
-        "parameters": {},
-        "kinetic": "a_dot**2 / 2 + b_dot**2 / 2",
-        "potential": "cos(b)",
-        "input": [1, 0],
-        "upright": [0, 0],
-        "manifold_parameter": "a",
-    }
     from acrobotctl.model.lagrangian import derive
 
-    system = derive(validate_system(raw))
+    system = derive(validate_system(dict(DECOUPLED)))
     with pytest.raises(StageError, match=r"eq\. \(14\) has no solution anywhere"):
         output_summary(system, samples=5)
 
@@ -240,3 +242,14 @@ def test_velocity_coefficients_vanish_exactly_without_damping(damping, zero):
     c = output_coefficients(derive(validate_system(raw)), [0.0, 1.0])
     velocity = max(abs(v) for p in c for v in p["c"][2:])
     assert (velocity < TOL_C) is zero, velocity
+
+
+def test_rank_condition_fails_for_decoupled_bodies():
+    """f = (a', b', 0, sin b), g = e_a' (a'' = u, b'' = sin b): ad_f g = -(df/da') = -e_a and ad_f^2 g =
+    -(df/da)(-1) = 0, so {g, .., ad_f^3 g} has rank 2 at upright: condition (i) fails, not linearizable, and
+    condition (ii) is not evaluated."""
+    from acrobotctl.model.lagrangian import derive
+
+    data = exact_check_summary(derive(validate_system(dict(DECOUPLED))), count=2)
+    assert data["rank_upright"] == 2 and not data["full_rank_upright"]
+    assert data["involutive"] is None and not data["linearizable"] and data["points"] == []
