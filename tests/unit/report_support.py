@@ -39,6 +39,7 @@ UCB_TABLES = [
     "metrics",
     "roa_rays",
     "roa_areas",
+    "pole_study",  # the shipped pole study's table for the set
     "errata",
     "reproduced",
     "checks",
