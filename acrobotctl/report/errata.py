@@ -341,6 +341,113 @@ def reader_value(obj: Any, *, percent: bool = False) -> str:
     return reader_text(str(obj))
 
 
+# Names of the values in the reproduced and checks cards (the stages' mapping keys), as a reader says them. The
+# errata keep :data:`_KEY_WORDS` only (their committed table does not move when a card's wording changes).
+CARD_WORDS = {
+    **_KEY_WORDS,
+    "A_with_printed_eq3": "A with the printed eq. (3)",
+    "max_abs_diff_numeric": "largest difference (numeric)",
+    "zero_dynamics_eigenvalues": "eigenvalues of the zero dynamics",
+    "relative_degree": "relative degree",
+    "transfer_function_zeros": "zeros of the transfer function",
+    "theta2_pi_line_residual": "residual on the line θ2 = π",
+    "lower_bound": "lower bound",
+    "det_range": "range of det C",
+    "det_M": "det M",
+    "d_equals_e": "d = e",
+    "ctrb_det_symbolic": "det C (symbolic)",
+    "ctrb_det_exact": "det C (exact)",
+    "ctrb_det": "det C",
+    "cm_distance_min": "closest distance of the centre of mass to the bar",
+    "closed_loop_poles": "closed-loop poles",
+    "closed_form": "closed form",
+    "theta1_range_closed_form": "θ1 range (closed form)",
+    "theta1_range": "θ1 range (sampled)",
+    "rel_errors": "relative errors",
+    "rank_condition_holds": "rank condition holds",
+    "fit_max_abs_error": "largest error of the fit",
+    "exact_slope": "exact slope",
+}
+# A Python list of strings written into a stage's sentence: [['inverted', 'theta2 = pi line']]
+_QUOTED_IN_LIST = re.compile(r"(?<=[\[,] )'([^'\[\]]*)'|(?<=\[)'([^'\[\]]*)'")
+
+
+# Powers that reader_text leaves as written: a letter, -1 or a short difference as the exponent (A^T, (-A)^j,
+# M(0)^{-1}, ad^(j-1) g), as superscripts.
+_LETTER_SUPERSCRIPT = str.maketrans("0123456789-+()ijknT", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻⁺⁽⁾ⁱʲᵏⁿᵀ")
+_POWER_MORE = re.compile(r"\^(?:\{(-?[0-9ijknT])\}|(-1|[ijknT])\b|(\([ijkn][-+][0-9]\)))")
+_UNDERSCORE = re.compile(r"(?<=[A-Za-z0-9]{2})_(?=[A-Za-z0-9]{2})")  # max_abs_diff, not u_c
+
+
+def card_text(text: Any) -> str:
+    """A sentence of a reproduced or checks card: :func:`reader_text`, powers with a letter or -1 as the exponent
+    as superscripts, and Python's quotes of strings inside a list (``[['inverted', 'theta2 = pi line']]``)
+    dropped.
+
+    Parameters
+    ----------
+    text : Any
+        The text (anything else is converted with ``str``).
+
+    Returns
+    -------
+    str
+        The rewritten text.
+    """
+    out = str(text)
+    while True:
+        new = _QUOTED_IN_LIST.sub(lambda m: m.group(1) if m.group(1) is not None else m.group(2), out)
+        if new == out:
+            break
+        out = new
+    out = _POWER_MORE.sub(lambda m: next(g for g in m.groups() if g).translate(_LETTER_SUPERSCRIPT), out)
+    return reader_text(out)
+
+
+def card_value(obj: Any, *, tiny: bool = True) -> str:
+    """A claim's value in a reproduced or checks card: numbers by the formatting rules (round-off below 1e-7 as
+    ``<1e-7``), a mapping as ``name: value; ...`` with its keys in words (:data:`CARD_WORDS`), yes/no, ``none``
+    for an empty list, sympy and Python syntax in ordinary notation.
+
+    Parameters
+    ----------
+    obj : Any
+        A JSON value of a claim (its ``memo``, ``computed`` or ``tolerance``).
+    tiny : bool, default True
+        If True, residual-sized numbers (0 < abs(x) < 1e-7, also inside a sentence) read ``<1e-7``
+        (:func:`acrobotctl.report.formatting.untiny`); a tolerance keeps its digits (False).
+
+    Returns
+    -------
+    str
+        The value in words and symbols.
+    """
+    from acrobotctl.report.formatting import format_value, untiny
+
+    if tiny:
+        obj = untiny(obj)
+    if obj is None:
+        return "none"
+    if isinstance(obj, bool):
+        return "yes" if obj else "no"
+    if isinstance(obj, (int, float)) or (isinstance(obj, dict) and set(obj) == {"re", "im"}):
+        return format_value(obj)
+    if isinstance(obj, str):
+        return card_text(obj)
+    if isinstance(obj, (list, tuple)):
+        return "none" if not obj else "[" + ", ".join(card_value(v, tiny=tiny) for v in obj) + "]"
+    if isinstance(obj, dict):
+        parts = []
+        for k, v in obj.items():
+            name = CARD_WORDS.get(str(k)) or card_text(_UNDERSCORE.sub(" ", str(k)))
+            value = card_value(v, tiny=tiny)
+            parts.append(
+                f"{name}: ({value})" if isinstance(v, dict) and v and set(v) != {"re", "im"} else f"{name}: {value}"
+            )
+        return "; ".join(parts)
+    return card_text(str(obj))
+
+
 # ------------------------------------------------------------------------------------ merging the sets
 
 

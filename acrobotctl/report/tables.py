@@ -910,6 +910,8 @@ def reproduced_table(artifacts: dict[str, Any]) -> Table:
     Table
         ``reproduced``.
     """
+    from acrobotctl.report.errata import card_text, card_value
+
     cols = [
         Column("claim"),
         Column("set"),
@@ -926,11 +928,11 @@ def reproduced_table(artifacts: dict[str, Any]) -> Table:
                 [
                     c.id,
                     name.split("/")[0],
-                    c.where,
-                    claim_cell(c.memo),
-                    claim_cell(c.computed),
-                    format_value(c.tolerance) if c.tolerance is not None else "",
-                    c.note,
+                    card_text(c.where),
+                    card_value(c.memo),
+                    card_value(c.computed),
+                    card_value(c.tolerance, tiny=False) if c.tolerance is not None else "",
+                    card_text(c.note),
                 ]
             )
     return Table(
@@ -956,6 +958,8 @@ def checks_table(artifacts: dict[str, Any]) -> Table:
     Table
         ``checks``.
     """
+    from acrobotctl.report.errata import card_text, card_value
+
     cols = [
         Column("check"),
         Column("set"),
@@ -973,12 +977,12 @@ def checks_table(artifacts: dict[str, Any]) -> Table:
                 [
                     c.id,
                     name.split("/")[0],
-                    c.where,
-                    claim_cell(c.memo),
-                    claim_cell(c.computed),
+                    card_text(c.where),
+                    card_value(c.memo),
+                    card_value(c.computed),
                     "yes" if c.agrees else "NO",
-                    format_value(c.tolerance) if c.tolerance is not None else "",
-                    c.note,
+                    card_value(c.tolerance, tiny=False) if c.tolerance is not None else "",
+                    card_text(c.note),
                 ]
             )
     return Table(

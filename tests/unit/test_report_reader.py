@@ -113,3 +113,75 @@ def test_polynomials_are_typeset_not_tabulated(built, html_text):
     assert svgs >= 8  # dynamics, eqs. (1)-(3), θ1/τ with zeros and poles, the tracking law and gains, h(x), β fit
     # the files keep every value (the golden tables)
     assert "imaginary part" in (out / "tables" / "transfer_function.csv").read_text(encoding="utf-8")
+
+
+# A mapping key of an artifact printed as is ('max_abs_diff_numeric: 0'), sympy's or Python's syntax, a JSON null
+# or an empty Python list: none of these may reach a reproduced or checks card.
+KEY_DUMP = re.compile(r"\b[a-z0-9]+_[a-z0-9_]+:")
+CARD_SYNTAX = re.compile(r"\*\*|Derivative\(|\{'|\['|: \[\]|(?:^|[:=,\[] )null\b|\bnull(?=\s*[;,\]]|$)")
+CARD_COLUMNS = {
+    "reproduced": ("where in the memo", "memo says", "we find", "tolerance", "note"),
+    "checks": ("where", "expected", "we find", "tolerance", "note"),
+}
+
+
+@pytest.mark.parametrize("table", sorted(CARD_COLUMNS))
+def test_card_tables_show_values_not_keys_or_syntax(built, table):
+    _, out = built
+    with open(out / "tables" / f"{table}.csv", encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    assert rows
+    bad = [
+        (r[next(iter(r))], col, r[col][:120])
+        for r in rows
+        for col in CARD_COLUMNS[table]
+        if KEY_DUMP.search(r[col]) or CARD_SYNTAX.search(r[col]) or re.search(r"[A-Za-z0-9)\]]\*[A-Za-z0-9(\[]", r[col])
+    ]
+    assert not bad, bad[:5]
+
+
+@pytest.mark.parametrize("anchor", ["reproduced", "checks"])
+def test_card_sections_of_the_html_show_values_not_keys(built, anchor):
+    _, out = built
+    html = (out / "report.html").read_text(encoding="utf-8")
+    part = html[html.index(f'id="{anchor}"') :]
+    part = part[: part.index("</section>")]
+    v = VisibleText()
+    v.feed(part)
+    text = " ".join(v.parts)
+    assert "card" in part and text.strip()
+    hits = [
+        text[max(0, m.start() - 30) : m.end() + 30] for p in (KEY_DUMP, CARD_SYNTAX, SYNTAX) for m in p.finditer(text)
+    ]
+    assert not hits, hits[:5]
+
+
+def test_card_value_puts_keys_into_words_and_formats_numbers():
+    from acrobotctl.report.errata import card_value
+
+    value = {
+        "max_abs_diff_numeric": 0.0,
+        "symbolic": "g*m2/(l1*m1)",
+        "det_zeros_theta2": [],
+        "d_equals_e": False,
+        "residual": 3e-12,
+        "K1": 150.0625,
+        "ratio": 2 / 3,
+    }
+    assert card_value(value) == (
+        "largest difference (numeric): 0; symbolic: g m2/(l1 m1); zeros of det C in θ2: none; d = e: no; "
+        "residual: <1e-7; K1: 150.0625; ratio: 0.666667"
+    )
+    # a tolerance keeps its digits; a nested mapping is bracketed; an unknown key loses its underscores only
+    assert card_value({"numeric": 1e-9}, tiny=False) == "numeric: 1e-09"
+    assert card_value({"per_set": {"a": 1}, "u_c": None}) == "per set: (a: 1); u_c: none"
+
+
+def test_card_text_drops_python_quotes_and_writes_powers():
+    from acrobotctl.report.errata import card_text
+
+    assert card_text("[['inverted', 'theta2 = pi line'], ['hanging']]") == "[[inverted, θ2 = π line], [hanging]]"
+    assert card_text("-M(0)^{-1} dG/dtheta and A^T, (-A)^j b, ad^(j-1) g, x**2") == (
+        "-M(0)⁻¹ dG/dθ and Aᵀ, (-A)ʲ b, ad⁽ʲ⁻¹⁾ g, x²"
+    )
+    assert card_text("it's a 'quoted' word") == "it's a 'quoted' word"  # quotes outside a list are prose
