@@ -358,8 +358,8 @@ def typeset(formulas) -> list[tuple[str, object]]:
 
     Parameters
     ----------
-    formulas : iterable of (str, str)
-        Labels and LaTeX formulas.
+    formulas : iterable of (str, str or math.Display)
+        Labels and LaTeX formulas (or displayed lines with matrices).
 
     Returns
     -------
@@ -370,7 +370,7 @@ def typeset(formulas) -> list[tuple[str, object]]:
 
     from acrobotctl.report import math as M
 
-    return [(label, markupsafe.Markup(M.svg(tex))) for label, tex in formulas]
+    return [(label, markupsafe.Markup(M.svg(tex) if isinstance(tex, str) else tex.svg())) for label, tex in formulas]
 
 
 def _controller_names(ctx: S.Context) -> list[str]:

@@ -16,7 +16,8 @@ from __future__ import annotations
 import hashlib
 import io
 import re
-from typing import Sequence
+from dataclasses import dataclass
+from typing import Sequence, Union
 
 import matplotlib
 
@@ -62,12 +63,17 @@ def _render(tex: str, fontsize: float) -> str:
     with plt.rc_context(RC):
         fig = Figure(figsize=(0.01, 0.01))
         fig.text(0, 0, f"${tex}$", fontsize=fontsize)
-        buf = io.StringIO()
-        fig.savefig(buf, format="svg", bbox_inches="tight", pad_inches=0.02, transparent=True, metadata={"Date": None})
+        return _finish(fig, f"{tex}|{fontsize}")
+
+
+def _finish(fig, key: str) -> str:
+    """The figure as an inline ``<svg>``: no prolog, no metadata, ids prefixed by a hash of ``key``."""
+    buf = io.StringIO()
+    fig.savefig(buf, format="svg", bbox_inches="tight", pad_inches=0.02, transparent=True, metadata={"Date": None})
     text = buf.getvalue()
     text = text[text.index("<svg") :]
     text = re.sub(r"<metadata>.*?</metadata>\s*", "", text, flags=re.S)
-    prefix = "m" + hashlib.sha256(f"{tex}|{fontsize}".encode()).hexdigest()[:10] + "-"
+    prefix = "m" + hashlib.sha256(key.encode()).hexdigest()[:10] + "-"
     text = _ID.sub(lambda m: f'id="{prefix}{m.group(1)}"', text)
     text = _HREF.sub(lambda m: f'{m.group(1)}="#{prefix}{m.group(2)}"', text)
     text = _URL.sub(lambda m: f"url(#{prefix}{m.group(1)})", text)
@@ -147,3 +153,292 @@ def ratio(numerator: str, denominator: str) -> str:
         ``\\dfrac{numerator}{denominator}``.
     """
     return f"\\dfrac{{{numerator}}}{{{denominator}}}"
+
+
+# ------------------------------------------------------------------------------------ matrices
+
+# mathtext has no matrix environment: a matrix is a grid of mathtext cells between drawn brackets, laid out here
+# with the text metrics of matplotlib's own renderer (the same formula, the same positions, the same bytes).
+COLUMN_GAP = 1.0  # between columns [em]
+ROW_GAP = 0.35  # between rows [em]
+BRACKET_GAP = 0.4  # between a bracket and the cells [em]
+BRACKET_SERIF = 0.3  # length of a bracket's top and bottom strokes [em]
+BRACKET_WIDTH = 0.06  # stroke width [em]
+AXIS = 0.3  # height of the maths axis (the middle of '=') above the baseline [em]
+
+
+@dataclass(frozen=True)
+class Matrix:
+    """A matrix (or a column vector) to typeset: the LaTeX of each cell, row by row."""
+
+    rows: tuple[tuple[str, ...], ...]
+
+    @classmethod
+    def of(cls, values) -> "Matrix":
+        """A matrix of numbers (a list of rows, or a flat list for a column vector), written as :func:`number`.
+
+        Parameters
+        ----------
+        values : sequence
+            Rows of numbers, or numbers (one per row).
+
+        Returns
+        -------
+        Matrix
+            Its cells as LaTeX.
+        """
+        rows = [list(r) if isinstance(r, (list, tuple)) else [r] for r in values]
+        return cls(tuple(tuple(number(float(v)) for v in r) for r in rows))
+
+
+@dataclass(frozen=True)
+class Display:
+    """One displayed line: LaTeX pieces and :class:`Matrix` objects side by side, on one baseline."""
+
+    parts: tuple[Union[str, Matrix], ...]
+    fontsize: float = FONT_SIZE
+
+    def svg(self) -> str:
+        """The line as an inline ``<svg>`` (see :func:`display`)."""
+        return display(self.parts, self.fontsize)
+
+
+def display(parts: Sequence[Union[str, Matrix]], fontsize: float = FONT_SIZE) -> str:
+    """LaTeX pieces and matrices on one line as an ``<svg>`` element for inlining (cached, ids prefixed).
+
+    Parameters
+    ----------
+    parts : sequence of str or Matrix
+        From left to right; a matrix is centred on the maths axis of the text around it.
+    fontsize : float, default 11.0
+        The font size [pt].
+
+    Returns
+    -------
+    str
+        The ``<svg class="math" ...>`` element.
+    """
+    parts = tuple(parts)
+    key = (repr(parts), fontsize)
+    if key not in _CACHE:
+        _CACHE[key] = _render_display(parts, fontsize)
+    return _CACHE[key]
+
+
+def _render_display(parts: tuple, fontsize: float) -> str:
+    import matplotlib.pyplot as plt
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.font_manager import FontProperties
+    from matplotlib.lines import Line2D
+
+    em = fontsize  # [pt]; the figure's pixels are points (dpi 72)
+    with plt.rc_context(RC):
+        width, height = 2000.0, 1000.0
+        fig = Figure(figsize=(width / 72, height / 72), dpi=72)
+        renderer = FigureCanvasAgg(fig).get_renderer()
+        prop = FontProperties(size=fontsize)
+
+        def measure(tex: str) -> tuple[float, float, float]:
+            """(width, height above the baseline, depth below it) [pt]."""
+            w, h, d = renderer.get_text_width_height_descent(f"${tex}$", prop, ismath=True)
+            return w, h - d, d
+
+        def put(x: float, y: float, tex: str) -> None:
+            fig.text(x / width, y / height, f"${tex}$", fontsize=fontsize, ha="left", va="baseline")
+
+        def line(xs, ys) -> None:
+            fig.add_artist(
+                Line2D(
+                    [x / width for x in xs],
+                    [y / height for y in ys],
+                    transform=fig.transFigure,
+                    color="black",
+                    linewidth=BRACKET_WIDTH * em,
+                    solid_capstyle="butt",
+                    solid_joinstyle="miter",
+                )
+            )
+
+        x, base = 10.0, height / 2
+        for part in parts:
+            if isinstance(part, str):
+                if part:
+                    put(x, base, part)
+                    x += measure(part)[0]
+                continue
+            cells = [[measure(t) for t in row] for row in part.rows]
+            ncols = max(len(r) for r in part.rows)
+            col_w = [max((r[j][0] for r in cells if j < len(r)), default=0.0) for j in range(ncols)]
+            asc = [max((c[1] for c in r), default=0.0) for r in cells]
+            desc = [max((c[2] for c in r), default=0.0) for r in cells]
+            total = sum(asc) + sum(desc) + ROW_GAP * em * (len(cells) - 1)
+            top = base + AXIS * em + total / 2
+            bottom = top - total
+            pad = BRACKET_GAP * em
+            serif = BRACKET_SERIF * em
+            x += 0.2 * em
+            y0, y1 = bottom - 0.15 * em, top + 0.15 * em
+            line([x + serif, x, x, x + serif], [y1, y1, y0, y0])
+            x += pad
+            y = top
+            for i, row in enumerate(part.rows):
+                y -= asc[i]
+                cx = x
+                for j, tex in enumerate(row):
+                    put(cx + col_w[j] - cells[i][j][0], y, tex)  # right-aligned: the digits line up
+                    cx += col_w[j] + COLUMN_GAP * em
+                y -= desc[i] + ROW_GAP * em
+            x += sum(col_w) + COLUMN_GAP * em * (ncols - 1) + pad
+            line([x - serif, x, x, x - serif], [y1, y1, y0, y0])
+            x += 0.15 * em
+        return _finish(fig, f"{parts!r}|{fontsize}")
+
+
+# ------------------------------------------------------------------------------------ sympy's expressions
+
+# sympy writes the stages' expressions in x1..x4 with beta(x1) and Derivative(beta(x1), x1); typeset as β, β'.
+_BETA = "beta"
+
+
+def sympy_latex(text: str) -> str:
+    """A sympy string of a stage (``x1 - x2*(8*cos(x1) + 11)/(... Derivative(beta(x1), x1) ...)``) as LaTeX that
+    mathtext accepts: sympy's own LaTeX, β(x1) written β and its derivative β'.
+
+    Parameters
+    ----------
+    text : str
+        The expression as the stage stored it (``str`` of a sympy expression).
+
+    Returns
+    -------
+    str
+        The LaTeX.
+    """
+    return tex_of(parse(text))
+
+
+def parse(text: str):
+    """The sympy expression of a stage's string, with β(x1) and β'(x1) as the symbols ``beta``, ``beta'``."""
+    import sympy as sp
+
+    x1 = sp.Symbol("x1")
+    beta = sp.Function(_BETA)
+    expr = sp.sympify(text, locals={_BETA: beta})
+    return expr.subs(sp.Derivative(beta(x1), x1), sp.Symbol("beta'")).subs(beta(x1), sp.Symbol(_BETA))
+
+
+def tex_of(expr) -> str:
+    """sympy's LaTeX of ``expr`` (mathtext reads it: \\left( \\right), \\cos{...}, powers), fractions full size
+    (``\\dfrac``), the joint angles and rates as θ_i and their dots."""
+    import sympy as sp
+
+    names = {sp.Symbol("beta'"): r"\beta'", sp.Symbol(_BETA): r"\beta"}
+    for i in (1, 2):  # the linear controller's expressions are in the joint angles and rates
+        names[sp.Symbol(f"theta{i}")] = rf"\theta_{i}"
+        names[sp.Symbol(f"theta{i}dot")] = rf"\dot{{\theta}}_{i}"
+    return sp.latex(expr, symbol_names=names).replace(r"\frac{", r"\dfrac{")
+
+
+_MEASURE: dict = {}
+
+
+def width(tex: str, fontsize: float = FONT_SIZE) -> float:
+    """The typeset width of a formula [pt]."""
+    key = (tex, fontsize)
+    if key not in _MEASURE:
+        import matplotlib.pyplot as plt
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.font_manager import FontProperties
+
+        with plt.rc_context(RC):
+            renderer = FigureCanvasAgg(Figure(dpi=72)).get_renderer()
+            w, _, _ = renderer.get_text_width_height_descent(f"${tex}$", FontProperties(size=fontsize), ismath=True)
+        _MEASURE[key] = w
+    return _MEASURE[key]
+
+
+def _fragments(expr, fits) -> list[str]:
+    """LaTeX pieces whose concatenation is ``expr``: the whole if it fits, else its terms (a sum), or a prefix and
+    the big factor in parentheses (a product), recursively; a piece that cannot be split is kept whole."""
+    import sympy as sp
+
+    tex = tex_of(expr)
+    if fits(tex):
+        return [tex]
+    if expr.is_Add:
+        out: list[str] = []
+        for i, term in enumerate(expr.as_ordered_terms()):
+            negative = term.could_extract_minus_sign()
+            sub = _fragments(-term if negative else term, fits)
+            sign = "-" if negative else ("+" if i else "")
+            sub[0] = f"{sign} {sub[0]}" if sign else sub[0]
+            out += sub
+        return out
+    if expr.is_Mul:
+        num, den = sp.fraction(expr)
+        if den != 1:
+            inner = _fragments(num, fits)
+            if len(inner) == 1:
+                return [tex]
+            return [r"\dfrac{1}{" + tex_of(den) + "}\\,(" + inner[0], *inner[1:-1], inner[-1] + ")"]
+        big = max(expr.args, key=lambda a: len(tex_of(a)))
+        rest = sp.Mul(*[a for a in expr.args if a is not big], evaluate=False) if len(expr.args) > 1 else sp.S.One
+        inner = _fragments(big, fits)
+        if len(inner) == 1:
+            return [tex]
+        head = "" if rest == 1 else ("-" if rest == -1 else tex_of(rest) + r"\,")
+        if big.is_Add:
+            return [head + "(" + inner[0], *inner[1:-1], inner[-1] + ")"]
+        return [head + inner[0], *inner[1:]]
+    return [tex]
+
+
+MAX_CHARS_PER_LINE = 400  # LaTeX characters: more never fit a line of the page (a line shows about 150)
+
+
+def wrapped(lhs: str, text: str, max_width: float, fontsize: float = FONT_SIZE, max_lines: int = 0) -> list[str]:
+    """``lhs = expression`` of a stage's sympy string as typeset lines no wider than ``max_width`` (pt): split at
+    the terms of a sum (and inside a product's big factor), continuation lines indented.
+
+    Parameters
+    ----------
+    lhs : str
+        LaTeX of the left-hand side, e.g. ``\\varphi_3``.
+    text : str
+        The sympy string.
+    max_width : float
+        The widest line [pt].
+    fontsize : float, default 11.0
+        The font size [pt].
+    max_lines : int, default 0
+        If positive and the expression needs more lines, an empty list (the caller says so in words).
+
+    Returns
+    -------
+    list of str
+        The lines' LaTeX (the first with ``lhs =``).
+    """
+    expr = parse(text)
+    if max_lines and len(tex_of(expr)) > MAX_CHARS_PER_LINE * max_lines:  # surely too long: not laid out at all
+        return []
+    indent = r"\qquad "
+    budget = max_width - width(indent, fontsize)
+    # mathtext needs seconds for a formula of thousands of characters: one that long never fits, unmeasured
+    pieces = _fragments(expr, lambda t: len(t) <= MAX_CHARS_PER_LINE and width(t, fontsize) <= budget)
+    lines: list[str] = []
+    current = f"{lhs} = "
+    start = True
+    for piece in pieces:
+        candidate = current + ("" if start else " ") + piece
+        if start or width(candidate, fontsize) <= max_width:
+            current = candidate
+            start = False
+        else:
+            lines.append(current)
+            current = indent + piece
+        if max_lines and len(lines) > max_lines:
+            return []
+    lines.append(current)
+    if max_lines and len(lines) > max_lines:
+        return []
+    return lines

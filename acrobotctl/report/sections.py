@@ -382,6 +382,87 @@ def _transfer_function_equations(c: Context) -> list:
     ]
 
 
+def _linearization_equations(c: Context) -> list:
+    """A and b of Section 3.1 as matrices, with the state order and det C."""
+    from acrobotctl.report import math as M
+
+    ctrb = c.get("controllability")
+    A = T.need(ctrb, "A")
+    b = [v[0] if isinstance(v, list) else v for v in T.need(ctrb, "b")]
+    out = [
+        (
+            "state order",
+            r"\dot{z} = A\,z + b\,v,\quad z = (\theta_1,\ \theta_2,\ \dot{\theta}_1,\ \dot{\theta}_2)",
+        ),
+        ("A [1/s²], b [1/(kg m²)]", M.Display(("A = ", M.Matrix.of(A), r",\qquad b = ", M.Matrix.of(b)))),
+    ]
+    if ctrb.ctrb_det is not None:
+        out.append(("controllability", r"\det\,[b,\ Ab,\ A^2 b,\ A^3 b] = " + M.number(ctrb.ctrb_det)))
+    return out
+
+
+PHI_WIDTH = 330.0  # the widest line of a typeset φ_i [pt]: the equations' column of the A4 page at 10 pt
+PHI_FONT = 10.0
+PHI_MAX_LINES = 8  # a longer φ_i (φ4 of the nonlinear readings: thousands of terms' characters) is described
+
+
+def _phi_equations(c: Context) -> list:
+    """φ1..φ4 of each controller (the synthesize stage's expressions), typeset and wrapped to the page; a controller
+    with the same φ as one shown before says so, an expression longer than PHI_MAX_LINES lines is described."""
+    from acrobotctl.report import math as M
+
+    synth = c.get("synthesize")
+    ctrls = T.need(synth, "controllers")
+    out = []
+    seen: dict[tuple, str] = {}
+    for name in T.controller_names(synth):
+        ctrl = ctrls.get(name)
+        if not isinstance(ctrl, dict):
+            continue
+        phis = tuple(ctrl.get(f"phi{i}") for i in range(1, 5))
+        if not all(isinstance(p, str) and p for p in phis):
+            continue
+        if phis in seen:
+            out.append((name, rf"\varphi_1, \ldots, \varphi_4\ \mathrm{{as\ for\ {seen[phis]}}}"))
+            continue
+        seen[phis] = name
+        label = name
+        for i, phi in enumerate(phis, start=1):
+            lines = M.wrapped(rf"\varphi_{i}", phi, PHI_WIDTH, PHI_FONT, max_lines=PHI_MAX_LINES)
+            if not lines:
+                lines = [
+                    rf"\varphi_{i} = L_f \varphi_{i - 1}\ \mathrm{{truncated\ as\ above}}\ "
+                    rf"\mathrm{{(an\ expression\ of\ {len(phi)}\ characters,\ not\ printed)}}"
+                ]
+            for line in lines:
+                out.append((label, M.Display((line,), fontsize=PHI_FONT)))
+                label = ""
+    return out
+
+
+def _closed_loop_equations(c: Context) -> list:
+    """det(sI - J) of each controller's closed loop at each check point, and the requested polynomial."""
+    from acrobotctl.report import math as M
+
+    synth = c.get("synthesize")
+    ctrls = T.need(synth, "controllers")
+    checks_x1 = synth.check_x1 or []
+    out = []
+    want = synth.characteristic_polynomial
+    if isinstance(want, list) and want:
+        out.append(("requested", r"\det(sI - J) = " + M.polynomial(want)))
+    for name in T.controller_names(synth):
+        checks = (ctrls.get(name) or {}).get("closed_loop_checks") or []
+        for i, chk in enumerate(checks):
+            cp = chk.get("charpoly") if isinstance(chk, dict) else None
+            if not isinstance(cp, list) or len(cp) != 5:
+                continue
+            x1 = chk.get("x1", checks_x1[i] if i < len(checks_x1) else None)
+            where = r"x_1 = " + (M.number(x1) if isinstance(x1, (int, float)) else r"\mathrm{nan}")
+            out.append((name if i == 0 else "", where + r":\quad " + M.polynomial(cp)))
+    return out
+
+
 def _controller_equations(c: Context) -> list:
     from acrobotctl.report import math as M
 
@@ -542,6 +623,8 @@ SECTIONS: tuple[SectionSpec, ...] = (
                 "Linearization",
                 ["controllability"],
                 lambda c: T.linearization_table(c.get("controllability")),
+                equations=_linearization_equations,
+                rows_in_html=False,
             ),
             table(
                 "transfer_function",
@@ -607,12 +690,15 @@ SECTIONS: tuple[SectionSpec, ...] = (
                 "Closed-loop characteristic polynomial",
                 ["synthesize"],
                 lambda c: T.closed_loop_table(c.get("synthesize")),
+                equations=_closed_loop_equations,
+                rows_in_html=False,
             ),
             table(
                 "controller_approximations",
                 "Approximations",
                 ["synthesize"],
                 lambda c: T.controller_terms_table(c.get("synthesize")),
+                equations=_phi_equations,
             ),
             figure(
                 "fig_linear_gain",
