@@ -380,7 +380,8 @@ def _fragments(expr, fits) -> list[str]:
             inner = _fragments(num, fits)
             if len(inner) == 1:
                 return [tex]
-            return [r"\dfrac{1}{" + tex_of(den) + "}\\,(" + inner[0], *inner[1:-1], inner[-1] + ")"]
+            # the factor and the parenthesis are a piece of their own: a line may end after them
+            return [r"\dfrac{1}{" + tex_of(den) + "}\\,(", *inner[:-1], inner[-1] + ")"]
         big = max(expr.args, key=lambda a: len(tex_of(a)))
         rest = sp.Mul(*[a for a in expr.args if a is not big], evaluate=False) if len(expr.args) > 1 else sp.S.One
         inner = _fragments(big, fits)
@@ -388,12 +389,15 @@ def _fragments(expr, fits) -> list[str]:
             return [tex]
         head = "" if rest == 1 else ("-" if rest == -1 else tex_of(rest) + r"\,")
         if big.is_Add:
-            return [head + "(" + inner[0], *inner[1:-1], inner[-1] + ")"]
+            return [head + "(", *inner[:-1], inner[-1] + ")"]
         return [head + inner[0], *inner[1:]]
     return [tex]
 
 
 MAX_CHARS_PER_LINE = 400  # LaTeX characters: more never fit a line of the page (a line shows about 150)
+LINE_CHARS = (
+    200  # LaTeX characters of a full line, generously: an expression longer than this many lines is not laid out
+)
 
 
 def wrapped(lhs: str, text: str, max_width: float, fontsize: float = FONT_SIZE, max_lines: int = 0) -> list[str]:
@@ -419,7 +423,7 @@ def wrapped(lhs: str, text: str, max_width: float, fontsize: float = FONT_SIZE, 
         The lines' LaTeX (the first with ``lhs =``).
     """
     expr = parse(text)
-    if max_lines and len(tex_of(expr)) > MAX_CHARS_PER_LINE * max_lines:  # surely too long: not laid out at all
+    if max_lines and len(tex_of(expr)) > LINE_CHARS * max_lines:  # surely too long: not laid out at all
         return []
     indent = r"\qquad "
     budget = max_width - width(indent, fontsize)

@@ -403,7 +403,7 @@ def _linearization_equations(c: Context) -> list:
 
 PHI_WIDTH = 330.0  # the widest line of a typeset φ_i [pt]: the equations' column of the A4 page at 10 pt
 PHI_FONT = 10.0
-PHI_MAX_LINES = 8  # a longer φ_i (φ4 of the nonlinear readings: thousands of terms' characters) is described
+PHI_MAX_LINES = 16  # a longer φ_i (φ4 of the truncated readings: thousands of characters) is described instead
 
 
 def _phi_equations(c: Context) -> list:
