@@ -140,6 +140,41 @@ BRIEF["simulate.improvement_unclear"] = (
 )
 
 
+# The derivation of an erratum in formulas, typeset in its card (the HTML and PDF; the table's files keep the words).
+# Only errata whose formulas hold for every parameter set are here (symbols, not one set's numbers).
+DERIVATION_TEX: dict[str, tuple[str, ...]] = {
+    "equilibrium.model_eq3_G": (
+        r"G(\theta) = \dfrac{\partial V}{\partial \theta},\quad V = d\,\cos\theta_1 + e\,\cos(\theta_1 + \theta_2)",
+        r"G_2 = \dfrac{\partial V}{\partial \theta_2} = -e\,\sin(\theta_1 + \theta_2)"
+        r"\quad (\mathrm{printed:}\ +e\,\sin(\theta_1 + \theta_2))",
+    ),
+    "equilibrium.equations": (
+        r"G(\theta) = (0,\ u_0):\quad d\,\sin\theta_1 = -e\,\sin(\theta_1 + \theta_2),\quad"
+        r" u_0 = -e\,\sin(\theta_1 + \theta_2)",
+        r"\mathrm{printed:}\ d\,\sin\theta_2 = -e\,\sin(\theta_1 + \theta_2),\quad u_0 = e\,\sin(\theta_1 + \theta_2)",
+    ),
+    "equilibrium.x2_section42": (
+        r"x_2 = \theta_1 + \beta(\theta_2),\quad \beta(\theta_2) = "
+        r"\arcsin \dfrac{e\,\sin\theta_2}{\sqrt{d^2 + e^2 + 2de\,\cos\theta_2}}",
+        r"\mathrm{printed:}\ x_2 = \theta_1 + \dfrac{e\,\sin\theta_2}{\sqrt{d^2 + e^2 + 2de\,\cos\theta_2}}"
+        r" = \theta_1 + \sin\beta(\theta_2)",
+    ),
+    "synthesize.listing_by": (
+        r"u = \dfrac{v - b_y}{a_y},\quad a_y = L_g \varphi_4,\quad b_y = L_f \varphi_4",
+        r"\mathrm{printed:}\ b_y = L_g \varphi_4 = a_y,\ \mathrm{so}\ u = \dfrac{v}{a_y} - 1",
+    ),
+    "controllability.gravity_needed": (r"g = 0:\quad A^2 b = A^3 b = 0,\quad A b \neq 0",),
+    "equilibrium.symmetry": (
+        r"G_1 = -d\,\sin\theta_1 - e\,\sin(\theta_1 + \theta_2) = 0\ \mathrm{is\ kept\ by}",
+        r"(\theta_1, \theta_2) \mapsto (-\theta_1, -\theta_2),\ (\theta_1 + \pi, \theta_2),\ (\pi - \theta_1, -\theta_2)",
+    ),
+    "output.eq14_b0_typo": (
+        r"c(x_1)\,[b(x_1),\ A(x_1)\,b(x_1),\ \ldots,\ A(x_1)^{n-2}\,b(x_1)] = 0"
+        r"\quad (\mathrm{printed:}\ A(x_1)\,b_0)",
+    ),
+}
+
+
 def brief_of(claim_id: str, note: str, affects: str) -> tuple[str, str]:
     """(consequence, one-line summary) of an erratum: the report's own words, else a guess from the claim.
 

@@ -138,6 +138,7 @@ def context(result) -> dict[str, Any]:
     tables = [it for s in result.sections for it in s.items if isinstance(it, TableItem)]
     return {
         "errata_brief": errata_brief(tables),
+        "errata_formulas": errata_formulas(tables),
         "n_reproduced": sum(len(t.table.rows) for t in tables if t.table is not None and t.id == "reproduced"),
         "params": result.params,
         "sections": result.sections,
@@ -148,6 +149,34 @@ def context(result) -> dict[str, Any]:
         "source_date": source_date(),
         "is_figure": lambda it: isinstance(it, FigureItem),
     }
+
+
+def errata_formulas(tables) -> dict[str, list]:
+    """The typeset derivation of each erratum of the errata table that has one (errata.DERIVATION_TEX).
+
+    Parameters
+    ----------
+    tables : list of TableItem
+        The report's table items; only the one with id ``errata`` is read.
+
+    Returns
+    -------
+    dict
+        Claim id -> the formulas as inline SVG markup, in order.
+    """
+    import markupsafe
+
+    from acrobotctl.report import math as M
+    from acrobotctl.report.errata import DERIVATION_TEX
+
+    out: dict[str, list] = {}
+    for t in tables:
+        if t.table is None or t.id != "errata":
+            continue
+        for row in t.table.rows:
+            if row[0] in DERIVATION_TEX:
+                out[row[0]] = [markupsafe.Markup(M.svg(tex, 10.0)) for tex in DERIVATION_TEX[row[0]]]
+    return out
 
 
 def errata_brief(tables) -> list[tuple[str, list[tuple[str, str, str, str]]]]:

@@ -185,3 +185,35 @@ def test_card_text_drops_python_quotes_and_writes_powers():
         "-M(0)⁻¹ dG/dθ and Aᵀ, (-A)ʲ b, ad⁽ʲ⁻¹⁾ g, x²"
     )
     assert card_text("it's a 'quoted' word") == "it's a 'quoted' word"  # quotes outside a list are prose
+
+
+def test_errata_derivations_are_typeset_in_their_cards(built):
+    from acrobotctl.report.errata import DERIVATION_TEX
+
+    _, out = built
+    with open(out / "tables" / "errata.csv", encoding="utf-8") as fh:
+        ids = [r["claim"] for r in csv.DictReader(fh)]
+    html = (out / "report.html").read_text(encoding="utf-8")
+    shown = [c for c in ids if c in DERIVATION_TEX]
+    assert "equilibrium.model_eq3_G" in shown  # an erratum of both Table 1 sets
+    for i, claim in enumerate(ids, start=1):
+        card = html[html.index(f'id="errata-{i}"') :]
+        card = card[: card.index("</table>")]
+        assert f"<code>{claim}</code>" in card
+        formulas = card[card.index("in formulas") :] if "in formulas" in card else ""
+        if claim in shown:
+            assert formulas.count("<svg") == len(DERIVATION_TEX[claim]), claim
+        else:
+            assert not formulas, claim
+    assert "in formulas" not in (out / "tables" / "errata.md").read_text(encoding="utf-8")
+
+
+def test_every_errata_formula_is_mathtext():
+    from acrobotctl.report import math as M
+    from acrobotctl.report.errata import BRIEF, DERIVATION_TEX
+
+    assert set(DERIVATION_TEX) <= set(BRIEF)  # formulas only for errata the report words itself
+    for claim, formulas in DERIVATION_TEX.items():
+        for tex in formulas:
+            assert "**" not in tex and "*" not in tex, claim
+            assert M.svg(tex).startswith("<svg"), claim  # mathtext raises ValueError on what it cannot parse
