@@ -197,13 +197,14 @@ class Display:
 
     parts: tuple[Union[str, Matrix], ...]
     fontsize: float = FONT_SIZE
+    indent: float = 0.0  # [em] of space kept before the first part (a continuation line)
 
     def svg(self) -> str:
         """The line as an inline ``<svg>`` (see :func:`display`)."""
-        return display(self.parts, self.fontsize)
+        return display(self.parts, self.fontsize, self.indent)
 
 
-def display(parts: Sequence[Union[str, Matrix]], fontsize: float = FONT_SIZE) -> str:
+def display(parts: Sequence[Union[str, Matrix]], fontsize: float = FONT_SIZE, indent: float = 0.0) -> str:
     """LaTeX pieces and matrices on one line as an ``<svg>`` element for inlining (cached, ids prefixed).
 
     Parameters
@@ -212,6 +213,8 @@ def display(parts: Sequence[Union[str, Matrix]], fontsize: float = FONT_SIZE) ->
         From left to right; a matrix is centred on the maths axis of the text around it.
     fontsize : float, default 11.0
         The font size [pt].
+    indent : float, default 0.0
+        Space before the first part [em] (kept in the SVG: its box would otherwise be cut to the ink).
 
     Returns
     -------
@@ -219,13 +222,13 @@ def display(parts: Sequence[Union[str, Matrix]], fontsize: float = FONT_SIZE) ->
         The ``<svg class="math" ...>`` element.
     """
     parts = tuple(parts)
-    key = (repr(parts), fontsize)
+    key = (repr(parts), fontsize, indent)
     if key not in _CACHE:
-        _CACHE[key] = _render_display(parts, fontsize)
+        _CACHE[key] = _render_display(parts, fontsize, indent)
     return _CACHE[key]
 
 
-def _render_display(parts: tuple, fontsize: float) -> str:
+def _render_display(parts: tuple, fontsize: float, indent: float = 0.0) -> str:
     import matplotlib.pyplot as plt
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.font_manager import FontProperties
@@ -260,6 +263,11 @@ def _render_display(parts: tuple, fontsize: float) -> str:
             )
 
         x, base = 10.0, height / 2
+        if indent:  # an invisible point where the line starts: the tight box keeps the space after it
+            fig.add_artist(
+                Line2D([x / width, (x + 0.5) / width], [base / height] * 2, transform=fig.transFigure, color="none")
+            )
+            x += indent * em
         for part in parts:
             if isinstance(part, str):
                 if part:
@@ -291,7 +299,7 @@ def _render_display(parts: tuple, fontsize: float) -> str:
             x += sum(col_w) + COLUMN_GAP * em * (ncols - 1) + pad
             line([x - serif, x, x, x - serif], [y1, y1, y0, y0])
             x += 0.15 * em
-        return _finish(fig, f"{parts!r}|{fontsize}")
+        return _finish(fig, f"{parts!r}|{fontsize}|{indent}")
 
 
 # ------------------------------------------------------------------------------------ sympy's expressions

@@ -435,7 +435,9 @@ def _phi_equations(c: Context) -> list:
                     rf"\mathrm{{(an\ expression\ of\ {len(phi)}\ characters,\ not\ printed)}}"
                 ]
             for line in lines:
-                out.append((label, M.Display((line,), fontsize=PHI_FONT)))
+                indent = 2.0 if line.startswith(r"\qquad ") else 0.0  # a continuation line (\qquad = 2 em)
+                body = line.removeprefix(r"\qquad ")
+                out.append((label, M.Display((body,), fontsize=PHI_FONT, indent=indent)))
                 label = ""
     return out
 

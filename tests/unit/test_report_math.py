@@ -70,3 +70,12 @@ def test_a_long_expression_wraps_into_lines_of_the_page():
     assert sum(line.count(r"\sin") for line in lines) == 30
     assert M.wrapped(r"\varphi_3", long, 300.0, 10.0, max_lines=2) == []  # too long for 2 lines: described instead
     assert M.wrapped(r"\varphi_1", "x1 + x2", 300.0) == [r"\varphi_1 = x_{1} + x_{2}"]
+
+
+def test_a_continuation_line_keeps_its_indent():
+    def width_pt(svg: str) -> float:
+        return float(re.search(r'width="([0-9.]+)pt"', svg).group(1))
+
+    flush = M.display(("x + y",), 10.0)
+    indented = M.display(("x + y",), 10.0, indent=2.0)
+    assert width_pt(indented) - width_pt(flush) == pytest.approx(20.0, abs=0.05)  # 2 em of 10 pt, not cut away
