@@ -217,3 +217,28 @@ def test_every_errata_formula_is_mathtext():
         for tex in formulas:
             assert "**" not in tex and "*" not in tex, claim
             assert M.svg(tex).startswith("<svg"), claim  # mathtext raises ValueError on what it cannot parse
+
+
+def _block(html: str, anchor: str) -> str:
+    part = html[html.index(f'id="{anchor}"') :]
+    return part[: part.index('<div class="table-wrap"', 1) if '<div class="table-wrap"' in part[1:] else len(part)]
+
+
+def test_matrices_closed_loop_and_phi_are_typeset(built):
+    _, out = built
+    html = (out / "report.html").read_text(encoding="utf-8")
+    lin = _block(html, "linearization")
+    assert lin.count("<svg") >= 2 and "A[:, theta1]" not in lin and "<thead>" not in lin  # matrices, not rows
+    assert "stroke-linejoin: miter" in lin  # the drawn brackets of A and b
+    closed = _block(html, "closed_loop")
+    assert closed.count("<svg") >= 4 and "<thead>" not in closed and "requested: [" not in closed
+    phi = _block(html, "controller_approximations")
+    # linear: phi1..phi4 on one line each; every controller of the synthesize stage is named beside its phi
+    assert phi.count("<svg") >= 4 + 2
+    for name in ("linear", "schedule", "nonlinear"):
+        assert f"<th>{name}</th>" in phi, name
+    # the CSV keep every value (golden tables)
+    with open(out / "tables" / "linearization.csv", encoding="utf-8") as fh:
+        assert len(list(csv.reader(fh))) == 5  # header + 4 rows of A | b
+    with open(out / "tables" / "closed_loop.csv", encoding="utf-8") as fh:
+        assert len(list(csv.reader(fh))) > 4
