@@ -430,6 +430,8 @@ def wrapped(lhs: str, text: str, max_width: float, fontsize: float = FONT_SIZE, 
     list of str
         The lines' LaTeX (the first with ``lhs =``).
     """
+    if max_lines and len(text) > LINE_CHARS * max_lines:  # its LaTeX is longer still: not even parsed
+        return []
     expr = parse(text)
     if max_lines and len(tex_of(expr)) > LINE_CHARS * max_lines:  # surely too long: not laid out at all
         return []

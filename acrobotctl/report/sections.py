@@ -407,8 +407,9 @@ PHI_MAX_LINES = 16  # a longer φ_i (φ4 of the truncated readings: thousands of
 
 
 def _phi_equations(c: Context) -> list:
-    """φ1..φ4 of each controller (the synthesize stage's expressions), typeset and wrapped to the page; a controller
-    with the same φ as one shown before says so, an expression longer than PHI_MAX_LINES lines is described."""
+    """φ1..φ4, L_f φ4 and L_g φ4 of each controller (the synthesize stage's expressions), typeset and wrapped to the
+    page; a controller with the same φ as one shown before says so, an expression longer than PHI_MAX_LINES lines
+    is described."""
     from acrobotctl.report import math as M
 
     synth = c.get("synthesize")
@@ -422,17 +423,25 @@ def _phi_equations(c: Context) -> list:
         phis = tuple(ctrl.get(f"phi{i}") for i in range(1, 5))
         if not all(isinstance(p, str) and p for p in phis):
             continue
+        rows: list[tuple[str, str, str]] = []  # (lhs, sympy string, what it is when too long to print)
         if phis in seen:
             out.append((name, rf"\varphi_1, \ldots, \varphi_4\ \mathrm{{as\ for\ {seen[phis]}}}"))
-            continue
-        seen[phis] = name
-        label = name
-        for i, phi in enumerate(phis, start=1):
-            lines = M.wrapped(rf"\varphi_{i}", phi, PHI_WIDTH, PHI_FONT, max_lines=PHI_MAX_LINES)
+        else:
+            seen[phis] = name
+            rows += [
+                (rf"\varphi_{i}", phi, "h(x)" if i == 1 else rf"L_f \varphi_{i - 1}\ \mathrm{{truncated\ as\ above}}")
+                for i, phi in enumerate(phis, start=1)
+            ]
+        for key, lhs in (("Lf_phi4", r"L_f \varphi_4"), ("Lg_phi4", r"L_g \varphi_4")):
+            if isinstance(ctrl.get(key), str) and ctrl[key]:
+                rows.append((lhs, ctrl[key], ""))
+        label = "" if phis in seen and seen[phis] != name else name
+        for lhs, expr, what in rows:
+            lines = M.wrapped(lhs, expr, PHI_WIDTH, PHI_FONT, max_lines=PHI_MAX_LINES)
             if not lines:
                 lines = [
-                    rf"\varphi_{i} = L_f \varphi_{i - 1}\ \mathrm{{truncated\ as\ above}}\ "
-                    rf"\mathrm{{(an\ expression\ of\ {len(phi)}\ characters,\ not\ printed)}}"
+                    f"{lhs}{' = ' + what if what else ''}\\ "
+                    rf"\mathrm{{(an\ expression\ of\ {len(expr)}\ characters,\ not\ printed)}}"
                 ]
             for line in lines:
                 indent = 2.0 if line.startswith(r"\qquad ") else 0.0  # a continuation line (\qquad = 2 em)
