@@ -225,7 +225,42 @@ def render_html(result, template_dir: Path | None = None) -> str:
     """
     env = environment(template_dir)
     css = env.loader.get_source(env, "report.css")[0]
-    return env.get_template("report.html.j2").render(css=css, **context(result))
+    return unique_formula_ids(env.get_template("report.html.j2").render(css=css, **context(result)))
+
+
+_FORMULA = re.compile(r'<svg class="math".*?</svg>', re.S)
+_FORMULA_PREFIX = re.compile(r'\bid="(m[0-9a-f]{10})-')
+
+
+def unique_formula_ids(html: str) -> str:
+    """The HTML with the ids of a formula that appears more than once (the same polynomial for two controllers)
+    made unique: its second and later copies get ``-2``, ``-3``, ... after the formula's prefix (in page order,
+    so the same document gives the same text).
+
+    Parameters
+    ----------
+    html : str
+        The rendered document.
+
+    Returns
+    -------
+    str
+        The document, every id in it unique.
+    """
+    seen: dict[str, int] = {}
+
+    def renumber(m: re.Match) -> str:
+        block = m.group(0)
+        found = _FORMULA_PREFIX.search(block)
+        if found is None:
+            return block
+        prefix = found.group(1)
+        seen[prefix] = seen.get(prefix, 0) + 1
+        if seen[prefix] == 1:
+            return block
+        return block.replace(f"{prefix}-", f"{prefix}-{seen[prefix]}-")
+
+    return _FORMULA.sub(renumber, html)
 
 
 def write_pdf(html_path: Path, pdf_path: Path) -> None:

@@ -79,3 +79,18 @@ def test_a_continuation_line_keeps_its_indent():
     flush = M.display(("x + y",), 10.0)
     indented = M.display(("x + y",), 10.0, indent=2.0)
     assert width_pt(indented) - width_pt(flush) == pytest.approx(20.0, abs=0.05)  # 2 em of 10 pt, not cut away
+
+
+def test_the_same_formula_twice_in_a_page_gets_ids_of_its_own():
+    from acrobotctl.report.render import unique_formula_ids
+
+    formula = M.svg(r"s^4 + 14\,s^3")
+    page = f"<p>{formula}</p><p>{formula}</p><p>{M.svg('x')}</p>"
+    fixed = unique_formula_ids(page)
+    ids = re.findall(r'\bid="([^"]+)"', fixed)
+    assert len(ids) == len(set(ids)) and len(ids) == 2 * len(re.findall(r'\bid="', formula)) + len(
+        re.findall(r'\bid="', M.svg("x"))
+    )
+    for ref in re.findall(r'href="#([^"]+)"', fixed) + re.findall(r"url\(#([^)]+)\)", fixed):
+        assert ref in ids, ref  # every reference of the copy points into the copy
+    assert fixed.startswith(f"<p>{formula}</p>")  # the first copy is left as it was
