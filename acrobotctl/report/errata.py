@@ -140,6 +140,41 @@ BRIEF["simulate.improvement_unclear"] = (
 )
 
 
+# The derivation of an erratum in formulas, typeset in its card (the HTML and PDF; the table's files keep the words).
+# Only errata whose formulas hold for every parameter set are here (symbols, not one set's numbers).
+DERIVATION_TEX: dict[str, tuple[str, ...]] = {
+    "equilibrium.model_eq3_G": (
+        r"G(\theta) = \dfrac{\partial V}{\partial \theta},\quad V = d\,\cos\theta_1 + e\,\cos(\theta_1 + \theta_2)",
+        r"G_2 = \dfrac{\partial V}{\partial \theta_2} = -e\,\sin(\theta_1 + \theta_2)"
+        r"\quad (\mathrm{printed:}\ +e\,\sin(\theta_1 + \theta_2))",
+    ),
+    "equilibrium.equations": (
+        r"G(\theta) = (0,\ u_0):\quad d\,\sin\theta_1 = -e\,\sin(\theta_1 + \theta_2),\quad"
+        r" u_0 = -e\,\sin(\theta_1 + \theta_2)",
+        r"\mathrm{printed:}\ d\,\sin\theta_2 = -e\,\sin(\theta_1 + \theta_2),\quad u_0 = e\,\sin(\theta_1 + \theta_2)",
+    ),
+    "equilibrium.x2_section42": (
+        r"x_2 = \theta_1 + \beta(\theta_2),\quad \beta(\theta_2) = "
+        r"\arcsin \dfrac{e\,\sin\theta_2}{\sqrt{d^2 + e^2 + 2de\,\cos\theta_2}}",
+        r"\mathrm{printed:}\ x_2 = \theta_1 + \dfrac{e\,\sin\theta_2}{\sqrt{d^2 + e^2 + 2de\,\cos\theta_2}}"
+        r" = \theta_1 + \sin\beta(\theta_2)",
+    ),
+    "synthesize.listing_by": (
+        r"u = \dfrac{v - b_y}{a_y},\quad a_y = L_g \varphi_4,\quad b_y = L_f \varphi_4",
+        r"\mathrm{printed:}\ b_y = L_g \varphi_4 = a_y,\ \mathrm{so}\ u = \dfrac{v}{a_y} - 1",
+    ),
+    "controllability.gravity_needed": (r"g = 0:\quad A^2 b = A^3 b = 0,\quad A b \neq 0",),
+    "equilibrium.symmetry": (
+        r"G_1 = -d\,\sin\theta_1 - e\,\sin(\theta_1 + \theta_2) = 0\ \mathrm{is\ kept\ by}",
+        r"(\theta_1, \theta_2) \mapsto (-\theta_1, -\theta_2),\ (\theta_1 + \pi, \theta_2),\ (\pi - \theta_1, -\theta_2)",
+    ),
+    "output.eq14_b0_typo": (
+        r"c(x_1)\,[b(x_1),\ A(x_1)\,b(x_1),\ \ldots,\ A(x_1)^{n-2}\,b(x_1)] = 0"
+        r"\quad (\mathrm{printed:}\ A(x_1)\,b_0)",
+    ),
+}
+
+
 def brief_of(claim_id: str, note: str, affects: str) -> tuple[str, str]:
     """(consequence, one-line summary) of an erratum: the report's own words, else a guess from the claim.
 
@@ -339,6 +374,113 @@ def reader_value(obj: Any, *, percent: bool = False) -> str:
                 parts.append(f"{_key(k)} {reader_value(v, percent=pct)}")
         return "; ".join(parts)
     return reader_text(str(obj))
+
+
+# Names of the values in the reproduced and checks cards (the stages' mapping keys), as a reader says them. The
+# errata keep :data:`_KEY_WORDS` only (their committed table does not move when a card's wording changes).
+CARD_WORDS = {
+    **_KEY_WORDS,
+    "A_with_printed_eq3": "A with the printed eq. (3)",
+    "max_abs_diff_numeric": "largest difference (numeric)",
+    "zero_dynamics_eigenvalues": "eigenvalues of the zero dynamics",
+    "relative_degree": "relative degree",
+    "transfer_function_zeros": "zeros of the transfer function",
+    "theta2_pi_line_residual": "residual on the line θ2 = π",
+    "lower_bound": "lower bound",
+    "det_range": "range of det C",
+    "det_M": "det M",
+    "d_equals_e": "d = e",
+    "ctrb_det_symbolic": "det C (symbolic)",
+    "ctrb_det_exact": "det C (exact)",
+    "ctrb_det": "det C",
+    "cm_distance_min": "closest distance of the centre of mass to the bar",
+    "closed_loop_poles": "closed-loop poles",
+    "closed_form": "closed form",
+    "theta1_range_closed_form": "θ1 range (closed form)",
+    "theta1_range": "θ1 range (sampled)",
+    "rel_errors": "relative errors",
+    "rank_condition_holds": "rank condition holds",
+    "fit_max_abs_error": "largest error of the fit",
+    "exact_slope": "exact slope",
+}
+# A Python list of strings written into a stage's sentence: [['inverted', 'theta2 = pi line']]
+_QUOTED_IN_LIST = re.compile(r"(?<=[\[,] )'([^'\[\]]*)'|(?<=\[)'([^'\[\]]*)'")
+
+
+# Powers that reader_text leaves as written: a letter, -1 or a short difference as the exponent (A^T, (-A)^j,
+# M(0)^{-1}, ad^(j-1) g), as superscripts.
+_LETTER_SUPERSCRIPT = str.maketrans("0123456789-+()ijknT", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻⁺⁽⁾ⁱʲᵏⁿᵀ")
+_POWER_MORE = re.compile(r"\^(?:\{(-?[0-9ijknT])\}|(-1|[ijknT])\b|(\([ijkn][-+][0-9]\)))")
+_UNDERSCORE = re.compile(r"(?<=[A-Za-z0-9]{2})_(?=[A-Za-z0-9]{2})")  # max_abs_diff, not u_c
+
+
+def card_text(text: Any) -> str:
+    """A sentence of a reproduced or checks card: :func:`reader_text`, powers with a letter or -1 as the exponent
+    as superscripts, and Python's quotes of strings inside a list (``[['inverted', 'theta2 = pi line']]``)
+    dropped.
+
+    Parameters
+    ----------
+    text : Any
+        The text (anything else is converted with ``str``).
+
+    Returns
+    -------
+    str
+        The rewritten text.
+    """
+    out = str(text)
+    while True:
+        new = _QUOTED_IN_LIST.sub(lambda m: m.group(1) if m.group(1) is not None else m.group(2), out)
+        if new == out:
+            break
+        out = new
+    out = _POWER_MORE.sub(lambda m: next(g for g in m.groups() if g).translate(_LETTER_SUPERSCRIPT), out)
+    return reader_text(out)
+
+
+def card_value(obj: Any, *, tiny: bool = True) -> str:
+    """A claim's value in a reproduced or checks card: numbers by the formatting rules (round-off below 1e-7 as
+    ``<1e-7``), a mapping as ``name: value; ...`` with its keys in words (:data:`CARD_WORDS`), yes/no, ``none``
+    for an empty list, sympy and Python syntax in ordinary notation.
+
+    Parameters
+    ----------
+    obj : Any
+        A JSON value of a claim (its ``memo``, ``computed`` or ``tolerance``).
+    tiny : bool, default True
+        If True, residual-sized numbers (0 < abs(x) < 1e-7, also inside a sentence) read ``<1e-7``
+        (:func:`acrobotctl.report.formatting.untiny`); a tolerance keeps its digits (False).
+
+    Returns
+    -------
+    str
+        The value in words and symbols.
+    """
+    from acrobotctl.report.formatting import format_value, untiny
+
+    if tiny:
+        obj = untiny(obj)
+    if obj is None:
+        return "none"
+    if isinstance(obj, bool):
+        return "yes" if obj else "no"
+    if isinstance(obj, (int, float)) or (isinstance(obj, dict) and set(obj) == {"re", "im"}):
+        return format_value(obj)
+    if isinstance(obj, str):
+        return card_text(obj)
+    if isinstance(obj, (list, tuple)):
+        return "none" if not obj else "[" + ", ".join(card_value(v, tiny=tiny) for v in obj) + "]"
+    if isinstance(obj, dict):
+        parts = []
+        for k, v in obj.items():
+            name = CARD_WORDS.get(str(k)) or card_text(_UNDERSCORE.sub(" ", str(k)))
+            value = card_value(v, tiny=tiny)
+            parts.append(
+                f"{name}: ({value})" if isinstance(v, dict) and v and set(v) != {"re", "im"} else f"{name}: {value}"
+            )
+        return "; ".join(parts)
+    return card_text(str(obj))
 
 
 # ------------------------------------------------------------------------------------ merging the sets

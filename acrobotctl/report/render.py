@@ -138,6 +138,7 @@ def context(result) -> dict[str, Any]:
     tables = [it for s in result.sections for it in s.items if isinstance(it, TableItem)]
     return {
         "errata_brief": errata_brief(tables),
+        "errata_formulas": errata_formulas(tables),
         "n_reproduced": sum(len(t.table.rows) for t in tables if t.table is not None and t.id == "reproduced"),
         "params": result.params,
         "sections": result.sections,
@@ -148,6 +149,34 @@ def context(result) -> dict[str, Any]:
         "source_date": source_date(),
         "is_figure": lambda it: isinstance(it, FigureItem),
     }
+
+
+def errata_formulas(tables) -> dict[str, list]:
+    """The typeset derivation of each erratum of the errata table that has one (errata.DERIVATION_TEX).
+
+    Parameters
+    ----------
+    tables : list of TableItem
+        The report's table items; only the one with id ``errata`` is read.
+
+    Returns
+    -------
+    dict
+        Claim id -> the formulas as inline SVG markup, in order.
+    """
+    import markupsafe
+
+    from acrobotctl.report import math as M
+    from acrobotctl.report.errata import DERIVATION_TEX
+
+    out: dict[str, list] = {}
+    for t in tables:
+        if t.table is None or t.id != "errata":
+            continue
+        for row in t.table.rows:
+            if row[0] in DERIVATION_TEX:
+                out[row[0]] = [markupsafe.Markup(M.svg(tex, 10.0)) for tex in DERIVATION_TEX[row[0]]]
+    return out
 
 
 def errata_brief(tables) -> list[tuple[str, list[tuple[str, str, str, str]]]]:
@@ -196,7 +225,42 @@ def render_html(result, template_dir: Path | None = None) -> str:
     """
     env = environment(template_dir)
     css = env.loader.get_source(env, "report.css")[0]
-    return env.get_template("report.html.j2").render(css=css, **context(result))
+    return unique_formula_ids(env.get_template("report.html.j2").render(css=css, **context(result)))
+
+
+_FORMULA = re.compile(r'<svg class="math".*?</svg>', re.S)
+_FORMULA_PREFIX = re.compile(r'\bid="(m[0-9a-f]{10})-')
+
+
+def unique_formula_ids(html: str) -> str:
+    """The HTML with the ids of a formula that appears more than once (the same polynomial for two controllers)
+    made unique: its second and later copies get ``-2``, ``-3``, ... after the formula's prefix (in page order,
+    so the same document gives the same text).
+
+    Parameters
+    ----------
+    html : str
+        The rendered document.
+
+    Returns
+    -------
+    str
+        The document, every id in it unique.
+    """
+    seen: dict[str, int] = {}
+
+    def renumber(m: re.Match) -> str:
+        block = m.group(0)
+        found = _FORMULA_PREFIX.search(block)
+        if found is None:
+            return block
+        prefix = found.group(1)
+        seen[prefix] = seen.get(prefix, 0) + 1
+        if seen[prefix] == 1:
+            return block
+        return block.replace(f"{prefix}-", f"{prefix}-{seen[prefix]}-")
+
+    return _FORMULA.sub(renumber, html)
 
 
 def write_pdf(html_path: Path, pdf_path: Path) -> None:
