@@ -103,15 +103,22 @@ def _g(value) -> str:
     return "nan" if value is None else f"{value:.6g}"
 
 
+def _math(text: str) -> str:
+    """sympy's spelling (2*x, x**2) in ordinary notation for the human summary; --json keeps sympy's strings."""
+    from acrobotctl.report.errata import reader_text
+
+    return reader_text(text)
+
+
 def _equilibrium_text(data: dict) -> str:
     p, o = data["manifold_parameter"], data["other"]
     closed = data["other_closed_form"]
     lines = [
         f"{data['system']}: equilibrium manifold (q_dot = 0, dV/dq = B u_e), parameterized by {p}",
         f"  source: {data['source']}",
-        f"  equation: {data['equation']} = 0",
-        f"  {o} = {closed}" if closed is not None else f"  {o}: found numerically, continued from upright",
-        f"  u_e = {data['trim']}",
+        f"  equation: {_math(data['equation'])} = 0",
+        f"  {o} = {_math(closed)}" if closed is not None else f"  {o}: found numerically, continued from upright",
+        f"  u_e = {_math(data['trim'])}",
         f"  upright {tuple(data['upright'])}: u_e = {data['upright_trim']:.6g}",
         f"  {data['coordinates'][0]:>12} {data['coordinates'][1]:>12} {'u_e':>12}",
     ]
@@ -165,7 +172,7 @@ def _exact_check_text(data: dict) -> str:
         return "\n".join(lines)
     for lab, text in data["determinants"].items():
         symbolic = data["symbolic"][lab]
-        lines.append(f"  {lab} = {text}" + (f" = {symbolic}" if symbolic is not None else ""))
+        lines.append(f"  {lab} = {text}" + (f" = {_math(symbolic)}" if symbolic is not None else ""))
     lines.append(
         f"  evaluated at upright and {s['count']} seeded states within {s['radius']:g} of it (seed {s['seed']}), "
         f"{s['dps']} and {s['dps'] + 30} digits:"

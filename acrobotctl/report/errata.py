@@ -168,6 +168,30 @@ DERIVATION_TEX: dict[str, tuple[str, ...]] = {
         r"G_1 = -d\,\sin\theta_1 - e\,\sin(\theta_1 + \theta_2) = 0\ \mathrm{is\ kept\ by}",
         r"(\theta_1, \theta_2) \mapsto (-\theta_1, -\theta_2),\ (\theta_1 + \pi, \theta_2),\ (\pi - \theta_1, -\theta_2)",
     ),
+    "controllability.fig6_method": (
+        r"A = \dfrac{\partial (f + g\,u)}{\partial x}(x_0,\,u_0) = \dfrac{\partial f}{\partial x} + u_0\,"
+        r"\dfrac{\partial g}{\partial x}\quad \mathrm{on}\quad \theta_1 = -\beta(\theta_2)",
+        r"\mathrm{the\ listing:}\ \dfrac{\partial f}{\partial x}\ \mathrm{only,\ on}\ \theta_1 = -\theta_2/2"
+        r"\ \mathrm{for\ every\ set}",
+    ),
+    "controllability.det_zeros_theta2": (
+        r"\det\,[b,\ Ab,\ A^2 b,\ A^3 b] \neq 0\ \mathrm{on}\ \theta_1 = -\beta(\theta_2),\ "
+        r"\theta_2 \in [-\pi,\ \pi]\quad (d \neq e)",
+        r"\mathrm{the\ zeros\ at}\ \theta_2 = \pm\pi\ \mathrm{belong\ to}\ \theta_1 = -\theta_2/2,"
+        r"\ \mathrm{not\ an\ equilibrium\ for}\ d \neq e",
+    ),
+    "controllability.transfer_function": (
+        r"\lim_{s \to \infty}\, s^2\,\dfrac{\theta_1(s)}{\tau(s)} = b_3 = (M(0)^{-1})_{12} = "
+        r"-\dfrac{b + c}{\det M(0)} < 0",
+    ),
+    "controllability.E_two_components": (
+        r"d = e:\quad G(\theta_1,\ \pi) = -d\,\sin\theta_1 - e\,\sin(\theta_1 + \pi) = 0\ \mathrm{for\ every}\ "
+        r"\theta_1",
+    ),
+    "exact-check.second_bracket_determinant": (
+        r"\det\,[g,\ \mathrm{ad}_f\,g,\ \mathrm{ad}_f^2\,g,\ [g,\ \mathrm{ad}_f^2\,g]] = 0,\quad"
+        r" \det\,[g,\ \mathrm{ad}_f\,g,\ \mathrm{ad}_f^2\,g,\ [\mathrm{ad}_f\,g,\ \mathrm{ad}_f^2\,g]] \neq 0",
+    ),
     "output.eq14_b0_typo": (
         r"c(x_1)\,[b(x_1),\ A(x_1)\,b(x_1),\ \ldots,\ A(x_1)^{n-2}\,b(x_1)] = 0"
         r"\quad (\mathrm{printed:}\ A(x_1)\,b_0)",

@@ -34,6 +34,15 @@ def test_equilibrium_of_the_pendubot(cli, results):
     assert not any(Path(results).glob("**/*.json"))  # nothing is cached for a system file
 
 
+def test_the_human_summary_writes_mathematics_not_sympy(cli):
+    res = cli("equilibrium", "--params", "pendubot", "--samples", "11")
+    assert res.exit_code == 0, stderr_of(res)
+    formulas = [line for line in res.stdout.splitlines() if line.lstrip().startswith(("equation:", "q2 =", "u_e ="))]
+    assert len(formulas) == 3 and "sin(q1 + q2)" in formulas[0]
+    assert not any("*" in line for line in formulas), formulas  # 981*sin(...), x**2: sympy's spelling
+    assert "*" in cli.json("equilibrium", "--params", "pendubot", "--samples", "11")["equation"]  # --json keeps it
+
+
 def test_controllability_of_the_cart_pole(cli):
     data = cli.json("controllability", "--params", "cart-pole")
     # Gymnasium's CartPole equations linearized at theta = 0 by hand (mt = mc + mp, l = half the pole length):
