@@ -125,7 +125,28 @@ def handle_errors(fn: Callable) -> Callable:
     return wrapper
 
 
+def _importing(frame) -> bool:
+    """Whether the main thread is inside an import (importlib's frames are on its stack)."""
+    while frame is not None:
+        if frame.f_code.co_filename.startswith("<frozen importlib"):
+            return True
+        frame = frame.f_back
+    return False
+
+
 def _on_sigterm(signum, frame):
+    # An exception raised inside a module's import can leave a C extension half-initialised (an
+    # ImportError, then a crash when the interpreter finalises): wait until the import is over, by sending
+    # the signal again shortly, and only then unwind.
+    if _importing(frame):
+        import os
+        import signal
+        import threading
+
+        timer = threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGTERM))
+        timer.daemon = True
+        timer.start()
+        return
     raise Terminated()
 
 

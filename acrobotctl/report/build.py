@@ -266,6 +266,12 @@ def _why(outcomes: list[Outcome]) -> Unavailable:
 
 
 def _bug(what: str, exc: Exception) -> DrawError:
+    cause, seen = exc, set()
+    while cause is not None and id(cause) not in seen:  # an interruption a library wrapped stays one
+        if isinstance(cause, KeyboardInterrupt):
+            raise cause
+        seen.add(id(cause))
+        cause = cause.__cause__ or cause.__context__
     detail = str(exc).splitlines()[0][:200] if str(exc) else ""
     return DrawError(
         f"report: {what} could not be drawn from its artifacts ({type(exc).__name__}"

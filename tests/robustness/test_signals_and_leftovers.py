@@ -164,3 +164,50 @@ def test_sigterm_is_handled_like_sigint_in_process(monkeypatch, tmp_path):
     assert exc.value.exit_code == 143
     assert signal.getsignal(signal.SIGTERM) is before  # restored
     assert issubclass(Terminated, KeyboardInterrupt)
+
+
+def test_sigterm_during_an_import_waits_for_the_import(monkeypatch, tmp_path):
+    """A SIGTERM that arrives while a module is being imported must not break the import (an exception
+    inside a C extension's initialisation leaves it half-made): the import completes, then the command
+    unwinds with 143."""
+    import importlib
+
+    import typer
+
+    from acrobotctl.cli import common
+
+    module = tmp_path / "slow_to_import.py"
+    module.write_text(
+        "import os, signal, time\n"
+        "os.kill(os.getpid(), signal.SIGTERM)\n"
+        "time.sleep(0.3)\n"  # the handler runs here, inside the import
+        "DONE = True\n"
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    finished = []
+
+    @common.handle_errors
+    def command(results):
+        mod = importlib.import_module("slow_to_import")
+        finished.append(mod.DONE)
+        time.sleep(5)  # the re-sent signal lands here
+
+    with pytest.raises(typer.Exit) as exc:
+        command(results=tmp_path)
+    assert exc.value.exit_code == 143
+    assert finished == [True]  # the import was not interrupted
+
+
+def test_a_wrapped_interruption_is_not_called_a_report_bug():
+    from acrobotctl.errors import Terminated
+    from acrobotctl.report.build import _bug
+
+    try:
+        try:
+            raise Terminated()
+        except KeyboardInterrupt as inner:
+            raise ImportError("initialization failed") from inner
+    except ImportError as wrapped:
+        with pytest.raises(Terminated):
+            _bug("a table", wrapped)
+    assert "bug in the report" in str(_bug("a table", ValueError("x")))
