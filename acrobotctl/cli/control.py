@@ -60,7 +60,14 @@ def synthesize(
     set_: Optional[List[str]] = SetOpt,
 ):
     """Linear, gain-scheduled and approximate-linearization controllers (Section 5; linear.m, schedule.m,
-    approximate.m), with generated closed-loop code and pole checks along the equilibrium manifold."""
+    approximate.m), with generated closed-loop code and pole checks along the equilibrium manifold. For a
+    Lagrangian system file: the same three controllers in its coordinates, with the pole check at upright
+    (not cached)."""
+    from acrobotctl.cli.systems import run_system_synthesize, system_file
+
+    path = system_file(params)
+    if path is not None:
+        return run_system_synthesize(path, json_, poles, set_, {})
     run_stage_command("synthesize", params, results, force, json_, quiet, set_, {"poles": poles})
 
 
@@ -105,8 +112,25 @@ def simulate(
     """Closed-loop stability and tracking runs (Figs. 9, 11-13; stability.m, tracking.m): status, t_end and
     the RMS and maximum output error per controller. Without --scenario or --x0, every scenario of the
     parameter file is run, with any other field given changed in each (--json then prints
-    {scenario: artifact})."""
+    {scenario: artifact}). For a Lagrangian system file: its three controllers from --x0 (default 0.2 off
+    upright in the manifold parameter), regulation to upright unless a reference is given (not cached)."""
+    from acrobotctl.cli.systems import run_system_simulate, system_file
     from acrobotctl.stages import simulation
+
+    path = system_file(params)
+    if path is not None:
+        return run_system_simulate(
+            path,
+            json_,
+            controller,
+            x0,
+            t_final,
+            dt,
+            (amplitude, omega, offset),
+            poles,
+            set_,
+            {"--scenario": scenario, "--csv": csv or None},
+        )
 
     if csv and json_:
         raise ConfigError("--csv and --json: choose one")

@@ -1,9 +1,8 @@
-"""``equilibrium``, ``controllability``, ``exact-check`` and ``output`` for a Lagrangian system file
-(``model: lagrangian``).
+"""``equilibrium``, ``controllability``, ``exact-check``, ``output``, ``synthesize`` and ``simulate`` for a
+Lagrangian system file (``model: lagrangian``).
 
-The generic results (acrobotctl.model.lagrangian, acrobotctl.model.system_findings) are computed and printed
-directly; nothing is cached in the results folder, and every other command refuses a system file (exit 3: it
-needs the acrobot model of Table 1). Imports of sympy wait until a system file is actually given, so ``--help`` stays fast.
+The generic results (acrobotctl.model.lagrangian, acrobotctl.model.system_findings,
+acrobotctl.model.generic_control) are computed and printed directly; nothing is cached in the results folder. Imports of sympy wait until a system file is actually given, so ``--help`` stays fast.
 """
 
 from __future__ import annotations
@@ -221,3 +220,187 @@ def _output_text(data: dict) -> str:
             f"{up['relative_degree'] if up['relative_degree'] is not None else 'undefined (c A^k b = 0 for all k)'}"
         )
     return "\n".join(lines)
+
+
+def _controller_names(controller: str | None) -> list[str]:
+    from acrobotctl.model.generic_control import CONTROLLERS
+
+    if controller is None or controller.strip() == "all":
+        return list(CONTROLLERS)
+    names = [n.strip() for n in controller.split(",") if n.strip()]
+    bad = [n for n in names if n not in CONTROLLERS]
+    if bad or not names:
+        raise ConfigError(
+            f"--controller: {', '.join(bad) or controller!r} is not a controller of a system file "
+            f"(choose from {', '.join(CONTROLLERS)}, or all)"
+        )
+    return names
+
+
+def _design(path: Path, poles: str | None):
+    from acrobotctl.model import generic_control
+    from acrobotctl.model.lagrangian import load_system
+    from acrobotctl.options import Invalid
+    from acrobotctl.options import poles as check_poles
+
+    try:
+        wanted = check_poles(poles) if poles is not None else [[-3.5, 0.0]] * 4
+    except Invalid as exc:
+        raise ConfigError(f"--poles: {exc}") from None
+    system = load_system(path)
+    return system, generic_control.design(system, wanted)
+
+
+def run_system_synthesize(path: Path, as_json: bool, poles: str | None, sets, refused: dict) -> None:
+    """Print the three controllers of a system file: design interval, gains and the pole check at upright.
+
+    Raises
+    ------
+    ConfigError
+        For an option that does not apply, bad poles, or a system file that fails validation.
+    StageError
+        Where the method does not apply, or a controller's closed loop does not have the poles asked for.
+    """
+    from acrobotctl.errors import StageError
+    from acrobotctl.model.controllers import format_complex
+
+    given = [name for name, value in refused.items() if value is not None] + (["--set"] if sets else [])
+    if given:
+        raise ConfigError(f"{', '.join(given)}: does not apply to a Lagrangian system file ({path})")
+    system, d = _design(path, poles)
+    data = {
+        "system": system.name,
+        "coordinates": _coordinates(system),
+        "domain": list(d.domain),
+        "poles": [format_complex(p) for p in d.poles],
+        "gains": d.gains,
+        "controllers": {name: c.drops for name, c in d.controllers.items()},
+        "checks": [
+            {"id": c["id"], "ok": c["ok"], "text": c["text"], "charpoly_error": c["charpoly_error"]} for c in d.checks
+        ],
+    }
+    if as_json:
+        sys.stdout.write(json.dumps(data, indent=1, allow_nan=False) + "\n")
+    else:
+        from acrobotctl.cli.common import wrap_lines
+
+        m = system.manifold.parameter
+        lines = [
+            f"{system.name}: the controllers of Section 5, designed on {m} in [{d.domain[0]:.6g}, {d.domain[1]:.6g}]",
+            f"  poles {', '.join(data['poles'])}: " + ", ".join(f"{k} = {_g(v)}" for k, v in d.gains.items()),
+        ]
+        for name, drops in data["controllers"].items():
+            lines.append(f"  {name}: {drops}")
+        for c in d.checks:
+            lines.append(f"  {'✓' if c['ok'] else '✗'} {c['id']}: {c['text']}")
+        sys.stdout.write(wrap_lines("\n".join(lines)) + "\n")
+    failed = [c["id"] for c in d.checks if not c["ok"]]
+    if failed:
+        raise StageError(
+            f"synthesize: the closed loop at upright does not have the poles asked for ({', '.join(failed)})"
+        )
+
+
+def _max_abs(values) -> str:
+    import numpy as np
+
+    finite = np.asarray(values, dtype=float)[np.isfinite(values)]
+    return f"{np.max(np.abs(finite)):.4g}" if finite.size else "undefined"
+
+
+def _coordinates(system) -> dict:
+    m = system.manifold
+    p, o = str(m.parameter), str(m.other)
+    return {"x1": p, "x2": f"{o} - {o}_e({p})", "x3": f"{p}_dot", "x4": f"{o}_dot - d{o}_e/d{p} {p}_dot"}
+
+
+def _floats(text: str, n: int, what: str) -> list[float]:
+    import math
+
+    items = [v.strip() for v in text.split(",")]
+    if len(items) != n:
+        raise ConfigError(f"{what}: must be {n} comma-separated numbers; got {len(items)}")
+    try:
+        values = [float(v) for v in items]
+    except ValueError:
+        raise ConfigError(f"{what}: cannot read {text!r} as {n} numbers") from None
+    if not all(math.isfinite(v) and abs(v) <= 1e3 for v in values):
+        raise ConfigError(f"{what}: every value must be finite and at most 1000 in size")
+    return values
+
+
+def run_system_simulate(path: Path, as_json: bool, controller, x0, t_final, dt, reference, poles, sets, refused):
+    """Run the controllers of a system file from x0 (default 0.2 off upright in the manifold parameter).
+
+    Raises
+    ------
+    ConfigError
+        For an option that does not apply or a bad value.
+    StageError
+        Where the method does not apply, or a run diverges or leaves the design interval.
+    """
+    import math
+
+    from acrobotctl.errors import StageError
+    from acrobotctl.model import generic_control
+    from acrobotctl.options import MAX_T_FINAL
+
+    given = [name for name, value in refused.items() if value is not None] + (["--set"] if sets else [])
+    if given:
+        raise ConfigError(f"{', '.join(given)}: does not apply to a Lagrangian system file ({path})")
+    names = _controller_names(controller)
+    start = _floats(x0, 4, "--x0") if x0 is not None else None
+    t_final = 10.0 if t_final is None else t_final
+    dt = 0.02 if dt is None else dt
+    if not (math.isfinite(t_final) and 0 < t_final <= MAX_T_FINAL):
+        raise ConfigError(f"--t-final: {t_final:g} s must be positive and at most {MAX_T_FINAL:g} s")
+    if not (math.isfinite(dt) and 0 < dt <= t_final and t_final / dt <= 1e6):
+        raise ConfigError(f"--dt: {dt:g} s must be positive, at most --t-final and give at most 10^6 samples")
+    amplitude, omega, offset = reference
+    system, d = _design(path, poles)
+    k = system.q.index(system.manifold.parameter)
+    ref = (
+        amplitude or 0.0,
+        omega or 0.0,
+        float(system.spec.upright[k]) if offset is None else offset,
+    )
+    runs = {}
+    for name in names:
+        run = generic_control.simulate(system, d, name, x0=start, t_final=t_final, dt=dt, ref=ref)
+        runs[name] = run
+    if as_json:
+        out = {
+            "system": system.name,
+            "x0": list(map(float, runs[names[0]]["x"][:, 0])),
+            "reference": {"amplitude": ref[0], "omega": ref[1], "offset": ref[2]},
+            "runs": {
+                n: {
+                    "status": r["status"],
+                    "t_end": r["t_end"],
+                    "t": r["t"].tolist(),
+                    "x": [[float(v) if math.isfinite(v) else None for v in row] for row in r["x"]],
+                    "u": [float(v) if math.isfinite(v) else None for v in r["u"]],
+                }
+                for n, r in runs.items()
+            },
+        }
+        sys.stdout.write(json.dumps(out, allow_nan=False) + "\n")
+    else:
+        from acrobotctl.cli.common import wrap_lines
+
+        x_start = runs[names[0]]["x"][:, 0]
+        lines = [
+            f"{system.name}: closed-loop runs from x0 = ({', '.join(f'{v:.6g}' for v in x_start)}), "
+            + (f"y_d = {ref[0]:g} sin({ref[1]:g} t) + {ref[2]:g}" if ref[0] else f"regulation to x1 = {ref[2]:g}")
+            + f", {t_final:g} s"
+        ]
+        for n, r in runs.items():
+            final = r["x"][:, -1]
+            lines.append(
+                f"  {n}: {r['status']} at t = {r['t_end']:.4g} s; final state "
+                f"({', '.join(f'{v:.3g}' for v in final)}), max |u| = {_max_abs(r['u'])}"
+            )
+        sys.stdout.write(wrap_lines("\n".join(lines)) + "\n")
+    bad = [f"{n} {r['status']} at t = {r['t_end']:.4g} s" for n, r in runs.items() if r["status"] != "ok"]
+    if bad:
+        raise StageError(f"simulate: {'; '.join(bad)}")

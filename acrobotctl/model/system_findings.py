@@ -53,6 +53,7 @@ SAMPLE_RADIUS = 0.3  # half-width of the box around upright (rad or m; rad/s or 
 SYMBOLIC_MAX_CHARS = 3000  # a determinant is simplified symbolically only when its columns are this short
 RANK_TOL = 1e-9  # sigma_3 / sigma_1 of W below this: rank deficient, c(x1) not determined
 C1_TOL = 1e-9  # |c1| of the unit null vector below this: c1 = 1 is impossible
+ROUNDOFF = 1e-12  # |c_i| below this times max |c|: an exact zero blurred by the SVD (c3 = c4 = 0 for the acrobot)
 MARKOV_TOL = 1e-9  # |c A^k b| / (|c| |A|^k |b|) below this counts as zero
 
 
@@ -309,6 +310,8 @@ def output_coefficients(system, values) -> list[dict]:
         A, b = T @ A_q @ np.linalg.inv(T), T @ b_q
         entry["A"], entry["b"] = A, b
         c, entry["reason"] = _null_vector(A, b)
+        if c is not None:  # round-off of the SVD (|c_i| ~ 1e-16 |c|) is written as the exact 0 it stands for
+            c = np.where(np.abs(c) < ROUNDOFF * np.max(np.abs(c)), 0.0, c)
         entry["c"] = None if c is None else [float(v) + 0.0 for v in c]  # + 0.0: no -0.0 in the output
         out.append(entry)
     return out

@@ -78,7 +78,7 @@ def test_a_user_system_file_is_read(cli, tmp_path):
     assert [p["q"][0] for p in data["points"]] == [0.0, 0.0, 0.0]  # the pendulum upright for every wheel angle
 
 
-@pytest.mark.parametrize("command", ["synthesize", "simulate", "roa"])
+@pytest.mark.parametrize("command", ["roa"])
 def test_every_other_stage_exits_3_with_one_sentence(cli, command):
     res = cli(command, "--params", "acrobot-spong")
     assert res.exit_code == 3
@@ -133,7 +133,7 @@ def test_output_summary_names_where_eq14_has_no_solution(cli):
     res = cli("output", "--params", "pendubot")
     assert res.exit_code == 0, stderr_of(res)
     assert "eq. (14) has no solution at x1 = -1.5708, 1.5708" in res.stdout
-    assert "relative degree 4" in res.stdout
+    assert "relative degree 4" in " ".join(res.stdout.split())  # the summary is wrapped at 100 characters
 
 
 def test_output_exits_3_where_eq14_never_applies(cli, tmp_path):
@@ -167,3 +167,37 @@ def test_exact_check_exits_3_where_the_fields_are_not_defined_near_upright(cli, 
     assert res.exit_code == 3
     lines = [line for line in stderr_of(res).splitlines() if line.strip()]
     assert len(lines) == 1 and "cannot be evaluated within 0.3 of upright" in lines[0], lines
+
+
+def test_synthesize_and_simulate_run_on_a_system_file(cli):
+    data = cli.json("synthesize", "--params", "reaction-wheel", "--poles", "-2,-3,-4,-5")
+    assert [c["ok"] for c in data["checks"]] == [True, True, True]
+    # K1..K4: the coefficients of (s + 2)(s + 3)(s + 4)(s + 5) = s^4 + 14 s^3 + 71 s^2 + 154 s + 120
+    assert data["gains"] == {"K1": 120.0, "K2": 154.0, "K3": 71.0, "K4": 14.0}
+    res = cli("simulate", "--params", "reaction-wheel", "--controller", "linear,nonlinear", "--t-final", "6")
+    assert res.exit_code == 0, stderr_of(res)
+    assert "linear: ok at t = 6 s" in res.stdout and "nonlinear: ok at t = 6 s" in res.stdout
+
+
+@pytest.mark.parametrize(
+    "args, word",
+    [
+        (["--controller", "lqr"], "--controller"),
+        (["--scenario", "stability"], "--scenario"),
+        (["--x0", "0,0,0"], "--x0"),
+        (["--x0", "0,0,nan,0"], "--x0"),
+        (["--t-final", "0"], "--t-final"),
+        (["--poles", "1,-2,-3,-4"], "--poles"),
+    ],
+)
+def test_simulate_on_a_system_file_refuses_bad_options_in_one_line(cli, args, word):
+    res = cli("simulate", "--params", "reaction-wheel", *args)
+    lines = [line for line in stderr_of(res).splitlines() if line.strip()]
+    assert res.exit_code == 2 and len(lines) == 1 and word in lines[0], lines
+
+
+def test_a_run_that_starts_outside_the_design_interval_exits_3(cli):
+    # the pendubot's eq. (14) fails at q1 = +-pi/2, so its design interval lies inside (-pi/2, pi/2)
+    res = cli("simulate", "--params", "pendubot", "--x0", "1.6,-1.6,0,0", "--controller", "schedule")
+    lines = [line for line in stderr_of(res).splitlines() if line.strip()]
+    assert res.exit_code == 3 and len(lines) == 1 and "left the domain" in lines[0], lines
