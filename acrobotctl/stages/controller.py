@@ -568,6 +568,13 @@ def derive_design_data(params: Params) -> dict:
     )
 
 
+def _digest(data) -> str:
+    import hashlib
+    import json
+
+    return hashlib.sha256(json.dumps(data, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+
+
 def _well_formed(data) -> bool:
     """A cache entry's data has the layout derive_design_data writes (anything else is derived again)."""
     return (
@@ -600,9 +607,10 @@ def design_data(params: Params) -> dict:
     if data is None:
         entry = read_cache_entry(f"design_{key}.json", key)
         data = entry.get("data") if entry else None
-        if not _well_formed(data):
+        # the digest catches an entry edited or damaged deep inside (a value the layout check cannot see)
+        if not (_well_formed(data) and entry.get("data_sha256") == _digest(data)):
             data = derive_design_data(params)
-            write_cache_entry(f"design_{key}.json", {"key": key, "data": data})
+            write_cache_entry(f"design_{key}.json", {"key": key, "data_sha256": _digest(data), "data": data})
         _DESIGNS[key] = data
     return data
 

@@ -206,6 +206,8 @@ def test_the_design_cache_is_data_kept_privately_and_derived_again_when_unusable
     assert refused(lambda e: e["data"].pop("linear_gain"))  # not the layout
     assert refused(lambda e: e["data"]["entries"].pop("lqr"))
     assert refused(lambda e: e.update(key="0" * 64))  # another key
+    assert refused(lambda e: e["data"]["linearization"]["c0"].__setitem__(0, "1"))  # deep inside: the digest
+    assert refused(lambda e: e["data"]["entries"]["linear"].clear())
     os.chmod(entry, 0o666)  # writable by others
     monkeypatch.setattr(S, "_DESIGNS", {})
     n = len(derived)
