@@ -208,11 +208,13 @@ def plain(text: str) -> str:
     Returns
     -------
     str
-        At most 200 characters (plus a note), ``$`` escaped.
+        At most 200 characters (plus a note), ``$`` escaped; a leading ``_`` gets a space before it
+        (matplotlib leaves a label starting with ``_`` out of the legend).
     """
     from acrobotctl.report.formatting import clip, neutralize
 
-    return clip(neutralize(str(text)), 200).replace("$", r"\$")
+    out = clip(neutralize(str(text)), 200).replace("$", r"\$")
+    return " " + out if out.startswith("_") else out
 
 
 def outside_legend(fig: Figure, ax) -> None:

@@ -187,3 +187,16 @@ def test_poses_are_drawn_where_the_artifact_puts_them(balanced):
     for k, line in enumerate(sticks):
         np.testing.assert_allclose(line.get_xdata(), np.array([0.0, pos["hip"][0][k], pos["tip"][0][k]]) + k * spacing)
         np.testing.assert_allclose(line.get_ydata(), [0.0, pos["hip"][1][k], pos["tip"][1][k]])
+
+
+def test_a_name_starting_with_an_underscore_stays_in_the_legend():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [0, 1], label=F.plain("_my_set"))  # a sanitized file name such as "<x>.yaml" starts with _
+    legend = ax.legend()
+    assert [t.get_text().strip() for t in legend.get_texts()] == ["_my_set"]
+    plt.close(fig)
