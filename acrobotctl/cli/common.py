@@ -40,7 +40,7 @@ ParamsOpt = typer.Option(
     "--params",
     "-p",
     metavar="NAME|FILE",
-    help="Parameter set: balanced, ucb, or a path to a YAML file; every command but roa and report also takes a Lagrangian "
+    help="Parameter set: balanced, ucb, or a path to a YAML file; every command but status also takes a Lagrangian "
     "system (pendubot, cart-pole, ... in systems/, or a system file).",
 )
 ResultsOpt = typer.Option(

@@ -84,7 +84,22 @@ def register(app: typer.Typer) -> None:
         (Sections 5.1, 5.4; Fig. 10); or its 4-D volume by Monte-Carlo sampling (--method montecarlo).
         Ctrl-C stops cleanly without writing a partial artifact."""
         from acrobotctl.cli.common import make_runner, print_artifact
+        from acrobotctl.cli.systems import run_system_roa, system_file
         from acrobotctl.stages import roa as stage
+
+        path = system_file(params)
+        if path is not None:
+            return run_system_roa(
+                path,
+                json_,
+                controller,
+                grid,
+                window,
+                method,
+                quiet,
+                set_,
+                {"--rtol": rtol, "--atol": atol, "--samples": samples, "--seed": seed, "--workers": workers},
+            )
 
         flags = {
             "controllers": controller,

@@ -404,3 +404,82 @@ def run_system_simulate(path: Path, as_json: bool, controller, x0, t_final, dt, 
     bad = [f"{n} {r['status']} at t = {r['t_end']:.4g} s" for n, r in runs.items() if r["status"] != "ok"]
     if bad:
         raise StageError(f"simulate: {'; '.join(bad)}")
+
+
+MAX_ROA_GRID = 101
+
+
+def run_system_roa(path: Path, as_json: bool, controller, grid, window, method, quiet: bool, sets, refused) -> None:
+    """The region of attraction of upright (slice q' = 0) of a system file's controllers on a grid.
+
+    Raises
+    ------
+    ConfigError
+        For an option that does not apply or a bad value.
+    StageError
+        Where the method does not apply.
+    """
+    import numpy as np
+
+    from acrobotctl.cli.common import err
+    from acrobotctl.model import generic_control
+
+    given = [name for name, value in refused.items() if value is not None] + (["--set"] if sets else [])
+    if method is not None and method != "grid":
+        given.append(f"--method {method} (a system file has the grid method only)")
+    if given:
+        raise ConfigError(f"{', '.join(given)}: does not apply to a Lagrangian system file ({path})")
+    names = _controller_names(controller)
+    points = 21
+    if grid is not None:
+        try:
+            points = int(grid)
+        except ValueError:
+            raise ConfigError(f"--grid: cannot read {grid!r} as a whole number") from None
+        if not 2 <= points <= MAX_ROA_GRID:
+            raise ConfigError(f"--grid: {points} must be in [2, {MAX_ROA_GRID}]")
+    box = _floats(window, 4, "--window") if window is not None else None
+    if box is not None and not (box[0] < box[1] and box[2] < box[3]):
+        raise ConfigError("--window: must be Q1MIN,Q1MAX,Q2MIN,Q2MAX with each minimum below its maximum")
+    system, d = _design(path, None)
+    box = box or list(generic_control.default_window(system))
+    results = {}
+    for name in names:
+        if not quiet:
+            err(f"roa {system.name}: {name} ({points} x {points} runs of {generic_control.HORIZON:g} s, twice)")
+        results[name] = generic_control.roa_grid(system, d, name, window=box, points=points)
+    q1, q2 = system.spec.coordinates
+    if as_json:
+        out = {
+            "system": system.name,
+            "window": {f"{q1}_min": box[0], f"{q1}_max": box[1], f"{q2}_min": box[2], f"{q2}_max": box[3]},
+            "grid": points,
+            "criterion": f"{generic_control.HORIZON:g} s; diverged when a coordinate leaves upright by "
+            f"{generic_control.GUARD:g} or the law is undefined; converged within {generic_control.CONVERGED_TOL:g} "
+            "of upright at the end; a point whose class changes at half the step is undecided",
+            "controllers": {
+                n: {
+                    "area": r["area"],
+                    "counts": r["counts"],
+                    "step": r["step"],
+                    "step_changed": r["step_changed"],
+                    "status": np.asarray(r["status"]).tolist(),
+                }
+                for n, r in results.items()
+            },
+        }
+        sys.stdout.write(json.dumps(out, allow_nan=False) + "\n")
+        return
+    from acrobotctl.cli.common import wrap_lines
+
+    lines = [
+        f"{system.name}: region of attraction of upright ({q1}_dot = {q2}_dot = 0), {points} x {points} grid "
+        f"over {q1} in [{box[0]:g}, {box[1]:g}], {q2} in [{box[2]:g}, {box[3]:g}]"
+    ]
+    for n, r in results.items():
+        c = r["counts"]
+        lines.append(
+            f"  {n}: area {r['area']:.4g} ({c['converged']} converged, {c['undecided']} undecided, "
+            f"{c['diverged']} diverged; {r['step_changed']} changed class at half the step)"
+        )
+    sys.stdout.write(wrap_lines("\n".join(lines)) + "\n")

@@ -194,6 +194,21 @@ class _Calculus:
         return Jet(a, b)
 
 
+def _vector_fields(system):
+    """x (4,) or (4, N) -> (f(x), g(x)) of the same shape (lambdified once, common subexpressions shared)."""
+    import sympy as sp
+
+    xs = list(system.states)
+    fg = sp.lambdify(xs, [*system.f, *system.g], modules="numpy", cse=True)
+
+    def fields(x):
+        shape = np.shape(x[0])
+        out = [np.broadcast_to(np.asarray(c, dtype=float), shape) for c in fg(*x)]
+        return np.array(out[:4]), np.array(out[4:])
+
+    return fields
+
+
 def _reference(t: float, ref) -> tuple:
     amplitude, omega, offset = ref[0], ref[1], ref[2]
     s, co = math.sin(omega * t), math.cos(omega * t)
@@ -258,48 +273,50 @@ def design(system, poles=(-3.5, -3.5, -3.5, -3.5)) -> GenericDesign:
     for i, s in enumerate(series):
         table[: len(s.coef), i] = s.coef
     mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    degrees = np.arange(width, dtype=float)
     k = system.q.index(system.manifold.parameter)
     o, p_dot, o_dot = 1 - k, 2 + k, 3 - k
     numeric = system.numeric
 
+    vector_fields = _vector_fields(system)
+
+    # The laws take x of shape (4,) or (4, N) (a batch of states, for the region of attraction) and give
+    # u of shape () or (N,): nan outside the design interval or where |L_g phi4| < LG_MIN.
     def at(x):
-        """(z, values of every series at z1), or None outside the design interval."""
+        """z and the values of every series at z1 (nan outside the design interval)."""
         p = x[k]
-        if not lo <= p <= hi:
-            return None
-        v = chebval((p - mid) / half, table)
+        inside = (p >= lo) & (p <= hi)
+        tt = np.clip((np.clip(p, lo, hi) - mid) / half, -1.0, 1.0)
+        if np.ndim(p) == 0:
+            v = chebval(tt, table)
+        else:  # a batch: T_k(t) = cos(k arccos t), then one matrix product (Clenshaw loops in python)
+            v = table.T @ np.cos(np.outer(degrees, np.arccos(tt)))
+        v = np.where(inside, v, np.nan)
         return np.array([p, x[o] - v[0], x[p_dot], x[o_dot] - v[1] * x[p_dot]]), v
 
     def jet_value(v, i, z):  # the i-th jet (0..3 phi, 4 L_f phi4, 5 L_g phi4, 6 d phi4/dz1) at z
         j = 3 + 4 * i
         return v[j] + v[j + 1] * z[1] + v[j + 2] * z[2] + v[j + 3] * z[3]
 
+    def finish(t, ref, z, v, lf, lg):
+        lg = np.where(np.abs(lg) >= LG_MIN, lg, np.nan)
+        return (_v(_reference(t, ref), [jet_value(v, i, z) for i in range(4)], gains) - lf) / lg
+
     def law_schedule(t, x, ref):
-        zv = at(x)
-        if zv is None:
-            return math.nan
-        z, v = zv
-        lg = jet_value(v, 5, z)
-        if not abs(lg) >= LG_MIN:
-            return math.nan
-        return (_v(_reference(t, ref), [jet_value(v, i, z) for i in range(4)], gains) - jet_value(v, 4, z)) / lg
+        z, v = at(np.asarray(x, dtype=float))
+        return finish(t, ref, z, v, jet_value(v, 4, z), jet_value(v, 5, z))
 
     def law_nonlinear(t, x, ref):
-        zv = at(x)
-        if zv is None:
-            return math.nan
-        z, v = zv
         x = np.asarray(x, dtype=float)
-        f = numeric.rhs(x, 0.0)
-        g = numeric.rhs(x, 1.0) - f
+        z, v = at(x)
+        f, g = vector_fields(x)
         # F = T f + kappa, G = T g with T = dz/dx (system_findings._balancing_transform)
-        F = np.array([f[k], f[o] - v[1] * f[k], f[p_dot], f[o_dot] - v[1] * f[p_dot] - v[2] * x[p_dot] ** 2])
-        G = np.array([g[k], g[o] - v[1] * g[k], g[p_dot], g[o_dot] - v[1] * g[p_dot]])
-        grad = np.array([jet_value(v, 6, z), v[3 + 12 + 1], v[3 + 12 + 2], v[3 + 12 + 3]])
-        lf, lg = float(grad @ F), float(grad @ G)
-        if not abs(lg) >= LG_MIN:
-            return math.nan
-        return (_v(_reference(t, ref), [jet_value(v, i, z) for i in range(4)], gains) - lf) / lg
+        F = [f[k], f[o] - v[1] * f[k], f[p_dot], f[o_dot] - v[1] * f[p_dot] - v[2] * x[p_dot] ** 2]
+        G = [g[k], g[o] - v[1] * g[k], g[p_dot], g[o_dot] - v[1] * g[p_dot]]
+        grad = [jet_value(v, 6, z), v[3 + 12 + 1], v[3 + 12 + 2], v[3 + 12 + 3]]
+        lf = sum(grad[i] * F[i] for i in range(4))
+        lg = sum(grad[i] * G[i] for i in range(4))
+        return finish(t, ref, z, v, lf, lg)
 
     # linear: the Jacobian linearization at upright, in the original coordinates
     x0 = np.array([float(v) for v in system.spec.upright] + [0.0, 0.0])
@@ -319,9 +336,9 @@ def design(system, poles=(-3.5, -3.5, -3.5, -3.5)) -> GenericDesign:
     denominator = float(rows[3] @ b0)
 
     def law_linear(t, x, ref):
-        dx = np.asarray(x, dtype=float) - x0
-        xi = [float(rows[i] @ dx) for i in range(4)]
-        return u0 + (_v(_reference(t, ref), xi, gains) - float(rows[4] @ dx)) / denominator
+        dx = np.asarray(x, dtype=float) - (x0 if np.ndim(x) == 1 else x0[:, None])
+        xi = [rows[i] @ dx for i in range(4)]
+        return u0 + (_v(_reference(t, ref), xi, gains) - rows[4] @ dx) / denominator
 
     controllers = {
         "linear": Controller("linear", law_linear, "the Jacobian linearization at upright (linear.m)"),
@@ -441,3 +458,101 @@ def simulate(system, d: GenericDesign, name: str, x0=None, t_final: float = 10.0
         status = "diverged"
     u = np.array([law(t, sol.y[:, i], ref) for i, t in enumerate(sol.t)])
     return {"t": sol.t, "x": sol.y, "u": u, "status": status, "t_end": float(sol.t[-1]) if sol.t.size else 0.0}
+
+
+# ------------------------------------------------------------------------------ region of attraction
+
+HORIZON = 10.0  # s, as attraction.m
+GUARD = 3.0  # |q_i - upright_i| >= GUARD: diverged (the memo's simulation exits at |theta| > 3)
+CONVERGED_TOL = 1e-3  # max_i |x_i - upright_i| at HORIZON below this: converged (the acrobot stage's test)
+STEP = 0.004  # s, the fixed step of the batch integrator (classical Runge-Kutta), checked against STEP / 2
+CONVERGED, UNDECIDED, DIVERGED = 1, 0, -1
+
+
+def default_window(system) -> tuple[float, float, float, float]:
+    """upright +- 1 in each coordinate: (q1 min, q1 max, q2 min, q2 max)."""
+    q1, q2 = (float(v) for v in system.spec.upright)
+    return (q1 - 1.0, q1 + 1.0, q2 - 1.0, q2 + 1.0)
+
+
+def roa_grid(system, d: GenericDesign, name: str, *, window=None, points: int = 21, step: float = STEP):
+    """The region of attraction on a grid (see ``_roa_runs``), checked against a run at half the step.
+
+    A point whose class differs between ``step`` and ``step / 2`` is counted undecided: the area counts
+    only points that converge at both steps, so a too-coarse step cannot enlarge it. ``step_changed`` says
+    how many points that was.
+    """
+    window = default_window(system) if window is None else tuple(window)
+    coarse = _roa_runs(system, d, name, window=window, points=points, step=step)
+    fine = _roa_runs(system, d, name, window=window, points=points, step=step / 2)
+    changed = coarse["status"] != fine["status"]
+    status = np.where(changed, UNDECIDED, fine["status"])
+    cell = (coarse["q1"][1] - coarse["q1"][0]) * (coarse["q2"][1] - coarse["q2"][0])
+    counts = {s: int(np.sum(status == v)) for s, v in (("converged", 1), ("undecided", 0), ("diverged", -1))}
+    return {
+        "q1": coarse["q1"],
+        "q2": coarse["q2"],
+        "status": status,
+        "area": counts["converged"] * cell,
+        "counts": counts,
+        "window": list(window),
+        "step": step,
+        "step_changed": int(np.sum(changed)),
+    }
+
+
+def _roa_runs(system, d: GenericDesign, name: str, *, window, points: int, step: float):
+    """The slice q' = 0 of the region of attraction of upright under one controller, on a grid.
+
+    Every state of an N x N grid of (q1, q2) over ``window`` = (q1 min, q1 max, q2 min, q2 max), at rest, is run for HORIZON seconds with y_d = the upright value of the
+    manifold parameter, all at once with classical Runge-Kutta at a fixed ``step``. A run is diverged when a
+    coordinate leaves upright by GUARD or more, or the law becomes undefined (outside the design interval,
+    L_g phi4 = 0, non-finite), converged when it is within CONVERGED_TOL of upright at the end, undecided
+    otherwise (the acrobot stage's criterion).
+
+    Returns
+    -------
+    dict
+        ``q1``, ``q2`` (the grid's axes), ``status`` (N x N, rows along q2: 1 converged, 0 undecided,
+        -1 diverged), ``area`` (converged cells times the cell area, in the coordinates' units squared)
+        and ``counts``.
+    """
+    k = system.q.index(system.manifold.parameter)
+    up = np.array([float(v) for v in system.spec.upright] + [0.0, 0.0])
+    a1 = np.linspace(window[0], window[1], points)
+    a2 = np.linspace(window[2], window[3], points)
+    Q1, Q2 = np.meshgrid(a1, a2)
+    x = np.zeros((4, Q1.size))
+    x[0], x[1] = Q1.ravel(), Q2.ravel()
+    ref = (0.0, 0.0, float(up[k]))
+    law = d.controllers[name].law
+    fields = _vector_fields(system)
+    alive = np.ones(Q1.size, dtype=bool)
+
+    def rhs(t, x):
+        f, g = fields(x)
+        return f + g * law(t, x, ref)
+
+    steps = int(round(HORIZON / step))
+    for i in range(steps):
+        t = i * step
+        live = np.flatnonzero(alive)
+        if live.size == 0:
+            break
+        y = x[:, live]
+        with np.errstate(all="ignore"):
+            k1 = rhs(t, y)
+            k2 = rhs(t + step / 2, y + step / 2 * k1)
+            k3 = rhs(t + step / 2, y + step / 2 * k2)
+            k4 = rhs(t + step, y + step * k3)
+            y = y + step / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            off = np.abs(y[:2] - up[:2, None]).max(axis=0)
+        x[:, live] = y
+        alive[live] = np.all(np.isfinite(y), axis=0) & (off < GUARD)
+    with np.errstate(all="ignore"):
+        final = np.where(alive, np.abs(x - up[:, None]).max(axis=0), np.inf)
+    status = np.where(alive, np.where(final < CONVERGED_TOL, CONVERGED, UNDECIDED), DIVERGED)
+    status = status.reshape(Q1.shape)
+    cell = (a1[1] - a1[0]) * (a2[1] - a2[0])
+    counts = {s: int(np.sum(status == v)) for s, v in (("converged", 1), ("undecided", 0), ("diverged", -1))}
+    return {"q1": a1, "q2": a2, "status": status, "area": counts["converged"] * cell, "counts": counts}

@@ -78,7 +78,7 @@ def test_a_user_system_file_is_read(cli, tmp_path):
     assert [p["q"][0] for p in data["points"]] == [0.0, 0.0, 0.0]  # the pendulum upright for every wheel angle
 
 
-@pytest.mark.parametrize("command", ["roa"])
+@pytest.mark.parametrize("command", ["status"])
 def test_every_other_stage_exits_3_with_one_sentence(cli, command):
     res = cli(command, "--params", "acrobot-spong")
     assert res.exit_code == 3
@@ -201,3 +201,14 @@ def test_a_run_that_starts_outside_the_design_interval_exits_3(cli):
     res = cli("simulate", "--params", "pendubot", "--x0", "1.6,-1.6,0,0", "--controller", "schedule")
     lines = [line for line in stderr_of(res).splitlines() if line.strip()]
     assert res.exit_code == 3 and len(lines) == 1 and "left the domain" in lines[0], lines
+
+
+def test_roa_on_a_system_file(cli):
+    data = cli.json("roa", "--params", "reaction-wheel", "--grid", "5", "--controller", "linear")
+    run = data["controllers"]["linear"]
+    assert data["grid"] == 5 and len(run["status"]) == 5 and run["status"][2][2] == 1  # upright converges
+    assert sum(run["counts"].values()) == 25
+    for args, word in ((["--method", "rays"], "--method"), (["--rtol", "1e-6"], "--rtol"), (["--grid", "1"], "--grid")):
+        res = cli("roa", "--params", "reaction-wheel", *args)
+        lines = [line for line in stderr_of(res).splitlines() if line.strip()]
+        assert res.exit_code == 2 and len(lines) == 1 and word in lines[0], lines

@@ -160,3 +160,54 @@ def test_no_design_where_eq14_fails_at_upright(tmp_path):
     path.write_text("\n".join(lines) + "\n")
     with pytest.raises(StageError, match="no solution at upright"):
         gc.design(load_system(path))
+
+
+@pytest.fixture(scope="module")
+def wheel():
+    system = load_system("reaction-wheel")
+    return system, gc.design(system)
+
+
+def test_roa_grid_agrees_with_adaptive_runs(wheel):
+    # every point of a coarse grid classified by the fixed-step batch integrator must agree with an adaptive
+    # scipy run (rtol 1e-9) of the same state, judged by the same criterion
+    system, d = wheel
+    window = (-0.8, 0.8, -0.8, 0.8)
+    r = gc.roa_grid(system, d, "linear", window=window, points=5)
+    assert r["step_changed"] == 0
+    for i, q2 in enumerate(r["q2"]):
+        for j, q1 in enumerate(r["q1"]):
+            run = gc.simulate(system, d, "linear", x0=[q1, q2, 0.0, 0.0], t_final=gc.HORIZON)
+            final = np.max(np.abs(run["x"][:, -1]))
+            left = np.max(np.abs(run["x"][:2]), axis=1).max() >= gc.GUARD
+            expected = gc.DIVERGED if (run["status"] != "ok" or left) else (gc.CONVERGED if final < 1e-3 else 0)
+            assert r["status"][i, j] == expected, (q1, q2, run["status"], final)
+
+
+def test_roa_grid_is_symmetric_and_contains_upright(wheel):
+    # with y_d = 0 the closed loop of the reaction wheel is odd (sin q1 in V, linear law), so its region of
+    # attraction is symmetric under q -> -q; upright itself converges
+    system, d = wheel
+    r = gc.roa_grid(system, d, "nonlinear", window=(-1.0, 1.0, -1.0, 1.0), points=7)
+    s = r["status"]
+    assert s[3, 3] == gc.CONVERGED
+    assert np.array_equal(s, s[::-1, ::-1])
+    assert r["area"] == pytest.approx(r["counts"]["converged"] * (2 / 6) ** 2)
+
+
+def test_a_point_that_changes_class_at_half_the_step_is_undecided(wheel, monkeypatch):
+    system, d = wheel
+    axes = np.array([-1.0, 0.0, 1.0])
+    by_step = {
+        0.004: np.array([[1, 1, -1], [1, 1, 1], [-1, 0, 1]]),
+        0.002: np.array([[1, -1, -1], [1, 1, 1], [1, 0, 1]]),
+    }
+
+    def runs(system, d, name, *, window, points, step):
+        return {"q1": axes, "q2": axes, "status": by_step[step]}
+
+    monkeypatch.setattr(gc, "_roa_runs", runs)
+    r = gc.roa_grid(system, d, "linear", points=3, step=0.004)
+    assert r["step_changed"] == 2
+    assert r["status"].tolist() == [[1, 0, -1], [1, 1, 1], [0, 0, 1]]
+    assert r["counts"] == {"converged": 5, "undecided": 3, "diverged": 1} and r["area"] == 5.0
