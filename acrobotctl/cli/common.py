@@ -40,8 +40,8 @@ ParamsOpt = typer.Option(
     "--params",
     "-p",
     metavar="NAME|FILE",
-    help="Parameter set: balanced, ucb, or a path to a YAML file; equilibrium, controllability, exact-check and output "
-    "also take a Lagrangian system (pendubot, cart-pole, ... in systems/, or a system file).",
+    help="Parameter set: balanced, ucb, or a path to a YAML file; equilibrium, controllability, exact-check, output "
+    "and report also take a Lagrangian system (pendubot, cart-pole, ... in systems/, or a system file).",
 )
 ResultsOpt = typer.Option(
     Path("results"),

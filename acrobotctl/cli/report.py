@@ -6,6 +6,13 @@ Exit codes: 0 when the report was written, also when some stages are not impleme
 yet (their sections show "not available" and stderr lists them); 3 when a stage failed
 for a real reason (the report is still written, with the failure in its box); 2 for a
 bad option or parameter file (nothing written).
+
+A Lagrangian system file (``--params pendubot`` or a file with ``model: lagrangian``) gets its own report
+(acrobotctl.report.system_report, through acrobotctl.cli.systems.run_system_report): the four generic summaries
+and the controllers when available, in reports/<system name>/ by default (``<name>-system`` when a shipped
+parameter set has that name). Nothing is cached: ``--force`` has no effect (a note says so) and ``--results``
+only keeps the report folder out of the results folder; ``--set`` is refused (exit 2: the stage options are the
+acrobot pipeline's). Exit 3 when a summary failed (the report is still written, its section says why).
 """
 
 from __future__ import annotations
@@ -55,7 +62,15 @@ def register(app: typer.Typer) -> None:
         quiet: bool = QuietOpt,
         set_: Optional[List[str]] = SetOpt,
     ):
-        """HTML and PDF report with every figure and table of the memo, and its errata."""
+        """HTML and PDF report with every figure and table of the memo, and its errata; for a Lagrangian system
+        file (--params pendubot, ...), a report of the generic findings (reports/<system name>/; --set refused)."""
+        from acrobotctl.cli.systems import run_system_report, system_file
+
+        path = system_file(params)
+        if path is not None:
+            return run_system_report(
+                path, out=out, formats=formats, results=results, force=force, quiet=quiet, sets=set_
+            )
         from acrobotctl.report.build import build_report, check_out
 
         config = make_config(params, set_, flags={"report": {"formats": formats}}, quiet=quiet)

@@ -221,3 +221,76 @@ def _output_text(data: dict) -> str:
             f"{up['relative_degree'] if up['relative_degree'] is not None else 'undefined (c A^k b = 0 for all k)'}"
         )
     return "\n".join(lines)
+
+
+def report_folder_name(name: str) -> str:
+    """The default report folder's name for a system: its name, with ``-system`` appended when a shipped
+    parameter set has that name (reports/balanced and reports/ucb are the acrobot reports, never replaced by a
+    system's)."""
+    from acrobotctl.config import available_params
+
+    return f"{name}-system" if name in available_params() else name
+
+
+def run_system_report(
+    path: Path, *, out: Path | None, formats: str | None, results: Path, force: bool, quiet: bool, sets
+) -> None:
+    """``report`` for a system file: write reports/<system name>/ (or ``out``) and print the documents' paths.
+
+    Parameters
+    ----------
+    path : Path
+        The system file.
+    out : Path or None
+        ``--out``; None means ``reports/<system name>/``.
+    formats : str or None
+        ``--format`` (comma-separated html, pdf); None means both.
+    results : Path
+        ``--results``: nothing is cached for a system file; only checked not to overlap the report folder.
+    force : bool
+        ``--force``: no effect (nothing is cached); noted on stderr.
+    quiet : bool
+        No progress messages on stderr.
+    sets : list of str or None
+        ``--set``: refused (its options are the acrobot pipeline's).
+
+    Raises
+    ------
+    ConfigError
+        For ``--set``, an unknown format, a refused output folder or an invalid system file (exit 2).
+    typer.Exit
+        With 0 when every summary was computed, 3 when one failed (the report is still written, with the reason
+        in its section).
+    """
+    import typer
+
+    from acrobotctl.cli.common import err
+    from acrobotctl.errors import EXIT_OK, EXIT_STAGE
+    from acrobotctl.model.lagrangian import load_system
+    from acrobotctl.report.build import check_out
+    from acrobotctl.report.system_report import FORMATS, build_system_report, check_formats
+
+    if sets:
+        raise ConfigError(
+            f"--set: does not apply to a Lagrangian system file ({path}); its report has no stage options"
+        )
+    fmt = check_formats(FORMATS if formats is None else [f.strip() for f in formats.split(",") if f.strip()])
+    if out is not None:
+        check_out(out, results)  # refused before the system is derived (again before writing)
+    log = (lambda m: None) if quiet else err
+    if force and not quiet:
+        err("note: --force has no effect for a system file (nothing is cached; every summary is computed)")
+    system = load_system(path)
+    folder = out if out is not None else Path("reports") / report_folder_name(system.name)
+    result = build_system_report(system, out=folder, formats=fmt, log=log, results=results)
+    if not quiet:
+        wrote = ", ".join(f"report.{f}" for f in result.formats)
+        err(f"wrote {result.out}/ ({wrote + '; ' if wrote else ''}{len(result.figures)} figures)")
+    for doc in result.documents:
+        if doc.is_file():
+            typer.echo(str(doc))
+    if result.failed:
+        for name, why in result.failed.items():
+            err(f"error: {system.name}/{name}: {why}")
+        raise typer.Exit(EXIT_STAGE)
+    raise typer.Exit(EXIT_OK)

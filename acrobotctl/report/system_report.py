@@ -52,6 +52,7 @@ POLES = (-3.5, -3.5, -3.5, -3.5)  # the memo's closed-loop poles (Section 5)
 RUN_SECONDS = 10.0  # length of each stabilization run [s]
 RUN_STEP = 0.02  # output step of a run [s]
 FORMATS = ("html", "pdf")
+CONTROL_MODULE = "acrobotctl.model.generic_control"  # optional: the controllers section needs it
 SUMMARIES = ("equilibrium", "controllability", "exact-check", "output")
 
 
@@ -313,14 +314,18 @@ def controllers(system, log: Callable[[str], None]) -> dict:
         ``available`` (bool), ``reason`` (one sentence when not available), ``domain``, ``checks`` (list of
         ``{"id", "ok", "text"}``) and ``runs`` (name -> the run's dict, or ``{"error": message}``).
     """
-    import importlib.util
+    import importlib
 
-    if importlib.util.find_spec("acrobotctl.model.generic_control") is None:
-        return _no_controllers("the generic controller design (acrobotctl.model.generic_control) is not installed")
     try:
-        from acrobotctl.model import generic_control
+        generic_control = importlib.import_module(CONTROL_MODULE)
     except ImportError as exc:
+        if exc.name == CONTROL_MODULE:
+            return _no_controllers(f"the generic controller design ({CONTROL_MODULE}) is not installed")
         return _no_controllers(f"the generic controller design cannot be imported ({_first_line(exc)})")
+    except Exception as exc:  # a module being written elsewhere: a broken import is a sentence, not a crash
+        return _no_controllers(
+            f"the generic controller design cannot be imported ({type(exc).__name__}: {_first_line(exc)})"
+        )
     try:
         design = generic_control.design(system, poles=POLES)
         names = [n for n in ("linear", "schedule", "nonlinear") if n in design.controllers]
@@ -529,7 +534,8 @@ def fig_det(system, ctrb: dict, zeros: list[float]):
     fig, axes = new_figure(2.6)
     ax = axes[0, 0]
     ax.plot(x, det, color="#1f77b4", label="det C")
-    ax.set_yscale("symlog", linthresh=max(top * 1e-4, 1e-300))
+    if top > 0:  # else det C = 0 at every sample: a linear axis around 0
+        ax.set_yscale("symlog", linthresh=top * 1e-4)
     ax.axhline(0.0, color="0.4", linewidth=0.8)
     for i, z in enumerate(zeros):
         ax.axvline(z, color="#d62728", linestyle=":", linewidth=1.2, label="det C vanishes" if i == 0 else None)
@@ -882,7 +888,8 @@ def render_html(
 # ---------------------------------------------------------------- writing
 
 
-def _formats(formats) -> tuple[str, ...]:
+def check_formats(formats) -> tuple[str, ...]:
+    """The documents asked for, in the order html, pdf; ConfigError (exit 2) for an unknown one."""
     bad = [f for f in formats if f not in FORMATS]
     if bad:
         raise ConfigError(f"--format: unknown format '{bad[0]}' (choose from {', '.join(FORMATS)})")
@@ -934,7 +941,7 @@ def build_system_report(
     from acrobotctl.report import render as R
 
     out = Path(out)
-    formats = _formats(formats)
+    formats = check_formats(formats)
     build.check_out(out, results)  # before anything is computed: a refused folder leaves everything untouched
     log(f"report {system.name}: equilibrium, controllability, exact-check, output ...")
     data, failed = summarize(system)
