@@ -430,8 +430,8 @@ def load_params(spec: str = "balanced") -> Params:
 
         raise NeedsTable1Model(
             f"{path} is a Lagrangian system file (model: lagrangian): this command needs the acrobot model of "
-            "Table 1 (l1, l2, m1, m2, g); only 'equilibrium', 'controllability', 'exact-check' and 'output' work on a "
-            "system file"
+            "Table 1 (l1, l2, m1, m2, g); only 'equilibrium', 'controllability', 'exact-check', 'output' and 'report' "
+            "work on a system file"
         )
     return validate_params(raw, name=_folder_name(path), where=str(path))
 

@@ -50,8 +50,8 @@ class CacheError(AcrobotctlError):
 
 class NeedsTable1Model(StageError):
     """The command needs the acrobot model of Table 1, and the parameter file is a Lagrangian system file
-    (``model: lagrangian``), for which only ``equilibrium``, ``controllability``, ``exact-check`` and ``output``
-    apply (exit 3)."""
+    (``model: lagrangian``), for which only ``equilibrium``, ``controllability``, ``exact-check``, ``output`` and
+    ``report`` apply (exit 3)."""
 
 
 class NotImplementedStage(AcrobotctlError):

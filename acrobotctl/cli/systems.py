@@ -1,9 +1,9 @@
-"""``equilibrium``, ``controllability``, ``exact-check`` and ``output`` for a Lagrangian system file
+"""``equilibrium``, ``controllability``, ``exact-check``, ``output`` and ``report`` for a Lagrangian system file
 (``model: lagrangian``).
 
 The generic results (acrobotctl.model.lagrangian, acrobotctl.model.system_findings) are computed and printed
-directly; nothing is cached in the results folder, and every other command refuses a system file (exit 3: it
-needs the acrobot model of Table 1). Imports of sympy wait until a system file is actually given, so ``--help`` stays fast.
+directly, or written as a report (acrobotctl.report.system_report); nothing is cached in the results folder, and
+every other command refuses a system file (exit 3: it needs the acrobot model of Table 1). Imports of sympy wait until a system file is actually given, so ``--help`` stays fast.
 """
 
 from __future__ import annotations
