@@ -586,6 +586,13 @@ def fig_runs(system, runs: dict):
         right.plot(run["t"], run["u"], **style)
     left.set_xlabel("t [s]")
     left.set_ylabel(f"{p} [{_unit(system, p)}]")
+    limit = system.spec.input_limit
+    if limit is not None:
+        for sign in (1, -1):
+            right.axhline(
+                sign * limit, color="0.4", linestyle=":", linewidth=1.0, label="|u| limit" if sign > 0 else None
+            )
+        right.legend(loc="best", frameon=False)
     right.set_xlabel("t [s]")
     right.set_ylabel(f"u [{_input_unit(system)}]")
     if left.get_legend_handles_labels()[0]:
@@ -653,7 +660,7 @@ def _section_data(system, data: dict, failed: dict, ctl: dict, figures: dict) ->
             "ref": "memo Section 3.1",
             "intro": "det C = det [b, Ab, A²b, A³b] of the Jacobian linearization at each equilibrium, with its "
             "holding input frozen; where it vanishes the linearization is not controllable. The transfer "
-            "functions are those of the linearization at upright (coefficients rounded to 4 digits).",
+            "functions are those of the linearization at upright (coefficients to 6 significant digits).",
             "failed": failed.get("controllability", ""),
             "facts": facts,
             "figures": [figures["det"]] if "det" in figures else [],
@@ -755,7 +762,8 @@ def _section_data(system, data: dict, failed: dict, ctl: dict, figures: dict) ->
             if "error" in run:
                 facts.append((f"run: {name}", f"failed ({run['error']})"))
             else:
-                facts.append((f"run: {name}", f"{run['status']} (to t = {_g(run['t_end'])} s)"))
+                start = ", ".join(_g(v) for v in run["x"][:, 0]) if run["x"].shape[1] else "none"
+                facts.append((f"run: {name}", f"{run['status']} (to t = {_g(run['t_end'])} s) from x0 = ({start})"))
         if ctl["checks"]:
             table = {
                 "caption": "Checks of the design.",
@@ -769,7 +777,8 @@ def _section_data(system, data: dict, failed: dict, ctl: dict, figures: dict) ->
             "ref": "memo Section 5",
             "intro": (
                 "The linear, gain-scheduled and nonlinear controllers of Section 5, designed along the manifold, "
-                f"each run for {RUN_SECONDS:g} s from 0.2 off upright in {p}."
+                f"each run for {RUN_SECONDS:g} s from the design's initial state near upright (x0 below, in the "
+                f"order {', '.join(system.state_names)})."
                 if ctl["available"]
                 else ctl["reason"]
             ),
@@ -802,8 +811,8 @@ FIGURE_TEXT = {
     ),
     "runs": (
         "Stabilization runs",
-        "The manifold parameter and the input of each controller's run; a run that left the design interval or "
-        "diverged stops early.",
+        "The manifold parameter and the input of each controller's run (the dotted lines: the system file's input "
+        "limit, when it gives one); a run that left the design interval or diverged stops early.",
     ),
 }
 

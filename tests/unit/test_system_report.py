@@ -355,3 +355,12 @@ def test_the_acrobot_report_is_not_routed_to_the_system_report():
     assert system_file("ucb") is None and system_file("balanced") is None
     assert system_file("pendubot") is not None
     assert (REPORTS / "ucb" / "tables").is_dir() and (REPORTS / "balanced" / "tables").is_dir()
+
+
+def test_the_pdf_is_written_beside_the_html(tmp_path, no_controllers):
+    result = SR.build_system_report(load_system("reaction-wheel"), out=tmp_path / "r", formats=("pdf", "html"))
+    assert result.formats == ("html", "pdf") and result.documents == [
+        tmp_path / "r" / "report.html",
+        tmp_path / "r" / "report.pdf",
+    ]
+    assert (tmp_path / "r" / "report.pdf").read_bytes().startswith(b"%PDF")
