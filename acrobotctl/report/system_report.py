@@ -47,6 +47,7 @@ from acrobotctl.errors import AcrobotctlError, ConfigError
 MANIFOLD_SAMPLES = 361  # values of the manifold parameter for the manifold figure (as `equilibrium`)
 SAMPLES = 241  # values for det C and c(x1): every 1.5 degrees of [-pi, pi]
 C_ZERO = 1e-12  # a coefficient of c below this fraction of the largest is round-off (printed as 0)
+OUTPUT_LINTHRESH = 1e-2  # the symlog axis of c(x1) is linear within this of 0
 DET_ZERO = 1e-9  # |det C| below this fraction of the largest sampled |det C| counts as vanishing
 POLES = (-3.5, -3.5, -3.5, -3.5)  # the memo's closed-loop poles (Section 5)
 RUN_SECONDS = 10.0  # length of each stabilization run [s]
@@ -555,10 +556,15 @@ def fig_output(system, out: dict):
     fig, axes = new_figure(2.8)
     ax = axes[0, 0]
     styles = (("#1f77b4", "-"), ("#ff7f0e", "--"), ("#2ca02c", "-."))
+    coefficients = np.array([[math.nan] * 4 if q["c"] is None else q["c"] for q in out["points"]], dtype=float)
+    with np.errstate(invalid="ignore"):
+        scale = np.nanmax(np.abs(coefficients), axis=1, keepdims=True)
+        coefficients[np.abs(coefficients) < C_ZERO * scale] = 0.0  # the SVD's round-off drawn as 0
     for j, (colour, style) in zip((1, 2, 3), styles, strict=True):
-        c = _nan(None if q["c"] is None else q["c"][j] for q in out["points"])
-        ax.plot(x, c, color=colour, linestyle=style, label=f"c{j + 1}")
-    ax.set_yscale("symlog", linthresh=1e-2)
+        ax.plot(x, coefficients[:, j], color=colour, linestyle=style, label=f"c{j + 1}")
+    ax.set_yscale("symlog", linthresh=OUTPUT_LINTHRESH)
+    lo, hi = ax.get_ylim()  # at least the linear band around 0, so constant coefficients are not magnified
+    ax.set_ylim(min(lo, -OUTPUT_LINTHRESH), max(hi, OUTPUT_LINTHRESH))
     for i, m in enumerate(out["not_solvable"]):
         ax.axvline(
             m["parameter"], color="#d62728", linestyle=":", linewidth=1.2, label="no solution" if i == 0 else None
