@@ -558,7 +558,7 @@ def fig_output(system, out: dict):
     styles = (("#1f77b4", "-"), ("#ff7f0e", "--"), ("#2ca02c", "-."))
     coefficients = np.array([[math.nan] * 4 if q["c"] is None else q["c"] for q in out["points"]], dtype=float)
     with np.errstate(invalid="ignore"):
-        scale = np.nanmax(np.abs(coefficients), axis=1, keepdims=True)
+        scale = np.abs(coefficients).max(axis=1, keepdims=True)  # nan for a sample without a solution
         coefficients[np.abs(coefficients) < C_ZERO * scale] = 0.0  # the SVD's round-off drawn as 0
     for j, (colour, style) in zip((1, 2, 3), styles, strict=True):
         ax.plot(x, coefficients[:, j], color=colour, linestyle=style, label=f"c{j + 1}")
