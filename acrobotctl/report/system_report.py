@@ -67,6 +67,49 @@ class Finding:
     yes: bool | None
 
 
+@dataclass(frozen=True)
+class Summaries:
+    """The four summaries of the command line for one system (:func:`summarize`).
+
+    Attributes
+    ----------
+    data : dict
+        Summary name (``equilibrium``, ``controllability``, ``exact-check``, ``output``) -> its plain data, as
+        ``--json`` prints it.
+    failed : dict
+        Summary name -> why it could not be computed (the error's message).
+    """
+
+    data: dict
+    failed: dict
+
+
+@dataclass(frozen=True)
+class ControllerRuns:
+    """The controllers section's content (:func:`controllers`).
+
+    Attributes
+    ----------
+    available : bool
+        Whether the design was made.
+    reason : str
+        When not available: one sentence saying why; else "".
+    domain : tuple of float or None
+        (lo, hi) of the manifold parameter where the controllers are defined.
+    checks : list of dict
+        ``{"id", "ok", "text"}`` per check of the design.
+    runs : dict
+        Controller name -> its run (``t``, ``x`` (4 x n), ``u``, ``status``, ``t_end``), or ``{"error": message}``
+        when the run raised.
+    """
+
+    available: bool
+    reason: str = ""
+    domain: tuple[float, float] | None = None
+    checks: list = field(default_factory=list)
+    runs: dict = field(default_factory=dict)
+
+
 @dataclass
 class SystemReportResult:
     """What :func:`build_system_report` wrote.
@@ -104,7 +147,7 @@ class SystemReportResult:
 # ---------------------------------------------------------------- computing
 
 
-def summarize(system, *, samples: int = SAMPLES) -> tuple[dict, dict]:
+def summarize(system, *, samples: int = SAMPLES) -> Summaries:
     """The four summaries of the command line, each on its own: one that raises is recorded, not propagated.
 
     Parameters
@@ -116,8 +159,8 @@ def summarize(system, *, samples: int = SAMPLES) -> tuple[dict, dict]:
 
     Returns
     -------
-    (dict, dict)
-        Summary name -> its data, and summary name -> why it failed (the error's message).
+    Summaries
+        Each summary's data, or why it failed.
     """
     from acrobotctl.model.lagrangian import controllability_summary, equilibrium_summary
     from acrobotctl.model.system_findings import exact_check_summary, output_summary
@@ -136,7 +179,7 @@ def summarize(system, *, samples: int = SAMPLES) -> tuple[dict, dict]:
             failed[name] = str(exc)
         except (ArithmeticError, ValueError, TypeError, np.linalg.LinAlgError) as exc:
             failed[name] = f"{name}: internal error ({type(exc).__name__}: {str(exc)[:160]})"
-    return data, failed
+    return Summaries(data, failed)
 
 
 def vanishing(points: list[dict], crossings: list[float]) -> list[float]:
@@ -189,7 +232,7 @@ def findings(system, data: dict, failed: dict) -> list[Finding]:
     system : LagrangianSystem
         The derived system (names and the manifold range).
     data, failed : dict
-        From :func:`summarize`.
+        ``Summaries.data`` and ``Summaries.failed`` of :func:`summarize`.
 
     Returns
     -------
@@ -298,7 +341,7 @@ def findings(system, data: dict, failed: dict) -> list[Finding]:
     return out
 
 
-def controllers(system, log: Callable[[str], None]) -> dict:
+def controllers(system, log: Callable[[str], None]) -> ControllerRuns:
     """The controllers of Section 5 and one stabilization run each, when ``acrobotctl.model.generic_control``
     exists; otherwise (or when it raises) the reason.
 
@@ -311,9 +354,8 @@ def controllers(system, log: Callable[[str], None]) -> dict:
 
     Returns
     -------
-    dict
-        ``available`` (bool), ``reason`` (one sentence when not available), ``domain``, ``checks`` (list of
-        ``{"id", "ok", "text"}``) and ``runs`` (name -> the run's dict, or ``{"error": message}``).
+    ControllerRuns
+        The design's interval, checks and runs, or (not available) the reason.
     """
     import importlib
 
@@ -356,7 +398,7 @@ def controllers(system, log: Callable[[str], None]) -> dict:
             raise
         except Exception as exc:
             runs[name] = {"error": f"{type(exc).__name__}: {_first_line(exc)}"}
-    return {"available": True, "reason": "", "domain": (lo, hi), "checks": checks, "runs": runs}
+    return ControllerRuns(True, "", (lo, hi), checks, runs)
 
 
 def _first_line(exc: BaseException) -> str:
@@ -364,14 +406,8 @@ def _first_line(exc: BaseException) -> str:
     return text.splitlines()[0][:200] if text else "no message"
 
 
-def _no_controllers(why: str) -> dict:
-    return {
-        "available": False,
-        "reason": f"The controllers of Section 5 are not available for this system: {why}.",
-        "domain": None,
-        "checks": [],
-        "runs": {},
-    }
+def _no_controllers(why: str) -> ControllerRuns:
+    return ControllerRuns(False, f"The controllers of Section 5 are not available for this system: {why}.")
 
 
 # ---------------------------------------------------------------- typesetting
@@ -609,7 +645,7 @@ def fig_runs(system, runs: dict):
 # ---------------------------------------------------------------- the document
 
 
-def _section_data(system, data: dict, failed: dict, ctl: dict, figures: dict) -> list[dict]:
+def _section_data(system, data: dict, failed: dict, ctl: ControllerRuns, figures: dict) -> list[dict]:
     """The sections of the document as plain data for the template."""
     p = str(system.manifold.parameter)
     sections = []
@@ -760,21 +796,21 @@ def _section_data(system, data: dict, failed: dict, ctl: dict, figures: dict) ->
         }
     )
     facts, table = [], None
-    if ctl["available"]:
-        lo, hi = ctl["domain"]
+    if ctl.available:
+        lo, hi = ctl.domain
         facts.append(("design interval", f"{p} in [{_g(lo)}, {_g(hi)}]"))
         facts.append(("closed-loop poles", ", ".join(f"{v:g}" for v in POLES)))
-        for name, run in ctl["runs"].items():
+        for name, run in ctl.runs.items():
             if "error" in run:
                 facts.append((f"run: {name}", f"failed ({run['error']})"))
             else:
                 start = ", ".join(_g(v) for v in run["x"][:, 0]) if run["x"].shape[1] else "none"
                 facts.append((f"run: {name}", f"{run['status']} (to t = {_g(run['t_end'])} s) from x0 = ({start})"))
-        if ctl["checks"]:
+        if ctl.checks:
             table = {
                 "caption": "Checks of the design.",
                 "headers": ["check", "result", "what"],
-                "rows": [[c["id"], "pass" if c["ok"] else "FAIL", c["text"]] for c in ctl["checks"]],
+                "rows": [[c["id"], "pass" if c["ok"] else "FAIL", c["text"]] for c in ctl.checks],
             }
     sections.append(
         {
@@ -785,8 +821,8 @@ def _section_data(system, data: dict, failed: dict, ctl: dict, figures: dict) ->
                 "The linear, gain-scheduled and nonlinear controllers of Section 5, designed along the manifold, "
                 f"each run for {RUN_SECONDS:g} s from the design's initial state near upright (x0 below, in the "
                 f"order {', '.join(system.state_names)})."
-                if ctl["available"]
-                else ctl["reason"]
+                if ctl.available
+                else ctl.reason
             ),
             "failed": "",
             "facts": facts,
@@ -823,7 +859,7 @@ FIGURE_TEXT = {
 }
 
 
-def _draw_figures(system, data: dict, ctl: dict, folder: Path) -> dict:
+def _draw_figures(system, data: dict, ctl: ControllerRuns, folder: Path) -> dict:
     from acrobotctl.report.figures import save_svg
 
     drawn = {}
@@ -834,8 +870,8 @@ def _draw_figures(system, data: dict, ctl: dict, folder: Path) -> dict:
         drawn["det"] = fig_det(system, c, vanishing(c["det_along_manifold"], c["uncontrollable_near"]))
     if "output" in data:
         drawn["output"] = fig_output(system, data["output"])
-    if ctl["available"] and any("error" not in r for r in ctl["runs"].values()):
-        drawn["runs"] = fig_runs(system, ctl["runs"])
+    if ctl.available and any("error" not in r for r in ctl.runs.values()):
+        drawn["runs"] = fig_runs(system, ctl.runs)
     figures = {}
     for i, (key, fig) in enumerate(drawn.items(), start=1):
         rel = f"figures/{key}.svg"
@@ -846,7 +882,7 @@ def _draw_figures(system, data: dict, ctl: dict, folder: Path) -> dict:
 
 
 def render_html(
-    system, data: dict, failed: dict, ctl: dict, figures: dict, found: list[Finding], template_dir=None
+    system, data: dict, failed: dict, ctl: ControllerRuns, figures: dict, found: list[Finding], template_dir=None
 ) -> str:
     """The report's HTML (the stylesheet inlined; the figures referenced by relative path).
 
@@ -855,8 +891,8 @@ def render_html(
     system : LagrangianSystem
         The derived system.
     data, failed : dict
-        From :func:`summarize`.
-    ctl : dict
+        ``Summaries.data`` and ``Summaries.failed`` of :func:`summarize`.
+    ctl : ControllerRuns
         From :func:`controllers`.
     figures : dict
         Figure key -> ``{"id", "number", "file", "title", "caption"}``.
@@ -959,12 +995,13 @@ def build_system_report(
     formats = check_formats(formats)
     build.check_out(out, results)  # before anything is computed: a refused folder leaves everything untouched
     log(f"report {system.name}: equilibrium, controllability, exact-check, output ...")
-    data, failed = summarize(system)
+    summaries = summarize(system)
+    data, failed = summaries.data, summaries.failed
     for name, why in failed.items():
         log(f"  {system.name}/{name}: FAILED: {why}")
     ctl = controllers(system, log)
-    if not ctl["available"]:
-        log(f"  {system.name}: {ctl['reason']}")
+    if not ctl.available:
+        log(f"  {system.name}: {ctl.reason}")
     found = findings(system, data, failed)
 
     build.check_out(out, results)  # again: the folder may have changed meanwhile
@@ -980,7 +1017,7 @@ def build_system_report(
     os.umask(umask)
     os.chmod(tmp, 0o777 & ~umask)
     result = SystemReportResult(
-        out, system.name, formats, findings=found, failed=failed, controllers="" if ctl["available"] else ctl["reason"]
+        out, system.name, formats, findings=found, failed=failed, controllers="" if ctl.available else ctl.reason
     )
     try:
         (tmp / build.MARK_FILE).write_text(build.MARK_TEXT, encoding="utf-8", newline="\n")
