@@ -183,8 +183,9 @@ def summarize(system, *, samples: int = SAMPLES) -> Summaries:
 
 
 def vanishing(points: list[dict], crossings: list[float]) -> list[float]:
-    """Where det C vanishes along the manifold: the summary's sign changes, and each run of samples with
-    |det| < DET_ZERO max |det| (its sample of smallest |det|), sorted.
+    """Where det C vanishes along the manifold: each run of samples with |det| <= DET_ZERO max |det| (its sample
+    of smallest |det|), and the summary's sign changes that are not next to such a run, sorted. Empty when det C
+    is 0 at every sample (see :func:`identically_zero`).
 
     Parameters
     ----------
@@ -202,17 +203,27 @@ def vanishing(points: list[dict], crossings: list[float]) -> list[float]:
     if not values:
         return sorted(crossings)
     top = max(d for _, d in values)
-    found = list(crossings)
+    if top == 0:
+        return []
+    spans: list[tuple[float, float]] = []
+    found: list[float] = []
     run: list[tuple[float, float]] = []
     for p, d in values + [(math.nan, math.inf)]:
         if d <= DET_ZERO * top:
             run.append((p, d))
         elif run:
-            at = min(run, key=lambda item: item[1])[0]
-            if not any(abs(at - c) < 1e-9 * (1 + abs(at)) for c in found):
-                found.append(at)
+            found.append(min(run, key=lambda item: item[1])[0])
+            spans.append((run[0][0], run[-1][0]))
             run = []
+    step = min((abs(b[0] - a[0]) for a, b in zip(values, values[1:], strict=False)), default=0.0)
+    found += [c for c in crossings if not any(lo - step <= c <= hi + step for lo, hi in spans)]
     return sorted(found)
+
+
+def identically_zero(points: list[dict]) -> bool:
+    """Whether det C is exactly 0 at every sample where it was computed (and at one at least)."""
+    values = [p["det"] for p in points if p["det"] is not None]
+    return bool(values) and all(d == 0 for d in values)
 
 
 def _g(x: float) -> str:
@@ -252,6 +263,14 @@ def findings(system, data: dict, failed: dict) -> list[Finding]:
         up = c["det_upright"]
         if up == 0:
             out.append(Finding(q, "No: the linearization at upright is not controllable (det C = 0 there).", False))
+        elif identically_zero(c["det_along_manifold"]):
+            out.append(
+                Finding(
+                    q,
+                    f"At upright yes (det C = {_g(up)}); elsewhere no: det C = 0 at all {n} samples of {span}.",
+                    False,
+                )
+            )
         elif zeros:
             out.append(
                 Finding(
@@ -691,7 +710,11 @@ def _section_data(system, data: dict, failed: dict, ctl: ControllerRuns, figures
             ("det C at upright", _g(c["det_upright"])),
             (
                 "det C vanishes at",
-                f"{p} = {_values(zeros, 12)}" if zeros else f"nowhere among the {len(c['det_along_manifold'])} samples",
+                "every sample (det C = 0 along the whole sampled manifold)"
+                if identically_zero(c["det_along_manifold"])
+                else f"{p} = {_values(zeros, 12)}"
+                if zeros
+                else f"nowhere among the {len(c['det_along_manifold'])} samples",
             ),
         ]
         formulas = transfer_formulas(system, c)

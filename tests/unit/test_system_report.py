@@ -173,9 +173,22 @@ def test_det_c_vanishes_where_link_two_decouples():
     np.testing.assert_allclose(zeros, [-math.pi / 2, math.pi / 2], atol=1e-12)
 
 
+def _dets(pairs):
+    return [{"parameter": p, "det": d} for p, d in pairs]
+
+
 def test_vanishing_counts_sign_changes_and_touching_zeros():
-    points = [{"parameter": p, "det": d} for p, d in [(0, 4.0), (1, 1e-12), (2, 3.0), (3, -1.0), (4, None), (5, 2.0)]]
+    points = _dets([(0, 4.0), (1, 1e-12), (2, 3.0), (3, -1.0), (4, None), (5, 2.0)])
     assert SR.vanishing(points, crossings=[2.75]) == [1, 2.75]
+    # exact zeros: the summary reports each as a crossing; one run of them is one place
+    points = _dets([(0, 4.0), (1, 0.0), (2, 0.0), (3, 3.0)])
+    assert SR.vanishing(points, crossings=[1.0, 2.0]) == [1]
+    assert not SR.identically_zero(points)
+
+
+def test_det_c_zero_everywhere_is_said_once():
+    points = _dets([(0, 0.0), (1, 0.0), (2, None), (3, 0.0)])
+    assert SR.vanishing(points, crossings=[0.0, 1.0]) == [] and SR.identically_zero(points)
 
 
 def test_a_summary_that_fails_is_a_section_not_a_crash(tmp_path, no_controllers):
@@ -184,6 +197,9 @@ def test_a_summary_that_fails_is_a_section_not_a_crash(tmp_path, no_controllers)
     assert set(result.failed) == {"output"} and "no solution anywhere" in result.failed["output"]
     answers = _answers(result)
     assert answers["controllable"].yes is False and "not controllable" in answers["controllable"].answer
+    assert "det C = 0 along the whole sampled manifold" in visible_text(
+        (result.out / "report.html").read_text(encoding="utf-8")
+    )
     assert answers["linearizable"].yes is False and "rank condition fails" in answers["linearizable"].answer
     assert answers["output"].yes is None and answers["degree"].yes is None
     text = visible_text((result.out / "report.html").read_text(encoding="utf-8"))
