@@ -276,13 +276,16 @@ def test_the_controllers_section_follows_the_planned_interface(monkeypatch, tmp_
     assert "synthesize.linear.poles_at_upright" in text and "pass" in text
 
 
-@pytest.mark.slow
-def test_the_real_controllers_module_when_installed(tmp_path):
+def test_the_real_controllers_module(tmp_path):
+    """The controllers section drawn with acrobotctl.model.generic_control itself (about 10 s: three runs)."""
     pytest.importorskip(SR.CONTROL_MODULE)
     result = SR.build_system_report(load_system("reaction-wheel"), out=tmp_path / "r", formats=("html",))
+    assert result.controllers == "" and not result.failed
+    assert "figures/runs.svg" in result.figures and (result.out / "figures/runs.svg").is_file()
     text = visible_text((result.out / "report.html").read_text(encoding="utf-8"))
-    assert result.controllers in ("",) or "not available for this system" in result.controllers
-    assert "Controllers and a stabilization run" in text and not result.failed
+    for name in ("linear", "schedule", "nonlinear"):
+        assert f"run: {name}" in text, name
+    assert "design interval" in text and "not available for this system" not in text
 
 
 # ---------------------------------------------------------------- the output folder and the command line
