@@ -400,7 +400,7 @@ def controllers(system, log: Callable[[str], None]) -> ControllerRuns:
     except KeyboardInterrupt:
         raise
     except Exception as exc:  # the design is another module's: any failure is a sentence, not a crash
-        return _no_controllers(f"the design failed ({type(exc).__name__}: {_first_line(exc)})")
+        return _no_controllers(f"the design failed ({_described(exc)})")
     runs = {}
     for name in names:
         log(f"  {system.name}: simulating the {name} controller ...")
@@ -416,8 +416,13 @@ def controllers(system, log: Callable[[str], None]) -> ControllerRuns:
         except KeyboardInterrupt:
             raise
         except Exception as exc:
-            runs[name] = {"error": f"{type(exc).__name__}: {_first_line(exc)}"}
+            runs[name] = {"error": _described(exc)}
     return ControllerRuns(True, "", (lo, hi), checks, runs)
+
+
+def _described(exc: BaseException) -> str:
+    """The error in a few words: our own errors by their message, others with their type (a bug elsewhere)."""
+    return _first_line(exc) if isinstance(exc, AcrobotctlError) else f"{type(exc).__name__}: {_first_line(exc)}"
 
 
 def _first_line(exc: BaseException) -> str:

@@ -237,6 +237,17 @@ def test_a_design_that_raises_is_one_sentence(monkeypatch, tmp_path):
     assert len(result.figures) == 3 and not result.failed  # the rest is written
 
 
+def test_a_design_that_does_not_apply_says_so_in_its_own_words(monkeypatch, tmp_path):
+    from acrobotctl.errors import StageError
+
+    def design(system, poles):
+        raise StageError("synthesize: eq. (14) has no solution at upright")
+
+    _fake_module(monkeypatch, design=design)
+    result = SR.build_system_report(load_system("reaction-wheel"), out=tmp_path / "r", formats=("html",))
+    assert result.controllers.endswith("the design failed (synthesize: eq. (14) has no solution at upright).")
+
+
 def test_the_controllers_section_follows_the_planned_interface(monkeypatch, tmp_path):
     """A stand-in with the planned interface: x(t) = x0 e^{-t} for 'linear', a run that stops for 'nonlinear',
     and a simulate that raises for 'schedule'."""
