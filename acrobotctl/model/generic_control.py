@@ -465,7 +465,7 @@ def simulate(system, d: GenericDesign, name: str, x0=None, t_final: float = 10.0
 HORIZON = 10.0  # s, as attraction.m
 GUARD = 3.0  # |q_i - upright_i| >= GUARD: diverged (the memo's simulation exits at |theta| > 3)
 CONVERGED_TOL = 1e-3  # max_i |x_i - upright_i| at HORIZON below this: converged (the acrobot stage's test)
-STEP = 0.004  # s, the fixed step of the batch integrator (classical Runge-Kutta), checked against STEP / 2
+STEP = 0.01  # s, the fixed step of the batch integrator (classical Runge-Kutta), checked against STEP / 2
 CONVERGED, UNDECIDED, DIVERGED = 1, 0, -1
 
 

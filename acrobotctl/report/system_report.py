@@ -52,6 +52,7 @@ DET_ZERO = 1e-9  # |det C| below this fraction of the largest sampled |det C| co
 POLES = (-3.5, -3.5, -3.5, -3.5)  # the memo's closed-loop poles (Section 5)
 RUN_SECONDS = 10.0  # length of each stabilization run [s]
 RUN_STEP = 0.02  # output step of a run [s]
+ROA_POINTS = 15  # grid points per axis of the report's region-of-attraction map (roa --grid N for a finer one)
 FORMATS = ("html", "pdf")
 CONTROL_MODULE = "acrobotctl.model.generic_control"  # optional: the controllers section needs it
 SUMMARIES = ("equilibrium", "controllability", "exact-check", "output")
@@ -108,6 +109,7 @@ class ControllerRuns:
     domain: tuple[float, float] | None = None
     checks: list = field(default_factory=list)
     runs: dict = field(default_factory=dict)
+    roa: dict = field(default_factory=dict)  # controller -> generic_control.roa_grid's result, or {"error": ...}
 
 
 @dataclass
@@ -132,6 +134,8 @@ class SystemReportResult:
         Summary name -> why it could not be computed (its section says so; the rest is written).
     controllers : str
         "" when the controllers section was drawn, else the one sentence saying why not.
+    roa : dict
+        Controller -> its region-of-attraction map (``generic_control.roa_grid``), or ``{"error": ...}``.
     """
 
     out: Path
@@ -142,6 +146,7 @@ class SystemReportResult:
     findings: list[Finding] = field(default_factory=list)
     failed: dict[str, str] = field(default_factory=dict)
     controllers: str = ""
+    roa: dict = field(default_factory=dict)
 
 
 # ---------------------------------------------------------------- computing
@@ -417,7 +422,16 @@ def controllers(system, log: Callable[[str], None]) -> ControllerRuns:
             raise
         except Exception as exc:
             runs[name] = {"error": _described(exc)}
-    return ControllerRuns(True, "", (lo, hi), checks, runs)
+    roa = {}
+    for name in names:
+        log(f"  {system.name}: region of attraction of the {name} controller ({ROA_POINTS} x {ROA_POINTS}) ...")
+        try:
+            roa[name] = generic_control.roa_grid(system, design, name, points=ROA_POINTS)
+        except KeyboardInterrupt:
+            raise
+        except Exception as exc:
+            roa[name] = {"error": _described(exc)}
+    return ControllerRuns(True, "", (lo, hi), checks, runs, roa)
 
 
 def _described(exc: BaseException) -> str:
@@ -635,6 +649,41 @@ def fig_output(system, out: dict):
     return fig
 
 
+def fig_roa(system, roa: dict):
+    """One map per controller of the region of attraction's slice q' = 0: converged, undecided, diverged."""
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    from acrobotctl.report.figures import new_figure
+
+    shown = {n: r for n, r in roa.items() if "error" not in r}
+    fig, axes = new_figure(2.8, ncols=len(shown))
+    colours = ["#f4c7c3", "#c8c8c8", "#2e7d32"]  # diverged, undecided, converged
+    cmap = ListedColormap(colours)
+    q1, q2 = system.spec.coordinates
+    for ax, (name, r) in zip(axes[0], shown.items(), strict=False):
+        a1, a2 = np.asarray(r["q1"]), np.asarray(r["q2"])
+        h1, h2 = (a1[1] - a1[0]) / 2, (a2[1] - a2[0]) / 2
+        ax.imshow(
+            np.asarray(r["status"]) + 1,
+            origin="lower",
+            extent=(a1[0] - h1, a1[-1] + h1, a2[0] - h2, a2[-1] + h2),
+            cmap=cmap,
+            vmin=0,
+            vmax=2,
+            aspect="auto",
+            interpolation="nearest",
+        )
+        ax.set_title(f"{name}: area {r['area']:.3g}", fontsize=9)
+        ax.set_xlabel(f"{q1} [{_unit(system, q1)}]")
+    axes[0][0].set_ylabel(f"{q2} [{_unit(system, q2)}]")
+    handles = [
+        Patch(color=c, label=t) for c, t in zip(colours[::-1], ("converged", "undecided", "diverged"), strict=True)
+    ]
+    fig.legend(handles=handles, loc="outside lower center", ncol=3, frameon=False)  # below the maps
+    return fig
+
+
 def fig_runs(system, runs: dict):
     """The manifold parameter and the input of each stabilization run against time."""
     from acrobotctl.report.figures import controller_style, new_figure
@@ -834,6 +883,18 @@ def _section_data(system, data: dict, failed: dict, ctl: ControllerRuns, figures
             else:
                 start = ", ".join(_g(v) for v in run["x"][:, 0]) if run["x"].shape[1] else "none"
                 facts.append((f"run: {name}", f"{run['status']} (to t = {_g(run['t_end'])} s) from x0 = ({start})"))
+        for name, r in ctl.roa.items():
+            if "error" in r:
+                facts.append((f"region of attraction: {name}", f"not computed ({r['error']})"))
+            else:
+                c = r["counts"]
+                facts.append(
+                    (
+                        f"region of attraction: {name}",
+                        f"area {_g(r['area'])} ({c['converged']} of {sum(c.values())} grid points converged, "
+                        f"{c['undecided']} undecided)",
+                    )
+                )
         if ctl.checks:
             table = {
                 "caption": "Checks of the design.",
@@ -854,7 +915,7 @@ def _section_data(system, data: dict, failed: dict, ctl: ControllerRuns, figures
             ),
             "failed": "",
             "facts": facts,
-            "figures": [figures["runs"]] if "runs" in figures else [],
+            "figures": [figures[k] for k in ("runs", "roa") if k in figures],
             "formulas": [],
             "table": table,
         }
@@ -879,6 +940,14 @@ FIGURE_TEXT = {
         "c2, c3, c4 of eq. (14) against x1 (c1 = 1), on a symmetric-log axis (linear within 0.01 of 0, so "
         "round-off shows as 0); the dotted lines mark where eq. (14) has no solution.",
     ),
+    "roa": (
+        "Region of attraction",
+        f"The slice of zero velocities of the region of attraction of upright for each controller, on a "
+        f"{ROA_POINTS} x {ROA_POINTS} grid over upright ± 1 (the acrobot's criterion: 10 s runs, diverged when a "
+        "coordinate leaves upright by 3 or the law is undefined, converged within 1e-3 of upright at the end; a "
+        "point whose class changes when the integration step is halved is undecided). The area counts the "
+        "converged points times the cell area, in the coordinates' units squared.",
+    ),
     "runs": (
         "Stabilization runs",
         "The manifold parameter and the input of each controller's run (the dotted lines: the system file's input "
@@ -900,6 +969,8 @@ def _draw_figures(system, data: dict, ctl: ControllerRuns, folder: Path) -> dict
         drawn["output"] = fig_output(system, data["output"])
     if ctl.available and any("error" not in r for r in ctl.runs.values()):
         drawn["runs"] = fig_runs(system, ctl.runs)
+    if ctl.available and any("error" not in r for r in ctl.roa.values()):
+        drawn["roa"] = fig_roa(system, ctl.roa)
     figures = {}
     for i, (key, fig) in enumerate(drawn.items(), start=1):
         rel = f"figures/{key}.svg"
@@ -1045,7 +1116,13 @@ def build_system_report(
     os.umask(umask)
     os.chmod(tmp, 0o777 & ~umask)
     result = SystemReportResult(
-        out, system.name, formats, findings=found, failed=failed, controllers="" if ctl.available else ctl.reason
+        out,
+        system.name,
+        formats,
+        findings=found,
+        failed=failed,
+        controllers="" if ctl.available else ctl.reason,
+        roa=dict(ctl.roa),
     )
     try:
         (tmp / build.MARK_FILE).write_text(build.MARK_TEXT, encoding="utf-8", newline="\n")

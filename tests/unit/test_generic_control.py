@@ -199,15 +199,15 @@ def test_a_point_that_changes_class_at_half_the_step_is_undecided(wheel, monkeyp
     system, d = wheel
     axes = np.array([-1.0, 0.0, 1.0])
     by_step = {
-        0.004: np.array([[1, 1, -1], [1, 1, 1], [-1, 0, 1]]),
-        0.002: np.array([[1, -1, -1], [1, 1, 1], [1, 0, 1]]),
+        0.01: np.array([[1, 1, -1], [1, 1, 1], [-1, 0, 1]]),
+        0.005: np.array([[1, -1, -1], [1, 1, 1], [1, 0, 1]]),
     }
 
     def runs(system, d, name, *, window, points, step):
         return {"q1": axes, "q2": axes, "status": by_step[step]}
 
     monkeypatch.setattr(gc, "_roa_runs", runs)
-    r = gc.roa_grid(system, d, "linear", points=3, step=0.004)
+    r = gc.roa_grid(system, d, "linear", points=3, step=0.01)
     assert r["step_changed"] == 2
     assert r["status"].tolist() == [[1, 0, -1], [1, 1, 1], [0, 0, 1]]
     assert r["counts"] == {"converged": 5, "undecided": 3, "diverged": 1} and r["area"] == 5.0

@@ -287,6 +287,10 @@ def test_the_controllers_section_follows_the_planned_interface(monkeypatch, tmp_
     assert "synthesize.linear.poles_at_upright" in text and "pass" in text
 
 
+def result_roa(result):
+    return [r for r in result.roa.values() if "error" not in r]
+
+
 def test_the_real_controllers_module(tmp_path):
     """The controllers section drawn with acrobotctl.model.generic_control itself (about 10 s: three runs)."""
     pytest.importorskip(SR.CONTROL_MODULE)
@@ -296,7 +300,11 @@ def test_the_real_controllers_module(tmp_path):
     text = visible_text((result.out / "report.html").read_text(encoding="utf-8"))
     for name in ("linear", "schedule", "nonlinear"):
         assert f"run: {name}" in text, name
+        assert f"region of attraction: {name}" in text, name
+    assert "figures/roa.svg" in result.figures and (result.out / "figures/roa.svg").is_file()
     assert "design interval" in text and "not available for this system" not in text
+    # upright itself is in every region of attraction: the centre of the odd-sized grid converged
+    assert all(r["status"][SR.ROA_POINTS // 2][SR.ROA_POINTS // 2] == 1 for r in result_roa(result))
 
 
 # ---------------------------------------------------------------- the output folder and the command line
