@@ -20,7 +20,7 @@ from typing import Any, Callable, Mapping
 from acrobotctl.artifacts import Artifact
 from acrobotctl.options import Config
 
-__all__ = ["load", "run", "stages", "statespace", "load_system", "systems", "Config", "Artifact"]
+__all__ = ["load", "run", "stages", "statespace", "load_system", "systems", "design", "Config", "Artifact"]
 
 
 def load(params: str = "balanced", overrides: Mapping[str, Any] | None = None, **flags: Any) -> Config:
@@ -210,3 +210,40 @@ def systems() -> list[str]:
     from acrobotctl.model.lagrangian import available_systems
 
     return available_systems()
+
+
+def design(system, poles=(-3.5, -3.5, -3.5, -3.5)):
+    """The linear, gain-scheduled and nonlinear controllers of Section 5 for a system file (as ``synthesize``).
+
+    Parameters
+    ----------
+    system : LagrangianSystem, str or Path
+        A derived system (:func:`load_system`), or what :func:`load_system` takes.
+    poles : sequence of complex
+        The closed-loop poles (the memo's four at -3.5 by default).
+
+    Returns
+    -------
+    acrobotctl.model.generic_control.GenericDesign
+        ``controllers[name].law(t, x, (amplitude, omega, offset))`` for one state or a (4, N) batch,
+        ``domain``, ``gains`` and ``checks``; run them with ``generic_control.simulate(system, d, name, x0)``
+        and map their regions of attraction with ``generic_control.roa_grid(system, d, name)``.
+
+    Raises
+    ------
+    StageError
+        Where the method does not apply (eq. (14) without a solution at upright).
+
+    Examples
+    --------
+    >>> from acrobotctl.model import generic_control       # doctest: +SKIP
+    >>> sys = api.load_system("cart-pole")                  # doctest: +SKIP
+    >>> d = api.design(sys, poles=(-2, -3, -4, -5))         # doctest: +SKIP
+    >>> generic_control.simulate(sys, d, "nonlinear", x0=[0, 0.2, 0, 0])["status"]   # doctest: +SKIP
+    'ok'
+    """
+    from acrobotctl.model import generic_control
+
+    if not hasattr(system, "spec"):
+        system = load_system(system)
+    return generic_control.design(system, poles)

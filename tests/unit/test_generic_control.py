@@ -211,3 +211,11 @@ def test_a_point_that_changes_class_at_half_the_step_is_undecided(wheel, monkeyp
     assert r["step_changed"] == 2
     assert r["status"].tolist() == [[1, 0, -1], [1, 1, 1], [0, 0, 1]]
     assert r["counts"] == {"converged": 5, "undecided": 3, "diverged": 1} and r["area"] == 5.0
+
+
+def test_the_python_api_designs_from_a_name():
+    from acrobotctl import api
+
+    d = api.design("reaction-wheel", poles=(-2, -3, -4, -5))
+    assert d.gains == {"K1": 120.0, "K2": 154.0, "K3": 71.0, "K4": 14.0}  # (s+2)(s+3)(s+4)(s+5)
+    assert all(c["ok"] for c in d.checks)
