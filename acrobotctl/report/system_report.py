@@ -904,7 +904,7 @@ def _section_data(system, data: dict, failed: dict, ctl: ControllerRuns, figures
     sections.append(
         {
             "id": "controllers",
-            "title": "Controllers and a stabilization run",
+            "title": "Controllers, stabilization runs and region of attraction",
             "ref": "memo Section 5",
             "intro": (
                 "The linear, gain-scheduled and nonlinear controllers of Section 5, designed along the manifold, "

@@ -119,7 +119,7 @@ def test_the_report_is_written_for_a_shipped_system(built):
         "Controllability along the manifold",
         "Exact linearization",
         "Artificial output",
-        "Controllers and a stabilization run",
+        "Controllers, stabilization runs and region of attraction",
     ):
         assert title in text, title
     assert "Spong, P. Corke and R. Lozano" in text  # the file's source citation
