@@ -427,6 +427,14 @@ def load_params(spec: str = "balanced") -> Params:
     raw = read_yaml_file(path)
     if isinstance(raw, dict) and raw.get("model") == "lagrangian":
         from acrobotctl.errors import NeedsTable1Model
+        from acrobotctl.model.lagrangian import table1_parameters, validate_system
+
+        acrobot = table1_parameters(validate_system(raw, where=str(path)))
+        if acrobot is not None:  # the memo's acrobot written as a Lagrangian: the acrobot pipeline runs it
+            as_params = {"description": raw.get("description", ""), **acrobot}
+            if "scenarios" in raw:
+                as_params["scenarios"] = raw["scenarios"]
+            return validate_params(as_params, name=_folder_name(path), where=str(path))
 
         raise NeedsTable1Model(
             f"{path} is a Lagrangian system file (model: lagrangian): this command needs the acrobot model of "

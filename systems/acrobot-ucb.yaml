@@ -19,3 +19,39 @@ potential: "g * (m1 + m2) * l1 * cos(theta1) + g * m2 * l2 * cos(theta1 + theta2
 input: [0, 1]
 upright: [0, 0]
 manifold_parameter: theta2  # the memo's x1 = theta2 (Section 4.2): theta1 = -beta(theta2) on the manifold
+
+# The runs of configs/ucb.yaml: with them this file gives every table and figure of --params ucb (it is the
+# Table 1 acrobot, so the acrobot pipeline runs it; see table1_parameters in acrobotctl/model/lagrangian.py).
+scenarios:
+  stability:
+    description: "Regulation from theta1 = 0, theta2 = 0.2 at rest to the upright point (stability.m)"
+    figure: "9"
+    x0: [0.0, 0.2, 0.0, 0.0]
+    amplitude: 0.0
+    omega: 1.0
+    t_final: 5.0
+    dt: 0.02
+  tracking:
+    description: "Tracking y_d = sin(t) from rest (tracking.m)"
+    figure: "11"
+    x0: [0.0, 0.0, 0.0, 0.0]
+    amplitude: 1.0
+    omega: 1.0
+    t_final: 20.0
+    dt: 0.02
+  tracking-fast:
+    description: "Tracking y_d = sin(0.5 t) from rest, UCB parameters"
+    figure: "12"
+    x0: [0.0, 0.0, 0.0, 0.0]
+    amplitude: 1.0
+    omega: 0.5
+    t_final: 40.0
+    dt: 0.02
+  tracking-slow:
+    description: "Tracking y_d = sin(0.25 t) from rest, UCB parameters"
+    figure: "13"
+    x0: [0.0, 0.0, 0.0, 0.0]
+    amplitude: 1.0
+    omega: 0.25
+    t_final: 80.0
+    dt: 0.02

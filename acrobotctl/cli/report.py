@@ -36,6 +36,12 @@ from acrobotctl.cli.common import (
 from acrobotctl.errors import EXIT_OK, EXIT_STAGE
 
 
+def _is_table1_acrobot(path: Path) -> bool:
+    from acrobotctl.model.lagrangian import load_system_spec, table1_parameters
+
+    return table1_parameters(load_system_spec(path)) is not None
+
+
 def register(app: typer.Typer) -> None:
     @app.command("report")
     @handle_errors
@@ -67,7 +73,7 @@ def register(app: typer.Typer) -> None:
         from acrobotctl.cli.systems import run_system_report, system_file
 
         path = system_file(params)
-        if path is not None:
+        if path is not None and not _is_table1_acrobot(path):  # the memo's acrobot gets the memo's report
             return run_system_report(
                 path, out=out, formats=formats, results=results, force=force, quiet=quiet, sets=set_
             )

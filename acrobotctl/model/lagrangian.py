@@ -68,7 +68,8 @@ REQUIRED_KEYS = (
     "upright",
     "manifold_parameter",
 )
-OPTIONAL_KEYS = ("description", "damping", "input_limit", "manifold_range")
+# scenarios: the acrobot pipeline's runs, read only when the file is the Table 1 acrobot (table1_parameters)
+OPTIONAL_KEYS = ("description", "damping", "input_limit", "manifold_range", "scenarios")
 SYSTEM_KEYS = set(REQUIRED_KEYS) | set(OPTIONAL_KEYS)
 IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,31}", re.ASCII)
 SYSTEM_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}", re.ASCII)
@@ -877,6 +878,57 @@ def derive(spec: SystemSpec) -> LagrangianSystem:
         state_names=tuple(spec.coordinates) + tuple(f"{c}_dot" for c in spec.coordinates),
     )
     return LagrangianSystem(spec=spec, q=q, qdot=qd, T=T, V=V, M=M, C=C, G=G, D=D, B=B, system=system)
+
+
+TABLE1_KEYS = ("l1", "l2", "m1", "m2", "g")
+
+
+def table1_parameters(spec: SystemSpec) -> dict[str, float] | None:
+    """l1, l2, m1, m2, g when the system file is the memo's acrobot of Table 1, else None.
+
+    It is when its coordinates are (theta1, theta2) in the memo's sense (the torque acts on the second,
+    ``input: [0, 1]``, the manifold is parameterized by the second, upright at 0, no damping), its parameters
+    include l1, l2, m1, m2, g, and its Euler-Lagrange terms M, C and dV/dq equal the acrobot model's
+    (``acrobot.mcg``, eqs. (1)-(3)) with those values, exactly (sympy, the coordinates renamed). Such a file
+    then runs the acrobot pipeline (every table and figure of the memo) under its own name.
+
+    Parameters
+    ----------
+    spec : SystemSpec
+        A validated system file.
+
+    Returns
+    -------
+    dict or None
+        ``{"l1": ..., "l2": ..., "m1": ..., "m2": ..., "g": ...}`` or None.
+    """
+    if not (
+        all(k in spec.parameters for k in TABLE1_KEYS)
+        and tuple(spec.input) == (0.0, 1.0)
+        and tuple(spec.upright) == (0.0, 0.0)
+        and tuple(spec.damping) == (0.0, 0.0)
+        and spec.manifold_parameter == spec.coordinates[1]
+    ):
+        return None
+    from acrobotctl.config import Params
+    from acrobotctl.model import acrobot as ac
+
+    values = {k: float(spec.parameters[k]) for k in TABLE1_KEYS}
+    try:
+        system = derive(spec)
+        M, C, G = ac.mcg(Params(name="table1-check", **values))
+    except (ArithmeticError, RecursionError, MemoryError, ModelError, TypeError, ValueError):
+        return None
+    rename = {
+        ac.theta1: system.q[0],
+        ac.theta2: system.q[1],
+        ac.theta1dot: system.qdot[0],
+        ac.theta2dot: system.qdot[1],
+    }
+    for mine, theirs in ((system.M, M), (system.C, C), (system.G, G)):
+        if any(sp.simplify(d) != 0 for d in (mine - theirs.xreplace(rename))):
+            return None
+    return values
 
 
 def load_system(spec: str | Path) -> LagrangianSystem:

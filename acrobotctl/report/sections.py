@@ -779,7 +779,12 @@ SECTIONS: tuple[SectionSpec, ...] = (
             ),
             table("roa_areas", "Region of attraction: areas", ["roa"], lambda c: T.roa_area_table(c.get("roa"))),
             # The shipped pole study's table for this set (left out for a set it was not run for).
-            table("pole_study", "The choice of poles", [], lambda c: _fig("study").pole_study_table(c.params.name)),
+            table(
+                "pole_study",
+                "The choice of poles",
+                [],
+                lambda c: _fig("study").pole_study_table(_fig("study").study_set_name(c.params)),
+            ),
         ),
     ),
     SectionSpec(

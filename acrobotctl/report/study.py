@@ -183,6 +183,20 @@ def finding(rows: list[dict], set_name: str) -> str:
     return " ".join(parts)
 
 
+def study_set_name(params) -> str:
+    """The shipped set the study was run for whose physical parameters are ``params``'s (the study's rows
+    depend on l1, l2, m1, m2, g only: the acrobot-ucb system file reads the ucb rows), else its own name."""
+    from acrobotctl.config import available_params, load_params
+
+    for name in available_params():
+        try:
+            if load_params(name).physical() == params.physical():
+                return name
+        except Exception:  # a shipped set that cannot be read is not a match
+            continue
+    return params.name
+
+
 def pole_study_table(set_name: str, path: Path | None = None) -> Table | None:
     """The study's grid areas and tracking errors for one set, with the finding as its caption.
 

@@ -411,3 +411,27 @@ def test_the_side_by_side_sets_are_chosen_by_value_not_by_name(balanced, ucb):
     other = replace(ucb, name="ucb", m1=6.0)  # named like the shipped set, different values
     assert [p.name for p in comparison_sets(other)] == ["ucb", "balanced", "ucb"]
     assert comparison_sets(other)[0] is other and comparison_sets(other)[2].m1 == 7.0
+
+
+def test_the_acrobot_ucb_system_file_gives_every_table_of_ucb(pytestconfig, tmp_path, built):
+    """systems/acrobot-ucb.yaml is the Table 1 acrobot written as a Lagrangian: its report has the same tables as
+    the committed reports/ucb/tables (which CI keeps byte for byte), except the set's name."""
+    from acrobotctl.config import load_params
+    from acrobotctl.report.build import build_report
+
+    params = load_params("acrobot-ucb")
+    assert params.physical() == load_params("ucb").physical()  # the values of configs/ucb.yaml
+    assert params.scenarios == load_params("ucb").scenarios
+    results = tmp_path / "results"
+    for name in ("ucb", "balanced"):
+        shutil.copytree(shared_results(pytestconfig) / name, results / name)
+    # stage keys hash the physics, not the name: the ucb artifacts are this set's
+    shutil.copytree(shared_results(pytestconfig) / "ucb", results / params.name)
+    out = tmp_path / "out"
+    build_report(params, out=out, results=results, formats=())
+    golden = Path(__file__).resolve().parents[2] / "reports" / "ucb" / "tables"
+    names = sorted(p.name for p in golden.iterdir())
+    assert sorted(p.name for p in (out / "tables").iterdir()) == names
+    for name in names:
+        mine = (out / "tables" / name).read_text(encoding="utf-8").replace("acrobot-ucb", "ucb")
+        assert mine == (golden / name).read_text(encoding="utf-8"), name
