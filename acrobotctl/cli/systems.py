@@ -264,6 +264,7 @@ def run_system_synthesize(path: Path, as_json: bool, poles: str | None, sets, re
     """
     from acrobotctl.errors import StageError
     from acrobotctl.model.controllers import format_complex
+    from acrobotctl.report.errata import reader_number  # exact values exactly (K1 = 150.0625)
 
     given = [name for name, value in refused.items() if value is not None] + (["--set"] if sets else [])
     if given:
@@ -288,7 +289,8 @@ def run_system_synthesize(path: Path, as_json: bool, poles: str | None, sets, re
         m = system.manifold.parameter
         lines = [
             f"{system.name}: the controllers of Section 5, designed on {m} in [{d.domain[0]:.6g}, {d.domain[1]:.6g}]",
-            f"  poles {', '.join(data['poles'])}: " + ", ".join(f"{k} = {_g(v)}" for k, v in d.gains.items()),
+            f"  poles {', '.join(data['poles'])}: "
+            + ", ".join(f"{k} = {reader_number(v)}" for k, v in d.gains.items()),
         ]
         for name, drops in data["controllers"].items():
             lines.append(f"  {name}: {drops}")

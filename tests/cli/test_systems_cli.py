@@ -174,6 +174,8 @@ def test_synthesize_and_simulate_run_on_a_system_file(cli):
     assert [c["ok"] for c in data["checks"]] == [True, True, True]
     # K1..K4: the coefficients of (s + 2)(s + 3)(s + 4)(s + 5) = s^4 + 14 s^3 + 71 s^2 + 154 s + 120
     assert data["gains"] == {"K1": 120.0, "K2": 154.0, "K3": 71.0, "K4": 14.0}
+    res = cli("synthesize", "--params", "reaction-wheel")
+    assert "K1 = 150.0625, K2 = 171.5, K3 = 73.5, K4 = 14" in res.stdout  # (s + 3.5)^4, printed exactly
     res = cli("simulate", "--params", "reaction-wheel", "--controller", "linear,nonlinear", "--t-final", "6")
     assert res.exit_code == 0, stderr_of(res)
     assert "linear: ok at t = 6 s" in res.stdout and "nonlinear: ok at t = 6 s" in res.stdout
