@@ -247,7 +247,7 @@ def design(system, poles=(-3.5, -3.5, -3.5, -3.5)) -> GenericDesign:
     StageError
         Where the method does not apply (eq. (14) without a solution at upright, no manifold).
     """
-    from acrobotctl.model.system_findings import _coordinate_slope, output_coefficients
+    from acrobotctl.model.system_findings import _balancing_transform, _coordinate_slope, output_coefficients
 
     poles = tuple(complex(*q) if isinstance(q, (list, tuple)) else complex(q) for q in poles)
     gains = gains_from_poles(list(poles))
@@ -324,11 +324,7 @@ def design(system, poles=(-3.5, -3.5, -3.5, -3.5)) -> GenericDesign:
     A0, b0 = numeric.linearization(x0, u0)
     at_upright = output_coefficients(system, [x0[k]])[0]
     slope0 = float(_coordinate_slope(system)(x0[0], x0[1]))  # exact (implicit differentiation)
-    T0 = np.zeros((4, 4))
-    T0[0, k] = 1.0
-    T0[1, o], T0[1, k] = 1.0, -slope0
-    T0[2, p_dot] = 1.0
-    T0[3, o_dot], T0[3, p_dot] = 1.0, -slope0
+    T0 = _balancing_transform(system, slope0)
     c0 = np.array(at_upright["c"]) @ T0  # dh/dx at upright (dc/dz1 multiplies z' = 0 there)
     rows = [c0]
     for _ in range(4):

@@ -34,18 +34,7 @@ SYSTEMS = Path(__file__).resolve().parents[2] / "systems"
 REPORTS = Path(__file__).resolve().parents[2] / "reports"
 QUESTIONS = ("controllable", "linearizable", "output", "degree")  # the findings box's order
 
-DECOUPLED = {
-    "model": "lagrangian",
-    "name": "decoupled",
-    "source": "a test: two decoupled bodies",
-    "coordinates": ["a", "b"],
-    "parameters": {},
-    "kinetic": "a_dot**2 / 2 + b_dot**2 / 2",
-    "potential": "cos(b)",
-    "input": [1, 0],
-    "upright": [0, 0],
-    "manifold_parameter": "a",
-}
+from test_system_findings import DECOUPLED  # noqa: E402  (the same uncontrollable test system)
 
 
 @pytest.fixture
