@@ -285,6 +285,13 @@ def symbolic_upright_linearization() -> tuple[sp.Matrix, sp.Matrix]:
     b : sympy.Matrix, shape (4, 1)
         g at the upright point.
     """
+    A, b = _symbolic_upright_linearization()
+    return A.copy(), b.copy()  # copies: a caller may change its matrices in place
+
+
+@lru_cache(maxsize=1)
+def _symbolic_upright_linearization() -> tuple[sp.Matrix, sp.Matrix]:
+    # derived once per process (about a second of simplification; two stages ask for it)
     system = vector_fields(*lagrangian_terms(), simplify=False)
     origin = {theta1: 0, theta2: 0, theta1dot: 0, theta2dot: 0}
     A, b = system.jacobian_linearization(origin, 0)

@@ -173,6 +173,39 @@ def fig_filmstrip(params, sim, names=(), poses: int = FILMSTRIP_POSES) -> Figure
     return fig
 
 
+def _paletted(frames: list[np.ndarray]) -> list:
+    """RGB frames (H x W x 3 uint8) as palette images for a GIF, all on one palette: every colour exactly when
+    there are at most 256, else the 128 most frequent exactly (the white page, the links' colours) and 128
+    spread over the others by a median cut; a colour not in the palette (an anti-aliased edge) is drawn in
+    its nearest palette colour.
+
+    Pillow's quantizing onto a given palette is approximate (it turned the white page grey), and a median cut
+    per frame cost most of an animation's time; this is exact where it matters and the colours stay steady
+    from frame to frame."""
+    from PIL import Image
+
+    packed = [(f[..., 0].astype(np.int64) << 16) | (f[..., 1].astype(np.int64) << 8) | f[..., 2] for f in frames]
+    colours, counts = np.unique(np.concatenate([p.ravel() for p in packed]), return_counts=True)
+    rgb = np.stack([(colours >> 16) & 255, (colours >> 8) & 255, colours & 255], axis=1)
+    if len(colours) <= 256:
+        palette = rgb
+    else:  # the 128 most frequent exactly, the others' spread by a median cut of the distinct colours
+        order = np.argsort(-counts, kind="stable")
+        rest = rgb[order[128:]].astype(np.uint8)[None, :, :]
+        cut = Image.fromarray(rest).quantize(colors=128, method=Image.Quantize.MEDIANCUT)
+        extra = np.asarray(cut.getpalette()[: 3 * 128], dtype=np.int64).reshape(-1, 3)
+        palette = np.concatenate([rgb[np.sort(order[:128])], extra])
+    distance = ((rgb[:, None, :] - palette[None, :, :]) ** 2).sum(axis=2)
+    index = np.argmin(distance, axis=1).astype(np.uint8)  # colour -> palette entry (a kept colour -> itself)
+    flat = [int(v) for v in palette.ravel()]
+    out = []
+    for p in packed:
+        im = Image.fromarray(index[np.searchsorted(colours, p)], mode="P")
+        im.putpalette(flat)
+        out.append(im)
+    return out
+
+
 def write_gif(params, sim, path: Path, names=()) -> dict:
     """An animated GIF of every controller's run side by side; returns {frames, speedup, seconds}.
 
@@ -198,7 +231,7 @@ def write_gif(params, sim, path: Path, names=()) -> dict:
     MissingData
         If a run has no stored ``positions``.
     """
-    from matplotlib.animation import FuncAnimation, PillowWriter
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     runs = _runs(sim, names)
     t_final = float(sim.t_final or max(F.arr(r["t"])[-1] for _, r in runs))
@@ -210,7 +243,8 @@ def write_gif(params, sim, path: Path, names=()) -> dict:
     positions = {name: _positions(run) for name, run in runs}
     y_lo = min(-0.15 * reach, _lowest(positions) - 0.12 * reach)
     with F.plt.rc_context(F.RC):
-        fig = Figure(figsize=(2.2 * len(runs), 0.45 + 2.2 * (1.15 * reach - y_lo) / (2.3 * reach)))
+        fig = Figure(figsize=(2.2 * len(runs), 0.45 + 2.2 * (1.15 * reach - y_lo) / (2.3 * reach)), dpi=GIF_DPI)
+        canvas = FigureCanvasAgg(fig)
         axes = fig.subplots(1, len(runs), squeeze=False)[0]
         fig.subplots_adjust(left=0.01, right=0.99, bottom=0.14, top=0.86, wspace=0.04)
         artists = []
@@ -225,13 +259,19 @@ def write_gif(params, sim, path: Path, names=()) -> dict:
                 spine.set_visible(False)
             ax.set_title(style["label"], fontsize=9)
             ax.plot([-0.3 * reach, 0.3 * reach], [0, 0], color="0.4", lw=3)
-            (line,) = ax.plot([], [], color=style["color"], lw=2.2, marker="o", ms=4, mfc="white")
-            label = ax.text(0.02, 0.02, "", transform=ax.transAxes, fontsize=7)
+            (line,) = ax.plot([], [], color=style["color"], lw=2.2, marker="o", ms=4, mfc="white", animated=True)
+            label = ax.text(0.02, 0.02, "", transform=ax.transAxes, fontsize=7, animated=True)
             artists.append((run, positions[name], line, label))
-        clock = fig.text(0.5, 0.01, "", ha="center", fontsize=8)
+        clock = fig.text(0.5, 0.01, "", ha="center", fontsize=8, animated=True)
 
-        def draw(k):
-            tq = float(times[k])
+        # The page (titles, ground) is drawn once; each frame restores it and draws only the moving parts
+        # (blitting): a full redraw per frame made the GIFs most of an HTML report's time.
+        canvas.draw()
+        background = canvas.copy_from_bbox(fig.bbox)
+        images = []
+        for tq in times:
+            tq = float(tq)
+            canvas.restore_region(background)
             for run, pos, line, label in artists:
                 i, past = _sample_at(run, tq)
                 p0, p1, p2 = _points(pos, i)
@@ -240,10 +280,12 @@ def write_gif(params, sim, path: Path, names=()) -> dict:
                     line.set_color(DIVERGED_COLOR)
                     label.set_text(f"diverged at {float(run.get('t_end') or tq):.3g} s")
                     label.set_color(DIVERGED_COLOR)
+                fig.draw_artist(line)
+                fig.draw_artist(label)
             clock.set_text(f"t = {tq:5.2f} s" + (f"  (x{speedup:.2g} speed)" if speedup > 1.01 else ""))
-            return []
-
-        anim = FuncAnimation(fig, draw, frames=frames, blit=False)
+            fig.draw_artist(clock)
+            images.append(np.asarray(canvas.buffer_rgba())[..., :3].copy())
+        frames_p = _paletted(images)
         path.parent.mkdir(parents=True, exist_ok=True)
-        anim.save(str(path), writer=PillowWriter(fps=GIF_FPS), dpi=GIF_DPI)
+        frames_p[0].save(path, save_all=True, append_images=frames_p[1:], duration=int(1000 / GIF_FPS), loop=0)
     return {"frames": frames, "speedup": speedup, "seconds": t_final}

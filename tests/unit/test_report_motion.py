@@ -99,3 +99,36 @@ def test_a_run_without_positions_is_missing_data():
     del run["positions"]
     with pytest.raises(MissingData, match="positions"):
         M.fig_filmstrip(BALANCED, typed(Simulation, t_final=1.0, controllers={"linear": run}))
+
+
+def test_gif_palette_keeps_frequent_colours_exact_and_maps_rare_ones_to_the_nearest():
+    # Two frames: a white page, a blue bar, and the anti-aliased edges of four lines (four ramps from white to
+    # a colour, 255 levels each: over 1000 colours, each a few pixels). Expected by construction: white and
+    # the bar exact; every other colour within a few levels of itself (256 palette entries over 4 ramps).
+    h, w = 60, 400
+    ink = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40)]
+    frames = []
+    for k in range(2):
+        f = np.full((h, w, 3), 255, np.uint8)
+        f[5:15, 50 + 10 * k : 150 + 10 * k] = ink[0]
+        level = np.linspace(0.0, 1.0, 255)
+        for r, c in enumerate(ink):
+            ramp = 255 + level[:, None] * (np.array(c) - 255.0)
+            f[30 + r, :255] = np.round(ramp).astype(np.uint8)
+        frames.append(f)
+    out = M._paletted(frames)
+    assert len(out) == 2
+    for f, im in zip(frames, out, strict=True):
+        assert im.mode == "P" and len(im.getpalette()) <= 3 * 256
+        rgb = np.asarray(im.convert("RGB")).astype(int)
+        assert (rgb[0, 0] == 255).all() and tuple(rgb[10, 100]) == ink[0]
+        err = np.abs(rgb - f.astype(int)).max()
+        assert 0 < err <= 12, err  # colours had to merge, none by much
+
+
+def test_gif_palette_is_exact_for_few_colours():
+    f = np.full((10, 10, 3), 255, np.uint8)
+    f[2:4, 2:8] = (214, 39, 40)
+    f[6, :] = np.arange(10)[:, None] * 20  # 10 greys
+    (im,) = M._paletted([f])
+    assert (np.asarray(im.convert("RGB")) == f).all()
