@@ -538,7 +538,9 @@ def balancing_system(params: Params) -> ControlAffineSystem:
         States (x1, x2, x3, x4), input tau [N m]; f and g contain beta(x1) and its derivatives
         unevaluated (see ``substitute_beta``).
     """
-    sys0 = acrobot_system(params)
+    from acrobotctl.model.linearization import system_for  # the simplified system, derived once per process
+
+    sys0 = system_for(params)
     B = beta(x1)
     dB = sp.diff(B, x1)
     to_original = dict(zip((theta1, theta2, theta1dot, theta2dot), from_balancing(x1, x2, x3, x4, B, dB), strict=False))

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import hashlib
 import io
+import math
 import re
 from dataclasses import dataclass
 from typing import Sequence, Union
@@ -83,13 +84,16 @@ def _finish(fig, key: str) -> str:
 # ------------------------------------------------------------------------------------ writing LaTeX
 
 
-def number(x: float) -> str:
+def number(x: float, sig: int | None = None) -> str:
     """A coefficient as the report prints values (exact short decimals in full), with a proper minus.
 
     Parameters
     ----------
     x : float
         The value.
+    sig : int, optional
+        Round to this many significant digits first (for a value known only to that accuracy); the rounded
+        value then prints as any other (a short decimal in full).
 
     Returns
     -------
@@ -98,14 +102,17 @@ def number(x: float) -> str:
     """
     from acrobotctl.report.errata import reader_number
 
-    text = reader_number(float(x))
+    x = float(x)
+    if sig is not None and math.isfinite(x):
+        x = float(f"{x:.{sig}g}")
+    text = reader_number(x)
     m = re.match(r"^(-?)([0-9.]+)e([+-])0*(\d+)$", text)
     if m:
         text = f"{m.group(1)}{m.group(2)}\\times 10^{{{'-' if m.group(3) == '-' else ''}{m.group(4)}}}"
     return text
 
 
-def polynomial(coefficients: Sequence[float], var: str = "s", zero: float = 1e-12) -> str:
+def polynomial(coefficients: Sequence[float], var: str = "s", zero: float = 1e-12, sig: int | None = None) -> str:
     """Coefficients from the highest power down -> 'c_n s^n + ... + c_0' (zero terms left out).
 
     Parameters
@@ -116,6 +123,8 @@ def polynomial(coefficients: Sequence[float], var: str = "s", zero: float = 1e-1
         The variable's LaTeX.
     zero : float, default 1e-12
         Coefficients of smaller magnitude are left out.
+    sig : int, optional
+        Significant digits the coefficients are known to (see :func:`number`).
 
     Returns
     -------
@@ -131,7 +140,7 @@ def polynomial(coefficients: Sequence[float], var: str = "s", zero: float = 1e-1
             continue
         power = n - i
         mag = abs(c)
-        coef = "" if (mag == 1.0 and power > 0) else number(mag)
+        coef = "" if (mag == 1.0 and power > 0) else number(mag, sig)
         mono = "" if power == 0 else (var if power == 1 else f"{var}^{{{power}}}")
         body = f"{coef}\\,{mono}" if coef and mono else (coef or mono)
         sign = "-" if c < 0 else "+"

@@ -451,6 +451,9 @@ def _phi_equations(c: Context) -> list:
     return out
 
 
+CHARPOLY_DIGITS = 7  # the closed-loop polynomials' coefficients, as typeset
+
+
 def _closed_loop_equations(c: Context) -> list:
     """det(sI - J) of each controller's closed loop at each check point, and the requested polynomial."""
     from acrobotctl.report import math as M
@@ -470,7 +473,13 @@ def _closed_loop_equations(c: Context) -> list:
                 continue
             x1 = chk.get("x1", checks_x1[i] if i < len(checks_x1) else None)
             where = r"x_1 = " + (M.number(x1) if isinstance(x1, (int, float)) else r"\mathrm{nan}")
-            out.append((name if i == 0 else "", where + r":\quad " + M.polynomial(cp)))
+            out.append((name if i == 0 else "", where + r":\quad " + M.polynomial(cp, sig=CHARPOLY_DIGITS)))
+    if len(out) > 1:
+        # J is by central differences (about 1e-8 relative): more digits would show its round-off as a
+        # difference from the requested polynomial, fewer (6) would hide 150.0625 as 150.062
+        out.insert(
+            1, ("digits", rf"\mathrm{{to\ {CHARPOLY_DIGITS}\ significant\ digits\ (J\ by\ central\ differences)}}")
+        )
     return out
 
 

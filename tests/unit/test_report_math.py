@@ -94,3 +94,14 @@ def test_the_same_formula_twice_in_a_page_gets_ids_of_its_own():
     for ref in re.findall(r'href="#([^"]+)"', fixed) + re.findall(r"url\(#([^)]+)\)", fixed):
         assert ref in ids, ref  # every reference of the copy points into the copy
     assert fixed.startswith(f"<p>{formula}</p>")  # the first copy is left as it was
+
+
+def test_a_polynomial_known_to_seven_digits_prints_its_short_decimals_in_full():
+    # The closed-loop coefficients come from a central-difference Jacobian (about 1e-8 relative): rounded
+    # to 7 digits, (s + 3.5)^4 = s^4 + 14 s^3 + 73.5 s^2 + 171.5 s + 150.0625 (expanded by hand) reads
+    # exactly, where 6 digits would print 150.062; a coefficient with more digits keeps 7 of them.
+    noisy = [1.0, 14.00000000000001, 73.50000000075444, 171.50000000085782, 150.06249999569198]
+    assert M.polynomial(noisy, sig=7) == r"s^{4} + 14\,s^{3} + 73.5\,s^{2} + 171.5\,s + 150.0625"
+    assert M.polynomial([1.0, 10.942134567, 2.0], sig=7) == r"s^{2} + 10.94213\,s + 2"
+    assert M.number(150.06249999569198) == "150.062"  # without sig: the stored value to 6 digits
+    assert M.number(-2.5e-9, 7) == r"-2.5\times 10^{-9}"
