@@ -47,6 +47,7 @@ from numpy.polynomial.chebyshev import chebval
 
 from acrobotctl.errors import StageError
 from acrobotctl.model.controllers import format_complex, gains_from_poles
+from acrobotctl.model.criterion import CONVERGED_TOL, GUARD, HORIZON  # attraction.m's test
 
 NODES = 96  # Chebyshev nodes of the design interval: spectral accuracy for analytic c(z1), o_e(z1) (the acrobot's atan2 needs ~90 over 2 pi for 1e-10)
 MARGIN = 0.05  # fraction of the solvable interval left out at each end (c grows without bound at its ends)
@@ -458,9 +459,6 @@ def simulate(system, d: GenericDesign, name: str, x0=None, t_final: float = 10.0
 
 # ------------------------------------------------------------------------------ region of attraction
 
-HORIZON = 10.0  # s, as attraction.m
-GUARD = 3.0  # |q_i - upright_i| >= GUARD: diverged (the memo's simulation exits at |theta| > 3)
-CONVERGED_TOL = 1e-3  # max_i |x_i - upright_i| at HORIZON below this: converged (the acrobot stage's test)
 STEP = 0.01  # s, the fixed step of the batch integrator (classical Runge-Kutta), checked against STEP / 2
 CONVERGED, UNDECIDED, DIVERGED = 1, 0, -1
 

@@ -458,11 +458,37 @@ def _symbols(spec) -> dict:
     return {n: sp.Symbol(n, real=True) for n in names}
 
 
-def _latex_names(spec) -> dict:
-    """LaTeX of the velocities as dotted coordinates (q1_dot -> \\dot{q}_1)."""
+def _name_tex(name: str) -> str:
+    """LaTeX of a declared name that juxtaposed factors cannot misread: sympy's where it is one letter or a
+    Greek name, with or without an index (m1 -> m_{1}, alpha -> \\alpha); else the first letter with the rest
+    as its index when that is short (mp -> m_{p}, lc1 -> l_{c1}), as physics writes them, and upright type
+    for a longer word (mass -> \\mathrm{mass}). sympy's own 'lp mp' would read as four symbols."""
+    import re
+
     import sympy as sp
 
-    return {sp.Symbol(f"{c}_dot", real=True): r"\dot{" + sp.latex(sp.Symbol(c)) + "}" for c in spec.coordinates}
+    tex = sp.latex(sp.Symbol(name))
+    if re.fullmatch(r"(\\[A-Za-z]+|[A-Za-z])(_\{[^{}]*\})?", tex):
+        return tex
+    if re.fullmatch(r"[A-Za-z][A-Za-z0-9]{1,2}", name):
+        return f"{name[0]}_{{{name[1:]}}}"
+    return r"\mathrm{" + name.replace("_", r"\_") + "}"
+
+
+def _latex_names(spec) -> dict:
+    """LaTeX of every declared name (see :func:`_name_tex`), the velocities as dotted coordinates
+    (q1_dot -> \\dot{q}_{1})."""
+    import re
+
+    import sympy as sp
+
+    names = {sp.Symbol(n, real=True): _name_tex(n) for n in list(spec.coordinates) + list(spec.parameters)}
+    for c in spec.coordinates:
+        base = _name_tex(c)
+        m = re.fullmatch(r"(\\[A-Za-z]+|[A-Za-z])(_\{[^{}]*\})", base)
+        dotted = r"\dot{" + m.group(1) + "}" + m.group(2) if m else r"\dot{" + base + "}"
+        names[sp.Symbol(f"{c}_dot", real=True)] = dotted
+    return names
 
 
 def energy_formulas(spec) -> list[tuple[str, Any]]:
@@ -499,14 +525,13 @@ def energy_formulas(spec) -> list[tuple[str, Any]]:
 def transfer_formulas(system, ctrb: dict) -> list[tuple[str, Any]]:
     """Each coordinate's transfer function from u at upright, typeset (plain text when that fails)."""
     import markupsafe
-    import sympy as sp
 
     from acrobotctl.report import math as M
 
     out = []
     for name, tf in ctrb["transfer_functions"].items():
         num, den = M.polynomial(tf["num"], zero=1e-9), M.polynomial(tf["den"], zero=1e-9)
-        lhs = M.ratio(sp.latex(sp.Symbol(name)) + "(s)", "u(s)")
+        lhs = M.ratio(_name_tex(name) + "(s)", "u(s)")
         try:
             out.append((f"{name}/u", markupsafe.Markup(M.svg(f"{lhs} = {M.ratio(num, den)}", 10.0))))
         except Exception:

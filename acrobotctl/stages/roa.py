@@ -61,6 +61,7 @@ from acrobotctl.artifacts import Claim, StageResult, to_jsonable
 from acrobotctl.config import Params
 from acrobotctl.errors import ConfigError
 from acrobotctl.model.controllers import CONTROLLERS as KNOWN_CONTROLLERS
+from acrobotctl.model.criterion import CONVERGED_TOL, GUARD, HORIZON  # attraction.m's test
 from acrobotctl.options import RoaOptions
 
 _DEFAULTS = RoaOptions()  # the defaults are written once, in acrobotctl/options.py
@@ -72,9 +73,6 @@ N_RAYS = 16
 S_MIN = 0.0
 S_MAX = 1.0
 BISECTION_EPS = 0.01
-HORIZON = 10.0  # s
-GUARD = 3.0  # rad, on |theta1| and |theta2|
-CONVERGED_TOL = 1e-3  # max_i |x_i(HORIZON)|
 # Per-trajectory step cap (accepted steps in one 10 s run). The shipped sets' 101 x 101 grids need at
 # most 736 (balanced) and 981 (ucb) steps, accepted and rejected, for any run and any controller; the
 # integrator's own cap (10^6) let a heavy-tip set (l1 0.4, l2 1.2, m1 2, m2 6) spend 810 s on 154 runs

@@ -391,3 +391,25 @@ def test_the_pdf_is_written_beside_the_html(tmp_path, no_controllers):
         tmp_path / "r" / "report.pdf",
     ]
     assert (tmp_path / "r" / "report.pdf").read_bytes().startswith(b"%PDF")
+
+
+def test_multi_letter_names_are_typeset_so_that_products_read_unambiguously():
+    # Juxtaposed factors 'lp mp' would read as four symbols l, p, m, p. The rule (written here): one letter or
+    # a Greek name keeps sympy's form (with its index); a short name is a letter with an index, as physics
+    # writes m_p and l_c1; a longer word is upright.
+    assert SR._name_tex("g") == "g" and SR._name_tex("m1") == "m_{1}" and SR._name_tex("alpha") == r"\alpha"
+    assert SR._name_tex("theta2") == r"\theta_{2}"
+    assert SR._name_tex("mp") == "m_{p}" and SR._name_tex("lc1") == "l_{c1}" and SR._name_tex("Jr") == "J_{r}"
+    assert SR._name_tex("mass") == r"\mathrm{mass}"
+    spec = types.SimpleNamespace(
+        coordinates=["theta", "alpha"],
+        parameters={"mp": 0.024, "lp": 0.0645, "g": 9.81, "Jr": 5.7e-5},
+        kinetic="Jr*theta_dot**2/2 + mp*lp**2*alpha_dot**2/2",
+        potential="mp*g*lp*cos(alpha)",
+    )
+    (t_label, t_svg), (v_label, v_svg) = SR.energy_formulas(spec)
+    assert (t_label, v_label) == ("T", "V") and "<svg" in t_svg and "<svg" in v_svg
+    names = SR._latex_names(spec)
+    assert sorted(names.values()) == sorted(
+        [r"\theta", r"\alpha", "m_{p}", "l_{p}", "g", "J_{r}", r"\dot{\theta}", r"\dot{\alpha}"]
+    )
