@@ -203,9 +203,10 @@ def _vector_fields(system):
     fg = sp.lambdify(xs, [*system.f, *system.g], modules="numpy", cse=True)
 
     def fields(x):
-        shape = np.shape(x[0])
-        out = [np.broadcast_to(np.asarray(c, dtype=float), shape) for c in fg(*x)]
-        return np.array(out[:4]), np.array(out[4:])
+        out = np.empty((8, *np.shape(x[0])))
+        for i, c in enumerate(fg(*x)):
+            out[i] = c  # a constant entry (lambdify returns it as a number) is broadcast by the assignment
+        return out[:4], out[4:]
 
     return fields
 
