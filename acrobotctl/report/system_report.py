@@ -458,6 +458,10 @@ def _symbols(spec) -> dict:
     return {n: sp.Symbol(n, real=True) for n in names}
 
 
+# sympy's LaTeX of one letter or a Greek name, with an optional index: (base, index)
+_INDEXED_LETTER = r"(\\[A-Za-z]+|[A-Za-z])(_\{[^{}]*\})"
+
+
 def _name_tex(name: str) -> str:
     """LaTeX of a declared name that juxtaposed factors cannot misread: sympy's where it is one letter or a
     Greek name, with or without an index (m1 -> m_{1}, alpha -> \\alpha); else the first letter with the rest
@@ -468,7 +472,7 @@ def _name_tex(name: str) -> str:
     import sympy as sp
 
     tex = sp.latex(sp.Symbol(name))
-    if re.fullmatch(r"(\\[A-Za-z]+|[A-Za-z])(_\{[^{}]*\})?", tex):
+    if re.fullmatch(_INDEXED_LETTER + "?", tex):
         return tex
     if re.fullmatch(r"[A-Za-z][A-Za-z0-9]{1,2}", name):
         return f"{name[0]}_{{{name[1:]}}}"
@@ -485,7 +489,7 @@ def _latex_names(spec) -> dict:
     names = {sp.Symbol(n, real=True): _name_tex(n) for n in list(spec.coordinates) + list(spec.parameters)}
     for c in spec.coordinates:
         base = _name_tex(c)
-        m = re.fullmatch(r"(\\[A-Za-z]+|[A-Za-z])(_\{[^{}]*\})", base)
+        m = re.fullmatch(_INDEXED_LETTER, base)
         dotted = r"\dot{" + m.group(1) + "}" + m.group(2) if m else r"\dot{" + base + "}"
         names[sp.Symbol(f"{c}_dot", real=True)] = dotted
     return names
